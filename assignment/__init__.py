@@ -1,0 +1,1 @@
+"""Assignments as data: questions, points, answer names, aliases, mistake sentences."""

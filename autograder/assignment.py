@@ -1,0 +1,197 @@
+"""Load and validate an assignment.toml into plain dataclasses."""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+KINDS = ("matrix", "radius", "table", "integer")
+
+
+class AssignmentError(ValueError):
+    """The assignment file is unreadable or describes something the grader cannot grade."""
+
+
+@dataclass(frozen=True)
+class Part:
+    """One graded value of a question (most questions have one part)."""
+
+    name: str
+    title: str
+    points: float
+    reference: str
+    kind: str
+    names: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Question:
+    id: str
+    title: str
+    points: float
+    parts: tuple[Part, ...]
+    file_hints: tuple[str, ...] = ()
+    specialisations: tuple[tuple[str, str], ...] = ()
+    partial: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Limits:
+    time_s: float
+    memory_mb: int
+    output_kb: int
+
+
+@dataclass(frozen=True)
+class Assignment:
+    id: str
+    title: str
+    limits: Limits
+    reveal: bool
+    aliases: dict[str, tuple[str, ...]]
+    mistakes: dict[str, str]
+    questions: tuple[Question, ...]
+    source: Path
+
+    def question(self, qid: str) -> Question:
+        for q in self.questions:
+            if q.id == qid:
+                return q
+        raise KeyError(qid)
+
+    @property
+    def max_score(self) -> float:
+        return sum(q.points for q in self.questions)
+
+
+def default_assignment_path() -> Path:
+    """The bundled week-3 assignment."""
+    return Path(str(resources.files("assignment") / "week3" / "assignment.toml"))
+
+
+def _need(table: dict[str, Any], key: str, kind: type | tuple[type, ...], where: str) -> Any:
+    if key not in table:
+        raise AssignmentError(f"{where}: missing '{key}'")
+    value = table[key]
+    if not isinstance(value, kind) or isinstance(value, bool) and kind is not bool:
+        raise AssignmentError(f"{where}: '{key}' must be {_kind_name(kind)}, not {value!r}")
+    return value
+
+
+def _kind_name(kind: type | tuple[type, ...]) -> str:
+    kinds = kind if isinstance(kind, tuple) else (kind,)
+    return " or ".join(k.__name__ for k in kinds)
+
+
+def _names(table: dict[str, Any], key: str, where: str) -> tuple[str, ...]:
+    values = table.get(key, [])
+    if not isinstance(values, list) or not all(isinstance(v, str) and v for v in values):
+        raise AssignmentError(f"{where}: '{key}' must be a list of non-empty strings")
+    return tuple(values)
+
+
+def _part(table: dict[str, Any], default_points: float, where: str) -> Part:
+    kind = table.get("kind", "matrix")
+    if kind not in KINDS:
+        raise AssignmentError(f"{where}: kind {kind!r} is not one of {', '.join(KINDS)}")
+    reference = _need(table, "reference", str, where)
+    if ":" not in reference:
+        raise AssignmentError(f"{where}: reference {reference!r} must look like 'module:function'")
+    names = _names(table, "names", where)
+    if not names:
+        raise AssignmentError(f"{where}: 'names' must list at least one answer name")
+    return Part(
+        name=table.get("name", "answer"),
+        title=table.get("title", ""),
+        points=float(table.get("points", default_points)),
+        reference=reference,
+        kind=kind,
+        names=names,
+    )
+
+
+def _specialisations(items: list[str], where: str) -> tuple[tuple[str, str], ...]:
+    found = []
+    for item in items:
+        symbol, sep, value = item.partition("=")
+        if not sep or not symbol.strip() or not value.strip():
+            raise AssignmentError(f"{where}: specialisation {item!r} must look like 'symbol=value'")
+        found.append((symbol.strip(), value.strip()))
+    return tuple(found)
+
+
+def _question(table: dict[str, Any], index: int, mistakes: dict[str, str]) -> Question:
+    where = f"question {index + 1}"
+    qid = _need(table, "id", str, where)
+    where = f"question {qid}"
+    points = float(_need(table, "points", (int, float), where))
+    raw_parts = table.get("part")
+    if raw_parts is None:
+        parts = (_part(table, points, where),)
+    else:
+        parts = tuple(_part(p, 0, f"{where} part {i + 1}") for i, p in enumerate(raw_parts))
+        total = sum(p.points for p in parts)
+        if abs(total - points) > 1e-9:
+            raise AssignmentError(f"{where}: its parts' points add up to {total}, not {points}")
+    partial = table.get("partial", {})
+    for code, fraction in partial.items():
+        if code not in mistakes:
+            raise AssignmentError(f"{where}: partial credit names unknown mistake code {code!r}")
+        if not isinstance(fraction, (int, float)) or not 0 <= fraction <= 1:
+            raise AssignmentError(f"{where}: partial credit for {code!r} must be between 0 and 1")
+    return Question(
+        id=qid,
+        title=_need(table, "title", str, where),
+        points=points,
+        parts=parts,
+        file_hints=_names(table, "file_hints", where),
+        specialisations=_specialisations(table.get("specialisations", []), where),
+        partial={code: float(f) for code, f in partial.items()},
+    )
+
+
+def load_assignment(path: Path | None = None) -> Assignment:
+    """Read ``path`` (the bundled week 3 by default), raising :class:`AssignmentError`."""
+    path = path or default_assignment_path()
+    try:
+        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise AssignmentError(f"cannot read {path}: {exc}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise AssignmentError(f"{path} is not valid TOML: {exc}") from None
+    meta = data.get("assignment", {})
+    mistakes = data.get("mistakes", {})
+    if not all(isinstance(v, str) for v in mistakes.values()):
+        raise AssignmentError(f"{path}: every [mistakes] entry must be a sentence")
+    aliases = {k: tuple(v) for k, v in data.get("aliases", {}).items()}
+    for symbol, names in aliases.items():
+        if symbol not in names:
+            raise AssignmentError(f"{path}: aliases of {symbol!r} must include {symbol!r} itself")
+    raw_questions = data.get("question", [])
+    if not raw_questions:
+        raise AssignmentError(f"{path}: no [[question]] tables")
+    questions = tuple(_question(q, i, mistakes) for i, q in enumerate(raw_questions))
+    ids = [q.id for q in questions]
+    if len(set(ids)) != len(ids):
+        raise AssignmentError(f"{path}: question ids repeat: {ids}")
+    try:
+        limits = Limits(
+            time_s=float(meta.get("time_limit", 60)),
+            memory_mb=int(meta.get("memory_limit_mb", 2048)),
+            output_kb=int(meta.get("output_limit_kb", 1024)),
+        )
+    except (TypeError, ValueError) as exc:
+        raise AssignmentError(f"{path}: bad limit in [assignment]: {exc}") from None
+    return Assignment(
+        id=str(meta.get("id", Path(path).parent.name)),
+        title=str(meta.get("title", "")),
+        limits=limits,
+        reveal=bool(meta.get("reveal", False)),
+        aliases=aliases,
+        mistakes=dict(mistakes),
+        questions=questions,
+        source=Path(path),
+    )

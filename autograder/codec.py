@@ -1,0 +1,285 @@
+"""A safe serialisation of sympy values for crossing the sandbox boundary.
+
+The child (student) process encodes the values it finds as JSON trees of whitelisted node
+types; the grader decodes them into fresh sympy objects.  Nothing is unpickled, no student
+text is evaluated, and no method of a student object is called in the grader.  Trees that are
+too deep, too large or made of unknown nodes are refused with :class:`CodecError`.
+
+This module imports only the standard library and sympy, so the child can load it by file path
+without the grader's packages being importable there.
+
+Trees are JSON lists whose first item names the node:
+
+    ["Symbol", name, [assumption, ...]]  ["Integer", "12"]  ["Rational", "1", "3"]
+    ["Float", "0.5"]  ["Add"|"Mul", arg, ...]  ["Pow", base, exp]  ["Const", "pi"]
+    ["Func", "sin", arg, ...]  ["Eq", lhs, rhs]  ["Matrix", rows, cols, [entry, ...]]
+    ["List", item, ...]  ["Bool", true]  ["Str", text]
+"""
+
+from __future__ import annotations
+
+import ast
+from typing import Any
+
+import sympy as sp
+
+MAX_DEPTH = 150
+MAX_NODES = 200_000
+MAX_INT_DIGITS = 2000
+MAX_STR = 20_000
+MAX_MATRIX_ENTRIES = 4096
+MAX_POW_DIGITS = 20_000
+"""Refuse integer powers whose result would have more digits than this."""
+
+FUNCTIONS = {
+    "sin": sp.sin, "cos": sp.cos, "tan": sp.tan, "cot": sp.cot, "sec": sp.sec, "csc": sp.csc,
+    "asin": sp.asin, "acos": sp.acos, "atan": sp.atan, "atan2": sp.atan2,
+    "exp": sp.exp, "log": sp.log, "Abs": sp.Abs, "sign": sp.sign,
+    "sinh": sp.sinh, "cosh": sp.cosh, "tanh": sp.tanh,
+}
+CONSTANTS = {"pi": sp.pi, "E": sp.E, "I": sp.I, "oo": sp.oo, "-oo": -sp.oo, "nan": sp.nan,
+             "zoo": sp.zoo}
+ASSUMPTIONS = ("positive", "nonnegative", "negative", "real", "integer", "nonzero")
+
+
+class CodecError(ValueError):
+    """A value that cannot (or may not) cross the boundary."""
+
+
+# --------------------------------------------------------------------------- encode (child)
+
+class _Budget:
+    def __init__(self) -> None:
+        self.nodes = 0
+
+    def tick(self, depth: int) -> None:
+        self.nodes += 1
+        if self.nodes > MAX_NODES:
+            raise CodecError(f"value has more than {MAX_NODES} nodes")
+        if depth > MAX_DEPTH:
+            raise CodecError(f"value is nested deeper than {MAX_DEPTH} levels")
+
+
+def encode(value: Any) -> list:
+    """Encode a sympy expression, matrix, number, bool, string or (nested) list/tuple."""
+    return _encode(value, 0, _Budget())
+
+
+def _int_node(n: int) -> list:
+    text = str(n)
+    if len(text.lstrip("-")) > MAX_INT_DIGITS:
+        raise CodecError(f"integer with more than {MAX_INT_DIGITS} digits")
+    return ["Integer", text]
+
+
+def _encode(value: Any, depth: int, budget: _Budget) -> list:
+    budget.tick(depth)
+    down = depth + 1
+    if type(value) is bool or isinstance(value, sp.logic.boolalg.BooleanAtom):
+        return ["Bool", bool(value)]
+    if isinstance(value, int):
+        return _int_node(int(value))
+    if isinstance(value, float):
+        return ["Float", repr(float(value))]
+    if isinstance(value, str):
+        if len(value) > MAX_STR:
+            raise CodecError(f"string longer than {MAX_STR} characters")
+        return ["Str", str(value)]
+    if isinstance(value, (list, tuple, sp.Tuple)):
+        return ["List", *(_encode(v, down, budget) for v in value)]
+    if isinstance(value, sp.MatrixBase):
+        rows, cols = sp.MatrixBase.shape.fget(value)
+        if rows * cols > MAX_MATRIX_ENTRIES:
+            raise CodecError(f"matrix larger than {MAX_MATRIX_ENTRIES} entries")
+        entries = [_encode(e, down, budget) for row in sp.MatrixBase.tolist(value) for e in row]
+        return ["Matrix", rows, cols, entries]
+    if type(value).__module__.startswith("numpy"):
+        return _encode(value.tolist(), depth, budget)
+    if isinstance(value, sp.Basic):
+        return _encode_basic(value, down, budget)
+    raise CodecError(f"values of type {type(value).__name__} are not read")
+
+
+def _encode_basic(value: sp.Basic, depth: int, budget: _Budget) -> list:
+    if isinstance(value, sp.Symbol):
+        flags = [a for a in ASSUMPTIONS if value.assumptions0.get(a) is True]
+        return ["Symbol", str(value.name), flags]
+    if isinstance(value, sp.Integer):
+        return _int_node(int(value))
+    if isinstance(value, sp.Rational):
+        return ["Rational", _int_node(int(value.p))[1], _int_node(int(value.q))[1]]
+    if isinstance(value, sp.Float):
+        return ["Float", str(value)]
+    for name, constant in CONSTANTS.items():
+        if value == constant and value.is_Atom:
+            return ["Const", name]
+    args = [_encode(a, depth, budget) for a in value.args]
+    if isinstance(value, sp.Add):
+        return ["Add", *args]
+    if isinstance(value, sp.Mul):
+        return ["Mul", *args]
+    if isinstance(value, sp.Pow):
+        return ["Pow", *args]
+    if isinstance(value, sp.Equality):
+        return ["Eq", *args]
+    if isinstance(value, sp.Function) and type(value).__name__ in FUNCTIONS:
+        return ["Func", type(value).__name__, *args]
+    raise CodecError(f"sympy node {type(value).__name__} is not read")
+
+
+# --------------------------------------------------------------------------- decode (grader)
+
+def decode(tree: Any) -> Any:
+    """Rebuild a value from :func:`encode`'s tree; symbols come back plain, by name."""
+    return _decode(tree, 0, _Budget())
+
+
+def _text_int(text: Any) -> int:
+    if not isinstance(text, str) or len(text.lstrip("-")) > MAX_INT_DIGITS:
+        raise CodecError("bad integer")
+    try:
+        return int(text)
+    except ValueError:
+        raise CodecError("bad integer") from None
+
+
+def _digits(n: sp.Expr) -> int:
+    return len(str(abs(int(n)))) if n.is_Integer else 1
+
+
+def _safe_pow(base: Any, exp: Any) -> sp.Expr:
+    if isinstance(exp, sp.Integer) and isinstance(base, sp.Rational):
+        size = max(_digits(base.p), _digits(base.q)) * abs(int(exp))
+        if size > MAX_POW_DIGITS:
+            raise CodecError("power too large to evaluate")
+    return sp.Pow(base, exp)
+
+
+def _decode(tree: Any, depth: int, budget: _Budget) -> Any:
+    budget.tick(depth)
+    if not isinstance(tree, list) or not tree or not isinstance(tree[0], str):
+        raise CodecError("malformed value tree")
+    tag, rest = tree[0], tree[1:]
+    down = depth + 1
+    if tag == "Symbol":
+        if not rest or not isinstance(rest[0], str) or not 0 < len(rest[0]) <= 100:
+            raise CodecError("bad symbol name")
+        return sp.Symbol(rest[0])
+    if tag == "Integer" and len(rest) == 1:
+        return sp.Integer(_text_int(rest[0]))
+    if tag == "Rational" and len(rest) == 2:
+        q = _text_int(rest[1])
+        if q == 0:
+            raise CodecError("zero denominator")
+        return sp.Rational(_text_int(rest[0]), q)
+    if tag == "Float" and len(rest) == 1 and isinstance(rest[0], str) and len(rest[0]) < 400:
+        try:
+            return sp.Float(rest[0])
+        except (ValueError, TypeError):
+            raise CodecError("bad float") from None
+    if tag == "Const" and len(rest) == 1 and rest[0] in CONSTANTS:
+        return CONSTANTS[rest[0]]
+    if tag == "Bool" and len(rest) == 1 and isinstance(rest[0], bool):
+        return sp.true if rest[0] else sp.false
+    if tag == "Str" and len(rest) == 1 and isinstance(rest[0], str) and len(rest[0]) <= MAX_STR:
+        return rest[0]
+    if tag == "List":
+        return [_decode(item, down, budget) for item in rest]
+    if tag == "Matrix" and len(rest) == 3:
+        rows, cols, entries = rest
+        if not (isinstance(rows, int) and isinstance(cols, int) and isinstance(entries, list)
+                and 0 <= rows and 0 <= cols and rows * cols == len(entries)
+                and rows * cols <= MAX_MATRIX_ENTRIES):
+            raise CodecError("bad matrix shape")
+        values = [_scalar(_decode(e, down, budget)) for e in entries]
+        return sp.ImmutableMatrix(rows, cols, values)
+    args = [_scalar(_decode(a, down, budget)) for a in rest]
+    if tag == "Add" and args:
+        return sp.Add(*args)
+    if tag == "Mul" and args:
+        return sp.Mul(*args)
+    if tag == "Pow" and len(args) == 2:
+        return _safe_pow(*args)
+    if tag == "Eq" and len(args) == 2:
+        return sp.Eq(*args, evaluate=False)
+    if tag == "Func" and rest and isinstance(rest[0], str) and rest[0] in FUNCTIONS:
+        return FUNCTIONS[rest[0]](*[_scalar(_decode(a, down, budget)) for a in rest[1:]])
+    raise CodecError(f"unknown or malformed node {tag!r}")
+
+
+def _scalar(value: Any) -> sp.Expr:
+    if isinstance(value, sp.Expr):
+        return value
+    raise CodecError("expected a scalar expression here")
+
+
+# --------------------------------------------------------------------------- answer text
+
+_TEXT_CALLS = {"Matrix": None, "Rational": None, "sqrt": sp.sqrt, "Symbol": None,
+               "symbols": None, "Eq": None, **FUNCTIONS}
+
+
+def parse_text(text: str) -> Any:
+    """Read an answer written as text ("Matrix([[1, 0], [0, w]])", "r = w", "[w]").
+
+    Parsed with Python's ``ast`` and rebuilt from a whitelist of node types: names become
+    symbols, only the functions above may be called, nothing is evaluated as code.
+    """
+    if len(text) > MAX_STR:
+        raise CodecError("answer text too long")
+    source = text.strip()
+    lhs, sep, rhs = source.partition("=")
+    if sep and "=" not in rhs and not lhs.endswith(("<", ">", "!")):
+        source = f"Eq({lhs}, {rhs})"
+    try:
+        node = ast.parse(source, mode="eval").body
+    except (SyntaxError, ValueError):
+        raise CodecError("answer text is not an expression") from None
+    return _from_ast(node, 0, _Budget())
+
+
+def _from_ast(node: ast.AST, depth: int, budget: _Budget) -> Any:
+    budget.tick(depth)
+    down = depth + 1
+    if isinstance(node, ast.Constant) and type(node.value) in (int, float, bool):
+        return decode(encode(node.value))
+    if isinstance(node, ast.Constant) and isinstance(node.value, str):
+        return sp.Symbol(node.value) if node.value.isidentifier() else _fail(node)
+    if isinstance(node, ast.Name):
+        return CONSTANTS.get(node.id) or sp.Symbol(node.id)
+    if isinstance(node, (ast.List, ast.Tuple)):
+        return [_from_ast(e, down, budget) for e in node.elts]
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
+        operand = _scalar(_from_ast(node.operand, down, budget))
+        return -operand if isinstance(node.op, ast.USub) else operand
+    if isinstance(node, ast.BinOp):
+        a = _scalar(_from_ast(node.left, down, budget))
+        b = _scalar(_from_ast(node.right, down, budget))
+        ops = {ast.Add: sp.Add, ast.Sub: lambda x, y: x - y, ast.Mult: sp.Mul,
+               ast.Div: lambda x, y: x / y, ast.Pow: _safe_pow}
+        op = ops.get(type(node.op))
+        return op(a, b) if op else _fail(node)
+    if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and not node.keywords:
+        name = node.func.id
+        args = [_from_ast(a, down, budget) for a in node.args]
+        if name == "Matrix" and len(args) == 1 and isinstance(args[0], list):
+            rows = [r if isinstance(r, list) else [r] for r in args[0]]
+            if len({len(r) for r in rows}) > 1:
+                raise CodecError("matrix rows of different lengths")
+            flat = [_scalar(e) for r in rows for e in r]
+            if len(flat) > MAX_MATRIX_ENTRIES:
+                raise CodecError("matrix too large")
+            return sp.ImmutableMatrix(len(rows), len(rows[0]) if rows else 0, flat)
+        if name == "Rational" and len(args) == 2:
+            return _scalar(args[0]) / _scalar(args[1])
+        if name in ("Symbol", "symbols") and len(args) == 1 and isinstance(args[0], sp.Symbol):
+            return args[0]
+        if name == "Eq" and len(args) == 2:
+            return sp.Eq(_scalar(args[0]), _scalar(args[1]), evaluate=False)
+        if name in _TEXT_CALLS and _TEXT_CALLS[name] is not None:
+            return _TEXT_CALLS[name](*[_scalar(a) for a in args])
+    return _fail(node)
+
+
+def _fail(node: ast.AST) -> Any:
+    raise CodecError(f"answer text uses {type(node).__name__}, which is not read")

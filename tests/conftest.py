@@ -1,0 +1,26 @@
+"""Shared test setup: a private reference cache, and paths to the fixture submissions."""
+
+import os
+import tempfile
+from pathlib import Path
+
+import pytest
+
+# Every test run builds its own reference cache, so a stale one on the machine cannot hide a bug.
+os.environ["GRASPGRADE_CACHE"] = tempfile.mkdtemp(prefix="graspgrade-test-cache-")
+
+FIXTURES = Path(__file__).parent / "fixtures"
+
+
+@pytest.fixture(scope="session")
+def assignment():
+    from autograder.assignment import load_assignment
+
+    return load_assignment()
+
+
+@pytest.fixture(scope="session")
+def expected(assignment):
+    from autograder.expected import load_expected
+
+    return load_expected(assignment)

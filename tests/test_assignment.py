@@ -1,0 +1,68 @@
+"""assignment.toml is loaded into dataclasses, and a broken file gets a clear message."""
+
+from pathlib import Path
+
+import pytest
+
+from autograder.assignment import AssignmentError, load_assignment
+
+GOOD_QUESTION = '''
+[[question]]
+id = "Q1"
+title = "Kb"
+points = 10
+reference = "reference.example2:q1_direct_stiffness"
+names = ["Kb"]
+'''
+
+
+def write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "assignment.toml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def test_bundled_assignment_has_the_six_questions(assignment):
+    assert [q.id for q in assignment.questions] == ["Q1", "Q2", "Q3", "Q4", "Q4r", "Q5"]
+    assert assignment.question("Q2").specialisations == (
+        ("link", "1"), ("kb", "ka"), ("kc", "ka"))
+    assert [p.name for p in assignment.question("Q5").parts] == ["table", "min_fingers"]
+    assert "Kbtotal" in assignment.question("Q1").parts[0].names
+    assert assignment.limits.time_s == 60 and assignment.limits.memory_mb == 2048
+    assert assignment.max_score == 100
+
+
+@pytest.mark.parametrize("text, message", [
+    ("[[question]\nid=", "not valid TOML"),
+    ("[assignment]\nid='x'\n", "no \\[\\[question\\]\\] tables"),
+    (GOOD_QUESTION.replace('points = 10', 'points = "ten"'), "'points' must be int or float"),
+    (GOOD_QUESTION.replace('names = ["Kb"]', 'names = []'), "at least one answer name"),
+    (GOOD_QUESTION.replace('reference = "reference.example2:q1_direct_stiffness"',
+                           'reference = "q1"'), "must look like 'module:function'"),
+    (GOOD_QUESTION + '\nkind = "poem"\n', "kind 'poem' is not one of"),
+    (GOOD_QUESTION + GOOD_QUESTION, "question ids repeat"),
+    (GOOD_QUESTION + 'partial = { typo = 0.5 }\n', "unknown mistake code 'typo'"),
+    (GOOD_QUESTION + 'specialisations = ["link"]\n', "must look like 'symbol=value'"),
+    ('[aliases]\nw = ["r"]\n' + GOOD_QUESTION, "must include 'w' itself"),
+])
+def test_broken_assignment_files_are_refused_with_the_reason(tmp_path, text, message):
+    with pytest.raises(AssignmentError, match=message):
+        load_assignment(write(tmp_path, text))
+
+
+def test_parts_must_add_up_to_the_question_points(tmp_path):
+    text = GOOD_QUESTION.replace('reference = "reference.example2:q1_direct_stiffness"\n'
+                                 'names = ["Kb"]\n', '') + '''
+  [[question.part]]
+  name = "a"
+  points = 4
+  reference = "m:f"
+  names = ["a"]
+'''
+    with pytest.raises(AssignmentError, match="add up to 4.0, not 10.0"):
+        load_assignment(write(tmp_path, text))
+
+
+def test_unreadable_file_is_reported(tmp_path):
+    with pytest.raises(AssignmentError, match="cannot read"):
+        load_assignment(tmp_path / "missing.toml")

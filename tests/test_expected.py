@@ -1,0 +1,48 @@
+"""Reference answers come from a cache that is rebuilt exactly when it is stale."""
+
+import json
+
+import sympy as sp
+
+from autograder import expected as ex
+from reference import example2
+
+
+def test_cache_is_built_once_then_loaded(tmp_path, assignment, monkeypatch):
+    first = ex.load_expected(assignment, tmp_path)
+    files = list(tmp_path.glob("week3-*.json"))
+    assert len(files) == 1
+    monkeypatch.setattr(ex, "build_cache", lambda a: (_ for _ in ()).throw(AssertionError))
+    second = ex.load_expected(assignment, tmp_path)  # would raise if it recomputed
+    assert second.answer("Q1", "answer") == first.answer("Q1", "answer")
+
+
+def test_a_corrupt_or_stale_cache_is_recomputed(tmp_path, assignment):
+    ex.load_expected(assignment, tmp_path)
+    path = next(tmp_path.glob("week3-*.json"))
+    path.write_text("{not json", encoding="utf-8")
+    assert ex.load_expected(assignment, tmp_path).answer("Q4r", "answer") == example2.w
+    document = json.loads(path.read_text(encoding="utf-8"))
+    document["key"] = "old"
+    document["answers"]["Q4r/answer"] = ["Integer", "5"]
+    path.write_text(json.dumps(document), encoding="utf-8")
+    assert ex.load_expected(assignment, tmp_path).answer("Q4r", "answer") == example2.w
+
+
+def test_cached_answers_equal_the_reference_computation(expected):
+    assert expected.answer("Q3", "answer") == example2.q3_geometric_stiffness().total
+    assert expected.answer("Q5", "min_fingers") == 6
+
+
+def test_catalog_holds_each_mistake_and_each_finger(expected):
+    codes = {c for e in expected.catalog("Q4", "answer") for c in e.codes}
+    assert {"one-finger", "paper-typo", "transposed-deltaA", "rolling-sign",
+            "twist-order"} <= codes
+    lefts = [e for e in expected.catalog("Q1", "answer") if e.codes == ("one-finger",)]
+    assert len(lefts) == 2  # the left finger's term and the right finger's term
+    assert sum((e.value for e in lefts), sp.zeros(6, 6)).applyfunc(sp.cancel) == \
+        expected.answer("Q1", "answer").applyfunc(sp.cancel)
+
+
+def test_the_singular_variant_is_recorded_as_a_failure(expected):
+    assert "singular" in expected.failures["Q2/answer"]["no-tip-compliance"]
