@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+import os
 import sys
 from pathlib import Path
 
@@ -24,6 +26,29 @@ def _load(assignment_path: Path | None):
         raise click.ClickException(str(exc)) from None
 
 
+def friendly(command):
+    """Turn any unexpected failure into one line instead of a traceback (GRASPGRADE_DEBUG=1
+    shows the traceback)."""
+
+    @functools.wraps(command)
+    def wrapper(*args, **kwargs):
+        try:
+            return command(*args, **kwargs)
+        except (click.ClickException, click.exceptions.Exit, click.Abort, KeyboardInterrupt):
+            raise
+        except Exception as exc:
+            if os.environ.get("GRASPGRADE_DEBUG"):
+                raise
+            raise click.ClickException(
+                f"internal error ({type(exc).__name__}: {exc}); this is a bug in graspgrade, "
+                "not in the submission. Rerun with GRASPGRADE_DEBUG=1 for details.") from None
+
+    return wrapper
+
+
+SUBMISSION = click.argument("path", type=click.Path(exists=True, path_type=Path))
+
+
 @click.group(context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
 @click.version_option(__version__, prog_name="graspgrade")
 def main() -> None:
@@ -32,16 +57,90 @@ def main() -> None:
 
     \b
     Students:     graspgrade check my_work/        hints before you hand in
-    TAs:          graspgrade grade submission.zip  one report
+    TAs:          graspgrade grade submission.zip  one report (text, md, html or json)
     Instructors:  graspgrade reference             the answers, computed from first principles
                   graspgrade fingers               the finger-count tables
+    Everyone:     graspgrade demo                  grade the bundled sample submissions
+
+    A submission (PATH) is a .py file, a folder of them, or a .zip.  Each file runs in its
+    own sandboxed process with time, memory and output limits; a failing file costs only
+    the questions it was meant to answer.
     """
+
+
+@main.command()
+@SUBMISSION
+@click.option("--format", "fmt", type=click.Choice(["text", "md", "html", "json"]),
+              default="text", show_default=True)
+@click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Write the report to FILE instead of printing it.")
+@click.option("--reveal/--no-reveal", default=None,
+              help="Show the expected answers next to wrong ones (default: the "
+                   "assignment's reveal policy, off for week 3).")
+@ASSIGNMENT_OPTION
+@friendly
+def grade(path: Path, fmt: str, out: Path | None, reveal: bool | None,
+          assignment_path: Path | None) -> None:
+    """Grade one submission and print or write its report (for TAs).
+
+    Exit status is 0 whenever grading ran, whatever the score.
+    """
+    from autograder.expected import write_atomically
+    from autograder.pipeline import grade as run_pipeline
+    from autograder.render import render_report
+
+    assignment = _load(assignment_path)
+    report = run_pipeline(path, assignment,
+                          reveal=assignment.reveal if reveal is None else reveal)
+    if out is None:
+        click.echo(render_report(report, fmt, color=fmt == "text" and _colour()), nl=False)
+    else:
+        write_atomically(out, render_report(report, fmt))
+        click.echo(f"{report.submission}: {report.score:g} / {report.max_score:g} -> {out}")
+
+
+@main.command()
+@SUBMISSION
+@ASSIGNMENT_OPTION
+@friendly
+def check(path: Path, assignment_path: Path | None) -> None:
+    """Check your work before you hand it in (for students).
+
+    Shows each question's verdict, where your answer was found and what mistake it looks
+    like -- never the expected answers themselves.
+    """
+    from autograder.pipeline import grade as run_pipeline
+    from autograder.render import render_report
+
+    report = run_pipeline(path, _load(assignment_path), reveal=False)
+    click.echo(render_report(report, "text", color=_colour(), self_check=True), nl=False)
+
+
+@main.command()
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path),
+              default=Path("graspgrade-demo"), show_default=True,
+              help="Folder for the sample reports.")
+@friendly
+def demo(out: Path) -> None:
+    """Grade the bundled sample submissions and write their reports to OUT.
+
+    The samples (assignment/week3/samples/) include right answers in several styles and the
+    typical mistakes; each gets an .html, .md, .json and .txt report.
+    """
+    from autograder.demo import run_demo
+
+    click.echo(run_demo(out, color=_colour()), nl=False)
+
+
+def _colour() -> bool:
+    return sys.stdout.isatty() and "NO_COLOR" not in os.environ
 
 
 @main.command()
 @click.option("--format", "fmt", type=click.Choice(["text", "latex", "json"]), default="text",
               show_default=True)
 @ASSIGNMENT_OPTION
+@friendly
 def reference(fmt: str, assignment_path: Path | None) -> None:
     """Print every reference answer (Q1-Q5), link length kept general.
 
@@ -64,6 +163,7 @@ def reference(fmt: str, assignment_path: Path | None) -> None:
 @click.option("--max-fingers", type=click.IntRange(2, 50), default=5, show_default=True)
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
               show_default=True)
+@friendly
 def fingers(contact: str, coupling: str, max_fingers: int, fmt: str) -> None:
     """Kim's counting rule: which n x n operational stiffness can k fingers set?
 

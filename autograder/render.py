@@ -6,12 +6,23 @@ template, and the template decides how it looks.
 
 from __future__ import annotations
 
+import json
 from functools import lru_cache
 from importlib import resources
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import jinja2
 import sympy as sp
+
+if TYPE_CHECKING:
+    from autograder.score import Report
+
+STYLES = {"correct": "32", "partial": "33", "incorrect": "31", "missing": "35", "error": "31",
+          "needs-review": "36", "dim": "2", "bold": "1"}
+"""ANSI colours of the terminal report, by verdict or emphasis."""
+
+FORMATS = {"text": "report/report.txt.j2", "md": "report/report.md.j2",
+           "html": "report/report.html.j2"}
 
 
 def _pretty(value: Any) -> str:
@@ -20,6 +31,18 @@ def _pretty(value: Any) -> str:
 
 def _latex(value: Any) -> str:
     return sp.latex(value)
+
+
+def _short(value: Any, width: int = 60) -> str:
+    text = sp.sstr(value)
+    return text if len(text) <= width else text[: width - 1] + "…"
+
+
+@jinja2.pass_context
+def _paint(context: jinja2.runtime.Context, text: str, style: str) -> str:
+    if not context.get("color"):
+        return text
+    return f"\x1b[{STYLES.get(style, '0')}m{text}\x1b[0m"
 
 
 def _mathml(value: Any) -> str:
@@ -39,10 +62,19 @@ def environment() -> jinja2.Environment:
         keep_trailing_newline=True,
         undefined=jinja2.StrictUndefined,
     )
-    env.filters.update(pretty=_pretty, latex=_latex, mathml=_mathml)
+    env.filters.update(pretty=_pretty, latex=_latex, mathml=_mathml, short=_short,
+                       paint=_paint)
     return env
 
 
 def render(template: str, **context: Any) -> str:
     """Render ``template`` (a path under ``templates/``) with ``context``."""
     return environment().get_template(template).render(**context)
+
+
+def render_report(report: "Report", fmt: str, *, color: bool = False,
+                  self_check: bool = False) -> str:
+    """A report as ``text``, ``md``, ``html`` or ``json`` (DESIGN.md's contract)."""
+    if fmt == "json":
+        return json.dumps(report.to_json(), indent=2, ensure_ascii=False) + "\n"
+    return render(FORMATS[fmt], report=report, color=color, self_check=self_check)

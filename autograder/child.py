@@ -1,0 +1,177 @@
+"""The sandbox side of a run: executes one student file and reports what it assigned.
+
+Started by :mod:`autograder.run` as ``python -I -S child.py CONFIG`` in a temporary copy of the
+submission, with the grader's packages absent from ``sys.path``.  It limits its own memory,
+file size and time, blocks imports of the grader's packages, runs the file as ``__main__``,
+then encodes the module's values with the codec (loaded by file path) and writes them as JSON
+to the results pipe.  Nothing it prints is read as a verdict: stdout is only kept as output.
+"""
+
+import builtins
+import importlib.abc
+import importlib.util
+import json
+import os
+import resource
+import signal
+import sys
+import traceback
+import types
+from pathlib import Path
+
+GRADER_PACKAGES = frozenset({"reference", "autograder", "assignment", "templates",
+                             "graspgrade"})
+MAX_VALUES = 2000
+MAX_PAYLOAD = 32 * 1024 * 1024
+
+
+class GraderTimeout(BaseException):
+    """Raised by the alarm when the file's time is up (a BaseException: ``except Exception``
+    in student code does not swallow it)."""
+
+
+class ForbiddenImport(ImportError):
+    """An import of the grader's own packages."""
+
+
+class _BlockGrader(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path=None, target=None):
+        if name.partition(".")[0] in GRADER_PACKAGES:
+            raise ForbiddenImport(
+                f"'{name}' is part of the grader and is not available to submissions")
+        return None
+
+
+def _no_input(prompt=""):
+    raise EOFError("input() is not available while grading: there is no keyboard. "
+                   "Set the values in the script instead of asking for them.")
+
+
+def _limit(config):
+    memory = config["memory_bytes"]
+    resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
+    resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
+    size = config["file_bytes"]
+    resource.setrlimit(resource.RLIMIT_FSIZE, (size, size))
+    signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # oversized writes fail instead of killing
+
+
+def _load_codec(path):
+    spec = importlib.util.spec_from_file_location("_graspgrade_codec", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _student_traceback(exc, root):
+    """The student's own frames of ``exc``'s traceback, the grader's frames removed."""
+    frames = [f for f in traceback.extract_tb(exc.__traceback__)
+              if Path(f.filename).resolve().is_relative_to(root)]
+    line = frames[-1].lineno if frames else None
+    for frame in frames:
+        frame.filename = os.path.relpath(frame.filename, root)
+    text = "".join(traceback.format_list(frames))
+    head = "Traceback (most recent call last, your code only):\n" if frames else ""
+    tail = "".join(traceback.format_exception_only(type(exc), exc)).strip()
+    return head + text + tail, line
+
+
+def _classify(exc, root, limit_s):
+    if isinstance(exc, GraderTimeout):
+        message, line = _student_traceback(exc, root)
+        where = f" (it was at line {line})" if line else ""
+        return {"kind": "timeout", "line": line,
+                "message": f"stopped after {limit_s:g} s without finishing{where}: "
+                           "look for a loop that never ends, or a very slow simplify()"}
+    if isinstance(exc, SystemExit):
+        _, line = _student_traceback(exc, root)
+        return {"kind": "exception", "line": line,
+                "message": f"the script called sys.exit({exc.code!r})"
+                           + (f" at line {line}" if line else "")
+                           + "; what it had assigned before that was graded"}
+    message, line = _student_traceback(exc, root)
+    if isinstance(exc, MemoryError):
+        return {"kind": "memory", "line": line,
+                "message": "ran out of memory (the limit is "
+                           "{} MiB)".format(resource.getrlimit(resource.RLIMIT_AS)[0] >> 20)
+                           + (f" at line {line}" if line else "")}
+    if isinstance(exc, ForbiddenImport):
+        return {"kind": "forbidden", "line": line, "message": message}
+    if isinstance(exc, SyntaxError) and not line:
+        lineno = exc.lineno
+        detail = f"{exc.msg} (line {lineno}"
+        detail += f", column {exc.offset})" if exc.offset else ")"
+        if exc.text:
+            detail += "\n    " + exc.text.rstrip()
+        return {"kind": "syntax", "line": lineno, "message": detail}
+    return {"kind": "exception", "line": line, "message": message}
+
+
+def _values(namespace, codec):
+    found = []
+    for name, value in list(namespace.items()):
+        if name.startswith("__") or isinstance(value, (types.ModuleType, types.FunctionType,
+                                                       types.BuiltinFunctionType, type)):
+            continue
+        try:
+            found.append({"name": str(name), "tree": codec.encode(value)})
+        except Exception:  # values the codec does not read are not answers
+            continue
+        if len(found) >= MAX_VALUES:
+            break
+    return found
+
+
+def main():
+    config = json.loads(sys.argv[1])
+    results_fd = config["results_fd"]
+    root = Path.cwd().resolve()
+    _limit(config)
+    sys.path[:] = [str(root)] + [p for p in sys.path if p] + [config["site"]]
+    sys.meta_path.insert(0, _BlockGrader())
+    builtins.input = _no_input
+    codec = _load_codec(config["codec"])
+
+    target = config["file"]
+    module = types.ModuleType("__main__")
+    module.__file__ = str(root / target)
+    module.__builtins__ = builtins
+    sys.modules["__main__"] = module
+    sys.argv = [target]
+    error = None
+    signal.signal(signal.SIGALRM, lambda *_: (_ for _ in ()).throw(GraderTimeout()))
+    signal.setitimer(signal.ITIMER_REAL, config["time_limit"])
+    try:
+        code = compile(Path(target).read_bytes(), str(root / target), "exec")
+        exec(code, module.__dict__)
+    except SystemExit as exc:
+        if exc.code not in (None, 0):
+            error = _classify(exc, root, config["time_limit"])
+    except BaseException as exc:  # everything the student's code can raise is reported
+        error = _classify(exc, root, config["time_limit"])
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+
+    try:
+        values = _values(module.__dict__, codec)
+    except BaseException as exc:  # e.g. memory already exhausted
+        values, error = [], error or {"kind": "exception", "line": None,
+                                      "message": f"its values could not be read: {exc!r}"}
+    payload = json.dumps({"values": values, "error": error}).encode()
+    if len(payload) > MAX_PAYLOAD:
+        payload = json.dumps({"values": [], "error": {
+            "kind": "output-limit", "line": None,
+            "message": "its values are too large to read (over 32 MB)"}}).encode()
+    view = memoryview(payload)
+    while view:
+        view = view[os.write(results_fd, view):]
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except BaseException:
+            pass
+    os._exit(0)
+
+
+if __name__ == "__main__":
+    main()

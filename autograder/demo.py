@@ -1,0 +1,31 @@
+"""`graspgrade demo`: grade the bundled sample submissions and summarise them."""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+
+from autograder.assignment import load_assignment
+from autograder.expected import load_expected, write_atomically
+from autograder.pipeline import grade
+from autograder.render import render, render_report
+
+REPORT_FORMATS = {"html": "html", "md": "md", "json": "json", "txt": "text"}
+
+
+def samples_dir() -> Path:
+    return Path(str(resources.files("assignment") / "week3" / "samples"))
+
+
+def run_demo(out: Path, *, color: bool = False) -> str:
+    """Grade every sample, write its reports into ``out``, return the one-screen summary."""
+    assignment = load_assignment()
+    expected = load_expected(assignment)
+    reports = []
+    for sample in sorted(p for p in samples_dir().iterdir() if not p.name.startswith((".", "_"))):
+        report = grade(sample, assignment, reveal=True, expected=expected)
+        for suffix, fmt in REPORT_FORMATS.items():
+            write_atomically(out / f"{report.submission}.{suffix}", render_report(report, fmt))
+        reports.append(report)
+    return render("demo/summary.txt.j2", reports=reports, questions=assignment.questions,
+                  out=out, color=color)

@@ -1,0 +1,425 @@
+"""Stage 3, judge: is a student's answer the reference answer, however it is written?
+
+Equivalence is decided entry by entry.  Both sides are evaluated exactly at random rational
+points first: a nonzero difference there proves the entries differ.  Entries that agree at
+every point are then proved equal by ``cancel`` (rational functions) or ``simplify`` under a
+time budget; what neither proves nor refutes is *undecided* and the question goes to a human
+("needs-review"), never to a silent wrong.
+
+Before comparing, the student's symbols may be *read* through the assignment's aliases (paper
+notation: r for the half-width and R for the fingertip radius), accepted specialisations
+(link = 1; kb = kc = ka in Q2) are applied, and floats are rationalised.  Every one of these
+that was needed is reported.  A wrong answer is diagnosed against the generated mistake catalog
+and against structural relations to the right answer.
+"""
+
+from __future__ import annotations
+
+import random
+import signal
+import threading
+from dataclasses import dataclass, field
+from itertools import product
+from typing import Any
+
+import sympy as sp
+
+from autograder.assignment import Assignment, Part, Question
+from autograder.codec import CodecError, parse_text
+from autograder.expected import Expected
+
+POINTS = 3
+SIMPLIFY_BUDGET_S = 2.0
+FLOAT_TOLERANCE = sp.Rational(1, 10**12)
+MAX_READINGS = 64
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """The outcome of comparing two equally shaped matrices entry by entry."""
+
+    equal: bool | None  # None: undecided
+    differing: tuple[tuple[int, int], ...] = ()
+    undecided: tuple[tuple[int, int], ...] = ()
+    inexact: bool = False  # equal only within the float tolerance
+
+
+@dataclass(frozen=True)
+class EntryDiff:
+    row: int
+    col: int
+    got: Any
+    expected: Any
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """The judgement of one part of one question."""
+
+    qid: str
+    part: str
+    status: str  # correct | incorrect | needs-review | missing | error
+    credit: float = 0.0
+    mistakes: tuple[str, ...] = ()
+    details: tuple[str, ...] = ()  # sentences that refine the mistakes (factor, substitution)
+    notes: tuple[str, ...] = ()  # readings, specialisations, floats used to accept
+    reading: dict[str, str] = field(default_factory=dict)
+    diff: tuple[EntryDiff, ...] = ()
+    shape_problem: str | None = None
+
+
+# --------------------------------------------------------------------------- coercion
+
+def _as_matrix(value: Any) -> sp.ImmutableMatrix | None:
+    if isinstance(value, sp.MatrixBase):
+        return sp.ImmutableMatrix(value)
+    if isinstance(value, list) and value and all(isinstance(r, list) for r in value):
+        widths = {len(r) for r in value}
+        if len(widths) == 1 and all(isinstance(e, sp.Basic) for r in value for e in r):
+            return sp.ImmutableMatrix(value)
+    return None
+
+
+def coerce(kind: str, value: Any) -> Any:
+    """The student's value in the form a ``kind`` answer is compared in, or None."""
+    if isinstance(value, str):
+        try:
+            value = parse_text(value)
+        except CodecError:
+            return None
+    if kind == "matrix" or kind == "table":
+        matrix = _as_matrix(value)
+        if matrix is None:
+            return None
+        if kind == "table" and not all(e.is_Integer or isinstance(e, sp.logic.boolalg.BooleanAtom)
+                                       for e in matrix):
+            return None
+        return matrix
+    if kind == "radius":
+        if isinstance(value, list) and len(value) == 1:
+            value = value[0]
+        if isinstance(value, sp.Equality):
+            value = value.rhs if isinstance(value.lhs, sp.Symbol) else value.lhs - value.rhs
+        return value if isinstance(value, sp.Expr) else None
+    if kind == "integer":
+        if isinstance(value, sp.Integer):
+            return value
+        if isinstance(value, sp.Float) and value == int(value):
+            return sp.Integer(int(value))
+    return None
+
+
+def shape_words(value: Any) -> str:
+    """How a value looks, for a message like "expected a 6x6 matrix, found a 3x6 matrix"."""
+    if isinstance(value, sp.MatrixBase):
+        return f"a {value.rows}x{value.cols} matrix"
+    if isinstance(value, list):
+        return f"a list of {len(value)} items"
+    if isinstance(value, str):
+        return "text that is not an expression"
+    if isinstance(value, sp.Expr):
+        return "a single expression"
+    return "a value of another kind"
+
+
+EXPECTED_WORDS = {"matrix": "a 6x6 matrix", "radius": "an expression for r (or r = ...)",
+                  "table": "a matrix or nested list of integers", "integer": "an integer"}
+
+
+# --------------------------------------------------------------------------- equivalence
+
+def _has_float(expr: sp.Basic) -> bool:
+    return any(isinstance(a, sp.Float) for a in sp.preorder_traversal(expr))
+
+
+def rationalise(value: sp.Basic) -> sp.Basic:
+    """Replace each float by the simple rational within relative 1e-12 of it, if any."""
+    floats = {a for a in sp.preorder_traversal(value) if isinstance(a, sp.Float)}
+    swap = {}
+    for f in floats:
+        q = sp.Rational(str(f)).limit_denominator(10**9)
+        if abs(q - sp.Rational(str(f))) <= FLOAT_TOLERANCE * max(abs(q), 1):
+            swap[f] = q
+    return value.xreplace(swap) if swap else value
+
+
+def _random_points(symbols: set[sp.Symbol], seed: int) -> list[dict]:
+    rng = random.Random(seed)
+    ordered = sorted(symbols, key=lambda s: s.name)
+    return [{s: sp.Rational(rng.randint(10**5, 10**7), rng.randint(10**3, 10**4))
+             for s in ordered} for _ in range(POINTS)]
+
+
+def _numeric_zero(value: sp.Expr, scale: sp.Expr, inexact: bool) -> bool | None:
+    if value.has(sp.zoo, sp.nan, sp.oo, -sp.oo):
+        return None
+    if value.is_Rational:
+        return value == 0
+    number = sp.N(value, 40)
+    if not number.is_number:
+        return None
+    size = abs(sp.N(scale, 40))
+    if inexact:
+        return bool(abs(number) <= FLOAT_TOLERANCE * max(size, 1))
+    return bool(abs(number) < sp.Float(10) ** -30 * max(size, 1)) or False
+
+
+class _Budget(Exception):
+    pass
+
+
+def _prove_zero(diff: sp.Expr) -> bool | None:
+    """True if ``diff`` is provably 0, None if the proof ran out of time or tools."""
+    if diff.is_rational_function():
+        return sp.cancel(diff) == 0
+    if threading.current_thread() is not threading.main_thread():
+        return sp.simplify(diff) == 0 or None
+
+    def alarm(*_: Any) -> None:
+        raise _Budget
+
+    previous = signal.signal(signal.SIGALRM, alarm)
+    signal.setitimer(signal.ITIMER_REAL, SIMPLIFY_BUDGET_S)
+    try:
+        return True if sp.simplify(diff) == 0 else None
+    except _Budget:
+        return None
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def compare(got: sp.MatrixBase, want: sp.MatrixBase, *, seed: int = 0,
+            prove: bool = True) -> Comparison:
+    """Compare two matrices of one shape; ``prove=False`` trusts agreement at the points."""
+    inexact = _has_float(got)
+    symbols = set(got.free_symbols) | set(want.free_symbols)
+    points = _random_points(symbols, seed)
+    differing, undecided = [], []
+    for index, (g, e) in enumerate(zip(got, want)):
+        if g == e:
+            continue
+        diff = g - e
+        verdicts = []
+        for point in points:
+            verdicts.append(_numeric_zero(diff.xreplace(point), e.xreplace(point), inexact))
+            if verdicts[-1] is False:
+                break
+        where = divmod(index, want.cols)
+        if False in verdicts:
+            differing.append(where)
+        elif inexact or not prove:
+            continue
+        elif _prove_zero(diff) is not True:
+            undecided.append(where)
+    if differing:
+        return Comparison(False, tuple(differing), tuple(undecided), inexact)
+    if undecided:
+        return Comparison(None, (), tuple(undecided), inexact)
+    return Comparison(True, inexact=inexact)
+
+
+def matches(got: sp.MatrixBase, want: sp.MatrixBase, seed: int = 0) -> bool:
+    """Quick test of a relation (used for diagnosis): equal at the random points."""
+    return got.shape == want.shape and compare(got, want, seed=seed, prove=False).equal is True
+
+
+# --------------------------------------------------------------------------- readings
+
+def readings(student: set[str], reference: set[str],
+             aliases: dict[str, tuple[str, ...]]) -> list[dict[str, str]]:
+    """One-to-one maps of the student's symbol names onto reference names, most literal first.
+
+    Each student symbol may stand for itself or for any reference symbol whose alias list
+    holds its name.  Maps sending a symbol outside the reference (and its aliases' keys) are
+    only kept for the literal reading.
+    """
+    names = sorted(student)
+    options = []
+    for name in names:
+        choices = [name] if name in reference or name not in _alias_names(aliases) else []
+        choices += [ref for ref, alias in aliases.items() if name in alias and ref != name]
+        options.append(choices or [name])
+    found = []
+    for combo in product(*options):
+        if len(set(combo)) != len(combo):
+            continue
+        found.append(dict(zip(names, combo)))
+        if len(found) >= MAX_READINGS:
+            break
+    found.sort(key=lambda m: sum(k != v for k, v in m.items()))
+    return found
+
+
+def _alias_names(aliases: dict[str, tuple[str, ...]]) -> set[str]:
+    return {n for names in aliases.values() for n in names}
+
+
+def apply_reading(value: sp.MatrixBase, reading: dict[str, str]) -> sp.MatrixBase:
+    swap = {sp.Symbol(k): sp.Symbol(v) for k, v in reading.items() if k != v}
+    return value.xreplace(swap) if swap else value
+
+
+def specialise(got: sp.MatrixBase, want: sp.MatrixBase,
+               rules: tuple[tuple[str, str], ...]) -> tuple[sp.MatrixBase, sp.MatrixBase, list]:
+    """Apply each accepted specialisation ``s = v`` unless both sides keep ``s`` general."""
+    applied = []
+    for name, value in rules:
+        symbol = sp.Symbol(name)
+        in_got, in_want = symbol in got.free_symbols, symbol in want.free_symbols
+        if in_got and in_want or not (in_got or in_want):
+            continue
+        replacement = sp.Symbol(value) if value.isidentifier() else sp.Rational(value)
+        got, want = got.xreplace({symbol: replacement}), want.xreplace({symbol: replacement})
+        applied.append(f"{name} = {value}")
+    return got, want, applied
+
+
+# --------------------------------------------------------------------------- judging
+
+def _matrix_of(value: Any) -> sp.ImmutableMatrix:
+    return value if isinstance(value, sp.MatrixBase) else sp.ImmutableMatrix([[value]])
+
+
+def _reading_note(reading: dict[str, str]) -> list[str]:
+    moved = {k: v for k, v in reading.items() if k != v}
+    if not moved:
+        return []
+    return ["read " + ", ".join(f"{k} as {v}" for k, v in sorted(moved.items()))]
+
+
+def judge_part(value: Any, question: Question, part: Part, assignment: Assignment,
+               expected: Expected, *, seed: int = 0) -> Verdict:
+    """Judge one bound value against the reference answer of ``part``."""
+    want_raw = expected.answer(question.id, part.name)
+    got_raw = coerce(part.kind, value)
+    if got_raw is None:
+        return Verdict(question.id, part.name, "incorrect",
+                       shape_problem=f"expected {EXPECTED_WORDS[part.kind]}, "
+                                     f"found {shape_words(value)}")
+    if part.kind in ("table", "integer"):
+        return _judge_exact(got_raw, want_raw, question, part)
+    want = _matrix_of(want_raw)
+    got = _matrix_of(got_raw)
+    if got.shape != want.shape:
+        return Verdict(question.id, part.name, "incorrect",
+                       shape_problem=f"expected a {want.rows}x{want.cols} matrix, found "
+                                     f"{shape_words(got_raw)}")
+    # Floats are tried rationalised first (0.5 -> 1/2), then as they are, within 1e-12.
+    candidates = [(rationalise(got), "floats read as exact rationals (within 1e-12)")]
+    if _has_float(got):
+        candidates.append((got, "floats equal the exact answer within a relative 1e-12"))
+    student = {s.name for s in got.free_symbols}
+    known = set(expected.symbols) | {s.name for s in want.free_symbols}
+    undecided: Comparison | None = None
+    for reading in readings(student, known, assignment.aliases):
+        for candidate, float_note in candidates:
+            g, w, applied = specialise(apply_reading(candidate, reading), want,
+                                       question.specialisations)
+            result = compare(g, w, seed=seed)
+            if result.equal:
+                notes = _reading_note(reading) + [f"accepted {a}" for a in applied]
+                notes += [float_note] if _has_float(got) else []
+                return Verdict(question.id, part.name, "correct", 1.0, notes=tuple(notes),
+                               reading={k: v for k, v in reading.items() if k != v})
+            if result.equal is None and undecided is None:
+                undecided = result
+    if undecided is not None:
+        cells = ", ".join(f"({i + 1},{j + 1})" for i, j in undecided.undecided)
+        return Verdict(question.id, part.name, "needs-review",
+                       notes=(f"entries {cells} agree at random points but could not be "
+                              "proved equal in time; a person will check them",))
+    return diagnose(got, want, question, part, assignment, expected, seed=seed)
+
+
+def _primary(got: sp.MatrixBase, want: sp.MatrixBase, assignment: Assignment,
+             expected: Expected, question: Question) -> tuple[sp.MatrixBase, sp.MatrixBase,
+                                                              dict[str, str]]:
+    """The reading used to explain a wrong answer: the first that lands inside the
+    reference's symbols, else the literal one."""
+    student = {s.name for s in got.free_symbols}
+    known = set(expected.symbols) | {s.name for s in want.free_symbols}
+    options = readings(student, known, assignment.aliases)
+    best = next((r for r in options if set(r.values()) <= known), options[0])
+    g, w, _ = specialise(apply_reading(rationalise(got), best), want, question.specialisations)
+    return g, w, best
+
+
+def diagnose(got: sp.MatrixBase, want: sp.MatrixBase, question: Question, part: Part,
+             assignment: Assignment, expected: Expected, *, seed: int = 0) -> Verdict:
+    """Name what a wrong answer came from: catalog entries first, then structural relations."""
+    g, w, reading = _primary(got, want, assignment, expected, question)
+    codes: list[str] = []
+    details: list[str] = []
+
+    def add(*found: str) -> None:
+        codes.extend(c for c in found if c not in codes)
+
+    for entry in expected.catalog(question.id, part.name):
+        target = _matrix_of(entry.value)
+        target = specialise(g, target, question.specialisations)[1]
+        if matches(g, target, seed):
+            add(*entry.codes)
+    if matches(g, -w, seed):
+        add("sign-flipped")
+    if w != w.T and matches(g, w.T, seed):
+        add("transposed")
+    factor = _constant_factor(g, w)
+    if factor is not None:
+        add("scaled")
+        details.append(f"the factor is {factor}")
+    if not codes or "symbol-substitution" in codes:
+        swap = _substitution(g, w, expected)
+        if swap:
+            add("symbol-substitution")
+            details.append(f"{swap[1]} stands where {swap[0]} belongs")
+    missing = sorted(s.name for s in w.free_symbols - g.free_symbols)
+    if not codes and missing and (_has_float(got) or not g.free_symbols - w.free_symbols):
+        add("numeric-values")
+        details.append("missing symbols: " + ", ".join(missing))
+    credit = min((question.partial.get(c, 0.0) for c in codes), default=0.0) if codes else 0.0
+    comparison = compare(g, w, seed=seed, prove=False)
+    diff = tuple(EntryDiff(i, j, g[i, j], w[i, j]) for i, j in comparison.differing)
+    return Verdict(question.id, part.name, "incorrect", credit, tuple(codes), tuple(details),
+                   tuple(_reading_note(reading)),
+                   {k: v for k, v in reading.items() if k != v}, diff)
+
+
+def _constant_factor(got: sp.MatrixBase, want: sp.MatrixBase) -> sp.Expr | None:
+    for g, w in zip(got, want):
+        if w != 0 and g != 0:
+            factor = sp.cancel(g / w)
+            if factor.free_symbols or factor in (1, -1, 0) or not factor.is_number:
+                return None
+            return factor if matches(got, factor * want) else None
+    return None
+
+
+def _substitution(got: sp.MatrixBase, want: sp.MatrixBase,
+                  expected: Expected) -> tuple[str, str] | None:
+    pool = sorted({*expected.symbols, *(s.name for s in got.free_symbols)})
+    for old in sorted(s.name for s in want.free_symbols):
+        for new in pool:
+            if new != old and matches(got, want.xreplace({sp.Symbol(old): sp.Symbol(new)})):
+                return old, new
+    return None
+
+
+def _judge_exact(got: sp.MatrixBase | sp.Integer, want: Any, question: Question,
+                 part: Part) -> Verdict:
+    if part.kind == "integer":
+        status = "correct" if got == want else "incorrect"
+        return Verdict(question.id, part.name, status, 1.0 if status == "correct" else 0.0,
+                       diff=() if status == "correct" else (EntryDiff(0, 0, got, want),))
+    if got.shape != want.shape:
+        return Verdict(question.id, part.name, "incorrect",
+                       shape_problem=f"expected a {want.rows}x{want.cols} table, found "
+                                     f"{got.rows}x{got.cols}")
+    booleans = all(isinstance(e, sp.logic.boolalg.BooleanAtom) for e in got)
+    target = want.applyfunc(lambda c: sp.true if c >= 0 else sp.false) if booleans else want
+    diff = tuple(EntryDiff(i, j, got[i, j], target[i, j])
+                 for i in range(want.rows) for j in range(want.cols) if got[i, j] != target[i, j])
+    notes = ("read as a table of feasible (True) / infeasible (False)",) if booleans else ()
+    if not diff:
+        return Verdict(question.id, part.name, "correct", 1.0, notes=notes)
+    return Verdict(question.id, part.name, "incorrect", notes=notes, diff=diff)

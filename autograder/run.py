@@ -1,0 +1,379 @@
+"""Stage 1, run: execute each file of a submission in its own sandboxed child process.
+
+A submission is a .py file, a folder, or a .zip.  Each of its scripts runs in a fresh
+temporary copy of the submission (so helper modules and data files work, and one file cannot
+disturb another) as ``python -I -S autograder/child.py``: no stdin, a scrubbed environment,
+its own process group (killed whole afterwards), a time limit enforced twice (an alarm inside,
+a kill outside), memory and file-size limits, output kept up to a cap and the rest counted, and
+a ``sys.path`` that holds the standard library and the installed third-party packages but not
+the grader's own.  Values come back over a private pipe through :mod:`autograder.codec`.
+"""
+
+from __future__ import annotations
+
+import atexit
+import json
+import os
+import shutil
+import signal
+import site
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import zipfile
+from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path, PurePosixPath
+from typing import Any
+
+from autograder import codec
+from autograder.assignment import Limits
+
+CHILD = Path(__file__).with_name("child.py")
+GRADER_TOP_LEVEL = ("reference", "autograder", "assignment", "templates", "graspgrade",
+                    "__editable__")
+SKIP_DIRS = {"__pycache__", ".ipynb_checkpoints", ".git", "__MACOSX", ".venv", "venv"}
+MAX_SUBMISSION_BYTES = 64 * 1024 * 1024
+MAX_SUBMISSION_FILES = 2000
+KILL_GRACE_S = 3.0
+FILE_LIMIT_BYTES = 64 * 1024 * 1024
+
+
+@dataclass(frozen=True)
+class RunError:
+    """Something that went wrong with one file, in words a student can act on."""
+
+    file: str
+    kind: str  # syntax|exception|timeout|memory|output-limit|forbidden|invalid-notebook|unreadable
+    message: str
+    line: int | None = None
+
+
+@dataclass(frozen=True)
+class Value:
+    """One value a file left behind, decoded into a fresh sympy object."""
+
+    file: str
+    name: str
+    value: Any
+    cell: int | None = None
+
+
+@dataclass(frozen=True)
+class FileRun:
+    file: str
+    values: tuple[Value, ...]
+    errors: tuple[RunError, ...]
+    output: str
+    output_dropped: int
+    seconds: float
+
+
+@dataclass
+class Submission:
+    """The files of one submission, laid out in a private folder ``root``."""
+
+    name: str
+    root: Path
+    scripts: list[str]
+    problems: list[RunError] = field(default_factory=list)
+    _tmp: tempfile.TemporaryDirectory | None = None
+
+    def close(self) -> None:
+        if self._tmp is not None:
+            self._tmp.cleanup()
+            self._tmp = None
+
+
+@dataclass(frozen=True)
+class Capture:
+    """Everything the run stage learned about a submission."""
+
+    submission: str
+    runs: tuple[FileRun, ...]
+    problems: tuple[RunError, ...]
+
+    @property
+    def errors(self) -> list[RunError]:
+        return list(self.problems) + [e for run in self.runs for e in run.errors]
+
+    @property
+    def values(self) -> list[Value]:
+        return [v for run in self.runs for v in run.values]
+
+
+# --------------------------------------------------------------------------- collecting
+
+def _safe_parts(name: str) -> tuple[str, ...] | None:
+    path = PurePosixPath(name.replace("\\", "/"))
+    if path.is_absolute() or any(p in ("..", "") for p in path.parts):
+        return None
+    return path.parts
+
+
+def _visible(parts: tuple[str, ...]) -> bool:
+    return not any(p in SKIP_DIRS or p.startswith(".") for p in parts)
+
+
+def _copy_files(source: Path, dest: Path, problems: list[RunError]) -> None:
+    """Copy the regular files under ``source``; symlinks and oversized trees are refused."""
+    total = count = 0
+    for dirpath, dirnames, filenames in os.walk(source, followlinks=False):
+        rel_dir = Path(dirpath).relative_to(source)
+        dirnames[:] = sorted(d for d in dirnames if _visible((d,)))
+        for name in sorted(filenames):
+            src = Path(dirpath) / name
+            rel = rel_dir / name
+            if src.is_symlink() or not src.is_file() or not _visible((name,)):
+                if src.is_symlink():
+                    problems.append(RunError(str(rel), "unreadable",
+                                             "symbolic links are not followed; submit the file"))
+                continue
+            total += src.stat().st_size
+            count += 1
+            if total > MAX_SUBMISSION_BYTES or count > MAX_SUBMISSION_FILES:
+                problems.append(RunError(str(rel), "unreadable",
+                                         "the submission is too large; files from here on "
+                                         "were left out"))
+                return
+            (dest / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(src, dest / rel)
+
+
+def _extract_zip(archive: Path, dest: Path, problems: list[RunError]) -> None:
+    try:
+        with zipfile.ZipFile(archive) as zf:
+            total = 0
+            members = zf.infolist()
+            if len(members) > MAX_SUBMISSION_FILES:
+                raise zipfile.BadZipFile(f"it holds {len(members)} entries")
+            for info in members:
+                parts = _safe_parts(info.filename)
+                if info.is_dir():
+                    continue
+                if parts is None:
+                    problems.append(RunError(info.filename, "unreadable",
+                                             "paths outside the archive are not extracted"))
+                    continue
+                if not _visible(parts) or (info.external_attr >> 16) & 0o170000 == 0o120000:
+                    continue
+                total += info.file_size
+                if total > MAX_SUBMISSION_BYTES:
+                    raise zipfile.BadZipFile("it unpacks to more than 64 MB")
+                target = dest.joinpath(*parts)
+                target.parent.mkdir(parents=True, exist_ok=True)
+                with zf.open(info) as src, open(target, "wb") as out:
+                    shutil.copyfileobj(src, out, 1 << 20)
+    except (zipfile.BadZipFile, OSError, EOFError, NotImplementedError) as exc:
+        problems.append(RunError(archive.name, "unreadable", f"not a readable zip file: {exc}"))
+
+
+def _screen(root: Path, rel: str) -> RunError | None:
+    """Refuse files that cannot be Python source before starting a process for them."""
+    data = (root / rel).read_bytes()
+    if not data.strip():
+        return RunError(rel, "unreadable", "the file is empty")
+    if b"\x00" in data:
+        return RunError(rel, "unreadable", "this is not a text file (it contains binary data)")
+    return None
+
+
+def collect(path: Path) -> Submission:
+    """Lay out the submission at ``path`` (file, folder or .zip) in a private folder."""
+    path = Path(path)
+    tmp = tempfile.TemporaryDirectory(prefix="graspgrade-sub-")
+    root = Path(tmp.name)
+    problems: list[RunError] = []
+    if path.is_dir():
+        _copy_files(path, root, problems)
+    elif path.suffix.lower() == ".zip":
+        _extract_zip(path, root, problems)
+    elif path.is_file():
+        shutil.copyfile(path, root / path.name)
+    else:
+        problems.append(RunError(path.name, "unreadable", "no such file or folder"))
+    scripts = []
+    for file in sorted(root.rglob("*.py")):
+        rel = file.relative_to(root).as_posix()
+        if file.name.startswith("__"):
+            continue
+        problem = _screen(root, rel)
+        if problem:
+            problems.append(problem)
+        else:
+            scripts.append(rel)
+    if not scripts and not problems:
+        problems.append(RunError(path.name, "unreadable", "no Python files (.py) were found"))
+    return Submission(path.stem if path.suffix else path.name, root, scripts, problems, tmp)
+
+
+# --------------------------------------------------------------------------- the sandbox
+
+@lru_cache(maxsize=1)
+def sandbox_site() -> str:
+    """A folder of links to the installed third-party packages, minus the grader's own.
+
+    The child runs with ``-S`` (no site-packages, no .pth files) and gets this folder instead,
+    so sympy and friends import as usual while ``reference`` and ``autograder`` do not exist.
+    """
+    farm = Path(tempfile.mkdtemp(prefix="graspgrade-site-"))
+    atexit.register(shutil.rmtree, farm, True)
+    sources = [*site.getsitepackages(), site.getusersitepackages()]
+    for source in map(Path, sources):
+        if not source.is_dir():
+            continue
+        for entry in sorted(source.iterdir()):
+            name = entry.name
+            if name.endswith(".pth") or name.lower().startswith(GRADER_TOP_LEVEL):
+                continue
+            link = farm / name
+            if not link.exists():
+                link.symlink_to(entry)
+    return str(farm)
+
+
+def _environment(work: Path, tmp: Path) -> dict[str, str]:
+    env = {
+        "PATH": "/usr/local/bin:/usr/bin:/bin",
+        "HOME": str(work),
+        "TMPDIR": str(tmp),
+        "LANG": "C.UTF-8",
+        "LC_ALL": "C.UTF-8",
+        "PYTHONIOENCODING": "utf-8",
+        "PYTHONDONTWRITEBYTECODE": "1",
+        "PYTHONHASHSEED": "0",
+        "MPLBACKEND": "Agg",
+        "OMP_NUM_THREADS": "1",
+        "OPENBLAS_NUM_THREADS": "1",
+    }
+    for keep in ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE"):  # needed by numpy on some CPUs
+        if keep in os.environ:
+            env[keep] = os.environ[keep]
+    return env
+
+
+class _Drain(threading.Thread):
+    """Read a pipe to its end, keeping at most ``cap`` bytes and counting the rest."""
+
+    def __init__(self, stream, cap: int) -> None:
+        super().__init__(daemon=True)
+        self.stream, self.cap = stream, cap
+        self.kept = bytearray()
+        self.dropped = 0
+        self.start()
+
+    def run(self) -> None:
+        read = self.stream.read1 if hasattr(self.stream, "read1") else self.stream.read
+        while chunk := read(1 << 16):
+            room = self.cap - len(self.kept)
+            if room > 0:
+                self.kept += chunk[:room]
+            self.dropped += max(0, len(chunk) - max(room, 0))
+
+
+def _kill_group(pid: int) -> None:
+    try:
+        os.killpg(pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+
+
+def _decode_values(rel: str, trees: list[dict]) -> list[Value]:
+    values = []
+    for item in trees:
+        try:
+            values.append(Value(rel, str(item["name"])[:200], codec.decode(item["tree"])))
+        except (codec.CodecError, KeyError, TypeError, ValueError, RecursionError):
+            continue  # a value the grader cannot rebuild is not an answer
+    return values
+
+
+def run_script(submission: Submission, rel: str, limits: Limits) -> FileRun:
+    """Run one script of ``submission`` in the sandbox and report what it left behind."""
+    started = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="graspgrade-run-") as scratch:
+        work, tmp = Path(scratch) / "work", Path(scratch) / "tmp"
+        tmp.mkdir()
+        shutil.copytree(submission.root, work, symlinks=True)
+        read_end, write_end = os.pipe()
+        config = {
+            "file": rel,
+            "results_fd": write_end,
+            "time_limit": limits.time_s,
+            "memory_bytes": limits.memory_mb * 1024 * 1024,
+            "file_bytes": FILE_LIMIT_BYTES,
+            "site": sandbox_site(),
+            "codec": codec.__file__,
+        }
+        try:
+            proc = subprocess.Popen(
+                [sys.executable, "-I", "-S", str(CHILD), json.dumps(config)],
+                cwd=work, env=_environment(work, tmp), stdin=subprocess.DEVNULL,
+                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, pass_fds=(write_end,),
+                start_new_session=True,
+            )
+        finally:
+            os.close(write_end)
+        with os.fdopen(read_end, "rb") as results_pipe:
+            output = _Drain(proc.stdout, limits.output_kb * 1024)
+            results = _Drain(results_pipe, 64 * 1024 * 1024)
+            killed = False
+            try:
+                proc.wait(timeout=limits.time_s + KILL_GRACE_S)
+            except subprocess.TimeoutExpired:
+                killed = True
+            finally:
+                _kill_group(proc.pid)
+                proc.wait()
+            output.join(timeout=2)
+            results.join(timeout=2)
+        proc.stdout.close()
+    errors, values = _interpret(rel, proc.returncode, killed, bytes(results.kept), limits)
+    if output.dropped:
+        errors.append(RunError(rel, "output-limit",
+                               f"printed more than {limits.output_kb} KB; the first "
+                               f"{limits.output_kb} KB are kept and {output.dropped:,} bytes "
+                               "more were dropped"))
+    return FileRun(rel, tuple(values), tuple(errors),
+                   bytes(output.kept).decode("utf-8", "replace"), output.dropped,
+                   time.perf_counter() - started)
+
+
+def _interpret(rel: str, returncode: int, killed: bool, payload: bytes,
+               limits: Limits) -> tuple[list[RunError], list[Value]]:
+    if killed:
+        return [RunError(rel, "timeout", f"stopped after {limits.time_s:g} s without finishing, "
+                                         "and did not respond to the alarm")], []
+    try:
+        document = json.loads(payload)
+        trees, error = document["values"], document["error"]
+    except (ValueError, KeyError, TypeError):
+        if returncode and returncode < 0:
+            name = signal.Signals(-returncode).name if -returncode in signal.valid_signals() \
+                else str(-returncode)
+            kind = "memory" if -returncode in (signal.SIGKILL, signal.SIGSEGV) else "exception"
+            return [RunError(rel, kind, f"the process died with signal {name}"
+                             + (" (probably out of memory)" if kind == "memory" else ""))], []
+        return [RunError(rel, "exception", "the script ended the process before it could be "
+                                           f"read (exit status {returncode}), e.g. os._exit()")], []
+    errors = []
+    if isinstance(error, dict) and error.get("kind") in ("syntax", "exception", "timeout",
+                                                          "memory", "forbidden", "output-limit"):
+        line = error.get("line")
+        errors.append(RunError(rel, error["kind"], str(error.get("message", ""))[:20_000],
+                               line if isinstance(line, int) else None))
+    return errors, _decode_values(rel, trees if isinstance(trees, list) else [])
+
+
+def start_runs(submission: Submission, limits: Limits, pool: ThreadPoolExecutor
+               ) -> list[Future[FileRun]]:
+    """Start every script of ``submission``; the futures finish as the children do."""
+    return [pool.submit(run_script, submission, rel, limits) for rel in submission.scripts]
+
+
+def capture(submission: Submission, futures: list[Future[FileRun]]) -> Capture:
+    return Capture(submission.name, tuple(f.result() for f in futures),
+                   tuple(submission.problems))
