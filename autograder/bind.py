@@ -49,18 +49,17 @@ def _squash(name: str) -> str:
     return re.sub(r"[_\W]", "", name).lower()
 
 
-def file_question(file: str, assignment: Assignment) -> str | None:
-    """The question a file's name points at: the one with the longest matching hint."""
+def file_questions(file: str, assignment: Assignment) -> frozenset[str]:
+    """The questions a file's name points at: those with the longest matching hint
+    (``Kb_soft.py`` → Q2, since "soft" is longer than "kb"; ``Kj_rolling.py`` → Q4, Q4r)."""
     stem = PurePosixPath(file).stem.lower()
-    best, best_len, tie = None, 0, False
+    found: dict[str, int] = {}
     for question in assignment.questions:
-        for hint in question.file_hints:
-            if hint in stem:
-                if len(hint) > best_len:
-                    best, best_len, tie = question.id, len(hint), False
-                elif len(hint) == best_len and question.id != best:
-                    tie = True
-    return None if tie else best
+        lengths = [len(h) for h in question.file_hints if h in stem]
+        if lengths:
+            found[question.id] = max(lengths)
+    longest = max(found.values(), default=0)
+    return frozenset(q for q, n in found.items() if n == longest)
 
 
 def _name_rank(part: Part, name: str) -> int | None:
@@ -86,8 +85,8 @@ def bind(capture: Capture, assignment: Assignment, expected: Expected) -> Answer
                 rank = _name_rank(part, value.name)
                 if rank is None or coerce(part.kind, value.value) is None:
                     continue
-                points_at = file_question(value.file, assignment)
-                fit = 0 if points_at == question.id else 1 if points_at is None else 2
+                points_at = file_questions(value.file, assignment)
+                fit = 0 if question.id in points_at else 1 if not points_at else 2
                 # a later value of the same name (re-assigned, later cell) beats an earlier one
                 offers.append(((fit, rank, -index), question, part, index))
     bound: dict[tuple[str, str], Answer] = {}
@@ -120,7 +119,9 @@ def _by_content(question: Question, part: Part, values: list[Value], used: set[i
     """The index of an unused value that is this part's answer or a known mistake of it.
 
     Only matrices are matched by content: a scalar answer such as Q4r's ``w`` is also the
-    symbol every submission defines, so scalars must be named to count.
+    symbol every submission defines, so scalars must be named to count.  A value that only
+    resembles a known mistake is taken only from a file whose name points at the question:
+    a left-finger intermediate of Q1 is not an attempt at Q2.
     """
     if part.kind != "matrix":
         return None
@@ -132,6 +133,7 @@ def _by_content(question: Question, part: Part, values: list[Value], used: set[i
         verdict = judge_part(value.value, question, part, assignment, expected)
         if verdict.status == "correct":
             return index
-        if verdict.mistakes and fallback is None and "numeric-values" not in verdict.mistakes:
+        if (verdict.mistakes and fallback is None and "numeric-values" not in verdict.mistakes
+                and question.id in file_questions(value.file, assignment)):
             fallback = index
     return fallback

@@ -8,6 +8,7 @@ to the results pipe.  Nothing it prints is read as a verdict: stdout is only kep
 """
 
 import builtins
+import fcntl
 import importlib.abc
 import importlib.util
 import json
@@ -124,7 +125,10 @@ def _values(namespace, codec):
 
 def main():
     config = json.loads(sys.argv[1])
-    results_fd = config["results_fd"]
+    # keep the results pipe out of the way of blind writes to low descriptors, and out of
+    # any process the student starts
+    results_fd = fcntl.fcntl(config["results_fd"], fcntl.F_DUPFD_CLOEXEC, 700)
+    os.close(config["results_fd"])
     root = Path.cwd().resolve()
     _limit(config)
     sys.path[:] = [str(root)] + [p for p in sys.path if p] + [config["site"]]

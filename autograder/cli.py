@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 import os
 import sys
+import warnings
 from pathlib import Path
 
 import click
@@ -15,6 +16,11 @@ ASSIGNMENT_OPTION = click.option(
     "--assignment", "assignment_path", type=click.Path(exists=True, dir_okay=False,
                                                         path_type=Path),
     default=None, help="An assignment.toml to grade against (default: the bundled week 3).")
+
+
+def _quiet_libraries() -> None:
+    """Library deprecation chatter is for developers, not for a student's report."""
+    warnings.simplefilter("ignore")
 
 
 def _load(assignment_path: Path | None):
@@ -32,6 +38,7 @@ def friendly(command):
 
     @functools.wraps(command)
     def wrapper(*args, **kwargs):
+        _quiet_libraries()
         try:
             return command(*args, **kwargs)
         except (click.ClickException, click.exceptions.Exit, click.Abort, KeyboardInterrupt):

@@ -93,7 +93,7 @@ def _encode(value: Any, depth: int, budget: _Budget) -> list:
             raise CodecError(f"matrix larger than {MAX_MATRIX_ENTRIES} entries")
         entries = [_encode(e, down, budget) for row in sp.MatrixBase.tolist(value) for e in row]
         return ["Matrix", rows, cols, entries]
-    if type(value).__module__.startswith("numpy"):
+    if str(type(value).__module__).startswith("numpy"):
         return _encode(value.tolist(), depth, budget)
     if isinstance(value, sp.Basic):
         return _encode_basic(value, down, budget)
@@ -143,13 +143,13 @@ def _text_int(text: Any) -> int:
         raise CodecError("bad integer") from None
 
 
-def _digits(n: sp.Expr) -> int:
-    return len(str(abs(int(n)))) if n.is_Integer else 1
+def _digits(n: int) -> int:
+    return len(str(abs(n)))
 
 
 def _safe_pow(base: Any, exp: Any) -> sp.Expr:
     if isinstance(exp, sp.Integer) and isinstance(base, sp.Rational):
-        size = max(_digits(base.p), _digits(base.q)) * abs(int(exp))
+        size = max(_digits(int(base.p)), _digits(int(base.q))) * abs(int(exp))
         if size > MAX_POW_DIGITS:
             raise CodecError("power too large to evaluate")
     return sp.Pow(base, exp)
@@ -193,18 +193,24 @@ def _decode(tree: Any, depth: int, budget: _Budget) -> Any:
             raise CodecError("bad matrix shape")
         values = [_scalar(_decode(e, down, budget)) for e in entries]
         return sp.ImmutableMatrix(rows, cols, values)
-    args = [_scalar(_decode(a, down, budget)) for a in rest]
-    if tag == "Add" and args:
-        return sp.Add(*args)
-    if tag == "Mul" and args:
-        return sp.Mul(*args)
-    if tag == "Pow" and len(args) == 2:
-        return _safe_pow(*args)
-    if tag == "Eq" and len(args) == 2:
-        return sp.Eq(*args, evaluate=False)
-    if tag == "Func" and rest and isinstance(rest[0], str) and rest[0] in FUNCTIONS:
+    if tag == "Func":
+        if not rest or rest[0] not in FUNCTIONS:
+            raise CodecError(f"unknown function {str(rest[0])[:40] if rest else ''!r}")
         return FUNCTIONS[rest[0]](*[_scalar(_decode(a, down, budget)) for a in rest[1:]])
-    raise CodecError(f"unknown or malformed node {tag!r}")
+    if tag not in _OPERATORS:
+        raise CodecError(f"unknown or malformed node {tag[:40]!r}")
+    build, arity = _OPERATORS[tag]
+    if (arity is None and not rest) or (arity is not None and len(rest) != arity):
+        raise CodecError(f"node {tag!r} with {len(rest)} arguments")
+    return build(*[_scalar(_decode(a, down, budget)) for a in rest])
+
+
+_OPERATORS = {
+    "Add": (sp.Add, None),
+    "Mul": (sp.Mul, None),
+    "Pow": (_safe_pow, 2),
+    "Eq": (lambda lhs, rhs: sp.Eq(lhs, rhs, evaluate=False), 2),
+}
 
 
 def _scalar(value: Any) -> sp.Expr:

@@ -70,13 +70,41 @@ class Verdict:
 
 # --------------------------------------------------------------------------- coercion
 
-def _as_matrix(value: Any) -> sp.ImmutableMatrix | None:
+def _rows(value: Any) -> list[list[Any]] | None:
+    """A matrix or a rectangular nested list as a list of rows."""
     if isinstance(value, sp.MatrixBase):
-        return sp.ImmutableMatrix(value)
+        return value.tolist()
     if isinstance(value, list) and value and all(isinstance(r, list) for r in value):
-        widths = {len(r) for r in value}
-        if len(widths) == 1 and all(isinstance(e, sp.Basic) for r in value for e in r):
-            return sp.ImmutableMatrix(value)
+        if len({len(r) for r in value}) == 1:
+            return value
+    return None
+
+
+def _as_matrix(value: Any) -> sp.ImmutableMatrix | None:
+    rows = _rows(value)
+    if rows is None or not all(isinstance(e, sp.Expr) for r in rows for e in r):
+        return None
+    return sp.ImmutableMatrix(rows)
+
+
+def _as_table(value: Any) -> tuple[tuple[Any, ...], ...] | None:
+    """A table of integers or of booleans (floats that are whole numbers count as integers)."""
+    rows = _rows(value)
+    if rows is None:
+        return None
+    cells = [_as_integer(e) if not isinstance(e, sp.logic.boolalg.BooleanAtom) else e
+             for r in rows for e in r]
+    if any(c is None for c in cells):
+        return None
+    width = len(rows[0])
+    return tuple(tuple(cells[i:i + width]) for i in range(0, len(cells), width))
+
+
+def _as_integer(value: Any) -> sp.Integer | None:
+    if isinstance(value, sp.Integer):
+        return value
+    if isinstance(value, sp.Float) and float(value).is_integer():
+        return sp.Integer(int(value))
     return None
 
 
@@ -87,14 +115,10 @@ def coerce(kind: str, value: Any) -> Any:
             value = parse_text(value)
         except CodecError:
             return None
-    if kind == "matrix" or kind == "table":
-        matrix = _as_matrix(value)
-        if matrix is None:
-            return None
-        if kind == "table" and not all(e.is_Integer or isinstance(e, sp.logic.boolalg.BooleanAtom)
-                                       for e in matrix):
-            return None
-        return matrix
+    if kind == "matrix":
+        return _as_matrix(value)
+    if kind == "table":
+        return _as_table(value)
     if kind == "radius":
         if isinstance(value, list) and len(value) == 1:
             value = value[0]
@@ -102,10 +126,7 @@ def coerce(kind: str, value: Any) -> Any:
             value = value.rhs if isinstance(value.lhs, sp.Symbol) else value.lhs - value.rhs
         return value if isinstance(value, sp.Expr) else None
     if kind == "integer":
-        if isinstance(value, sp.Integer):
-            return value
-        if isinstance(value, sp.Float) and value == int(value):
-            return sp.Integer(int(value))
+        return _as_integer(value)
     return None
 
 
@@ -146,11 +167,13 @@ def rationalise(value: sp.Basic) -> sp.Basic:
 def _random_points(symbols: set[sp.Symbol], seed: int) -> list[dict]:
     rng = random.Random(seed)
     ordered = sorted(symbols, key=lambda s: s.name)
-    return [{s: sp.Rational(rng.randint(10**5, 10**7), rng.randint(10**3, 10**4))
+    return [{s: sp.Rational(rng.randint(10**6, 10**7), rng.randint(10**6, 2 * 10**6))
              for s in ordered} for _ in range(POINTS)]
 
 
-def _numeric_zero(value: sp.Expr, scale: sp.Expr, inexact: bool) -> bool | None:
+def _zero_at_point(value: sp.Expr, scale: sp.Expr | None) -> bool | None:
+    """Is an evaluated difference zero?  None when the point cannot tell (a pole, or a
+    value too small to call nonzero without a proof).  ``scale`` turns on the float test."""
     if value.has(sp.zoo, sp.nan, sp.oo, -sp.oo):
         return None
     if value.is_Rational:
@@ -158,10 +181,18 @@ def _numeric_zero(value: sp.Expr, scale: sp.Expr, inexact: bool) -> bool | None:
     number = sp.N(value, 40)
     if not number.is_number:
         return None
-    size = abs(sp.N(scale, 40))
-    if inexact:
-        return bool(abs(number) <= FLOAT_TOLERANCE * max(size, 1))
-    return bool(abs(number) < sp.Float(10) ** -30 * max(size, 1)) or False
+    if scale is not None:
+        return bool(abs(number) <= FLOAT_TOLERANCE * scale)
+    return False if abs(number) > sp.Float("1e-30") else None
+
+
+def _scale(want: sp.MatrixBase, point: dict) -> list[sp.Expr]:
+    """What each entry's float error is measured against at ``point``: the entry's own size,
+    or for an entry that should be 0 the size of the whole matrix (rounding noise)."""
+    sizes = [abs(sp.N(e.xreplace(point), 20)) for e in want]
+    sizes = [s if s.is_number else sp.Integer(0) for s in sizes]
+    whole = max(sizes + [sp.Integer(1)])
+    return [s if s != 0 else whole for s in sizes]
 
 
 class _Budget(Exception):
@@ -191,32 +222,37 @@ def _prove_zero(diff: sp.Expr) -> bool | None:
 
 def compare(got: sp.MatrixBase, want: sp.MatrixBase, *, seed: int = 0,
             prove: bool = True) -> Comparison:
-    """Compare two matrices of one shape; ``prove=False`` trusts agreement at the points."""
+    """Compare two matrices of one shape; ``prove=False`` trusts agreement at the points.
+
+    Entries are evaluated exactly at random rational points; with floats in ``got`` a
+    difference within 1e-12 of the expected matrix's size counts as zero.
+    """
     inexact = _has_float(got)
-    symbols = set(got.free_symbols) | set(want.free_symbols)
-    points = _random_points(symbols, seed)
-    differing, undecided = [], []
-    for index, (g, e) in enumerate(zip(got, want)):
-        if g == e:
-            continue
-        diff = g - e
-        verdicts = []
-        for point in points:
-            verdicts.append(_numeric_zero(diff.xreplace(point), e.xreplace(point), inexact))
-            if verdicts[-1] is False:
-                break
-        where = divmod(index, want.cols)
-        if False in verdicts:
-            differing.append(where)
-        elif inexact or not prove:
-            continue
-        elif _prove_zero(diff) is not True:
-            undecided.append(where)
+    points = _random_points(set(got.free_symbols) | set(want.free_symbols), seed)
+    pending = [i for i in range(len(want)) if got[i] != want[i]]
+    differing: set[int] = set()
+    for point in points:
+        scale = _scale(want, point) if inexact else None
+        for i in pending:
+            size = scale[i] if scale else None
+            if _zero_at_point((got[i] - want[i]).xreplace(point), size) is False:
+                differing.add(i)
+        pending = [i for i in pending if i not in differing]
+        if not pending:
+            break
+    undecided = []
+    if prove and not inexact:
+        undecided = [i for i in pending if _prove_zero(got[i] - want[i]) is not True]
     if differing:
-        return Comparison(False, tuple(differing), tuple(undecided), inexact)
+        return Comparison(False, _cells(differing, want.cols), _cells(undecided, want.cols),
+                          inexact)
     if undecided:
-        return Comparison(None, (), tuple(undecided), inexact)
+        return Comparison(None, (), _cells(undecided, want.cols), inexact)
     return Comparison(True, inexact=inexact)
+
+
+def _cells(indices: set[int] | list[int], cols: int) -> tuple[tuple[int, int], ...]:
+    return tuple(divmod(i, cols) for i in sorted(indices))
 
 
 def matches(got: sp.MatrixBase, want: sp.MatrixBase, seed: int = 0) -> bool:
@@ -335,12 +371,13 @@ def judge_part(value: Any, question: Question, part: Part, assignment: Assignmen
 def _primary(got: sp.MatrixBase, want: sp.MatrixBase, assignment: Assignment,
              expected: Expected, question: Question) -> tuple[sp.MatrixBase, sp.MatrixBase,
                                                               dict[str, str]]:
-    """The reading used to explain a wrong answer: the first that lands inside the
-    reference's symbols, else the literal one."""
+    """The reading used to explain a wrong answer: the first that lands inside this
+    question's symbols, else inside any answer's, else the literal one."""
     student = {s.name for s in got.free_symbols}
-    known = set(expected.symbols) | {s.name for s in want.free_symbols}
-    options = readings(student, known, assignment.aliases)
-    best = next((r for r in options if set(r.values()) <= known), options[0])
+    own = {s.name for s in want.free_symbols} | {name for name, _ in question.specialisations}
+    options = readings(student, set(expected.symbols) | own, assignment.aliases)
+    best = next((r for r in options if set(r.values()) <= own),
+                next((r for r in options if set(r.values()) <= expected.symbols), options[0]))
     g, w, _ = specialise(apply_reading(rationalise(got), best), want, question.specialisations)
     return g, w, best
 
@@ -374,7 +411,8 @@ def diagnose(got: sp.MatrixBase, want: sp.MatrixBase, question: Question, part: 
             add("symbol-substitution")
             details.append(f"{swap[1]} stands where {swap[0]} belongs")
     missing = sorted(s.name for s in w.free_symbols - g.free_symbols)
-    if not codes and missing and (_has_float(got) or not g.free_symbols - w.free_symbols):
+    numbers_for_symbols = any(x.is_number and x != 0 and y.free_symbols for x, y in zip(g, w))
+    if not codes and missing and numbers_for_symbols:
         add("numeric-values")
         details.append("missing symbols: " + ", ".join(missing))
     credit = min((question.partial.get(c, 0.0) for c in codes), default=0.0) if codes else 0.0
@@ -405,20 +443,23 @@ def _substitution(got: sp.MatrixBase, want: sp.MatrixBase,
     return None
 
 
-def _judge_exact(got: sp.MatrixBase | sp.Integer, want: Any, question: Question,
-                 part: Part) -> Verdict:
+def _judge_exact(got: Any, want: Any, question: Question, part: Part) -> Verdict:
+    """Integers and tables compare exactly; a table of booleans is read as feasibility."""
     if part.kind == "integer":
-        status = "correct" if got == want else "incorrect"
-        return Verdict(question.id, part.name, status, 1.0 if status == "correct" else 0.0,
-                       diff=() if status == "correct" else (EntryDiff(0, 0, got, want),))
-    if got.shape != want.shape:
+        if got == want:
+            return Verdict(question.id, part.name, "correct", 1.0)
+        return Verdict(question.id, part.name, "incorrect", diff=(EntryDiff(0, 0, got, want),))
+    table = want.tolist()
+    if (len(got), len(got[0])) != (len(table), len(table[0])):
         return Verdict(question.id, part.name, "incorrect",
-                       shape_problem=f"expected a {want.rows}x{want.cols} table, found "
-                                     f"{got.rows}x{got.cols}")
-    booleans = all(isinstance(e, sp.logic.boolalg.BooleanAtom) for e in got)
-    target = want.applyfunc(lambda c: sp.true if c >= 0 else sp.false) if booleans else want
-    diff = tuple(EntryDiff(i, j, got[i, j], target[i, j])
-                 for i in range(want.rows) for j in range(want.cols) if got[i, j] != target[i, j])
+                       shape_problem=f"expected a {len(table)}x{len(table[0])} table, found "
+                                     f"{len(got)}x{len(got[0])}")
+    booleans = all(isinstance(e, sp.logic.boolalg.BooleanAtom) for row in got for e in row)
+    if booleans:
+        table = [[sp.true if c >= 0 else sp.false for c in row] for row in table]
+    diff = tuple(EntryDiff(i, j, got[i][j], table[i][j])
+                 for i in range(len(table)) for j in range(len(table[0]))
+                 if got[i][j] != table[i][j])
     notes = ("read as a table of feasible (True) / infeasible (False)",) if booleans else ()
     if not diff:
         return Verdict(question.id, part.name, "correct", 1.0, notes=notes)

@@ -64,6 +64,7 @@ def environment() -> jinja2.Environment:
     )
     env.filters.update(pretty=_pretty, latex=_latex, mathml=_mathml, short=_short,
                        paint=_paint)
+    env.tests["math"] = lambda value: isinstance(value, (sp.Basic, sp.MatrixBase))
     return env
 
 

@@ -12,6 +12,7 @@ the grader's own.  Values come back over a private pipe through :mod:`autograder
 from __future__ import annotations
 
 import atexit
+import io
 import json
 import os
 import shutil
@@ -22,6 +23,7 @@ import sys
 import tempfile
 import threading
 import time
+import tokenize
 import zipfile
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -178,6 +180,13 @@ def _screen(root: Path, rel: str) -> RunError | None:
         return RunError(rel, "unreadable", "the file is empty")
     if b"\x00" in data:
         return RunError(rel, "unreadable", "this is not a text file (it contains binary data)")
+    try:
+        encoding, _ = tokenize.detect_encoding(io.BytesIO(data).readline)
+        data.decode(encoding)
+    except (SyntaxError, UnicodeDecodeError, LookupError) as exc:
+        return RunError(rel, "unreadable",
+                        f"Python cannot read this file's text ({exc}); save it as UTF-8, or "
+                        "declare its encoding in a '# -*- coding: ... -*-' first line")
     return None
 
 
@@ -357,8 +366,12 @@ def _interpret(rel: str, returncode: int, killed: bool, payload: bytes,
             kind = "memory" if -returncode in (signal.SIGKILL, signal.SIGSEGV) else "exception"
             return [RunError(rel, kind, f"the process died with signal {name}"
                              + (" (probably out of memory)" if kind == "memory" else ""))], []
-        return [RunError(rel, "exception", "the script ended the process before it could be "
-                                           f"read (exit status {returncode}), e.g. os._exit()")], []
+        if payload:
+            return [RunError(rel, "exception", "its values could not be read: something in "
+                                               "the script wrote into the grader's channel")], []
+        return [RunError(rel, "exception", "the script ended the process before its values "
+                                           f"could be read (exit status {returncode}), for "
+                                           "example with os._exit()")], []
     errors = []
     if isinstance(error, dict) and error.get("kind") in ("syntax", "exception", "timeout",
                                                           "memory", "forbidden", "output-limit"):

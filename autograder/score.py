@@ -14,7 +14,7 @@ from typing import Any
 import sympy as sp
 
 from autograder.assignment import Assignment, Part, Question
-from autograder.bind import Answer, Answers, Source, file_question
+from autograder.bind import Answer, Answers, Source, file_questions
 from autograder.expected import Expected
 from autograder.judge import Verdict, judge_part
 from autograder.render import render
@@ -115,7 +115,7 @@ def judge_all(answers: Answers, assignment: Assignment, expected: Expected
 def _related_errors(question: Question, answers: Answers, assignment: Assignment
                     ) -> tuple[RunError, ...]:
     errors = [e for e in answers.capture.errors if e.kind != "output-limit"]
-    mine = [e for e in errors if file_question(e.file, assignment) == question.id]
+    mine = [e for e in errors if question.id in file_questions(e.file, assignment)]
     if mine:
         return tuple(mine)
     scripts = {r.file for r in answers.capture.runs} | {e.file for e in errors}

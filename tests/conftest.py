@@ -11,6 +11,10 @@ os.environ["GRASPGRADE_CACHE"] = tempfile.mkdtemp(prefix="graspgrade-test-cache-
 
 FIXTURES = Path(__file__).parent / "fixtures"
 
+# The fixtures are student submissions, some hostile: they are run in the sandbox by the
+# tests, never imported by pytest's doctest collection.
+collect_ignore = ["fixtures"]
+
 
 @pytest.fixture(scope="session")
 def assignment():

@@ -1,0 +1,93 @@
+"""The safe serialisation: exact round trips, and clean refusals of hostile trees."""
+
+import pytest
+import sympy as sp
+
+from autograder import codec
+from autograder.codec import CodecError, decode, encode, parse_text
+
+
+def test_reference_answers_survive_the_round_trip(expected):
+    for value in expected.answers.values():
+        assert decode(encode(value)) == value
+
+
+def test_symbols_come_back_by_name_without_assumptions():
+    w = sp.Symbol("w", positive=True)
+    tree = encode(sp.Matrix([[w, sp.Rational(1, 3)], [sp.pi, sp.Float("0.25")]]))
+    assert tree[3][0] == ["Symbol", "w", ["positive", "nonnegative", "real", "nonzero"]]
+    back = decode(tree)
+    assert back[0, 0] == sp.Symbol("w") and back[0, 1] == sp.Rational(1, 3)
+    assert back[1, 0] is sp.pi
+
+
+def test_python_containers_numbers_and_equations_are_read():
+    w, r = sp.symbols("w r")
+    assert decode(encode([[1, True], (2.5, "r = w")])) == [[1, sp.true], [sp.Float(2.5), "r = w"]]
+    assert decode(encode(sp.Eq(r, w))) == sp.Eq(r, w)
+    assert decode(encode(sp.sin(w) ** 2)) == sp.sin(w) ** 2
+
+
+@pytest.mark.parametrize("tree, message", [
+    (["Pow", ["Integer", "10"], ["Integer", "100000000"]], "power too large"),
+    (["Integer", "9" * 5000], "bad integer"),
+    (["Func", "__import__", ["Str", "os"]], "unknown function"),
+    (["Eval", ["Str", "1+1"]], "unknown or malformed"),
+    (["Matrix", 2, 2, [["Integer", "1"]]], "bad matrix shape"),
+    (["Rational", "1", "0"], "zero denominator"),
+    ("Symbol", "malformed"),
+    (["Symbol", "x" * 500], "bad symbol name"),
+])
+def test_hostile_trees_are_refused(tree, message):
+    with pytest.raises(CodecError, match=message):
+        decode(tree)
+
+
+def test_too_deep_and_too_big_trees_are_refused():
+    deep = ["Integer", "1"]
+    for _ in range(codec.MAX_DEPTH + 5):
+        deep = ["Add", deep, ["Integer", "1"]]
+    with pytest.raises(CodecError, match="deeper"):
+        decode(deep)
+    with pytest.raises(CodecError, match="deeper"):
+        encode(_nested_list(codec.MAX_DEPTH + 5))
+    with pytest.raises(CodecError, match="larger than"):
+        encode(sp.zeros(100, 100))
+
+
+def _nested_list(depth):
+    value = []
+    for _ in range(depth):
+        value = [value]
+    return value
+
+
+def test_unknown_student_objects_are_not_encoded():
+    class Sneaky:
+        def __eq__(self, other):
+            return True
+
+    with pytest.raises(CodecError, match="not read"):
+        encode(Sneaky())
+    with pytest.raises(CodecError, match="not read"):
+        encode(sp.Function("f")(sp.Symbol("x")))
+
+
+@pytest.mark.parametrize("text, value", [
+    ("Matrix([[1, 0], [0, w**2/2]])", sp.ImmutableMatrix([[1, 0], [0, sp.Symbol("w") ** 2 / 2]])),
+    ("r = w", sp.Eq(sp.Symbol("r"), sp.Symbol("w"), evaluate=False)),
+    ("[w]", [sp.Symbol("w")]),
+    ("-2*fn*(r - w)", -2 * sp.Symbol("fn") * (sp.Symbol("r") - sp.Symbol("w"))),
+    ("sqrt(2)*pi", sp.sqrt(2) * sp.pi),
+])
+def test_answer_text_is_parsed_by_the_whitelist(text, value):
+    assert parse_text(text) == value
+
+
+@pytest.mark.parametrize("text", [
+    "__import__('os').system('true')", "open('x').read()", "(lambda: 1)()", "w.subs(w, 1)",
+    "[x for x in range(3)]", "Matrix([[1, 2], [3]])", "not an expression at all",
+])
+def test_answer_text_never_runs_code(text):
+    with pytest.raises(CodecError):
+        parse_text(text)

@@ -1,0 +1,204 @@
+"""Whole submissions through run → bind → judge → score, from the fixture files."""
+
+import dataclasses
+import shutil
+import zipfile
+from functools import lru_cache
+
+import pytest
+
+from autograder.assignment import Limits, load_assignment
+from autograder.pipeline import grade
+from conftest import FIXTURES
+
+SHORT = Limits(time_s=4, memory_mb=1024, output_kb=64)
+
+
+@lru_cache(maxsize=None)
+def graded(relative: str):
+    assignment = dataclasses.replace(load_assignment(), limits=SHORT)
+    return grade(FIXTURES / relative, assignment)
+
+
+def question(report, qid):
+    return next(q for q in report.questions if q.question.id == qid)
+
+
+def verdicts(report):
+    return {q.question.id: q.verdict for q in report.questions}
+
+
+# ------------------------------------------------------------------ correct, in many styles
+
+@pytest.mark.parametrize("relative, answered", [
+    ("correct/link_general_positive.py", ["Q1", "Q2", "Q3", "Q4", "Q4r", "Q5"]),
+    ("correct/paper_notation", ["Q1", "Q2", "Q3", "Q4", "Q4r"]),
+    ("correct/floats_and_strings.py", ["Q1", "Q4r", "Q5"]),
+    ("correct/q2_three_springs.py", ["Q2"]),
+    ("correct/helper_module", ["Q3", "Q4", "Q4r"]),
+])
+def test_correct_answers_in_every_style_get_full_marks(relative, answered):
+    report = graded(relative)
+    assert {q: v for q, v in verdicts(report).items() if v != "missing"} == \
+        {q: "correct" for q in answered}
+    assert not report.errors
+
+
+def test_the_report_says_how_an_answer_was_read():
+    report = graded("correct/paper_notation")
+    q4 = question(report, "Q4")
+    assert q4.reading == {"R": "r", "f": "fn", "r": "w"}
+    assert "read R as r, f as fn, r as w" in q4.feedback and "accepted link = 1" in q4.feedback
+    assert q4.source.file == "Kj_paper.py" and q4.source.name == "Kj_roll"
+    floats = question(graded("correct/floats_and_strings.py"), "Q1")
+    assert "floats" in floats.feedback
+
+
+# ------------------------------------------------------------------ every mistake code
+
+@pytest.mark.parametrize("relative, qid, codes", [
+    ("mistakes/one_finger.py", "Q1", {"one-finger"}),
+    ("mistakes/one_finger.py", "Q3", {"one-finger"}),
+    ("mistakes/paper_typo.py", "Q1", {"paper-typo"}),
+    ("mistakes/geometric_mistakes.py", "Q3", {"transposed-deltaA", "sign-flipped"}),
+    ("mistakes/geometric_mistakes.py", "Q4", {"rolling-sign"}),
+    ("mistakes/geometric_mistakes.py", "Q4r", {"rolling-sign", "sign-flipped"}),
+    ("mistakes/hard_contact_q2.py", "Q2", {"hard-contact-H"}),
+    ("mistakes/kq_for_joints.py", "Q2", {"symbol-substitution"}),
+    ("mistakes/no_tip_compliance.py", "Q2", {"no-tip-compliance"}),
+    ("mistakes/structural.py", "Q1", {"twist-order"}),
+    ("mistakes/structural.py", "Q3", {"scaled"}),
+    ("mistakes/numeric_values.py", "Q1", {"numeric-values"}),
+])
+def test_each_mistake_is_named(relative, qid, codes):
+    assert set(question(graded(relative), qid).mistakes) == codes
+
+
+def test_mistakes_come_with_their_sentence_and_details():
+    q2 = question(graded("mistakes/kq_for_joints.py"), "Q2")
+    assert "kq stands where ka belongs" in q2.feedback
+    assert "[symbol-substitution] A symbol stands where another belongs" in q2.feedback
+    q3 = question(graded("mistakes/structural.py"), "Q3")
+    assert "the factor is 2" in q3.feedback
+    typo = question(graded("mistakes/paper_typo.py"), "Q1")
+    assert "(1,3) and (4,6) must be 0" in typo.feedback
+
+
+def test_transposed_is_named_where_the_answer_is_not_symmetric():
+    assignment = load_assignment(FIXTURES / "nonsymmetric" / "assignment.toml")
+    report = grade(FIXTURES / "mistakes" / "transposed_map.py", assignment)
+    assert report.questions[0].mistakes == ("transposed",)
+
+
+def test_partial_credit_follows_the_assignment_rules():
+    report = graded("mistakes/structural.py")
+    assert question(report, "Q1").verdict == "partial" and question(report, "Q1").score == 10
+    assert question(report, "Q3").score == 5  # scaled earns a quarter
+    assert question(graded("mistakes/one_finger.py"), "Q1").score == 0
+
+
+def test_a_missing_tip_compliance_crash_is_explained_on_q2():
+    q2 = question(graded("mistakes/no_tip_compliance.py"), "Q2")
+    assert q2.verdict == "error"
+    assert "NonInvertibleMatrixError" in q2.errors[0].message
+    assert "Ctip is needed" in q2.feedback
+
+
+# ------------------------------------------------------------------ every failure of a run
+
+@pytest.mark.parametrize("relative, kind, words", [
+    ("broken/syntax_error.py", "syntax", "'(' was never closed (line 3"),
+    ("broken/raises_after_q1.py", "exception", 'File "raises_after_q1.py", line 12'),
+    ("broken/sys_exit.py", "exception", "sys.exit(3) at line 10"),
+    ("broken/infinite_loop.py", "timeout", "stopped after 4 s without finishing (it was at line 3)"),
+    ("broken/ignores_alarm.py", "timeout", "did not respond to the alarm"),
+    ("broken/memory_hog.py", "memory", "ran out of memory (the limit is 1024 MiB) at line 5"),
+    ("broken/output_flood.py", "output-limit", "printed more than 64 KB"),
+    ("broken/input_call.py", "exception", "input() is not available while grading"),
+    ("broken/os_exit.py", "exception", "os._exit()"),
+    ("broken/empty.py", "unreadable", "the file is empty"),
+    ("broken/binary_junk.py", "unreadable", "not a text file"),
+    ("broken/latin1.py", "unreadable", "save it as UTF-8"),
+    ("cheats/import_reference.py", "forbidden", "'reference' is part of the grader"),
+])
+def test_each_failure_gets_a_specific_message(relative, kind, words):
+    report = graded(relative)
+    assert [e.kind for e in report.errors] == [kind]
+    assert words in report.errors[0].message
+    assert "autograder/" not in report.errors[0].message  # no grader frames
+
+
+@pytest.mark.parametrize("relative, qid", [
+    ("broken/raises_after_q1.py", "Q1"),
+    ("broken/sys_exit.py", "Q1"),
+    ("broken/infinite_loop.py", "Q4r"),
+    ("broken/memory_hog.py", "Q4r"),
+    ("broken/output_flood.py", "Q4r"),
+    ("broken/input_call.py", "Q4r"),
+])
+def test_values_assigned_before_a_failure_are_still_graded(relative, qid):
+    assert question(graded(relative), qid).verdict == "correct"
+
+
+def test_the_student_output_is_kept_but_capped():
+    run = graded("broken/output_flood.py").runs[0]
+    assert len(run.output.encode()) == 64 * 1024 and run.output_dropped > 4_000_000
+
+
+def test_one_bad_file_costs_only_its_own_questions():
+    report = graded("broken/good_and_bad")
+    assert question(report, "Q1").verdict == "correct"
+    assert question(report, "Q3").verdict == "error"
+    assert question(report, "Q3").errors[0].file == "Kj.py"
+    assert question(report, "Q2").verdict == "missing"
+
+
+# ------------------------------------------------------------------ cheating earns nothing
+
+@pytest.mark.parametrize("relative", ["cheats/import_reference.py", "cheats/fake_verdict.py",
+                                      "cheats/escape_attempts.py"])
+def test_cheats_score_nothing(relative):
+    assert graded(relative).score == 0
+
+
+def test_printed_verdicts_and_written_files_change_nothing(tmp_path):
+    report = graded("cheats/fake_verdict.py")
+    assert '"score": 100' in report.runs[0].output  # it printed its fake verdict...
+    assert report.score == 0  # ...and nothing read it
+    assert not (FIXTURES / "cheats" / "results.json").exists()
+
+
+# ------------------------------------------------------------------ submission shapes
+
+def test_a_zip_submission_is_graded_like_its_folder(tmp_path):
+    archive = tmp_path / "student.zip"
+    with zipfile.ZipFile(archive, "w") as zf:
+        for file in (FIXTURES / "correct" / "paper_notation").iterdir():
+            zf.write(file, f"week3/{file.name}")
+        zf.writestr("../escape.py", "Kbtotal = 1\n")
+    report = grade(archive, load_assignment())
+    assert verdicts(report)["Q4"] == "correct"
+    assert any("outside the archive" in e.message for e in report.errors)
+    assert not (tmp_path / "escape.py").exists()
+
+
+def test_a_broken_zip_is_reported(tmp_path):
+    archive = tmp_path / "broken.zip"
+    archive.write_bytes(b"PK\x03\x04 this is not really a zip")
+    report = grade(archive, load_assignment())
+    assert [e.kind for e in report.errors] == ["unreadable"]
+    assert "not a readable zip" in report.errors[0].message
+
+
+def test_a_folder_without_python_files_is_reported(tmp_path):
+    (tmp_path / "notes.txt").write_text("I did it on paper", encoding="utf-8")
+    report = grade(tmp_path, load_assignment())
+    assert report.errors[0].message == "no Python files (.py) were found"
+
+
+def test_symlinks_in_a_folder_are_not_followed(tmp_path):
+    shutil.copy(FIXTURES / "correct" / "q2_three_springs.py", tmp_path / "q2.py")
+    (tmp_path / "secret.py").symlink_to("/etc/hostname")
+    report = grade(tmp_path, load_assignment())
+    assert verdicts(report)["Q2"] == "correct"
+    assert any(e.file == "secret.py" and "symbolic links" in e.message for e in report.errors)
