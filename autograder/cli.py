@@ -92,13 +92,14 @@ def grade(path: Path, fmt: str, out: Path | None, reveal: bool | None,
 
     Exit status is 0 whenever grading ran, whatever the score.
     """
-    from autograder.expected import write_atomically
+    from autograder.storage import write_atomically
     from autograder.pipeline import grade as run_pipeline
-    from autograder.render import render_report
 
     assignment = _load(assignment_path)
     report = run_pipeline(path, assignment,
                           reveal=assignment.reveal if reveal is None else reveal)
+    from autograder.render import render_report  # after the run: it imports sympy
+
     if out is None:
         click.echo(render_report(report, fmt, color=fmt == "text" and _colour()), nl=False)
     else:
@@ -117,9 +118,10 @@ def check(path: Path, assignment_path: Path | None) -> None:
     like -- never the expected answers themselves.
     """
     from autograder.pipeline import grade as run_pipeline
-    from autograder.render import render_report
 
     report = run_pipeline(path, _load(assignment_path), reveal=False)
+    from autograder.render import render_report  # after the run: it imports sympy
+
     click.echo(render_report(report, "text", color=_colour(), self_check=True), nl=False)
 
 
@@ -183,5 +185,22 @@ def fingers(contact: str, coupling: str, max_fingers: int, fmt: str) -> None:
     click.echo(fingers_listing(contact, coupling, max_fingers, fmt), nl=False)
 
 
+def entry() -> None:
+    """The console script: run the command, flush, and leave without tearing sympy down.
+
+    Python spends about 0.1 s dismantling sympy's module graph at exit, longer than the
+    grading after a short script; every file is closed and every temporary folder is gone by
+    the time a command returns, so skipping that teardown loses nothing.
+    """
+    try:
+        main()
+        code = 0
+    except SystemExit as stop:
+        code = stop.code if isinstance(stop.code, int) else (0 if stop.code is None else 1)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

@@ -6,7 +6,8 @@ from importlib import resources
 from pathlib import Path
 
 from autograder.assignment import load_assignment
-from autograder.expected import load_expected, write_atomically
+from autograder.storage import write_atomically
+from autograder.expected import load_expected
 from autograder.pipeline import grade
 from autograder.render import render, render_report
 

@@ -15,8 +15,6 @@ import hashlib
 import importlib
 import inspect
 import json
-import os
-import tempfile
 from dataclasses import dataclass, fields, replace
 from functools import cached_property
 from itertools import combinations
@@ -28,6 +26,7 @@ import sympy as sp
 import reference
 from autograder import __version__, codec
 from autograder.assignment import Assignment, Part
+from autograder.storage import cache_dir, write_atomically
 
 
 @dataclass(frozen=True)
@@ -142,27 +141,6 @@ def cache_key(assignment: Assignment) -> str:
         digest.update(path.name.encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()[:20]
-
-
-def cache_dir() -> Path:
-    """``$GRASPGRADE_CACHE``, else ``$XDG_CACHE_HOME/graspgrade``, else ``~/.cache/graspgrade``."""
-    if os.environ.get("GRASPGRADE_CACHE"):
-        return Path(os.environ["GRASPGRADE_CACHE"])
-    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-    return Path(base) / "graspgrade"
-
-
-def write_atomically(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` so that a reader sees the old file or the new, never half."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as out:
-            out.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def build_cache(assignment: Assignment) -> dict:

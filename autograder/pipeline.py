@@ -1,7 +1,8 @@
 """The pipeline, end to end: run → bind → judge → score (render is the caller's choice).
 
-The children are started before the reference cache is loaded, so a submission's scripts
-import sympy in their processes while the grader imports it and loads the cache in its own.
+Latency matters here: importing sympy takes about 0.3 s, as long again as a short
+submission's own run.  So this module imports only the run stage at the top, starts the
+children, and imports the sympy-based stages and loads the reference cache while they run.
 """
 
 from __future__ import annotations
@@ -9,12 +10,14 @@ from __future__ import annotations
 import os
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from autograder.assignment import Assignment
-from autograder.bind import bind
-from autograder.expected import Expected, load_expected
 from autograder.run import capture, collect, start_runs
-from autograder.score import Report, judge_all, score
+
+if TYPE_CHECKING:
+    from autograder.expected import Expected
+    from autograder.score import Report
 
 
 def default_jobs() -> int:
@@ -23,12 +26,18 @@ def default_jobs() -> int:
 
 
 def grade(path: Path, assignment: Assignment, *, reveal: bool = False,
-          expected: Expected | None = None, jobs: int | None = None) -> Report:
+          expected: "Expected | None" = None, jobs: int | None = None) -> "Report":
     """Grade the submission at ``path`` (a .py, a folder or a .zip)."""
+    jobs = jobs or default_jobs()
     submission = collect(path)
     try:
-        with ThreadPoolExecutor(jobs or default_jobs()) as pool:
-            futures = start_runs(submission, assignment.limits, pool)
+        with ThreadPoolExecutor(jobs) as pool:
+            futures = start_runs(submission, assignment.limits, pool, jobs)
+            # while the children run: the stages that need sympy, and the reference cache
+            from autograder.bind import bind
+            from autograder.expected import load_expected
+            from autograder.score import judge_all, score
+
             expected = expected or load_expected(assignment)
             captured = capture(submission, futures)
     finally:

@@ -11,7 +11,7 @@ the grader's own.  Values come back over a private pipe through :mod:`autograder
 
 from __future__ import annotations
 
-import atexit
+import hashlib
 import io
 import json
 import os
@@ -31,10 +31,13 @@ from functools import lru_cache
 from pathlib import Path, PurePosixPath
 from typing import Any
 
-from autograder import codec
 from autograder.assignment import Limits
+from autograder.storage import cache_dir
 
 CHILD = Path(__file__).with_name("child.py")
+CODEC = Path(__file__).with_name("codec.py")
+"""The child loads the codec by path; the grader imports it only when values come back, so
+that starting the children never waits for sympy to import here."""
 GRADER_TOP_LEVEL = ("reference", "autograder", "assignment", "templates", "graspgrade",
                     "__editable__")
 SKIP_DIRS = {"__pycache__", ".ipynb_checkpoints", ".git", "__MACOSX", ".venv", "venv"}
@@ -227,21 +230,32 @@ def sandbox_site() -> str:
 
     The child runs with ``-S`` (no site-packages, no .pth files) and gets this folder instead,
     so sympy and friends import as usual while ``reference`` and ``autograder`` do not exist.
+    It is kept in the cache, named by a hash of what it links to, so it is built once per
+    set of installed packages and never needs cleaning up.
     """
-    farm = Path(tempfile.mkdtemp(prefix="graspgrade-site-"))
-    atexit.register(shutil.rmtree, farm, True)
-    sources = [*site.getsitepackages(), site.getusersitepackages()]
-    for source in map(Path, sources):
-        if not source.is_dir():
-            continue
-        for entry in sorted(source.iterdir()):
-            name = entry.name
-            if name.endswith(".pth") or name.lower().startswith(GRADER_TOP_LEVEL):
-                continue
-            link = farm / name
-            if not link.exists():
-                link.symlink_to(entry)
+    entries = []
+    for source in map(Path, [*site.getsitepackages(), site.getusersitepackages()]):
+        if source.is_dir():
+            entries += [e for e in sorted(source.iterdir())
+                        if not e.name.endswith(".pth")
+                        and not e.name.lower().startswith(GRADER_TOP_LEVEL)]
+    digest = hashlib.sha256("\n".join(map(str, entries)).encode()).hexdigest()[:16]
+    farm = cache_dir() / f"site-{digest}"
+    if not farm.is_dir():
+        building = Path(tempfile.mkdtemp(prefix=".site-", dir=_ensure(cache_dir())))
+        for entry in entries:
+            if not (building / entry.name).exists():
+                (building / entry.name).symlink_to(entry)
+        try:
+            building.rename(farm)
+        except OSError:  # another grader built it first
+            shutil.rmtree(building, ignore_errors=True)
     return str(farm)
+
+
+def _ensure(directory: Path) -> Path:
+    directory.mkdir(parents=True, exist_ok=True)
+    return directory
 
 
 def _environment(work: Path, tmp: Path) -> dict[str, str]:
@@ -291,6 +305,8 @@ def _kill_group(pid: int) -> None:
 
 
 def _decode_values(rel: str, trees: list[dict]) -> list[Value]:
+    from autograder import codec  # imports sympy; by now the children have started
+
     values = []
     for item in trees:
         try:
@@ -300,8 +316,12 @@ def _decode_values(rel: str, trees: list[dict]) -> list[Value]:
     return values
 
 
-def run_script(submission: Submission, rel: str, limits: Limits) -> FileRun:
-    """Run one script of ``submission`` in the sandbox and report what it left behind."""
+def run_script(submission: Submission, rel: str, limits: Limits,
+               launched: threading.Event | None = None) -> FileRun:
+    """Run one script of ``submission`` in the sandbox and report what it left behind.
+
+    ``launched`` is set as soon as the child process exists (or failed to start).
+    """
     started = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="graspgrade-run-") as scratch:
         work, tmp = Path(scratch) / "work", Path(scratch) / "tmp"
@@ -315,7 +335,7 @@ def run_script(submission: Submission, rel: str, limits: Limits) -> FileRun:
             "memory_bytes": limits.memory_mb * 1024 * 1024,
             "file_bytes": FILE_LIMIT_BYTES,
             "site": sandbox_site(),
-            "codec": codec.__file__,
+            "codec": str(CODEC),
         }
         try:
             proc = subprocess.Popen(
@@ -326,6 +346,8 @@ def run_script(submission: Submission, rel: str, limits: Limits) -> FileRun:
             )
         finally:
             os.close(write_end)
+            if launched is not None:
+                launched.set()
         with os.fdopen(read_end, "rb") as results_pipe:
             output = _Drain(proc.stdout, limits.output_kb * 1024)
             results = _Drain(results_pipe, 64 * 1024 * 1024)
@@ -381,10 +403,19 @@ def _interpret(rel: str, returncode: int, killed: bool, payload: bytes,
     return errors, _decode_values(rel, trees if isinstance(trees, list) else [])
 
 
-def start_runs(submission: Submission, limits: Limits, pool: ThreadPoolExecutor
+def start_runs(submission: Submission, limits: Limits, pool: ThreadPoolExecutor, jobs: int
                ) -> list[Future[FileRun]]:
-    """Start every script of ``submission``; the futures finish as the children do."""
-    return [pool.submit(run_script, submission, rel, limits) for rel in submission.scripts]
+    """Start every script of ``submission``; the futures finish as the children do.
+
+    Returns once the first ``jobs`` children are running, so that whatever the caller does
+    next (importing sympy, loading the cache) does not compete with their start.
+    """
+    events = [threading.Event() for _ in submission.scripts]
+    futures = [pool.submit(run_script, submission, rel, limits, event)
+               for rel, event in zip(submission.scripts, events)]
+    for event in events[:jobs]:
+        event.wait(timeout=10)
+    return futures
 
 
 def capture(submission: Submission, futures: list[Future[FileRun]]) -> Capture:

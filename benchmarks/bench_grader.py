@@ -1,0 +1,100 @@
+"""Grader benchmarks, measured side by side in one run (no timing is asserted in the tests).
+
+    python benchmarks/bench_grader.py [--rounds N]
+
+Prints:
+- reference cache: cold build time, and warm load time against the 100 ms budget;
+- judge: median time of one 6x6 comparison (target <= 20 ms), right and wrong answers;
+- grade overhead: wall time of `graspgrade grade` divided by bare `python file.py` of the same
+  files, run alternately so that both see the same machine (target <= 1.15).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import sympy as sp
+
+from autograder.assignment import load_assignment
+from autograder.demo import samples_dir
+from autograder.expected import load_expected
+from autograder.judge import judge_part
+
+
+def median_ms(samples: list[float]) -> float:
+    return statistics.median(samples) * 1000
+
+
+def bench_cache(rounds: int) -> None:
+    assignment = load_assignment()
+    with tempfile.TemporaryDirectory() as cache:
+        start = time.perf_counter()
+        load_expected(assignment, Path(cache))
+        cold = time.perf_counter() - start
+        warm = []
+        for _ in range(rounds):
+            start = time.perf_counter()
+            load_expected(assignment, Path(cache))
+            warm.append(time.perf_counter() - start)
+    print(f"reference cache   cold build {cold:6.2f} s    warm load {median_ms(warm):6.1f} ms "
+          f"(budget 100 ms: {median_ms(warm) / 100:.2f} of it)")
+
+
+def bench_judge(rounds: int) -> None:
+    assignment = load_assignment()
+    expected = load_expected(assignment)
+    q1 = assignment.question("Q1")
+    right = expected.answer("Q1", "answer").applyfunc(sp.expand)
+    wrong = expected.catalog("Q1", "answer")[0].value  # one finger's term
+    for label, value in (("right (expanded)", right), ("wrong (one finger)", wrong)):
+        times = []
+        for _ in range(rounds):
+            start = time.perf_counter()
+            judge_part(value, q1, q1.parts[0], assignment, expected)
+            times.append(time.perf_counter() - start)
+        print(f"judge 6x6         {label:20s} median {median_ms(times):6.1f} ms "
+              f"(target 20 ms: {median_ms(times) / 20:.2f} of it)")
+
+
+def _timed(command: list[str], cwd: Path) -> float:
+    start = time.perf_counter()
+    subprocess.run(command, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                   check=False)
+    return time.perf_counter() - start
+
+
+def bench_overhead(rounds: int) -> None:
+    grader = [sys.executable, "-m", "autograder.cli", "grade", "--format", "json"]
+    for sample in ("alice", "dave_paper_notation.py"):
+        path = samples_dir() / sample
+        files = sorted(path.glob("*.py")) if path.is_dir() else [path]
+        bare_runs, grade_runs = [], []
+        for _ in range(rounds):  # alternate, so both see the same load on the machine
+            bare_runs.append(sum(_timed([sys.executable, f.name], f.parent) for f in files))
+            grade_runs.append(_timed([*grader, str(path)], Path.cwd()))
+        bare, graded = statistics.median(bare_runs), statistics.median(grade_runs)
+        print(f"grade / bare      {sample:20s} {graded:6.2f} s / {bare:6.2f} s = "
+              f"{graded / bare:.2f} (target 1.15, {len(files)} file(s))")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rounds", type=int, default=7)
+    rounds = parser.parse_args().rounds
+    os.environ.setdefault("PYTHONHASHSEED", "0")
+    print(f"graspgrade benchmarks, {rounds} rounds, {os.cpu_count()} cores")
+    bench_cache(max(rounds, 20))
+    bench_judge(max(rounds, 30))
+    load_expected(load_assignment())  # the grade runs below start from a warm cache
+    bench_overhead(rounds)
+
+
+if __name__ == "__main__":
+    main()
