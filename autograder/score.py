@@ -8,6 +8,7 @@ is ``missing`` and says which names are looked for.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -112,17 +113,25 @@ def judge_all(answers: Answers, assignment: Assignment, expected: Expected
     return verdicts
 
 
-def _related_errors(question: Question, answers: Answers, assignment: Assignment
-                    ) -> tuple[RunError, ...]:
+def _related_errors(question: Question, verdicts: list[Verdict], answers: Answers,
+                    assignment: Assignment) -> tuple[RunError, ...]:
+    """The failures that may explain this question's result.
+
+    A failure of a file whose name points at the question always counts.  In a submission
+    of one script, its failure also counts for questions it left unanswered, or answered
+    wrongly for no recognised reason (a crash midway leaves half-built values behind).
+    """
     errors = [e for e in answers.capture.errors if e.kind != "output-limit"]
     mine = [e for e in errors if question.id in file_questions(e.file, assignment)]
     if mine:
         return tuple(mine)
     scripts = {r.file for r in answers.capture.runs} | {e.file for e in errors}
-    return tuple(errors) if len(scripts) == 1 else ()
+    unexplained = any(v.status == "missing" or (v.status == "incorrect" and not v.mistakes)
+                      for v in verdicts)
+    return tuple(errors) if len(scripts) == 1 and unexplained else ()
 
 
-def _missing_hints(part: Part, errors: tuple[RunError, ...], expected: Expected,
+def _failure_hints(part: Part, errors: tuple[RunError, ...], expected: Expected,
                    qid: str) -> tuple[str, ...]:
     """Mistake codes whose reference computation fails the way the student's file did."""
     failures = expected.failures.get(f"{qid}/{part.name}", {})
@@ -150,15 +159,15 @@ def score(answers: Answers, verdicts: dict[tuple[str, str], Verdict], assignment
     """Stage 4: points, verdicts and feedback for every question."""
     results = []
     for question in assignment.questions:
-        errors = _related_errors(question, answers, assignment)
+        own = [verdicts[(question.id, part.name)] for part in question.parts]
+        errors = _related_errors(question, own, answers, assignment)
         parts = []
         codes: list[str] = []
-        for part in question.parts:
-            verdict = verdicts[(question.id, part.name)]
-            if verdict.status == "missing":
-                hints = _missing_hints(part, errors, expected, question.id)
+        for part, verdict in zip(question.parts, own):
+            if verdict.status in ("missing", "incorrect") and not verdict.mistakes:
+                hints = _failure_hints(part, errors, expected, question.id)
                 if hints:
-                    verdict = Verdict(question.id, part.name, "missing", mistakes=hints)
+                    verdict = dataclasses.replace(verdict, mistakes=hints)
             codes += [c for c in verdict.mistakes if c not in codes]
             parts.append(PartResult(part, verdict, answers.get(question.id, part.name),
                                     expected.answer(question.id, part.name)))
