@@ -40,9 +40,10 @@ class Question:
 
 @dataclass(frozen=True)
 class Limits:
-    time_s: float
+    time_s: float  # a script, or one notebook cell
     memory_mb: int
     output_kb: int
+    notebook_s: float = 300.0  # a whole notebook
 
 
 @dataclass(frozen=True)
@@ -182,6 +183,7 @@ def load_assignment(path: Path | None = None) -> Assignment:
             time_s=float(meta.get("time_limit", 60)),
             memory_mb=int(meta.get("memory_limit_mb", 2048)),
             output_kb=int(meta.get("output_limit_kb", 1024)),
+            notebook_s=float(meta.get("notebook_time_limit", 300)),
         )
     except (TypeError, ValueError) as exc:
         raise AssignmentError(f"{path}: bad limit in [assignment]: {exc}") from None

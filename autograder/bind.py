@@ -85,7 +85,8 @@ def bind(capture: Capture, assignment: Assignment, expected: Expected) -> Answer
                 rank = _name_rank(part, value.name)
                 if rank is None or coerce(part.kind, value.value) is None:
                     continue
-                points_at = file_questions(value.file, assignment)
+                points_at = ({value.section} if value.section
+                             else file_questions(value.file, assignment))
                 fit = 0 if question.id in points_at else 1 if not points_at else 2
                 # a later value of the same name (re-assigned, later cell) beats an earlier one
                 offers.append(((fit, rank, -index), question, part, index))

@@ -5,6 +5,9 @@ submission, with the grader's packages absent from ``sys.path``.  It limits its 
 file size and time, blocks imports of the grader's packages, runs the file as ``__main__``,
 then encodes the module's values with the codec (loaded by file path) and writes them as JSON
 to the results pipe.  Nothing it prints is read as a verdict: stdout is only kept as output.
+
+:func:`enter_sandbox`, :func:`classify` and :func:`encode_values` are shared with the
+notebook kernel's harness (``kernel_child.py``), which loads this file by path.
 """
 
 import builtins
@@ -77,7 +80,7 @@ def _student_traceback(exc, root):
     return head + text + tail, line
 
 
-def _classify(exc, root, limit_s):
+def classify(exc, root, limit_s):
     if isinstance(exc, GraderTimeout):
         message, line = _student_traceback(exc, root)
         where = f" (it was at line {line})" if line else ""
@@ -108,9 +111,11 @@ def _classify(exc, root, limit_s):
     return {"kind": "exception", "line": line, "message": message}
 
 
-def _values(namespace, codec):
+def encode_values(namespace, codec, names=None):
+    """Encode the answer-like values of ``namespace`` (only ``names``, when given)."""
     found = []
-    for name, value in list(namespace.items()):
+    for name in list(namespace if names is None else names):
+        value = namespace.get(name)
         if name.startswith("__") or isinstance(value, (types.ModuleType, types.FunctionType,
                                                        types.BuiltinFunctionType, type)):
             continue
@@ -123,18 +128,28 @@ def _values(namespace, codec):
     return found
 
 
-def main():
-    config = json.loads(sys.argv[1])
-    # keep the results pipe out of the way of blind writes to low descriptors, and out of
-    # any process the student starts
-    results_fd = fcntl.fcntl(config["results_fd"], fcntl.F_DUPFD_CLOEXEC, 700)
-    os.close(config["results_fd"])
-    root = Path.cwd().resolve()
+def hide_descriptor(fd):
+    """Move ``fd`` out of the way of blind writes to low descriptors, and out of any
+    process the student starts; return its new number."""
+    hidden = fcntl.fcntl(fd, fcntl.F_DUPFD_CLOEXEC, 700)
+    os.close(fd)
+    return hidden
+
+
+def enter_sandbox(config):
+    """Limits, the import path without the grader, no keyboard; returns the codec module."""
     _limit(config)
-    sys.path[:] = [str(root)] + [p for p in sys.path if p] + [config["site"]]
+    sys.path[:] = [str(Path.cwd().resolve())] + [p for p in sys.path if p] + [config["site"]]
     sys.meta_path.insert(0, _BlockGrader())
     builtins.input = _no_input
-    codec = _load_codec(config["codec"])
+    return _load_codec(config["codec"])
+
+
+def main():
+    config = json.loads(sys.argv[1])
+    results_fd = hide_descriptor(config["results_fd"])
+    root = Path.cwd().resolve()
+    codec = enter_sandbox(config)
 
     target = config["file"]
     module = types.ModuleType("__main__")
@@ -150,14 +165,14 @@ def main():
         exec(code, module.__dict__)
     except SystemExit as exc:
         if exc.code not in (None, 0):
-            error = _classify(exc, root, config["time_limit"])
+            error = classify(exc, root, config["time_limit"])
     except BaseException as exc:  # everything the student's code can raise is reported
-        error = _classify(exc, root, config["time_limit"])
+        error = classify(exc, root, config["time_limit"])
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
 
     try:
-        values = _values(module.__dict__, codec)
+        values = encode_values(module.__dict__, codec)
     except BaseException as exc:  # e.g. memory already exhausted
         values, error = [], error or {"kind": "exception", "line": None,
                                       "message": f"its values could not be read: {exc!r}"}

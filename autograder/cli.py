@@ -69,9 +69,10 @@ def main() -> None:
                   graspgrade fingers               the finger-count tables
     Everyone:     graspgrade demo                  grade the bundled sample submissions
 
-    A submission (PATH) is a .py file, a folder of them, or a .zip.  Each file runs in its
-    own sandboxed process with time, memory and output limits; a failing file costs only
-    the questions it was meant to answer.
+    A submission (PATH) is a .py file, a notebook (.ipynb), a folder of them, or a .zip.
+    Each file runs in its own sandboxed process (notebooks in a real Jupyter kernel) with
+    time, memory and output limits; a failing file or cell costs only the questions it was
+    meant to answer.
     """
 
 
@@ -84,9 +85,11 @@ def main() -> None:
 @click.option("--reveal/--no-reveal", default=None,
               help="Show the expected answers next to wrong ones (default: the "
                    "assignment's reveal policy, off for week 3).")
+@click.option("--executed", type=click.Path(file_okay=False, path_type=Path), default=None,
+              help="Also write each notebook as executed (outputs filled in) into this folder.")
 @ASSIGNMENT_OPTION
 @friendly
-def grade(path: Path, fmt: str, out: Path | None, reveal: bool | None,
+def grade(path: Path, fmt: str, out: Path | None, reveal: bool | None, executed: Path | None,
           assignment_path: Path | None) -> None:
     """Grade one submission and print or write its report (for TAs).
 
@@ -105,6 +108,11 @@ def grade(path: Path, fmt: str, out: Path | None, reveal: bool | None,
     else:
         write_atomically(out, render_report(report, fmt))
         click.echo(f"{report.submission}: {report.score:g} / {report.max_score:g} -> {out}")
+    for run in report.runs if executed else ():
+        if run.executed is not None:
+            target = executed / report.submission / run.file
+            write_atomically(target, run.executed)
+            click.echo(f"executed notebook -> {target}", err=True)
 
 
 @main.command()

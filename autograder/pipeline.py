@@ -32,7 +32,8 @@ def grade(path: Path, assignment: Assignment, *, reveal: bool = False,
     submission = collect(path)
     try:
         with ThreadPoolExecutor(jobs) as pool:
-            futures = start_runs(submission, assignment.limits, pool, jobs)
+            futures = start_runs(submission, assignment.limits, pool, jobs,
+                                 {q.id for q in assignment.questions})
             # while the children run: the stages that need sympy, and the reference cache
             from autograder.bind import bind
             from autograder.expected import load_expected

@@ -55,6 +55,8 @@ class RunError:
     kind: str  # syntax|exception|timeout|memory|output-limit|forbidden|invalid-notebook|unreadable
     message: str
     line: int | None = None
+    cell: int | None = None  # notebooks: the cell (0-based) and its question section
+    section: str | None = None
 
 
 @dataclass(frozen=True)
@@ -64,7 +66,8 @@ class Value:
     file: str
     name: str
     value: Any
-    cell: int | None = None
+    cell: int | None = None  # notebooks: the cell that left the value, and its section
+    section: str | None = None
 
 
 @dataclass(frozen=True)
@@ -75,6 +78,7 @@ class FileRun:
     output: str
     output_dropped: int
     seconds: float
+    executed: str | None = None  # notebooks: the executed notebook, outputs filled in
 
 
 @dataclass
@@ -83,7 +87,7 @@ class Submission:
 
     name: str
     root: Path
-    scripts: list[str]
+    files: list[str]  # scripts and notebooks, relative to root
     problems: list[RunError] = field(default_factory=list)
     _tmp: tempfile.TemporaryDirectory | None = None
 
@@ -207,19 +211,20 @@ def collect(path: Path) -> Submission:
         shutil.copyfile(path, root / path.name)
     else:
         problems.append(RunError(path.name, "unreadable", "no such file or folder"))
-    scripts = []
-    for file in sorted(root.rglob("*.py")):
+    files = []
+    for file in sorted(p for p in root.rglob("*") if p.suffix in (".py", ".ipynb")):
         rel = file.relative_to(root).as_posix()
-        if file.name.startswith("__"):
+        if file.name.startswith("__") or not file.is_file():
             continue
-        problem = _screen(root, rel)
+        problem = _screen(root, rel) if file.suffix == ".py" else None
         if problem:
             problems.append(problem)
         else:
-            scripts.append(rel)
-    if not scripts and not problems:
-        problems.append(RunError(path.name, "unreadable", "no Python files (.py) were found"))
-    return Submission(path.stem if path.suffix else path.name, root, scripts, problems, tmp)
+            files.append(rel)
+    if not files and not problems:
+        problems.append(RunError(path.name, "unreadable",
+                                 "no Python files (.py) or notebooks (.ipynb) were found"))
+    return Submission(path.stem if path.suffix else path.name, root, files, problems, tmp)
 
 
 # --------------------------------------------------------------------------- the sandbox
@@ -403,16 +408,26 @@ def _interpret(rel: str, returncode: int, killed: bool, payload: bytes,
     return errors, _decode_values(rel, trees if isinstance(trees, list) else [])
 
 
-def start_runs(submission: Submission, limits: Limits, pool: ThreadPoolExecutor, jobs: int
-               ) -> list[Future[FileRun]]:
-    """Start every script of ``submission``; the futures finish as the children do.
+def _run_file(submission: Submission, rel: str, limits: Limits, questions: set[str],
+              launched: threading.Event) -> FileRun:
+    if rel.endswith(".ipynb"):
+        from autograder.notebooks import run_notebook  # nbclient loads only for notebooks
+
+        return run_notebook(submission, rel, limits, questions, launched)
+    return run_script(submission, rel, limits, launched)
+
+
+def start_runs(submission: Submission, limits: Limits, pool: ThreadPoolExecutor, jobs: int,
+               questions: set[str]) -> list[Future[FileRun]]:
+    """Start every file of ``submission``; the futures finish as the children do.
 
     Returns once the first ``jobs`` children are running, so that whatever the caller does
     next (importing sympy, loading the cache) does not compete with their start.
+    ``questions`` are the ids a notebook's headings may name.
     """
-    events = [threading.Event() for _ in submission.scripts]
-    futures = [pool.submit(run_script, submission, rel, limits, event)
-               for rel, event in zip(submission.scripts, events)]
+    events = [threading.Event() for _ in submission.files]
+    futures = [pool.submit(_run_file, submission, rel, limits, questions, event)
+               for rel, event in zip(submission.files, events)]
     for event in events[:jobs]:
         event.wait(timeout=10)
     return futures

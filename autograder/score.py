@@ -91,7 +91,8 @@ def _question_json(q: QuestionResult, reveal: bool) -> dict:
         "score": q.score,
         "max_score": q.question.points,
         "mistakes": list(q.mistakes),
-        "source": {"file": source.file, "name": source.name, "cell": source.cell}
+        "source": {"file": source.file, "name": source.name,
+                   "cell": None if source.cell is None else source.cell + 1}
         if source else {"file": None, "name": None, "cell": None},
         "reading": q.reading,
         "feedback": q.feedback,
@@ -122,13 +123,15 @@ def _related_errors(question: Question, verdicts: list[Verdict], answers: Answer
     wrongly for no recognised reason (a crash midway leaves half-built values behind).
     """
     errors = [e for e in answers.capture.errors if e.kind != "output-limit"]
-    mine = [e for e in errors if question.id in file_questions(e.file, assignment)]
+    mine = [e for e in errors if e.section == question.id
+            or e.section is None and question.id in file_questions(e.file, assignment)]
     if mine:
         return tuple(mine)
     scripts = {r.file for r in answers.capture.runs} | {e.file for e in errors}
     unexplained = any(v.status == "missing" or (v.status == "incorrect" and not v.mistakes)
                       for v in verdicts)
-    return tuple(errors) if len(scripts) == 1 and unexplained else ()
+    unsectioned = tuple(e for e in errors if e.section is None)
+    return unsectioned if len(scripts) == 1 and unexplained else ()
 
 
 def _failure_hints(part: Part, errors: tuple[RunError, ...], expected: Expected,

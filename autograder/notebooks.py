@@ -1,0 +1,216 @@
+"""The run stage for notebooks: nbclient executes them on a sandboxed ipykernel.
+
+The kernel is an ordinary ipykernel started through a private kernelspec whose command is
+``kernel_child.py`` (the script sandbox around IPython), in a temporary copy of the
+submission with the scrubbed environment of scripts.  Each cell has the per-file time limit
+(interrupted on timeout, then the next cell runs); the whole notebook has its own limit,
+after which the kernel's process group is killed.  Cells that raise do not stop the run.
+Output is kept up to the same cap as for scripts.
+
+Values are captured after every cell, so a name reused in several sections (``Kbtotal`` in
+Q1 and in Q2) answers each section with the value it had there.  A cell's section is the
+question named by the latest markdown heading before it (``## Q2``, ``Question 2``,
+``Q2)``), or a ``Q2`` tag on the cell.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from autograder.run import (FileRun, Limits, RunError, Value, _decode_values, _environment,
+                            _kill_group, sandbox_site, CODEC)
+
+if TYPE_CHECKING:
+    from autograder.run import Submission
+
+KERNEL_CHILD = Path(__file__).with_name("kernel_child.py")
+KERNEL_NAME = "graspgrade-sandbox"
+ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")
+LABEL = re.compile(r"^\s*(?:#{1,6}\s*|\*\*)?\s*(?:question\s*|q)(\d+)\s*(r?)\b", re.I | re.M)
+ERROR_KINDS = {"KeyboardInterrupt": "timeout", "MemoryError": "memory",
+               "ForbiddenImport": "forbidden", "SyntaxError": "syntax",
+               "IndentationError": "syntax", "TabError": "syntax"}
+
+
+def cell_sections(cells: list[Any], questions: set[str]) -> list[str | None]:
+    """The question section of every cell (None before the first question is named)."""
+    found, current = [], None
+    for cell in cells:
+        tags = {str(t).upper() for t in cell.get("metadata", {}).get("tags", [])}
+        tagged = next((q for q in questions if q.upper() in tags), None)
+        if cell.get("cell_type") == "markdown":
+            for number, suffix in LABEL.findall(str(cell.get("source", ""))):
+                qid = f"Q{int(number)}{suffix.lower()}"
+                if qid in questions:
+                    current = qid
+                    break
+        found.append(tagged or current)
+    return found
+
+
+def _client_class():
+    from nbclient import NotebookClient
+
+    class CappedClient(NotebookClient):
+        """nbclient's client, keeping at most ``output_cap`` bytes of cell output."""
+
+        def __init__(self, nb: Any, output_cap: int, **kw: Any) -> None:
+            super().__init__(nb, **kw)
+            self.output_cap, self.kept, self.dropped = output_cap, 0, 0
+
+        def output(self, outs: list, msg: dict, display_id: str | None, cell_index: int):
+            size = len(json.dumps(msg.get("content", {})))
+            if self.kept + size > self.output_cap and msg["msg_type"] != "error":
+                self.dropped += size
+                return None
+            self.kept += size
+            return super().output(outs, msg, display_id, cell_index)
+
+    return CappedClient
+
+
+def _invalid(rel: str, reason: str, started: float) -> FileRun:
+    return FileRun(rel, (), (RunError(rel, "invalid-notebook", reason),), "", 0,
+                   time.perf_counter() - started)
+
+
+def _student_traceback(out: dict) -> str:
+    """IPython's traceback of an error output, keeping only the student's own cells."""
+    entries = [ANSI.sub("", entry) for entry in out.get("traceback", [])]
+    cells = [e.strip("\n") for e in entries if e.lstrip().startswith("Cell In[")]
+    last = f"{out.get('ename', 'Error')}: {out.get('evalue', '')}".rstrip(": ")
+    return "\n".join(["Traceback (most recent call last, your cells only):", *cells, last]
+                     if cells else [last])
+
+
+def _cell_errors(rel: str, nb: Any, sections: list[str | None], limits: Limits) -> list[RunError]:
+    errors = []
+    for index, cell in enumerate(nb.cells):
+        for out in cell.get("outputs", []) if cell.cell_type == "code" else []:
+            if out.get("output_type") != "error":
+                continue
+            name = out.get("ename", "Error")
+            kind = ERROR_KINDS.get(name, "exception")
+            if kind == "timeout":
+                text = (f"stopped after {limits.time_s:g} s without finishing: look for a loop "
+                        "that never ends, or a very slow simplify(); the next cells still ran")
+            elif name == "StdinNotImplementedError":
+                text = ("input() is not available while grading: there is no keyboard. "
+                        "Set the values in the notebook instead of asking for them.")
+            else:
+                text = _student_traceback(out)
+            errors.append(RunError(rel, kind, f"cell {index + 1}: {text}"[:20_000],
+                                   cell=index, section=sections[index]))
+    return errors
+
+
+def _values(rel: str, path: Path, nb: Any, sections: list[str | None]) -> list[Value]:
+    cell_of = {cell.get("execution_count"): i for i, cell in enumerate(nb.cells)
+               if cell.cell_type == "code" and cell.get("execution_count")}
+    values = []
+    try:
+        lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
+    except OSError:
+        return values
+    for line in lines[:10_000]:
+        try:
+            record = json.loads(line)
+            index = cell_of.get(record["count"])
+            trees = record["values"]
+        except (ValueError, KeyError, TypeError):
+            continue  # a line the kernel did not write whole
+        for value in _decode_values(rel, trees if isinstance(trees, list) else []):
+            values.append(Value(value.file, value.name, value.value, index,
+                                sections[index] if index is not None else None))
+    return values
+
+
+def run_notebook(submission: "Submission", rel: str, limits: Limits, questions: set[str],
+                 launched: threading.Event | None = None) -> FileRun:
+    """Execute one notebook of ``submission`` in the sandbox and report its values per cell."""
+    import nbformat
+    from jupyter_client.kernelspec import KernelSpecManager
+    from jupyter_client.manager import AsyncKernelManager
+    from nbclient.exceptions import DeadKernelError
+
+    started = time.perf_counter()
+    try:
+        nb = nbformat.read(submission.root / rel, as_version=4)
+        nbformat.validate(nb)
+    except (ValueError, KeyError, TypeError, AttributeError, OSError,
+            nbformat.ValidationError) as exc:  # NotJSONError is a ValueError
+        if launched:
+            launched.set()
+        reason = str(exc).strip().splitlines()[0][:300] if str(exc).strip() else type(exc).__name__
+        return _invalid(rel, f"not a readable Jupyter notebook: {reason}", started)
+    sections = cell_sections(nb.cells, questions)
+    errors: list[RunError] = []
+    with tempfile.TemporaryDirectory(prefix="graspgrade-nb-") as scratch:
+        work, tmp, kernels = (Path(scratch) / d for d in ("work", "tmp", "kernels"))
+        tmp.mkdir()
+        shutil.copytree(submission.root, work, symlinks=True)
+        results = Path(scratch) / "values.jsonl"
+        config = {"results": str(results), "memory_bytes": limits.memory_mb * 1024 * 1024,
+                  "file_bytes": 64 * 1024 * 1024, "site": sandbox_site(), "codec": str(CODEC)}
+        spec_dir = kernels / KERNEL_NAME
+        spec_dir.mkdir(parents=True)
+        (spec_dir / "kernel.json").write_text(json.dumps({
+            "argv": [sys.executable, "-I", "-S", str(KERNEL_CHILD), json.dumps(config),
+                     "-f", "{connection_file}"],
+            "display_name": "graspgrade sandbox", "language": "python"}), encoding="utf-8")
+        env = _environment(work, tmp)
+        env["IPYTHONDIR"] = str(Path(scratch) / "ipython")
+        km = AsyncKernelManager(kernel_name=KERNEL_NAME,
+                                kernel_spec_manager=KernelSpecManager(kernel_dirs=[str(kernels)]))
+        client = _client_class()(nb, output_cap=limits.output_kb * 1024, km=km,
+                                 timeout=int(limits.time_s), interrupt_on_timeout=True,
+                                 allow_errors=True, startup_timeout=60,
+                                 shutdown_kernel="immediate", record_timing=False)
+        expired = threading.Event()
+        kernel_pid: list[int] = []
+        client.on_notebook_start = lambda **_: kernel_pid.append(km.provisioner.pid)
+
+        def stop_everything() -> None:
+            expired.set()
+            for pid in kernel_pid:
+                _kill_group(pid)
+
+        watchdog = threading.Timer(limits.notebook_s, stop_everything)
+        watchdog.start()
+        if launched:
+            launched.set()
+        try:
+            client.execute(cwd=str(work), env=env, stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL)
+        except DeadKernelError:
+            errors.append(RunError(rel, "timeout" if expired.is_set() else "memory",
+                                   f"the notebook was stopped after {limits.notebook_s:g} s in all"
+                                   if expired.is_set() else
+                                   "the kernel died (most often: out of memory); cells after "
+                                   "that point did not run"))
+        except Exception as exc:  # the kernel did not start, or nbclient gave up on it
+            errors.append(RunError(rel, "exception", f"the notebook could not be run: {exc}"))
+        finally:
+            watchdog.cancel()
+            for pid in kernel_pid:  # whatever the kernel left running goes with it
+                _kill_group(pid)
+        errors = _cell_errors(rel, nb, sections, limits) + errors
+        values = _values(rel, results, nb, sections)
+    if client.dropped:
+        errors.append(RunError(rel, "output-limit",
+                               f"cells printed more than {limits.output_kb} KB; the rest "
+                               f"({client.dropped:,} bytes) was dropped"))
+    output = "".join(out.get("text", "") for cell in nb.cells if cell.cell_type == "code"
+                     for out in cell.get("outputs", []) if out.get("output_type") == "stream")
+    return FileRun(rel, tuple(values), tuple(errors), output[: limits.output_kb * 1024],
+                   client.dropped, time.perf_counter() - started,
+                   executed=nbformat.writes(nb))

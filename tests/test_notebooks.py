@@ -1,0 +1,108 @@
+"""Notebooks run in a real kernel, section by section, and fail one cell at a time."""
+
+import dataclasses
+import json
+from functools import lru_cache
+
+import nbformat
+import pytest
+from click.testing import CliRunner
+
+from autograder.assignment import Limits, load_assignment
+from autograder.cli import main
+from autograder.notebooks import cell_sections
+from autograder.pipeline import grade
+from conftest import FIXTURES
+
+NOTEBOOKS = FIXTURES / "notebooks"
+QUESTIONS = {"Q1", "Q2", "Q3", "Q4", "Q4r", "Q5"}
+
+
+@lru_cache(maxsize=None)
+def graded(name: str):
+    limits = Limits(time_s=4, memory_mb=2048, output_kb=64, notebook_s=60)
+    return grade(NOTEBOOKS / name, dataclasses.replace(load_assignment(), limits=limits))
+
+
+def verdicts(report):
+    return {q.question.id: q.verdict for q in report.questions}
+
+
+def test_names_reused_across_sections_answer_their_own_section():
+    report = graded("sections_reuse_names.ipynb")
+    assert report.score == 100 and not report.errors
+    q1, q2, q3, q4 = (next(q for q in report.questions if q.question.id == i)
+                      for i in ("Q1", "Q2", "Q3", "Q4"))
+    assert q1.source.name == q2.source.name == "Kbtotal"
+    assert q1.source.cell < q2.source.cell
+    assert q3.source.name == q4.source.name == "Kjtotal"
+
+
+def test_a_raising_q2_cell_costs_only_q2():
+    report = graded("q2_raises.ipynb")
+    assert {q: v for q, v in verdicts(report).items() if v != "correct"} == {"Q2": "incorrect"}
+    q2 = next(q for q in report.questions if q.question.id == "Q2")
+    assert q2.errors[0].section == "Q2" and q2.errors[0].message.startswith("cell 5:")
+    assert "no-tip-compliance" in q2.mistakes
+    assert "site-packages" not in q2.errors[0].message and ".cache" not in q2.errors[0].message
+
+
+@pytest.mark.parametrize("name, reason", [
+    ("truncated.ipynb", "does not appear to be JSON"),
+    ("not_a_notebook.ipynb", "not a readable Jupyter notebook"),
+])
+def test_broken_notebooks_are_reported_not_crashed_on(name, reason):
+    report = graded(name)
+    assert [e.kind for e in report.errors] == ["invalid-notebook"]
+    assert reason in report.errors[0].message and report.score == 0
+
+
+def test_magics_input_and_endless_cells_fail_one_cell_at_a_time():
+    report = graded("magics_input_loop.ipynb")
+    kinds = {e.cell: e.kind for e in report.errors}
+    assert kinds == {1: "exception", 2: "timeout"}  # %matplotlib and !pip did not fail
+    assert "input() is not available" in report.errors[0].message
+    assert verdicts(report)["Q4r"] == "correct"  # from the first cell
+    q5 = next(q for q in report.questions if q.question.id == "Q5")
+    assert q5.parts[1].verdict.status == "correct"  # min_fingers, in the cell after the loop
+
+
+def test_the_executed_notebook_is_kept_with_its_outputs():
+    run = graded("sections_reuse_names.ipynb").runs[0]
+    executed = nbformat.reads(run.executed, as_version=4)
+    assert executed.cells[3].outputs and executed.cells[3].execution_count == 2
+
+
+def test_a_broken_notebook_does_not_harm_the_scripts_beside_it(tmp_path):
+    (tmp_path / "work.ipynb").write_text("{ not json", encoding="utf-8")
+    (tmp_path / "Kb.py").write_bytes((FIXTURES / "broken" / "good_and_bad" / "Kb.py").read_bytes())
+    report = grade(tmp_path, load_assignment())
+    assert verdicts(report)["Q1"] == "correct"
+    assert [e.kind for e in report.errors] == ["invalid-notebook"]
+
+
+def test_sections_follow_headings_and_tags():
+    cells = [nbformat.v4.new_code_cell("setup"),
+             nbformat.v4.new_markdown_cell("## Q1: direct stiffness"),
+             nbformat.v4.new_code_cell("a"),
+             nbformat.v4.new_markdown_cell("Some words, no question."),
+             nbformat.v4.new_code_cell("b"),
+             nbformat.v4.new_markdown_cell("### Question 2"),
+             nbformat.v4.new_code_cell("c"),
+             nbformat.v4.new_markdown_cell("**Q4r)** the critical radius"),
+             nbformat.v4.new_code_cell("d"),
+             nbformat.v4.new_code_cell("e", metadata={"tags": ["q5"]}),
+             nbformat.v4.new_markdown_cell("## Q9 (not a question of this assignment)"),
+             nbformat.v4.new_code_cell("f")]
+    assert cell_sections(cells, QUESTIONS) == [None, "Q1", "Q1", "Q1", "Q1", "Q2", "Q2",
+                                               "Q4r", "Q4r", "Q5", "Q4r", "Q4r"]
+
+
+def test_grade_can_write_the_executed_notebook(tmp_path):
+    result = CliRunner().invoke(main, ["grade", str(NOTEBOOKS / "sections_reuse_names.ipynb"),
+                                       "--format", "json", "--executed", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    written = tmp_path / "sections_reuse_names" / "sections_reuse_names.ipynb"
+    assert nbformat.read(written, as_version=4).cells[3].outputs
+    report = json.loads(result.stdout)
+    assert report["questions"][0]["source"]["cell"] == 4  # counted from 1, as shown
