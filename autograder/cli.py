@@ -65,7 +65,8 @@ def main() -> None:
     \b
     Students:     graspgrade check my_work/        hints before you hand in
     TAs:          graspgrade grade submission.zip  one report (text, md, html or json)
-    Instructors:  graspgrade reference             the answers, computed from first principles
+    Instructors:  graspgrade handout --out DIR     starter files and handout (--solutions)
+                  graspgrade reference             the answers, computed from first principles
                   graspgrade fingers               the finger-count tables
     Everyone:     graspgrade demo                  grade the bundled sample submissions
 
@@ -131,6 +132,35 @@ def check(path: Path, assignment_path: Path | None) -> None:
     from autograder.render import render_report  # after the run: it imports sympy
 
     click.echo(render_report(report, "text", color=_colour(), self_check=True), nl=False)
+
+
+@main.command()
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="Folder to write the handout into.")
+@click.option("--solutions", is_flag=True,
+              help="Also write the completed scripts and notebook into OUT/solutions/.")
+@click.option("--masters", type=click.Path(exists=True, file_okay=False, path_type=Path),
+              default=None, help="A folder of master files to build from (default: week 3's).")
+@ASSIGNMENT_OPTION
+@friendly
+def handout(out: Path, solutions: bool, masters: Path | None,
+            assignment_path: Path | None) -> None:
+    """Generate the students' starter files and the handout (for instructors).
+
+    Writes Kb_left-finger.py, Kj_left-finger.py (left finger only, runnable), the starter
+    notebook (a section per question) and handout.md/.html; with --solutions also the
+    completed versions.  Everything is built from master files with solution markers and
+    graded first: the solutions must score full marks and the unmodified starters must be
+    recognised as one-finger answers, or nothing is written.
+    """
+    from autograder.handout import HandoutError, generate
+
+    try:
+        written = generate(out, _load(assignment_path), solutions=solutions, masters=masters)
+    except HandoutError as exc:
+        raise click.ClickException(str(exc)) from None
+    for path in written:
+        click.echo(str(path))
 
 
 @main.command()

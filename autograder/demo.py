@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import tempfile
 from importlib import resources
 from pathlib import Path
 
 from autograder.assignment import load_assignment
 from autograder.storage import write_atomically
 from autograder.expected import load_expected
+from autograder.handout import default_masters, load_spec, write_version
 from autograder.pipeline import grade
 from autograder.render import render, render_report
 
@@ -19,14 +21,19 @@ def samples_dir() -> Path:
 
 
 def run_demo(out: Path, *, color: bool = False) -> str:
-    """Grade every sample, write its reports into ``out``, return the one-screen summary."""
+    """Grade every sample, and the handout's unmodified starters as a student who changed
+    nothing; write each report into ``out`` and return the one-screen summary."""
     assignment = load_assignment()
     expected = load_expected(assignment)
     reports = []
-    for sample in sorted(p for p in samples_dir().iterdir() if not p.name.startswith((".", "_"))):
-        report = grade(sample, assignment, reveal=True, expected=expected)
-        for suffix, fmt in REPORT_FORMATS.items():
-            write_atomically(out / f"{report.submission}.{suffix}", render_report(report, fmt))
-        reports.append(report)
+    with tempfile.TemporaryDirectory(prefix="graspgrade-demo-") as scratch:
+        starters = Path(scratch) / "unmodified_starters"
+        write_version(load_spec(default_masters()), "starter", starters)
+        samples = sorted(p for p in samples_dir().iterdir() if not p.name.startswith((".", "_")))
+        for sample in [*samples, starters]:
+            report = grade(sample, assignment, reveal=True, expected=expected)
+            for suffix, fmt in REPORT_FORMATS.items():
+                write_atomically(out / f"{report.submission}.{suffix}", render_report(report, fmt))
+            reports.append(report)
     return render("demo/summary.txt.j2", reports=reports, questions=assignment.questions,
                   out=out, color=color)

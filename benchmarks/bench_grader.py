@@ -6,13 +6,16 @@ Prints:
 - reference cache: cold build time, and warm load time against the 100 ms budget;
 - judge: median time of one 6x6 comparison (target <= 20 ms), right and wrong answers;
 - grade overhead: wall time of `graspgrade grade` divided by bare `python file.py` of the same
-  files, run alternately so that both see the same machine (target <= 1.15).
+  files, run alternately so that both see the same machine (target <= 1.15);
+- notebook: `graspgrade grade` of one notebook against `jupyter nbconvert --to notebook
+  --execute` of the same notebook (needs the bench extra: pip install '.[bench]').
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -84,6 +87,24 @@ def bench_overhead(rounds: int) -> None:
               f"{graded / bare:.2f} (target 1.15, {len(files)} file(s))")
 
 
+def bench_notebook(rounds: int) -> None:
+    if shutil.which("jupyter-nbconvert", path=str(Path(sys.executable).parent)) is None:
+        print("notebook          skipped: nbconvert is not installed (pip install '.[bench]')")
+        return
+    notebook = Path(__file__).resolve().parent.parent / "tests" / "fixtures" / "notebooks" / \
+        "sections_reuse_names.ipynb"
+    nbconvert = [str(Path(sys.executable).parent / "jupyter-nbconvert"), "--to", "notebook",
+                 "--execute", "--stdout", str(notebook)]
+    grader = [sys.executable, "-m", "autograder.cli", "grade", "--format", "json",
+              str(notebook)]
+    plain, graded = [], []
+    for _ in range(rounds):
+        plain.append(_timed(nbconvert, Path.cwd()))
+        graded.append(_timed(grader, Path.cwd()))
+    a, b = statistics.median(graded), statistics.median(plain)
+    print(f"notebook          grade {a:6.2f} s / nbconvert --execute {b:6.2f} s = {a / b:.2f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=7)
@@ -94,6 +115,7 @@ def main() -> None:
     bench_judge(max(rounds, 30))
     load_expected(load_assignment())  # the grade runs below start from a warm cache
     bench_overhead(rounds)
+    bench_notebook(max(3, rounds // 2))
 
 
 if __name__ == "__main__":

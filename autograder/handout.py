@@ -1,0 +1,190 @@
+"""`graspgrade handout`: the students' starters and the instructor's solutions, from one
+master per file.
+
+A master is a percent-format Python file (``# %%`` starts a code cell, ``# %% [markdown]`` a
+markdown cell) with two kinds of blocks: ``# BEGIN SOLUTION`` … ``# END SOLUTION`` is kept
+only in the solution, ``# BEGIN STARTER`` … ``# END STARTER`` only in the starter.  The
+scripts are the masters with their blocks resolved; the notebook is the cells of several
+masters in a row.  Before anything is written, the generated files are graded: the solutions
+must be fully correct and the unmodified starters must be recognised as one-finger answers.
+"""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+import tomllib
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+from autograder.assignment import Assignment
+from autograder.render import render
+from autograder.storage import write_atomically
+
+BLOCKS = {"SOLUTION", "STARTER"}
+VERSIONS = {"starter": "STARTER", "solution": "SOLUTION"}
+
+
+class HandoutError(ValueError):
+    """A master is malformed, or what it generates fails the self-test."""
+
+
+@dataclass(frozen=True)
+class HandoutSpec:
+    masters: Path
+    scripts: tuple[str, ...]
+    notebook: str
+    notebook_parts: tuple[str, ...]
+    texts: dict[str, str]
+
+
+def default_masters() -> Path:
+    return Path(str(resources.files("assignment") / "week3" / "handout"))
+
+
+def load_spec(masters: Path) -> HandoutSpec:
+    try:
+        data = tomllib.loads((masters / "handout.toml").read_text(encoding="utf-8"))
+        spec = HandoutSpec(masters, tuple(data["scripts"]), data["notebook"],
+                           tuple(data["notebook_parts"]),
+                           {k: v.strip() for k, v in data.get("questions", {}).items()})
+    except (OSError, tomllib.TOMLDecodeError, KeyError, TypeError) as exc:
+        raise HandoutError(f"{masters / 'handout.toml'} is unusable: {exc}") from None
+    for name in {*spec.scripts, *spec.notebook_parts}:
+        if not (masters / name).is_file():
+            raise HandoutError(f"master {name} is missing from {masters}")
+    return spec
+
+
+def resolve(text: str, version: str, name: str) -> str:
+    """The ``version`` ("starter" or "solution") of a master's text, markers removed."""
+    keep = VERSIONS[version]
+    out: list[str] = []
+    inside: tuple[str, int] | None = None
+    for number, line in enumerate(text.splitlines(keepends=True), start=1):
+        marker = line.strip()
+        if marker.startswith("# BEGIN ") and marker[8:] in BLOCKS:
+            if inside:
+                raise HandoutError(f"{name}:{number}: '{marker}' inside the {inside[0]} block "
+                                   f"opened at line {inside[1]}")
+            inside = (marker[8:], number)
+            continue
+        if marker.startswith("# END ") and marker[6:] in BLOCKS:
+            if not inside or inside[0] != marker[6:]:
+                raise HandoutError(f"{name}:{number}: '{marker}' closes no open block")
+            inside = None
+            continue
+        if inside is None or inside[0] == keep:
+            out.append(line)
+    if inside:
+        raise HandoutError(f"{name}:{inside[1]}: the {inside[0]} block is never closed")
+    return "".join(out)
+
+
+def percent_cells(text: str) -> list[tuple[str, str]]:
+    """Split percent-format source into (kind, source) cells."""
+    cells: list[tuple[str, list[str]]] = [("code", [])]
+    for line in text.splitlines():
+        if line.startswith("# %%"):
+            cells.append(("markdown" if "[markdown]" in line else "code", []))
+        elif cells[-1][0] == "markdown":
+            cells[-1][1].append(line[2:] if line.startswith("# ") else line.lstrip("#"))
+        else:
+            cells[-1][1].append(line)
+    return [(kind, "\n".join(lines).strip("\n")) for kind, lines in cells
+            if "\n".join(lines).strip()]
+
+
+def build_notebook(spec: HandoutSpec, version: str):
+    import nbformat
+    from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
+
+    cells = []
+    for name in spec.notebook_parts:
+        text = resolve((spec.masters / name).read_text(encoding="utf-8"), version, name)
+        cells += [new_markdown_cell(src) if kind == "markdown" else new_code_cell(src)
+                  for kind, src in percent_cells(text)]
+    notebook = new_notebook(cells=cells, metadata={
+        "kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"},
+        "language_info": {"name": "python"}})
+    nbformat.validate(notebook)
+    return notebook
+
+
+def write_version(spec: HandoutSpec, version: str, dest: Path) -> None:
+    import nbformat
+
+    dest.mkdir(parents=True, exist_ok=True)
+    for name in spec.scripts:
+        text = (spec.masters / name).read_text(encoding="utf-8")
+        (dest / name).write_text(resolve(text, version, name), encoding="utf-8")
+    nbformat.write(build_notebook(spec, version), dest / spec.notebook)
+
+
+def write_handout(spec: HandoutSpec, assignment: Assignment, dest: Path) -> None:
+    from markdown_it import MarkdownIt
+
+    missing = [q.id for q in assignment.questions if q.id not in spec.texts]
+    if missing:
+        raise HandoutError(f"handout.toml has no text for {', '.join(missing)}")
+    markdown = render("handout/handout.md.j2", assignment=assignment, notebook=spec.notebook,
+                      questions=assignment.questions, texts=spec.texts)
+    (dest / "handout.md").write_text(markdown, encoding="utf-8")
+    body = MarkdownIt("commonmark").enable("table").render(markdown)
+    (dest / "handout.html").write_text(
+        render("handout/handout.html.j2", title=assignment.title, body=body), encoding="utf-8")
+
+
+def self_test(built: Path, spec: HandoutSpec, assignment: Assignment) -> list[str]:
+    """What is wrong with the generated files, graded as students' submissions would be."""
+    from autograder.expected import load_expected
+    from autograder.pipeline import grade
+
+    expected = load_expected(assignment)
+    problems = []
+    script_ids = {"Q1", "Q2", "Q3", "Q4", "Q4r"}
+    for version in ("solution", "starter"):
+        scripts = built / "selftest" / version
+        scripts.mkdir(parents=True)
+        for name in spec.scripts:
+            shutil.copy(built / version / name, scripts / name)
+        for label, path, wanted in (("scripts", scripts, script_ids),
+                                    ("notebook", built / version / spec.notebook, None)):
+            report = grade(path, assignment, expected=expected)
+            where = f"the {version} {label}"
+            for error in report.errors:
+                problems.append(f"{where}: {error.file} fails: {error.message.splitlines()[-1]}")
+            questions = {q.question.id: q for q in report.questions}
+            if version == "solution":
+                for qid, q in questions.items():
+                    if (wanted is None or qid in wanted) and q.verdict != "correct":
+                        problems.append(f"{where}: {qid} is {q.verdict}: {q.feedback}")
+            elif "one-finger" not in questions["Q1"].mistakes:
+                problems.append(f"{where}: Q1 should be recognised as one-finger, but is "
+                                f"{questions['Q1'].verdict} {list(questions['Q1'].mistakes)}")
+    return problems
+
+
+def generate(out: Path, assignment: Assignment, *, solutions: bool = False,
+             masters: Path | None = None) -> list[Path]:
+    """Build, self-test, and only then write the handout into ``out``; returns the files."""
+    spec = load_spec(masters or default_masters())
+    with tempfile.TemporaryDirectory(prefix="graspgrade-handout-") as scratch:
+        built = Path(scratch)
+        for version in ("starter", "solution"):
+            write_version(spec, version, built / version)
+        write_handout(spec, assignment, built / "starter")
+        problems = self_test(built, spec, assignment)
+        if problems:
+            raise HandoutError("the handout failed its self-test, nothing was written:\n  - "
+                               + "\n  - ".join(problems))
+        written = []
+        sources = [(built / "starter", out)]
+        if solutions:
+            sources.append((built / "solution", out / "solutions"))
+        for source, target in sources:
+            for file in sorted(p for p in source.iterdir() if p.is_file()):
+                write_atomically(target / file.name, file.read_text(encoding="utf-8"))
+                written.append(target / file.name)
+    return written
