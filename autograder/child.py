@@ -51,6 +51,18 @@ def _no_input(prompt=""):
                    "Set the values in the script instead of asking for them.")
 
 
+def _die_with_parent():
+    """Ask Linux to kill this process when the grader process that started it dies, so
+    that a killed grader never leaves student code running (elsewhere: the process-group
+    kill at the end of the run still applies)."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
 def _limit(config):
     memory = config["memory_bytes"]
     resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
@@ -138,6 +150,7 @@ def hide_descriptor(fd):
 
 def enter_sandbox(config):
     """Limits, the import path without the grader, no keyboard; returns the codec module."""
+    _die_with_parent()
     _limit(config)
     sys.path[:] = [str(Path.cwd().resolve())] + [p for p in sys.path if p] + [config["site"]]
     sys.meta_path.insert(0, _BlockGrader())

@@ -65,6 +65,8 @@ def main() -> None:
     \b
     Students:     graspgrade check my_work/        hints before you hand in
     TAs:          graspgrade grade submission.zip  one report (text, md, html or json)
+                  graspgrade batch FOLDER --out DIR  a whole class: gradebook, reports, summary
+                  graspgrade gradescope --package autograder.zip   for Gradescope
     Instructors:  graspgrade handout --out DIR     starter files and handout (--solutions)
                   graspgrade reference             the answers, computed from first principles
                   graspgrade fingers               the finger-count tables
@@ -132,6 +134,70 @@ def check(path: Path, assignment_path: Path | None) -> None:
     from autograder.render import render_report  # after the run: it imports sympy
 
     click.echo(render_report(report, "text", color=_colour(), self_check=True), nl=False)
+
+
+@main.command()
+@click.argument("folder", type=click.Path(exists=True, file_okay=False, path_type=Path))
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="Folder for gradebook.csv, summary.html/.md and reports/.")
+@click.option("--jobs", type=click.IntRange(1, 256), default=None,
+              help="Submissions graded at once (default: all cores).")
+@click.option("--force", is_flag=True, help="Regrade everything, changed or not.")
+@ASSIGNMENT_OPTION
+@friendly
+def batch(folder: Path, out: Path, jobs: int | None, force: bool,
+          assignment_path: Path | None) -> None:
+    """Grade every submission in FOLDER (for TAs).
+
+    Each entry of FOLDER is one submission (file, folder or .zip); Canvas exports
+    (name_12345_67890_file.py) are grouped per student, and Gradescope exports
+    (submission_NNN/ with submission_metadata.yml) keep the students' names.  Writes
+    OUT/gradebook.csv, OUT/summary.html and .md, and OUT/reports/<submission>.html|.md|.json.
+    A rerun grades only what changed; Ctrl-C stops within seconds and keeps every finished row.
+    """
+    from autograder.batch import Batch
+    from autograder.console import batch_progress
+    from autograder.pipeline import default_jobs
+
+    assignment = _load(assignment_path)
+    runner = Batch(folder, out, assignment, jobs=jobs or default_jobs(), force=force,
+                   assignment_path=assignment_path)
+    with batch_progress() as show:
+        entries, progress, interrupted = runner.run(show)
+    graded = progress.done - progress.skipped
+    failed = sum(row.status == "error" for row in runner.rows(entries))
+    click.echo(f"{len(entries)} submissions: {graded} graded now, {progress.skipped} unchanged, "
+               f"{failed} with errors -> {out / 'gradebook.csv'}, {out / 'summary.html'}")
+    if interrupted:
+        click.echo("interrupted: the gradebook holds every finished submission; run the same "
+                   "command again to grade the rest", err=True)
+        raise SystemExit(130)
+
+
+@main.command()
+@click.option("--package", "package", type=click.Path(dir_okay=False, path_type=Path),
+              default=None, help="Build the autograder zip to upload to Gradescope, and stop.")
+@click.option("--root", type=click.Path(file_okay=False, path_type=Path),
+              default=Path("/autograder"), show_default=True,
+              help="Gradescope's folder (holding submission/ and results/).")
+@ASSIGNMENT_OPTION
+@friendly
+def gradescope(package: Path | None, root: Path, assignment_path: Path | None) -> None:
+    """Gradescope: build the autograder zip, or grade inside Gradescope.
+
+    With --package OUT.zip: write setup.sh, run_autograder and a wheel of this graspgrade
+    into OUT.zip, ready to upload as a Gradescope autograder.  Without it (as run_autograder
+    does): grade ROOT/submission and write ROOT/results/results.json, one test per question,
+    students' printed output hidden.  results.json is written even if grading fails.
+    """
+    from autograder.gradescope import build_package, grade_in_gradescope
+
+    if package is not None:
+        members = build_package(package)
+        click.echo(f"{package}: {', '.join(members)}")
+        return
+    results = grade_in_gradescope(root, assignment_path)
+    click.echo(f"{results['score']:g} points -> {root / 'results' / 'results.json'}")
 
 
 @main.command()

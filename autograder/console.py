@@ -1,0 +1,41 @@
+"""How a batch shows its progress: a rich bar on a terminal, plain lines anywhere else."""
+
+from __future__ import annotations
+
+import sys
+from contextlib import contextmanager
+from collections.abc import Callable, Iterator
+
+from autograder.batch import Progress, Row
+
+
+@contextmanager
+def batch_progress(interactive: bool | None = None) -> Iterator[Callable[[Progress, Row | None],
+                                                                         None]]:
+    """A callback for :meth:`autograder.batch.Batch.run` that shows count, ETA and failures."""
+    interactive = sys.stderr.isatty() if interactive is None else interactive
+    if not interactive:
+        def plain(progress: Progress, row: Row | None) -> None:
+            if row is None:
+                print(f"{progress.total} submissions, {progress.skipped} unchanged since the "
+                      "last run", file=sys.stderr, flush=True)
+            else:
+                print(f"[{progress.done}/{progress.total}] {row.submission}: {row.total:g}/"
+                      f"{row.max:g} ({row.status})", file=sys.stderr, flush=True)
+        yield plain
+        return
+
+    from rich.progress import (BarColumn, MofNCompleteColumn, Progress as Bar, TextColumn,
+                               TimeElapsedColumn, TimeRemainingColumn)
+
+    with Bar(TextColumn("grading"), BarColumn(), MofNCompleteColumn(),
+             TextColumn("[red]{task.fields[failed]} failed"), TimeElapsedColumn(),
+             TextColumn("ETA"), TimeRemainingColumn(), transient=False) as bar:
+        task = bar.add_task("grading", total=None, failed=0)
+
+        def live(progress: Progress, row: Row | None) -> None:
+            bar.update(task, total=progress.total, completed=progress.done,
+                       failed=progress.failed)
+            if row is not None and row.status == "error":
+                bar.console.print(f"[red]{row.submission}[/]: {'; '.join(row.errors)}")
+        yield live

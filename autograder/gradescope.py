@@ -1,0 +1,138 @@
+"""Gradescope: the autograder package, and grading inside Gradescope's container.
+
+Inside Gradescope, ``graspgrade gradescope`` grades ``/autograder/submission`` and writes
+``/autograder/results/results.json`` in Gradescope's format: one test per question, with
+its score, status and feedback, students' printed output hidden.  The file is written even
+when grading itself fails, so a student never sees a bare "autograder failed".
+
+``graspgrade gradescope --package OUT.zip`` builds what an instructor uploads: ``setup.sh``,
+``run_autograder`` and a wheel of this very graspgrade (built from the installed files and
+their metadata), so the container grades exactly as here.
+"""
+
+from __future__ import annotations
+
+import base64
+import hashlib
+import importlib
+import importlib.metadata
+import io
+import json
+import zipfile
+from pathlib import Path
+
+from autograder import __version__
+from autograder.assignment import Assignment
+from autograder.render import render
+from autograder.storage import write_atomically
+
+PACKAGES = ("reference", "autograder", "assignment", "templates")
+
+
+def results_json(report) -> dict:
+    """A graded report in Gradescope's results.json format."""
+    tests = []
+    for number, q in enumerate(report.questions, start=1):
+        tests.append({
+            "name": f"{q.question.id}: {q.question.title}",
+            "number": str(number),
+            "score": q.score,
+            "max_score": q.question.points,
+            "status": "passed" if q.verdict == "correct" else "failed",
+            "output": q.feedback,
+            "output_format": "text",
+            "visibility": "visible",
+        })
+    errors = "\n".join(f"{e.file}: {e.kind}: {e.message.splitlines()[-1]}" for e in report.errors)
+    return {
+        "score": report.score,
+        "output": errors or "All your files ran without errors.",
+        "output_format": "text",
+        "visibility": "visible",
+        "stdout_visibility": "hidden",
+        "tests": tests,
+    }
+
+
+def failure_json(message: str, assignment: Assignment | None) -> dict:
+    """What Gradescope shows when grading could not run at all."""
+    tests = [{"name": f"{q.id}: {q.title}", "score": 0.0, "max_score": q.points,
+              "status": "failed", "output": "not graded", "visibility": "visible"}
+             for q in (assignment.questions if assignment else ())]
+    return {"score": 0.0, "output": "The autograder could not grade this submission: "
+                                    f"{message}. Your course staff has been told.",
+            "output_format": "text", "visibility": "visible", "stdout_visibility": "hidden",
+            "tests": tests}
+
+
+def grade_in_gradescope(root: Path, assignment_path: Path | None = None) -> dict:
+    """Grade ``root/submission`` into ``root/results/results.json``; returns what it wrote."""
+    assignment = None
+    try:
+        from autograder.assignment import load_assignment
+        from autograder.pipeline import grade
+
+        assignment = load_assignment(assignment_path)
+        submission = root / "submission"
+        if not submission.is_dir() or not any(submission.iterdir()):
+            raise FileNotFoundError("the submission is empty")
+        results = results_json(grade(submission, assignment, reveal=False))
+    except Exception as exc:  # results.json is owed whatever happened
+        results = failure_json(f"{type(exc).__name__}: {exc}", assignment)
+    write_atomically(root / "results" / "results.json", json.dumps(results, indent=2))
+    return results
+
+
+def _wheel_files() -> dict[str, bytes]:
+    """Every file of the installed graspgrade, as it would sit in a wheel."""
+    files: dict[str, bytes] = {}
+    for package in PACKAGES:
+        base = Path(importlib.import_module(package).__file__).parent
+        for path in sorted(base.rglob("*")):
+            if path.is_file() and "__pycache__" not in path.parts and path.suffix != ".pyc":
+                files[f"{package}/{path.relative_to(base).as_posix()}"] = path.read_bytes()
+    return files
+
+
+def build_wheel() -> tuple[str, bytes]:
+    """A py3-none-any wheel of the installed graspgrade: its files, metadata and entry point."""
+    dist = importlib.metadata.distribution("graspgrade")
+    info = f"graspgrade-{__version__}.dist-info"
+    files = _wheel_files()
+    files[f"{info}/METADATA"] = (dist.read_text("METADATA") or "").encode()
+    files[f"{info}/WHEEL"] = (b"Wheel-Version: 1.0\nGenerator: graspgrade\n"
+                              b"Root-Is-Purelib: true\nTag: py3-none-any\n")
+    files[f"{info}/entry_points.txt"] = (dist.read_text("entry_points.txt") or "").encode()
+    record = []
+    for name, data in files.items():
+        digest = base64.urlsafe_b64encode(hashlib.sha256(data).digest()).rstrip(b"=").decode()
+        record.append(f"{name},sha256={digest},{len(data)}")
+    record.append(f"{info}/RECORD,,")
+    files[f"{info}/RECORD"] = ("\n".join(record) + "\n").encode()
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as wheel:
+        for name, data in files.items():
+            wheel.writestr(name, data)
+    return f"graspgrade-{__version__}-py3-none-any.whl", buffer.getvalue()
+
+
+def build_package(out: Path) -> list[str]:
+    """Write the Gradescope autograder zip to ``out``; returns its members."""
+    wheel_name, wheel = build_wheel()
+    members = {
+        "setup.sh": render("gradescope/setup.sh.j2", wheel=wheel_name).encode(),
+        "run_autograder": render("gradescope/run_autograder.j2").encode(),
+        wheel_name: wheel,
+    }
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as package:
+        for name, data in members.items():
+            entry = zipfile.ZipInfo(name)
+            entry.external_attr = (0o755 if not name.endswith(".whl") else 0o644) << 16
+            entry.compress_type = zipfile.ZIP_DEFLATED
+            package.writestr(entry, data)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(f".{out.name}.tmp")
+    tmp.write_bytes(buffer.getvalue())
+    tmp.replace(out)
+    return list(members)

@@ -1,0 +1,172 @@
+"""`graspgrade batch`: a mixed class folder, in parallel, resumable, into a gradebook."""
+
+import csv
+import io
+import shutil
+import zipfile
+
+import pytest
+from click.testing import CliRunner
+
+from autograder.assignment import load_assignment
+from autograder.batch import Batch, discover, summarise
+from autograder.cli import main
+from conftest import FIXTURES
+
+SAMPLES = FIXTURES.parent.parent / "assignment" / "week3" / "samples"
+
+
+@pytest.fixture(scope="module")
+def short_assignment(tmp_path_factory):
+    """The week-3 assignment with limits short enough for a hanging submission."""
+    folder = tmp_path_factory.mktemp("assignment")
+    text = (SAMPLES.parent / "assignment.toml").read_text(encoding="utf-8")
+    text = text.replace("time_limit = 60 ", "time_limit = 3 ").replace(
+        "notebook_time_limit = 300", "notebook_time_limit = 30")
+    path = folder / "assignment.toml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+@pytest.fixture(scope="module")
+def classroom(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("class")
+    shutil.copytree(SAMPLES / "alice", folder / "alice")
+    shutil.copy(SAMPLES / "dave_paper_notation.py", folder / "dave.py")
+    shutil.copy(FIXTURES / "notebooks" / "q2_raises.ipynb", folder / "nina.ipynb")
+    with zipfile.ZipFile(folder / "zoe.zip", "w") as zf:
+        zf.write(FIXTURES / "mistakes" / "one_finger.py", "week3/Kb_left-finger.py")
+    shutil.copy(FIXTURES / "mistakes" / "structural.py", folder / "smithjo_1234_5678_Kb.py")
+    shutil.copy(FIXTURES / "correct" / "q2_three_springs.py",
+                folder / "smithjo_late_1234_5679_Kb_soft.py")
+    shutil.copy(FIXTURES / "broken" / "binary_junk.py", folder / "junk.py")
+    shutil.copy(FIXTURES / "broken" / "infinite_loop.py", folder / "hang.py")
+    (folder / "submission_77").mkdir()
+    shutil.copy(FIXTURES / "mistakes" / "paper_typo.py", folder / "submission_77" / "Kb.py")
+    (folder / "submission_metadata.yml").write_text(
+        "submission_77:\n  :submitters:\n  - :name: Jane Doe\n    :sid: '4242'\n",
+        encoding="utf-8")
+    return folder
+
+
+def gradebook(out):
+    return list(csv.DictReader(io.StringIO((out / "gradebook.csv").read_text(encoding="utf-8"))))
+
+
+def run_batch(folder, out, assignment_path, **kw):
+    batch = Batch(folder, out, load_assignment(assignment_path), jobs=2,
+                  assignment_path=assignment_path, **kw)
+    return batch.run()
+
+
+@pytest.fixture(scope="module")
+def clean_run(classroom, short_assignment, tmp_path_factory):
+    out = tmp_path_factory.mktemp("clean")
+    entries, progress, interrupted = run_batch(classroom, out, short_assignment)
+    return out, entries, progress, interrupted
+
+
+def test_discovery_groups_lms_exports(classroom):
+    entries = {e.name: e for e in discover(classroom)}
+    assert sorted(entries) == ["alice", "dave", "hang", "junk", "nina", "smithjo_1234",
+                               "submission_77", "zoe"]
+    assert len(entries["smithjo_1234"].paths) == 2
+    assert entries["smithjo_1234"].student == "smithjo (1234)"
+    assert entries["submission_77"].student == "Jane Doe (4242)"
+
+
+def test_a_mixed_folder_gives_one_row_each(clean_run):
+    out, entries, progress, interrupted = clean_run
+    rows = {r["submission"]: r for r in gradebook(out)}
+    assert not interrupted and progress.done == len(entries) == len(rows) == 8
+    assert rows["alice"]["total"] == "100" and rows["alice"]["status"] == "graded"
+    assert rows["dave"]["total"] == "100"
+    assert rows["junk"]["status"] == "error" and rows["hang"]["status"] == "error"
+    assert rows["nina"]["Q2 verdict"] == "incorrect" and rows["nina"]["Q1 verdict"] == "correct"
+    assert rows["zoe"]["Q1 verdict"] == "incorrect"
+    assert rows["smithjo_1234"]["Q1 verdict"] == "partial"  # twist-order, from Kb.py
+    assert rows["smithjo_1234"]["Q2 verdict"] == "correct"  # from Kb_soft.py
+    assert set(rows["alice"]) >= {"submission", "student", "total", "max", "Q1 score",
+                                  "Q1 verdict", "Q5 verdict", "status"}
+    for name in rows:
+        for suffix in ("html", "md", "json"):
+            assert (out / "reports" / f"{name}.{suffix}").exists()
+
+
+def test_the_summary_counts_the_mistakes(clean_run, short_assignment):
+    out, entries, *_ = clean_run
+    batch = Batch(out, out, load_assignment(short_assignment), jobs=1)
+    summary = summarise(batch.rows(entries), load_assignment(short_assignment))
+    counts = {(m["question"], m["code"]): m["submissions"] for m in summary["mistakes"]}
+    assert counts[("Q1", "one-finger")] == ["zoe"]
+    assert counts[("Q1", "paper-typo")] == ["submission_77"]
+    assert counts[("Q2", "no-tip-compliance")] == ["nina"]
+    html = (out / "summary.html").read_text(encoding="utf-8")
+    assert "<svg" in html and "one-finger" in html and "Jane Doe (4242)" in html
+    assert "hang" in (out / "summary.md").read_text(encoding="utf-8")
+
+
+def test_a_rerun_with_nothing_new_grades_nothing(clean_run, classroom, short_assignment):
+    out, *_ = clean_run
+    before = (out / "gradebook.csv").read_text(encoding="utf-8")
+    _, progress, _ = run_batch(classroom, out, short_assignment)
+    assert progress.skipped == progress.total == 8
+    assert (out / "gradebook.csv").read_text(encoding="utf-8") == before
+
+
+def test_an_interrupted_batch_resumes_to_the_clean_gradebook(clean_run, classroom,
+                                                             short_assignment, tmp_path):
+    seen = []
+
+    def interrupt_after_two(progress, row):
+        if row is not None:
+            seen.append(row.submission)
+            if len(seen) == 2:
+                raise KeyboardInterrupt
+
+    batch = Batch(classroom, tmp_path, load_assignment(short_assignment), jobs=2,
+                  assignment_path=short_assignment)
+    _, _, interrupted = batch.run(interrupt_after_two)
+    assert interrupted and len(gradebook(tmp_path)) == 2  # consistent: the finished rows
+    _, progress, interrupted = run_batch(classroom, tmp_path, short_assignment)
+    assert not interrupted and progress.skipped == 2
+    clean = clean_run[0]
+    assert gradebook(tmp_path) == gradebook(clean)
+
+
+def test_a_changed_submission_is_regraded_and_force_regrades_all(classroom, short_assignment,
+                                                                 tmp_path):
+    folder = tmp_path / "class"
+    folder.mkdir()
+    shutil.copy(classroom / "dave.py", folder / "dave.py")
+    shutil.copy(FIXTURES / "mistakes" / "one_finger.py", folder / "bob.py")
+    run_batch(folder, tmp_path / "out", short_assignment)
+    shutil.copy(FIXTURES / "correct" / "link_general_positive.py", folder / "bob.py")
+    _, progress, _ = run_batch(folder, tmp_path / "out", short_assignment)
+    assert progress.skipped == 1
+    assert {r["submission"]: r["total"] for r in gradebook(tmp_path / "out")}["bob"] == "100"
+    _, progress, _ = run_batch(folder, tmp_path / "out", short_assignment, force=True)
+    assert progress.skipped == 0
+
+
+def test_a_killed_grader_costs_its_own_row_and_is_retried(short_assignment, tmp_path):
+    folder = tmp_path / "class"
+    folder.mkdir()
+    shutil.copy(FIXTURES / "cheats" / "kills_grader.py", folder / "mallory.py")
+    shutil.copy(FIXTURES / "correct" / "q2_three_springs.py", folder / "quinn.py")
+    run_batch(folder, tmp_path / "out", short_assignment)
+    rows = {r["submission"]: r for r in gradebook(tmp_path / "out")}
+    assert rows["mallory"]["status"] == "error" and rows["quinn"]["Q2 verdict"] == "correct"
+    _, progress, _ = run_batch(folder, tmp_path / "out", short_assignment)
+    assert progress.skipped == 1  # quinn is kept; mallory's grading is tried again
+
+
+def test_the_cli_prints_a_summary_line(classroom, short_assignment, tmp_path):
+    one = tmp_path / "one"
+    one.mkdir()
+    shutil.copy(classroom / "dave.py", one / "dave.py")
+    result = CliRunner().invoke(main, ["batch", str(one), "--out", str(tmp_path / "out"),
+                                       "--assignment", str(short_assignment)])
+    assert result.exit_code == 0, result.output
+    assert "1 submissions: 1 graded now, 0 unchanged, 0 with errors" in result.stdout
+    assert "[1/1] dave: 100/100 (graded)" in result.stderr

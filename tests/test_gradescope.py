@@ -1,0 +1,92 @@
+"""The Gradescope package, and results.json as Gradescope reads it."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from autograder.cli import main
+from autograder.gradescope import build_wheel
+from conftest import FIXTURES
+
+VISIBILITY = {"hidden", "after_due_date", "after_published", "visible"}
+
+
+def check_results(results: dict) -> None:
+    """The fields and types Gradescope's results.json specification asks for."""
+    assert isinstance(results["score"], (int, float))
+    assert results["stdout_visibility"] == "hidden" and results["visibility"] in VISIBILITY
+    assert results["output_format"] in {"text", "html", "simple_format", "md", "ansi"}
+    for test in results["tests"]:
+        assert isinstance(test["name"], str) and test["name"]
+        assert isinstance(test["score"], (int, float))
+        assert isinstance(test["max_score"], (int, float)) and test["score"] <= test["max_score"]
+        assert test["status"] in {"passed", "failed"}
+        assert isinstance(test.get("output", ""), str) and test["visibility"] in VISIBILITY
+    if results["tests"] and "score" in results:
+        assert results["score"] == pytest.approx(sum(t["score"] for t in results["tests"]))
+
+
+@pytest.fixture(scope="module")
+def package(tmp_path_factory):
+    out = tmp_path_factory.mktemp("gs") / "autograder.zip"
+    result = CliRunner().invoke(main, ["gradescope", "--package", str(out)])
+    assert result.exit_code == 0, result.output
+    return out
+
+
+def test_the_package_holds_setup_run_autograder_and_a_wheel(package):
+    with zipfile.ZipFile(package) as zf:
+        names = zf.namelist()
+        assert {"setup.sh", "run_autograder"} <= set(names)
+        assert (zf.getinfo("run_autograder").external_attr >> 16) & 0o111
+        wheel = next(n for n in names if n.endswith(".whl"))
+        assert wheel in zf.read("setup.sh").decode()
+
+
+def test_the_wheel_carries_code_data_metadata_and_the_command():
+    name, data = build_wheel()
+    import io
+
+    with zipfile.ZipFile(io.BytesIO(data)) as wheel:
+        names = set(wheel.namelist())
+        info = name.split("-py3")[0] + ".dist-info"
+        assert {"autograder/cli.py", "reference/example2.py", f"{info}/METADATA",
+                f"{info}/RECORD", "assignment/week3/assignment.toml"} <= names
+        assert "graspgrade = autograder.cli:entry" in wheel.read(f"{info}/entry_points.txt").decode()
+        assert not any("__pycache__" in n for n in names)
+
+
+def run_autograder(package: Path, root: Path) -> dict:
+    source = root / "source"
+    with zipfile.ZipFile(package) as zf:
+        zf.extractall(source)
+    env = {**os.environ, "GRASPGRADE_GRADESCOPE_ROOT": str(root),
+           "GRASPGRADE_BIN": str(Path(sys.executable).parent / "graspgrade")}
+    subprocess.run(["bash", str(source / "run_autograder")], env=env, check=True,
+                   capture_output=True, timeout=300)
+    return json.loads((root / "results" / "results.json").read_text(encoding="utf-8"))
+
+
+def test_run_autograder_grades_the_submission_into_results_json(package, tmp_path):
+    (tmp_path / "submission").mkdir()
+    shutil.copy(FIXTURES / "mistakes" / "one_finger.py", tmp_path / "submission" / "Kb.py")
+    results = run_autograder(package, tmp_path)
+    check_results(results)
+    assert [t["name"][:3] for t in results["tests"]] == ["Q1:", "Q2:", "Q3:", "Q4:", "Q4r", "Q5:"]
+    assert "[one-finger]" in results["tests"][0]["output"]
+    assert "link" not in results["tests"][0]["output"]  # expected answers are not revealed
+
+
+def test_results_json_is_written_even_when_grading_cannot_run(package, tmp_path):
+    (tmp_path / "submission").mkdir()  # empty: nothing was handed in
+    results = run_autograder(package, tmp_path)
+    check_results(results)
+    assert results["score"] == 0 and "could not grade" in results["output"]
+    assert len(results["tests"]) == 6
