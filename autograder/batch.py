@@ -161,7 +161,7 @@ def _row_of(report, entry: Entry, digest: str) -> Row:
 
 
 def grade_entry(entry: Entry, digest: str, out: Path, assignment_path: str | None,
-                results) -> None:
+                fork_server, results) -> None:
     """Worker body: grade one submission, write its reports, send its row back."""
     from autograder.assignment import load_assignment
     from autograder.expected import load_expected
@@ -172,7 +172,7 @@ def grade_entry(entry: Entry, digest: str, out: Path, assignment_path: str | Non
     assignment = load_assignment(Path(assignment_path) if assignment_path else None)
     with tempfile.TemporaryDirectory(prefix="graspgrade-batch-") as scratch:
         report = grade(lay_out(entry, Path(scratch)), assignment, reveal=True,
-                       expected=load_expected(assignment), jobs=1)
+                       expected=load_expected(assignment), jobs=1, fork_server=fork_server)
     report = replace(report, submission=entry.name)
     for suffix, fmt in REPORT_FORMATS.items():
         write_atomically(out / "reports" / f"{entry.name}.{suffix}", render_report(report, fmt))
@@ -250,6 +250,14 @@ class Batch:
         return entries, progress, interrupted
 
     def _grade_all(self, todo: list[tuple[Entry, str]]) -> Iterator[Row]:
+        if not todo:
+            return
+        from autograder.run import ForkServer
+
+        with ForkServer() as scripts:
+            yield from self._grade_with(todo, scripts)
+
+    def _grade_with(self, todo: list[tuple[Entry, str]], scripts) -> Iterator[Row]:
         context = multiprocessing.get_context("forkserver")
         context.set_forkserver_preload(["autograder.pipeline", "autograder.bind",
                                         "autograder.score", "autograder.render",
@@ -265,7 +273,8 @@ class Batch:
                     receive, send = context.Pipe(duplex=False)
                     worker = context.Process(
                         target=grade_entry, name=f"grade {entry.name}", daemon=True,
-                        args=(entry, digest, self.out, self.assignment_path, send))
+                        args=(entry, digest, self.out, self.assignment_path,
+                              scripts.live_address(), send))
                     worker.start()
                     send.close()
                     running[worker.sentinel] = (worker, receive, entry, digest,

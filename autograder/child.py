@@ -69,6 +69,9 @@ def _limit(config):
     resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
     size = config["file_bytes"]
     resource.setrlimit(resource.RLIMIT_FSIZE, (size, size))
+    cpu = int(config.get("cpu_seconds", 0))
+    if cpu:  # a backstop for when nothing outside is left to stop the process
+        resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu + 5))
     signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # oversized writes fail instead of killing
 
 
@@ -148,22 +151,24 @@ def hide_descriptor(fd):
     return hidden
 
 
-def enter_sandbox(config):
-    """Limits, the import path without the grader, no keyboard; returns the codec module."""
-    _die_with_parent()
-    _limit(config)
+def _prepare(config):
+    """The part of the sandbox a fork server can set up once: import path, blocker, codec."""
     sys.path[:] = [str(Path.cwd().resolve())] + [p for p in sys.path if p] + [config["site"]]
     sys.meta_path.insert(0, _BlockGrader())
     builtins.input = _no_input
     return _load_codec(config["codec"])
 
 
-def main():
-    config = json.loads(sys.argv[1])
-    results_fd = hide_descriptor(config["results_fd"])
-    root = Path.cwd().resolve()
-    codec = enter_sandbox(config)
+def enter_sandbox(config):
+    """Limits, the import path without the grader, no keyboard; returns the codec module."""
+    _die_with_parent()
+    _limit(config)
+    return _prepare(config)
 
+
+def run_file(config, results_fd, codec):
+    """Run the student's file as ``__main__``, then report its values; never returns."""
+    root = Path.cwd().resolve()
     target = config["file"]
     module = types.ModuleType("__main__")
     module.__file__ = str(root / target)
@@ -205,5 +210,94 @@ def main():
     os._exit(0)
 
 
+def main():
+    config = json.loads(sys.argv[1])
+    results_fd = hide_descriptor(config["results_fd"])
+    codec = enter_sandbox(config)
+    run_file(config, results_fd, codec)
+
+
+# ----------------------------------------------------------------------------- fork server
+
+def _start_forked(request, fds, codec):
+    """In a child forked by :func:`serve`: become an ordinary sandboxed run of one file."""
+    out_fd, results_fd = fds
+    os.setsid()
+    _die_with_parent()
+    devnull = os.open(os.devnull, os.O_RDONLY)
+    os.dup2(devnull, 0)
+    os.dup2(out_fd, 1)
+    os.dup2(out_fd, 2)
+    os.close(out_fd)
+    os.chdir(request["cwd"])
+    os.environ.clear()
+    os.environ.update(request["env"])
+    import tempfile
+
+    tempfile.tempdir = None  # TMPDIR is the run's own now
+    sys.path[0] = str(Path.cwd().resolve())
+    _limit(request)
+    run_file(request, hide_descriptor(results_fd), codec)
+
+
+def _report_exit(connection, pid):
+    _, status = os.waitpid(pid, 0)
+    try:
+        connection.sendall(json.dumps({"status": status}).encode())
+    finally:
+        connection.close()
+
+
+def serve(config):
+    """A fork server: prepared once (sympy imported), it forks one child per request.
+
+    Requests come over the UNIX socket ``config["socket"]`` with the child's stdout and
+    results pipes attached, and must carry the token whose SHA-256 is ``config["token"]``
+    (the server keeps only the hash, so a forked child cannot forge requests).  It answers
+    with the child's pid, then with its exit status.
+    """
+    import hashlib
+    import socket
+    import threading
+
+    token_hash = bytes.fromhex(config["token"])
+    listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    listener.bind(config["socket"])
+    listener.listen(64)
+    _die_with_parent()
+    codec = _prepare(config)
+    import sympy  # noqa: F401  -- the point of a fork server
+
+    while True:
+        connection, _ = listener.accept()
+        try:
+            message, fds, _, _ = socket.recv_fds(connection, 65536, 2)
+            request = json.loads(message)
+            valid = (len(fds) == 2 and hashlib.sha256(
+                str(request.pop("token", "")).encode()).digest() == token_hash)
+        except (OSError, ValueError):
+            valid, fds = False, []
+        if not valid:
+            for fd in fds:
+                os.close(fd)
+            connection.close()
+            continue
+        pid = os.fork()
+        if pid == 0:
+            listener.close()
+            connection.close()
+            try:
+                _start_forked(request, fds, codec)
+            finally:
+                os._exit(70)
+        for fd in fds:
+            os.close(fd)
+        connection.sendall(json.dumps({"pid": pid}).encode() + b"\n")
+        threading.Thread(target=_report_exit, args=(connection, pid), daemon=True).start()
+
+
 if __name__ == "__main__":
-    main()
+    if sys.argv[1] == "--serve":
+        serve(json.loads(sys.argv[2]))
+    else:
+        main()

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from autograder.assignment import Assignment
-from autograder.run import capture, collect, start_runs
+from autograder.run import ForkServerAddress, capture, collect, start_runs
 
 if TYPE_CHECKING:
     from autograder.expected import Expected
@@ -26,14 +26,18 @@ def default_jobs() -> int:
 
 
 def grade(path: Path, assignment: Assignment, *, reveal: bool = False,
-          expected: "Expected | None" = None, jobs: int | None = None) -> "Report":
-    """Grade the submission at ``path`` (a .py, a folder or a .zip)."""
+          expected: "Expected | None" = None, jobs: int | None = None,
+          fork_server: ForkServerAddress | None = None) -> "Report":
+    """Grade the submission at ``path`` (a .py, an .ipynb, a folder or a .zip).
+
+    ``fork_server`` (batches) forks the scripts' processes from a prepared server.
+    """
     jobs = jobs or default_jobs()
     submission = collect(path)
     try:
         with ThreadPoolExecutor(jobs) as pool:
             futures = start_runs(submission, assignment.limits, pool, jobs,
-                                 {q.id for q in assignment.questions})
+                                 {q.id for q in assignment.questions}, fork_server)
             # while the children run: the stages that need sympy, and the reference cache
             from autograder.bind import bind
             from autograder.expected import load_expected

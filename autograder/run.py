@@ -15,9 +15,11 @@ import hashlib
 import io
 import json
 import os
+import secrets
 import shutil
 import signal
 import site
+import socket
 import subprocess
 import sys
 import tempfile
@@ -302,6 +304,91 @@ class _Drain(threading.Thread):
             self.dropped += max(0, len(chunk) - max(room, 0))
 
 
+@dataclass(frozen=True)
+class ForkServerAddress:
+    """How a grader process reaches a fork server: its socket and its token."""
+
+    socket: str
+    token: str
+
+
+class ForkServer:
+    """A sandboxed fork server for scripts, for batches: sympy is imported once, and every
+    script's process is forked from it (``child.py --serve``) instead of starting afresh.
+
+    Its socket lives in a private folder, and requests must carry a token the server only
+    knows the hash of, so the student processes it forks cannot ask it for anything.
+    """
+
+    def __init__(self) -> None:
+        self._start()
+
+    def _start(self) -> None:
+        self._folder = tempfile.mkdtemp(prefix="graspgrade-forks-")
+        os.chmod(self._folder, 0o700)
+        token = secrets.token_hex(32)
+        self.address = ForkServerAddress(str(Path(self._folder) / "socket"), token)
+        config = {"socket": self.address.socket, "site": sandbox_site(), "codec": str(CODEC),
+                  "token": hashlib.sha256(token.encode()).hexdigest()}
+        folder = Path(self._folder)
+        self._process = subprocess.Popen(
+            [sys.executable, "-I", "-S", str(CHILD), "--serve", json.dumps(config)],
+            cwd=folder, env=_environment(folder, folder), stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+        deadline = time.monotonic() + 60
+        while not Path(self.address.socket).exists():
+            if self._process.poll() is not None or time.monotonic() > deadline:
+                self.close()
+                raise RuntimeError("the sandbox fork server did not start")
+            time.sleep(0.01)
+
+    def live_address(self) -> ForkServerAddress:
+        """The address of a running server: a killed one is replaced first."""
+        if self._process.poll() is not None:
+            self.close()
+            self._start()
+        return self.address
+
+    def close(self) -> None:
+        _kill_group(self._process.pid)
+        self._process.wait()
+        shutil.rmtree(self._folder, ignore_errors=True)
+
+    def __enter__(self) -> "ForkServer":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class _ForkedChild:
+    """A process forked by the fork server, with the part of Popen's interface runs use."""
+
+    def __init__(self, address: ForkServerAddress, request: dict, out_fd: int,
+                 results_fd: int) -> None:
+        self._connection = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        self._connection.connect(address.socket)
+        message = json.dumps({**request, "token": address.token}).encode()
+        socket.send_fds(self._connection, [message], [out_fd, results_fd])
+        self._reader = self._connection.makefile("rb")
+        self.pid = int(json.loads(self._reader.readline())["pid"])
+        self.returncode: int | None = None
+        self.server_lost = False  # the server died before it could report the exit status
+
+    def wait(self, timeout: float | None = None) -> int:
+        if self.returncode is None:
+            self._connection.settimeout(timeout)
+            try:
+                status = int(json.loads(self._reader.read())["status"])
+            except (TimeoutError, socket.timeout):
+                raise subprocess.TimeoutExpired("forked child", timeout) from None
+            except (OSError, ValueError, KeyError, TypeError):
+                status, self.server_lost = 0, True
+            self.returncode = os.waitstatus_to_exitcode(status) if status else 0
+            self._connection.close()
+        return self.returncode
+
+
 def _kill_group(pid: int) -> None:
     try:
         os.killpg(pid, signal.SIGKILL)
@@ -322,39 +409,51 @@ def _decode_values(rel: str, trees: list[dict]) -> list[Value]:
 
 
 def run_script(submission: Submission, rel: str, limits: Limits,
-               launched: threading.Event | None = None) -> FileRun:
+               launched: threading.Event | None = None,
+               fork_server: ForkServerAddress | None = None) -> FileRun:
     """Run one script of ``submission`` in the sandbox and report what it left behind.
 
-    ``launched`` is set as soon as the child process exists (or failed to start).
+    ``launched`` is set as soon as the child process exists (or failed to start).  With a
+    ``fork_server`` the child is forked from it instead of started as a new interpreter.
     """
     started = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="graspgrade-run-") as scratch:
         work, tmp = Path(scratch) / "work", Path(scratch) / "tmp"
         tmp.mkdir()
         shutil.copytree(submission.root, work, symlinks=True)
+        out_read, out_write = os.pipe()
         read_end, write_end = os.pipe()
         config = {
             "file": rel,
-            "results_fd": write_end,
             "time_limit": limits.time_s,
             "memory_bytes": limits.memory_mb * 1024 * 1024,
             "file_bytes": FILE_LIMIT_BYTES,
+            "cpu_seconds": int(limits.time_s + KILL_GRACE_S) + 1,
             "site": sandbox_site(),
             "codec": str(CODEC),
         }
+        env = _environment(work, tmp)
         try:
-            proc = subprocess.Popen(
-                [sys.executable, "-I", "-S", str(CHILD), json.dumps(config)],
-                cwd=work, env=_environment(work, tmp), stdin=subprocess.DEVNULL,
-                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, pass_fds=(write_end,),
-                start_new_session=True,
-            )
+            proc = None
+            if fork_server is not None:
+                try:
+                    proc = _ForkedChild(fork_server, {**config, "cwd": str(work), "env": env},
+                                        out_write, write_end)
+                except (OSError, ValueError, KeyError):
+                    proc = None  # the server is gone (killed): start a fresh interpreter
+            if proc is None:
+                proc = subprocess.Popen(
+                    [sys.executable, "-I", "-S", str(CHILD),
+                     json.dumps({**config, "results_fd": write_end})],
+                    cwd=work, env=env, stdin=subprocess.DEVNULL, stdout=out_write,
+                    stderr=out_write, pass_fds=(write_end,), start_new_session=True)
         finally:
             os.close(write_end)
+            os.close(out_write)
             if launched is not None:
                 launched.set()
-        with os.fdopen(read_end, "rb") as results_pipe:
-            output = _Drain(proc.stdout, limits.output_kb * 1024)
+        with os.fdopen(read_end, "rb") as results_pipe, os.fdopen(out_read, "rb") as out_pipe:
+            output = _Drain(out_pipe, limits.output_kb * 1024)
             results = _Drain(results_pipe, 64 * 1024 * 1024)
             killed = False
             try:
@@ -366,8 +465,11 @@ def run_script(submission: Submission, rel: str, limits: Limits,
                 proc.wait()
             output.join(timeout=2)
             results.join(timeout=2)
-        proc.stdout.close()
     errors, values = _interpret(rel, proc.returncode, killed, bytes(results.kept), limits)
+    if getattr(proc, "server_lost", False):
+        errors.append(RunError(rel, "forbidden", "the process that started this script was "
+                                                 "killed while it ran; submissions must leave "
+                                                 "the grader's processes alone"))
     if output.dropped:
         errors.append(RunError(rel, "output-limit",
                                f"printed more than {limits.output_kb} KB; the first "
@@ -409,16 +511,17 @@ def _interpret(rel: str, returncode: int, killed: bool, payload: bytes,
 
 
 def _run_file(submission: Submission, rel: str, limits: Limits, questions: set[str],
-              launched: threading.Event) -> FileRun:
+              launched: threading.Event, fork_server: ForkServerAddress | None) -> FileRun:
     if rel.endswith(".ipynb"):
         from autograder.notebooks import run_notebook  # nbclient loads only for notebooks
 
         return run_notebook(submission, rel, limits, questions, launched)
-    return run_script(submission, rel, limits, launched)
+    return run_script(submission, rel, limits, launched, fork_server)
 
 
 def start_runs(submission: Submission, limits: Limits, pool: ThreadPoolExecutor, jobs: int,
-               questions: set[str]) -> list[Future[FileRun]]:
+               questions: set[str], fork_server: ForkServerAddress | None = None
+               ) -> list[Future[FileRun]]:
     """Start every file of ``submission``; the futures finish as the children do.
 
     Returns once the first ``jobs`` children are running, so that whatever the caller does
@@ -426,7 +529,7 @@ def start_runs(submission: Submission, limits: Limits, pool: ThreadPoolExecutor,
     ``questions`` are the ids a notebook's headings may name.
     """
     events = [threading.Event() for _ in submission.files]
-    futures = [pool.submit(_run_file, submission, rel, limits, questions, event)
+    futures = [pool.submit(_run_file, submission, rel, limits, questions, event, fork_server)
                for rel, event in zip(submission.files, events)]
     for event in events[:jobs]:
         event.wait(timeout=10)

@@ -149,16 +149,50 @@ def test_a_changed_submission_is_regraded_and_force_regrades_all(classroom, shor
     assert progress.skipped == 0
 
 
-def test_a_killed_grader_costs_its_own_row_and_is_retried(short_assignment, tmp_path):
+def test_a_submission_that_kills_its_parent_costs_only_its_own_row(short_assignment,
+                                                                   tmp_path):
     folder = tmp_path / "class"
     folder.mkdir()
     shutil.copy(FIXTURES / "cheats" / "kills_grader.py", folder / "mallory.py")
-    shutil.copy(FIXTURES / "correct" / "q2_three_springs.py", folder / "quinn.py")
+    for name in ("quinn", "rita", "sam"):
+        shutil.copy(FIXTURES / "correct" / "q2_three_springs.py", folder / f"{name}.py")
     run_batch(folder, tmp_path / "out", short_assignment)
     rows = {r["submission"]: r for r in gradebook(tmp_path / "out")}
-    assert rows["mallory"]["status"] == "error" and rows["quinn"]["Q2 verdict"] == "correct"
+    assert rows["mallory"]["status"] == "error"
+    assert all(rows[n]["Q2 verdict"] == "correct" for n in ("quinn", "rita", "sam"))
+
+
+def test_a_worker_killed_with_sigkill_is_an_error_row_and_a_rerun_completes_it(
+        short_assignment, tmp_path):
+    import multiprocessing
+    import os
+    import signal
+
+    folder = tmp_path / "class"
+    folder.mkdir()
+    for name in ("ann", "ben", "cid", "dee"):
+        shutil.copy(FIXTURES / "correct" / "link_general_positive.py", folder / f"{name}.py")
+    killed = []
+
+    def kill_a_running_worker(progress, row):
+        if row is not None and not killed:
+            for worker in multiprocessing.active_children():
+                if worker.name.startswith("grade ") and worker.is_alive():
+                    os.kill(worker.pid, signal.SIGKILL)
+                    killed.append(worker.name.removeprefix("grade "))
+                    break
+
+    batch = Batch(folder, tmp_path / "out", load_assignment(short_assignment), jobs=2,
+                  assignment_path=short_assignment)
+    batch.run(kill_a_running_worker)
+    rows = {r["submission"]: r for r in gradebook(tmp_path / "out")}
+    assert len(killed) == 1 and len(rows) == 4
+    victim = killed[0]
+    assert rows[victim]["status"] == "error"
+    assert all(rows[n]["status"] == "graded" for n in rows if n != victim)
     _, progress, _ = run_batch(folder, tmp_path / "out", short_assignment)
-    assert progress.skipped == 1  # quinn is kept; mallory's grading is tried again
+    assert progress.skipped == 3  # only the killed worker's submission is graded again
+    assert {r["submission"]: r["status"] for r in gradebook(tmp_path / "out")}[victim] == "graded"
 
 
 def test_the_cli_prints_a_summary_line(classroom, short_assignment, tmp_path):

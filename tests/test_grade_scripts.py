@@ -202,3 +202,46 @@ def test_symlinks_in_a_folder_are_not_followed(tmp_path):
     report = grade(tmp_path, load_assignment())
     assert verdicts(report)["Q2"] == "correct"
     assert any(e.file == "secret.py" and "symbolic links" in e.message for e in report.errors)
+
+
+# ------------------------------------------------------------------ the batch fork server
+
+@pytest.fixture(scope="module")
+def fork_server():
+    from autograder.run import ForkServer
+
+    with ForkServer() as server:
+        yield server
+
+
+@pytest.mark.parametrize("relative", [
+    "broken/syntax_error.py", "broken/raises_after_q1.py", "broken/infinite_loop.py",
+    "broken/memory_hog.py", "broken/input_call.py", "broken/output_flood.py",
+    "cheats/import_reference.py", "correct/link_general_positive.py",
+])
+def test_forked_runs_judge_and_fail_exactly_like_fresh_ones(relative, fork_server):
+    assignment = dataclasses.replace(load_assignment(), limits=SHORT)
+    forked = grade(FIXTURES / relative, assignment, fork_server=fork_server.live_address())
+    fresh = graded(relative)
+    assert forked.score == fresh.score
+    assert [(e.kind, e.message) for e in forked.errors] == \
+        [(e.kind, e.message) for e in fresh.errors]
+
+
+def test_the_fork_server_refuses_requests_without_its_token(fork_server):
+    import os
+    import socket
+
+    from autograder.run import ForkServerAddress, _ForkedChild
+
+    forged = ForkServerAddress(fork_server.address.socket, "0" * 64)
+    out_r, out_w = os.pipe()
+    res_r, res_w = os.pipe()
+    with pytest.raises((ValueError, OSError)):  # the server hangs up without a pid
+        _ForkedChild(forged, {"file": "x.py"}, out_w, res_w)
+    for fd in (out_r, out_w, res_r, res_w):
+        os.close(fd)
+    assert fork_server.live_address() == fork_server.address  # and it is still running
+    probe = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    probe.connect(fork_server.address.socket)
+    probe.close()

@@ -1,0 +1,92 @@
+"""Batch benchmark: `graspgrade batch` against running the same files one after another.
+
+    python benchmarks/bench_batch.py [--copies N]
+
+Builds a class of submissions from the bundled samples and test fixtures (scripts and
+notebooks, right and wrong; N copies of each, at least 40 in all), then measures, in one run:
+- bare: every script run as `python file.py` and every notebook as
+  `jupyter nbconvert --to notebook --execute`, one after another (what a TA would do by hand);
+- batch: `graspgrade batch` of the whole folder (fresh output folder, warm reference cache);
+- rerun: the same batch again with nothing changed.
+Prints the ratio batch / bare (target <= 0.5 on 2 cores) and the rerun time (target <= 2 s).
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+SOURCES = [
+    ROOT / "assignment/week3/samples/alice",
+    ROOT / "assignment/week3/samples/carol.py",
+    ROOT / "assignment/week3/samples/dave_paper_notation.py",
+    ROOT / "tests/fixtures/mistakes/one_finger.py",
+    ROOT / "tests/fixtures/mistakes/geometric_mistakes.py",
+    ROOT / "tests/fixtures/correct/q2_three_springs.py",
+    ROOT / "tests/fixtures/notebooks/sections_reuse_names.ipynb",
+    ROOT / "tests/fixtures/notebooks/q2_raises.ipynb",
+]
+
+
+def build_class(folder: Path, copies: int) -> list[Path]:
+    """Copy every source ``copies`` times; returns the files to run bare."""
+    files = []
+    for n in range(copies):
+        for source in SOURCES:
+            target = folder / f"s{n:02d}_{source.stem}{source.suffix}"
+            if source.is_dir():
+                shutil.copytree(source, target)
+                files += sorted(target.glob("*.py"))
+            else:
+                shutil.copy(source, target)
+                files.append(target)
+    return files
+
+
+def timed(command: list[str], cwd: Path) -> float:
+    start = time.perf_counter()
+    subprocess.run(command, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                   check=False)
+    return time.perf_counter() - start
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--copies", type=int, default=5)
+    parser.add_argument("--jobs", type=int, default=None, help="passed to graspgrade batch")
+    args = parser.parse_args()
+    copies = args.copies
+    nbconvert = Path(sys.executable).parent / "jupyter-nbconvert"
+    if not nbconvert.exists():
+        sys.exit("needs nbconvert for the bare notebook runs: pip install '.[bench]'")
+    graspgrade = [sys.executable, "-m", "autograder.cli"]
+    subprocess.run([*graspgrade, "reference", "--format", "json"], stdout=subprocess.DEVNULL,
+                   check=True)  # warm reference cache, as after the first use
+    with tempfile.TemporaryDirectory() as scratch:
+        folder = Path(scratch) / "class"
+        folder.mkdir()
+        files = build_class(folder, copies)
+        submissions = len(list(folder.iterdir()))
+        bare = 0.0
+        for file in files:
+            command = ([str(nbconvert), "--to", "notebook", "--execute", "--stdout", file.name]
+                       if file.suffix == ".ipynb" else [sys.executable, file.name])
+            bare += timed(command, file.parent)
+        out = Path(scratch) / "out"
+        jobs = ["--jobs", str(args.jobs)] if args.jobs else []
+        batch = timed([*graspgrade, "batch", str(folder), "--out", str(out), *jobs], ROOT)
+        rerun = timed([*graspgrade, "batch", str(folder), "--out", str(out)], ROOT)
+    print(f"{submissions} submissions ({len(files)} files), 2 cores")
+    print(f"bare, one after another   {bare:7.1f} s")
+    print(f"graspgrade batch          {batch:7.1f} s   ratio {batch / bare:.2f} (target 0.5)")
+    print(f"rerun, nothing changed    {rerun:7.2f} s   (target 2 s)")
+
+
+if __name__ == "__main__":
+    main()
