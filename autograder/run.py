@@ -465,11 +465,11 @@ def run_script(submission: Submission, rel: str, limits: Limits,
                 proc.wait()
             output.join(timeout=2)
             results.join(timeout=2)
-    errors, values = _interpret(rel, proc.returncode, killed, bytes(results.kept), limits)
     if getattr(proc, "server_lost", False):
-        errors.append(RunError(rel, "forbidden", "the process that started this script was "
-                                                 "killed while it ran; submissions must leave "
-                                                 "the grader's processes alone"))
+        # The fork server died under this run (another script may have killed it): run the
+        # file again in a fresh interpreter, so that only the culprit is left to fail.
+        return run_script(submission, rel, limits)
+    errors, values = _interpret(rel, proc.returncode, killed, bytes(results.kept), limits)
     if output.dropped:
         errors.append(RunError(rel, "output-limit",
                                f"printed more than {limits.output_kb} KB; the first "

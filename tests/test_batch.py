@@ -159,7 +159,7 @@ def test_a_submission_that_kills_its_parent_costs_only_its_own_row(short_assignm
     run_batch(folder, tmp_path / "out", short_assignment)
     rows = {r["submission"]: r for r in gradebook(tmp_path / "out")}
     assert rows["mallory"]["status"] == "error"
-    assert all(rows[n]["Q2 verdict"] == "correct" for n in ("quinn", "rita", "sam"))
+    assert all(rows[n]["Q2 verdict"] == "correct" for n in ("quinn", "rita", "sam")), rows
 
 
 def test_a_worker_killed_with_sigkill_is_an_error_row_and_a_rerun_completes_it(
@@ -167,32 +167,34 @@ def test_a_worker_killed_with_sigkill_is_an_error_row_and_a_rerun_completes_it(
     import multiprocessing
     import os
     import signal
+    import threading
 
     folder = tmp_path / "class"
     folder.mkdir()
-    for name in ("ann", "ben", "cid", "dee"):
-        shutil.copy(FIXTURES / "correct" / "link_general_positive.py", folder / f"{name}.py")
+    shutil.copy(FIXTURES / "correct" / "q2_three_springs.py", folder / "ann.py")
+    slow = (FIXTURES / "correct" / "q2_three_springs.py").read_text(encoding="utf-8")
+    (folder / "ben.py").write_text("import time\ntime.sleep(2)\n" + slow, encoding="utf-8")
     killed = []
 
-    def kill_a_running_worker(progress, row):
-        if row is not None and not killed:
-            for worker in multiprocessing.active_children():
-                if worker.name.startswith("grade ") and worker.is_alive():
-                    os.kill(worker.pid, signal.SIGKILL)
-                    killed.append(worker.name.removeprefix("grade "))
-                    break
+    def kill_running_workers():
+        for worker in multiprocessing.active_children():
+            if worker.name.startswith("grade ") and worker.is_alive():
+                os.kill(worker.pid, signal.SIGKILL)
+                killed.append(worker.name.removeprefix("grade "))
 
-    batch = Batch(folder, tmp_path / "out", load_assignment(short_assignment), jobs=2,
+    def after_ann(progress, row):  # one job at a time: ben's worker starts right after
+        if row is not None and row.submission == "ann":
+            threading.Timer(0.8, kill_running_workers).start()
+
+    batch = Batch(folder, tmp_path / "out", load_assignment(short_assignment), jobs=1,
                   assignment_path=short_assignment)
-    batch.run(kill_a_running_worker)
+    batch.run(after_ann)
     rows = {r["submission"]: r for r in gradebook(tmp_path / "out")}
-    assert len(killed) == 1 and len(rows) == 4
-    victim = killed[0]
-    assert rows[victim]["status"] == "error"
-    assert all(rows[n]["status"] == "graded" for n in rows if n != victim)
+    assert killed == ["ben"]
+    assert rows["ben"]["status"] == "error" and rows["ann"]["status"] == "graded"
     _, progress, _ = run_batch(folder, tmp_path / "out", short_assignment)
-    assert progress.skipped == 3  # only the killed worker's submission is graded again
-    assert {r["submission"]: r["status"] for r in gradebook(tmp_path / "out")}[victim] == "graded"
+    assert progress.skipped == 1  # only the killed worker's submission is graded again
+    assert {r["status"] for r in gradebook(tmp_path / "out")} == {"graded"}
 
 
 def test_the_cli_prints_a_summary_line(classroom, short_assignment, tmp_path):
