@@ -26,8 +26,8 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from autograder.run import (FileRun, Limits, RunError, Value, _decode_values, _environment,
-                            _kill_group, sandbox_site, CODEC)
+from autograder.run import (CODEC, FileRun, Limits, RunError, Value, decode_values,
+                            kill_group, sandbox_environment, sandbox_site)
 
 if TYPE_CHECKING:
     from autograder.run import Submission
@@ -128,7 +128,7 @@ def _values(rel: str, path: Path, nb: Any, sections: list[str | None]) -> list[V
             trees = record["values"]
         except (ValueError, KeyError, TypeError):
             continue  # a line the kernel did not write whole
-        for value in _decode_values(rel, trees if isinstance(trees, list) else []):
+        for value in decode_values(rel, trees if isinstance(trees, list) else []):
             values.append(Value(value.file, value.name, value.value, index,
                                 sections[index] if index is not None else None))
     return values
@@ -167,7 +167,7 @@ def run_notebook(submission: "Submission", rel: str, limits: Limits, questions: 
             "argv": [sys.executable, "-I", "-S", str(KERNEL_CHILD), json.dumps(config),
                      "-f", "{connection_file}"],
             "display_name": "graspgrade sandbox", "language": "python"}), encoding="utf-8")
-        env = _environment(work, tmp)
+        env = sandbox_environment(work, tmp)
         env["IPYTHONDIR"] = str(Path(scratch) / "ipython")
         km = AsyncKernelManager(kernel_name=KERNEL_NAME,
                                 kernel_spec_manager=KernelSpecManager(kernel_dirs=[str(kernels)]))
@@ -182,7 +182,7 @@ def run_notebook(submission: "Submission", rel: str, limits: Limits, questions: 
         def stop_everything() -> None:
             expired.set()
             for pid in kernel_pid:
-                _kill_group(pid)
+                kill_group(pid)
 
         watchdog = threading.Timer(limits.notebook_s, stop_everything)
         watchdog.start()
@@ -202,7 +202,7 @@ def run_notebook(submission: "Submission", rel: str, limits: Limits, questions: 
         finally:
             watchdog.cancel()
             for pid in kernel_pid:  # whatever the kernel left running goes with it
-                _kill_group(pid)
+                kill_group(pid)
         errors = _cell_errors(rel, nb, sections, limits) + errors
         values = _values(rel, results, nb, sections)
     if client.dropped:

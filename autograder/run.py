@@ -265,7 +265,7 @@ def _ensure(directory: Path) -> Path:
     return directory
 
 
-def _environment(work: Path, tmp: Path) -> dict[str, str]:
+def sandbox_environment(work: Path, tmp: Path) -> dict[str, str]:
     env = {
         "PATH": "/usr/local/bin:/usr/bin:/bin",
         "HOME": str(work),
@@ -333,7 +333,7 @@ class ForkServer:
         folder = Path(self._folder)
         self._process = subprocess.Popen(
             [sys.executable, "-I", "-S", str(CHILD), "--serve", json.dumps(config)],
-            cwd=folder, env=_environment(folder, folder), stdin=subprocess.DEVNULL,
+            cwd=folder, env=sandbox_environment(folder, folder), stdin=subprocess.DEVNULL,
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
         deadline = time.monotonic() + 60
         while not Path(self.address.socket).exists():
@@ -350,7 +350,7 @@ class ForkServer:
         return self.address
 
     def close(self) -> None:
-        _kill_group(self._process.pid)
+        kill_group(self._process.pid)
         self._process.wait()
         shutil.rmtree(self._folder, ignore_errors=True)
 
@@ -389,14 +389,14 @@ class _ForkedChild:
         return self.returncode
 
 
-def _kill_group(pid: int) -> None:
+def kill_group(pid: int) -> None:
     try:
         os.killpg(pid, signal.SIGKILL)
     except (ProcessLookupError, PermissionError):
         pass
 
 
-def _decode_values(rel: str, trees: list[dict]) -> list[Value]:
+def decode_values(rel: str, trees: list[dict]) -> list[Value]:
     from autograder import codec  # imports sympy; by now the children have started
 
     values = []
@@ -432,7 +432,7 @@ def run_script(submission: Submission, rel: str, limits: Limits,
             "site": sandbox_site(),
             "codec": str(CODEC),
         }
-        env = _environment(work, tmp)
+        env = sandbox_environment(work, tmp)
         try:
             proc = None
             if fork_server is not None:
@@ -461,7 +461,7 @@ def run_script(submission: Submission, rel: str, limits: Limits,
             except subprocess.TimeoutExpired:
                 killed = True
             finally:
-                _kill_group(proc.pid)
+                kill_group(proc.pid)
                 proc.wait()
             output.join(timeout=2)
             results.join(timeout=2)
@@ -507,7 +507,7 @@ def _interpret(rel: str, returncode: int, killed: bool, payload: bytes,
         line = error.get("line")
         errors.append(RunError(rel, error["kind"], str(error.get("message", ""))[:20_000],
                                line if isinstance(line, int) else None))
-    return errors, _decode_values(rel, trees if isinstance(trees, list) else [])
+    return errors, decode_values(rel, trees if isinstance(trees, list) else [])
 
 
 def _run_file(submission: Submission, rel: str, limits: Limits, questions: set[str],
