@@ -71,6 +71,12 @@ def _name_rank(part: Part, name: str) -> int | None:
     return None
 
 
+def _claimed(name: str, questions: frozenset[str] | set[str], assignment: Assignment) -> bool:
+    """Whether one of ``questions`` accepts ``name`` as an answer name."""
+    return any(_name_rank(part, name) is not None
+               for q in assignment.questions if q.id in questions for part in q.parts)
+
+
 def _order_key(value: Value) -> tuple:
     return (value.cell is None, value.cell or 0)
 
@@ -88,6 +94,8 @@ def bind(capture: Capture, assignment: Assignment, expected: Expected) -> Answer
                 points_at = ({value.section} if value.section
                              else file_questions(value.file, assignment))
                 fit = 0 if question.id in points_at else 1 if not points_at else 2
+                if fit == 2 and _claimed(value.name, points_at, assignment):
+                    continue  # Kbtotal in a Q1 file is Q1's, even though Q2 accepts the name
                 # a later value of the same name (re-assigned, later cell) beats an earlier one
                 offers.append(((fit, rank, -index), question, part, index))
     bound: dict[tuple[str, str], Answer] = {}

@@ -68,3 +68,13 @@ def test_the_latest_value_of_a_name_wins(assignment, expected):
                               Value("a.py", "Kjtotal", expected.answer("Q3", "answer"))),
                    assignment, expected)
     assert answers.get("Q3", "answer").value == expected.answer("Q3", "answer")
+
+
+def test_a_shared_name_is_not_lent_to_a_question_its_file_does_not_point_at(
+        assignment, expected):
+    one_finger = expected.catalog("Q1", "answer")[0].value
+    answers = bind(capture_of(Value("Kb_left-finger.py", "Kbtotal", one_finger),
+                              Value("week3.ipynb", "Kbtotal", one_finger, cell=3, section="Q1")),
+                   assignment, expected)
+    assert answers.get("Q1", "answer") is not None
+    assert answers.get("Q2", "answer") is None  # Q2 accepts "Kbtotal", but both copies are Q1's
