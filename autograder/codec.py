@@ -177,7 +177,7 @@ def _decode(tree: Any, depth: int, budget: _Budget) -> Any:
             return sp.Float(rest[0])
         except (ValueError, TypeError):
             raise CodecError("bad float") from None
-    if tag == "Const" and len(rest) == 1 and rest[0] in CONSTANTS:
+    if tag == "Const" and len(rest) == 1 and isinstance(rest[0], str) and rest[0] in CONSTANTS:
         return CONSTANTS[rest[0]]
     if tag == "Bool" and len(rest) == 1 and isinstance(rest[0], bool):
         return sp.true if rest[0] else sp.false
@@ -194,7 +194,7 @@ def _decode(tree: Any, depth: int, budget: _Budget) -> Any:
         values = [_scalar(_decode(e, down, budget)) for e in entries]
         return sp.ImmutableMatrix(rows, cols, values)
     if tag == "Func":
-        if not rest or rest[0] not in FUNCTIONS:
+        if not rest or not isinstance(rest[0], str) or rest[0] not in FUNCTIONS:
             raise CodecError(f"unknown function {str(rest[0])[:40] if rest else ''!r}")
         return FUNCTIONS[rest[0]](*[_scalar(_decode(a, down, budget)) for a in rest[1:]])
     if tag not in _OPERATORS:

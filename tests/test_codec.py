@@ -91,3 +91,58 @@ def test_answer_text_is_parsed_by_the_whitelist(text, value):
 def test_answer_text_never_runs_code(text):
     with pytest.raises(CodecError):
         parse_text(text)
+
+
+# ------------------------------------------------------------------ properties (hypothesis)
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+SYMBOLS = [sp.Symbol(n) for n in ("w", "link", "ka", "kq", "fn", "r")]
+leaves = st.one_of(
+    st.sampled_from(SYMBOLS),
+    st.integers(-10**6, 10**6).map(sp.Integer),
+    st.tuples(st.integers(-99, 99), st.integers(1, 99)).map(lambda pq: sp.Rational(*pq)),
+    st.sampled_from([sp.pi, sp.E, sp.I]),
+)
+expressions = st.recursive(leaves, lambda inner: st.one_of(
+    st.tuples(inner, inner).map(lambda ab: ab[0] + ab[1]),
+    st.tuples(inner, inner).map(lambda ab: ab[0] * ab[1]),
+    st.tuples(inner, st.integers(-3, 3)).map(lambda be: be[0] ** be[1] if be[0] != 0 else be[0]),
+    inner.map(sp.sin), inner.map(sp.cos),
+), max_leaves=12)
+
+
+@settings(max_examples=150, deadline=None)
+@given(expressions)
+def test_random_sympy_trees_survive_the_round_trip_exactly(expr):
+    assert decode(encode(expr)) == expr
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(expressions, min_size=1, max_size=4).flatmap(
+    lambda row: st.lists(st.just(row), min_size=1, max_size=3)))
+def test_random_matrices_survive_the_round_trip_exactly(rows):
+    matrix = sp.ImmutableMatrix(rows)
+    assert decode(encode(matrix)) == matrix
+
+
+json_trees = st.recursive(
+    st.one_of(st.none(), st.booleans(), st.integers(), st.floats(allow_nan=False),
+              st.text(max_size=20)),
+    lambda inner: st.one_of(
+        st.lists(inner, max_size=4),
+        st.tuples(st.sampled_from(["Add", "Mul", "Pow", "Symbol", "Integer", "Rational", "Float",
+                                   "Const", "Func", "Eq", "Matrix", "List", "Bool", "Str",
+                                   "Eval"]), st.lists(inner, max_size=3))
+        .map(lambda tagged: [tagged[0], *tagged[1]])),
+    max_leaves=15)
+
+
+@settings(max_examples=300, deadline=None)
+@given(json_trees)
+def test_hostile_json_trees_are_decoded_or_refused_never_crash(tree):
+    try:
+        decode(tree)
+    except CodecError:
+        pass

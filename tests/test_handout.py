@@ -56,6 +56,19 @@ def test_the_handout_names_every_answer(handout):
     assert "<table>" in html and "<code>Kbtotal_soft</code>" in html
 
 
+def test_the_starters_run_cleanly_and_answer_q1_with_the_left_finger(handout, assignment,
+                                                                     tmp_path):
+    from autograder.pipeline import grade
+
+    for name in ("Kb_left-finger.py", "Kj_left-finger.py"):
+        shutil.copy(handout / name, tmp_path / name)
+    report = grade(tmp_path, assignment)
+    assert report.errors == ()
+    verdicts = {q.question.id: (q.verdict, q.mistakes) for q in report.questions}
+    assert verdicts["Q1"] == ("incorrect", ("one-finger",))
+    assert verdicts["Q3"] == ("incorrect", ("one-finger",))
+
+
 def test_without_solutions_none_are_written(tmp_path, assignment):
     generate(tmp_path, assignment)
     assert not (tmp_path / "solutions").exists()
