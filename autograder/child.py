@@ -51,6 +51,46 @@ def _no_input(prompt=""):
                    "Set the values in the script instead of asking for them.")
 
 
+def _adopt_orphans():
+    """Become a subreaper: processes the student starts and abandons (a daemon that
+    double-forks into a session of its own) are re-parented here, so they can be killed."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(36, 1)  # PR_SET_CHILD_SUBREAPER
+    except (OSError, AttributeError):
+        pass
+
+
+def kill_descendants():
+    """Kill every process this one started, adopted orphans included, and reap them."""
+    me = str(os.getpid())
+    for _ in range(50):
+        children = []
+        for entry in os.listdir("/proc") if os.path.isdir("/proc") else ():
+            if not entry.isdigit():
+                continue
+            try:
+                with open(f"/proc/{entry}/stat", "rb") as stat:
+                    fields = stat.read().rsplit(b")", 1)[1].split()
+            except OSError:
+                continue
+            if fields[1].decode() == me:
+                children.append(int(entry))
+        if not children:
+            return
+        for pid in children:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except OSError:
+                pass
+        for pid in children:
+            try:
+                os.waitpid(pid, 0)
+            except OSError:
+                pass
+
+
 def _die_with_parent():
     """Ask Linux to kill this process when the grader process that started it dies, so
     that a killed grader never leaves student code running (elsewhere: the process-group
@@ -162,6 +202,7 @@ def _prepare(config):
 def enter_sandbox(config):
     """Limits, the import path without the grader, no keyboard; returns the codec module."""
     _die_with_parent()
+    _adopt_orphans()
     _limit(config)
     return _prepare(config)
 
@@ -188,6 +229,7 @@ def run_file(config, results_fd, codec):
         error = classify(exc, root, config["time_limit"])
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
+    kill_descendants()  # nothing the student started outlives the run
 
     try:
         values = encode_values(module.__dict__, codec)
@@ -224,6 +266,7 @@ def _start_forked(request, fds, codec):
     out_fd, results_fd = fds
     os.setsid()
     _die_with_parent()
+    _adopt_orphans()
     devnull = os.open(os.devnull, os.O_RDONLY)
     os.dup2(devnull, 0)
     os.dup2(out_fd, 1)

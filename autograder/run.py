@@ -16,6 +16,7 @@ import io
 import json
 import os
 import secrets
+import select
 import shutil
 import signal
 import site
@@ -286,22 +287,41 @@ def sandbox_environment(work: Path, tmp: Path) -> dict[str, str]:
 
 
 class _Drain(threading.Thread):
-    """Read a pipe to its end, keeping at most ``cap`` bytes and counting the rest."""
+    """Read a pipe to its end, keeping at most ``cap`` bytes and counting the rest.
 
-    def __init__(self, stream, cap: int) -> None:
+    It owns the descriptor and polls it, so :meth:`finish` can stop it even while a process
+    the student left behind still holds the other end open.
+    """
+
+    def __init__(self, fd: int, cap: int) -> None:
         super().__init__(daemon=True)
-        self.stream, self.cap = stream, cap
+        self.fd, self.cap = fd, cap
         self.kept = bytearray()
         self.dropped = 0
+        self._halt = threading.Event()
         self.start()
 
     def run(self) -> None:
-        read = self.stream.read1 if hasattr(self.stream, "read1") else self.stream.read
-        while chunk := read(1 << 16):
-            room = self.cap - len(self.kept)
-            if room > 0:
-                self.kept += chunk[:room]
-            self.dropped += max(0, len(chunk) - max(room, 0))
+        try:
+            while not self._halt.is_set():
+                ready, _, _ = select.select([self.fd], [], [], 0.1)
+                if not ready:
+                    continue
+                chunk = os.read(self.fd, 1 << 16)
+                if not chunk:
+                    break
+                room = self.cap - len(self.kept)
+                if room > 0:
+                    self.kept += chunk[:room]
+                self.dropped += max(0, len(chunk) - max(room, 0))
+        finally:
+            os.close(self.fd)
+
+    def finish(self, grace: float) -> None:
+        """Wait up to ``grace`` seconds for the end of the pipe, then stop reading."""
+        self.join(grace)
+        self._halt.set()
+        self.join()
 
 
 @dataclass(frozen=True)
@@ -452,19 +472,18 @@ def run_script(submission: Submission, rel: str, limits: Limits,
             os.close(out_write)
             if launched is not None:
                 launched.set()
-        with os.fdopen(read_end, "rb") as results_pipe, os.fdopen(out_read, "rb") as out_pipe:
-            output = _Drain(out_pipe, limits.output_kb * 1024)
-            results = _Drain(results_pipe, 64 * 1024 * 1024)
-            killed = False
-            try:
-                proc.wait(timeout=limits.time_s + KILL_GRACE_S)
-            except subprocess.TimeoutExpired:
-                killed = True
-            finally:
-                kill_group(proc.pid)
-                proc.wait()
-            output.join(timeout=2)
-            results.join(timeout=2)
+        output = _Drain(out_read, limits.output_kb * 1024)
+        results = _Drain(read_end, 64 * 1024 * 1024)
+        killed = False
+        try:
+            proc.wait(timeout=limits.time_s + KILL_GRACE_S)
+        except subprocess.TimeoutExpired:
+            killed = True
+        finally:
+            kill_group(proc.pid)
+            proc.wait()
+        results.finish(grace=2)
+        output.finish(grace=0.5)
     if getattr(proc, "server_lost", False):
         # The fork server died under this run (another script may have killed it): run the
         # file again in a fresh interpreter, so that only the culprit is left to fail.

@@ -13,7 +13,7 @@ FIXTURES = Path(__file__).parent / "fixtures"
 
 # The fixtures are student submissions, some hostile: they are run in the sandbox by the
 # tests, never imported by pytest's doctest collection.
-collect_ignore = ["fixtures"]
+collect_ignore = ["fixtures", "adversarial"]
 
 
 @pytest.fixture(scope="session")
