@@ -40,7 +40,6 @@ CANVAS = re.compile(r"^(?P<name>[a-z0-9]+)_(?:late_)?(?P<uid>\d+)_(?P<sid>\d+)_(
                     re.I)
 GRADESCOPE_FOLDER = re.compile(r"^submission_\d+$")
 WORKER_GRACE_S = 120.0
-REPORT_FORMATS = {"html": "html", "md": "md", "json": "json"}
 
 
 @dataclass(frozen=True)
@@ -166,7 +165,7 @@ def grade_entry(entry: Entry, digest: str, out: Path, assignment_path: str | Non
     from autograder.assignment import load_assignment
     from autograder.expected import load_expected
     from autograder.pipeline import grade
-    from autograder.render import render_report
+    from autograder.render import write_reports
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides when workers stop
     assignment = load_assignment(Path(assignment_path) if assignment_path else None)
@@ -174,8 +173,7 @@ def grade_entry(entry: Entry, digest: str, out: Path, assignment_path: str | Non
         report = grade(lay_out(entry, Path(scratch)), assignment, reveal=True,
                        expected=load_expected(assignment), jobs=1, fork_server=fork_server)
     report = replace(report, submission=entry.name)
-    for suffix, fmt in REPORT_FORMATS.items():
-        write_atomically(out / "reports" / f"{entry.name}.{suffix}", render_report(report, fmt))
+    write_reports(report, out / "reports", ("html", "md", "json"))
     results.send(asdict(_row_of(report, entry, digest)))
 
 

@@ -7,14 +7,10 @@ from importlib import resources
 from pathlib import Path
 
 from autograder.assignment import load_assignment
-from autograder.storage import write_atomically
 from autograder.expected import load_expected
 from autograder.handout import default_masters, load_spec, write_version
 from autograder.pipeline import grade
-from autograder.render import render, render_report
-
-REPORT_FORMATS = {"html": "html", "md": "md", "json": "json", "txt": "text"}
-
+from autograder.render import render, write_reports
 
 def samples_dir() -> Path:
     return Path(str(resources.files("assignment") / "week3" / "samples"))
@@ -32,8 +28,7 @@ def run_demo(out: Path, *, color: bool = False) -> str:
         samples = sorted(p for p in samples_dir().iterdir() if not p.name.startswith((".", "_")))
         for sample in [*samples, starters]:
             report = grade(sample, assignment, reveal=True, expected=expected)
-            for suffix, fmt in REPORT_FORMATS.items():
-                write_atomically(out / f"{report.submission}.{suffix}", render_report(report, fmt))
+            write_reports(report, out, ("html", "md", "json", "txt"))
             reports.append(report)
     return render("demo/summary.txt.j2", reports=reports, questions=assignment.questions,
                   out=out, color=color)

@@ -26,8 +26,8 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from autograder.run import (CODEC, FileRun, Limits, RunError, Value, decode_values,
-                            kill_group, sandbox_environment, sandbox_site)
+from autograder.run import (FileRun, Limits, RunError, Value, decode_values, kill_group,
+                            sandbox_config, sandbox_environment)
 
 if TYPE_CHECKING:
     from autograder.run import Submission
@@ -159,8 +159,7 @@ def run_notebook(submission: "Submission", rel: str, limits: Limits, questions: 
         tmp.mkdir()
         shutil.copytree(submission.root, work, symlinks=True)
         results = Path(scratch) / "values.jsonl"
-        config = {"results": str(results), "memory_bytes": limits.memory_mb * 1024 * 1024,
-                  "file_bytes": 64 * 1024 * 1024, "site": sandbox_site(), "codec": str(CODEC)}
+        config = {"results": str(results), **sandbox_config(limits, limits.notebook_s)}
         spec_dir = kernels / KERNEL_NAME
         spec_dir.mkdir(parents=True)
         (spec_dir / "kernel.json").write_text(json.dumps({

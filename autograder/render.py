@@ -9,12 +9,13 @@ from __future__ import annotations
 import json
 from functools import lru_cache
 from importlib import resources
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import jinja2
 import sympy as sp
 
-from autograder.storage import cache_dir
+from autograder.storage import cache_dir, write_atomically
 
 if TYPE_CHECKING:
     from autograder.score import Report
@@ -25,6 +26,8 @@ STYLES = {"correct": "32", "partial": "33", "incorrect": "31", "missing": "35", 
 
 FORMATS = {"text": "report/report.txt.j2", "md": "report/report.md.j2",
            "html": "report/report.html.j2"}
+SUFFIXES = {"html": "html", "md": "md", "json": "json", "txt": "text"}
+"""File suffix -> report format, for reports written to disk."""
 
 
 def _pretty(value: Any) -> str:
@@ -92,3 +95,10 @@ def render_report(report: "Report", fmt: str, *, color: bool = False,
     if fmt == "json":
         return json.dumps(report.to_json(), indent=2, ensure_ascii=False) + "\n"
     return render(FORMATS[fmt], report=report, color=color, self_check=self_check)
+
+
+def write_reports(report: "Report", folder: Path, suffixes: tuple[str, ...]) -> None:
+    """Write ``report`` as ``folder/<submission>.<suffix>`` for each suffix, atomically."""
+    for suffix in suffixes:
+        write_atomically(folder / f"{report.submission}.{suffix}",
+                         render_report(report, SUFFIXES[suffix]))

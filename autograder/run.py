@@ -428,6 +428,19 @@ def decode_values(rel: str, trees: list[dict]) -> list[Value]:
     return values
 
 
+def sandbox_config(limits: Limits, seconds: float) -> dict:
+    """The settings every sandboxed process applies to itself (see ``child.py``): memory and
+    file-size limits, a CPU-time backstop a little past ``seconds``, and where the site view
+    and the codec are."""
+    return {
+        "memory_bytes": limits.memory_mb * 1024 * 1024,
+        "file_bytes": FILE_LIMIT_BYTES,
+        "cpu_seconds": int(seconds + KILL_GRACE_S) + 1,
+        "site": sandbox_site(),
+        "codec": str(CODEC),
+    }
+
+
 def run_script(submission: Submission, rel: str, limits: Limits,
                launched: threading.Event | None = None,
                fork_server: ForkServerAddress | None = None) -> FileRun:
@@ -443,15 +456,8 @@ def run_script(submission: Submission, rel: str, limits: Limits,
         shutil.copytree(submission.root, work, symlinks=True)
         out_read, out_write = os.pipe()
         read_end, write_end = os.pipe()
-        config = {
-            "file": rel,
-            "time_limit": limits.time_s,
-            "memory_bytes": limits.memory_mb * 1024 * 1024,
-            "file_bytes": FILE_LIMIT_BYTES,
-            "cpu_seconds": int(limits.time_s + KILL_GRACE_S) + 1,
-            "site": sandbox_site(),
-            "codec": str(CODEC),
-        }
+        config = {"file": rel, "time_limit": limits.time_s,
+                  **sandbox_config(limits, limits.time_s)}
         env = sandbox_environment(work, tmp)
         try:
             proc = None

@@ -9,7 +9,7 @@ is ``missing`` and says which names are looked for.
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import sympy as sp
@@ -60,8 +60,14 @@ class Report:
     errors: tuple[RunError, ...]
     runs: tuple[FileRun, ...]
     reveal: bool
-    max_score: float
-    score: float = field(default=0.0)
+
+    @property
+    def score(self) -> float:
+        return round(sum(q.score for q in self.questions), 6)
+
+    @property
+    def max_score(self) -> float:
+        return sum(q.question.points for q in self.questions)
 
     def to_json(self) -> dict:
         """The report as DESIGN.md's JSON contract."""
@@ -182,7 +188,5 @@ def score(answers: Answers, verdicts: dict[tuple[str, str], Verdict], assignment
                           reveal=reveal).strip()
         results.append(QuestionResult(question, status, round(points, 6), tuple(parts),
                                       tuple(codes), sentences, errors, feedback))
-    total = round(sum(r.score for r in results), 6)
     return Report(answers.submission, assignment.title, tuple(results),
-                  tuple(answers.capture.errors), answers.capture.runs, reveal,
-                  assignment.max_score, total)
+                  tuple(answers.capture.errors), answers.capture.runs, reveal)
