@@ -15,7 +15,7 @@ from pathlib import PurePosixPath
 
 from autograder.assignment import Assignment, Part, Question
 from autograder.expected import Expected
-from autograder.judge import coerce, judge_part
+from autograder.judge import EXPECTED_WORDS, coerce, judge_part, shape_words
 from autograder.run import Capture, Value
 
 
@@ -116,6 +116,19 @@ def bind(capture: Capture, assignment: Assignment, expected: Expected) -> Answer
                 bound[key] = _answer(question, part, values[found], "content")
                 used.add(found)
     return Answers(capture.submission, bound, capture)
+
+
+def unusable(capture: Capture, part: Part) -> tuple[str, ...]:
+    """Why values named like ``part``'s answer were not used, for a part left without one:
+    the sandbox refused them (too large, not maths, containing themselves), or they are not
+    the kind of value the part asks for."""
+    notes = [f"{r.name} in {r.file}, but it could not be read ({r.reason})"
+             for r in capture.refused if _name_rank(part, r.name) is not None]
+    notes += [f"{v.name} in {v.file}, but it is {shape_words(v.value)}, not "
+              f"{EXPECTED_WORDS.get(part.kind, part.kind)}"
+              for v in capture.values
+              if _name_rank(part, v.name) is not None and coerce(part.kind, v.value) is None]
+    return tuple(dict.fromkeys(notes))[:3]
 
 
 def _answer(question: Question, part: Part, value: Value, how: str) -> Answer:

@@ -1,10 +1,12 @@
 """The sandbox side of a run: executes one student file and reports what it assigned.
 
 Started by :mod:`autograder.run` as ``python -I -S child.py CONFIG`` in a temporary copy of the
-submission, with the grader's packages absent from ``sys.path``.  It limits its own memory,
-file size and time, blocks imports of the grader's packages, runs the file as ``__main__``,
-then encodes the module's values with the codec (loaded by file path) and writes them as JSON
-to the results pipe.  Nothing it prints is read as a verdict: stdout is only kept as output.
+submission.  It limits its own memory, file size and time, blocks imports of the grader's
+packages, confines itself (``confine.py``: own user, no network, private processes, the
+grader's files hidden, where the system allows), runs the file as ``__main__``, then encodes
+the module's values with the codec and writes them as JSON to the results pipe.  The codec
+and ``confine.py`` are loaded by file path.  Nothing it prints is read as a verdict: stdout
+is only kept as output.
 
 :func:`enter_sandbox`, :func:`classify` and :func:`encode_values` are shared with the
 notebook kernel's harness (``kernel_child.py``), which loads this file by path.
@@ -22,6 +24,9 @@ import sys
 import traceback
 import types
 from pathlib import Path
+
+# The harness's own references, taken before student code can monkeypatch the modules.
+dumps, _write, _exit, _getpid = json.dumps, os.write, os._exit, os.getpid
 
 GRADER_PACKAGES = frozenset({"reference", "autograder", "assignment", "templates",
                              "graspgrade"})
@@ -64,6 +69,16 @@ def _adopt_orphans():
 
 def kill_descendants():
     """Kill every process this one started, adopted orphans included, and reap them."""
+    if os.getpid() == 1:  # the init of a PID namespace of its own: everyone else in it
+        try:
+            os.kill(-1, signal.SIGKILL)
+        except OSError:
+            pass
+        while True:
+            try:
+                os.waitpid(-1, 0)
+            except ChildProcessError:
+                return
     me = str(os.getpid())
     for _ in range(50):
         children = []
@@ -115,8 +130,9 @@ def _limit(config):
     signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # oversized writes fail instead of killing
 
 
-def _load_codec(path):
-    spec = importlib.util.spec_from_file_location("_graspgrade_codec", path)
+def _load(name, path):
+    """A module of the grader's, loaded from its file (the grader's packages stay hidden)."""
+    spec = importlib.util.spec_from_file_location(f"_graspgrade_{name}", path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -167,8 +183,11 @@ def classify(exc, root, limit_s):
 
 
 def encode_values(namespace, codec, names=None):
-    """Encode the answer-like values of ``namespace`` (only ``names``, when given)."""
-    found = []
+    """Encode the answer-like values of ``namespace`` (only ``names``, when given).
+
+    Returns the encoded values and the refused ones, by name with the reason, so that a
+    student whose ``Kbtotal`` cannot be read is told why rather than that it is missing."""
+    found, refused = [], []
     for name in list(namespace if names is None else names):
         value = namespace.get(name)
         if name.startswith("__") or isinstance(value, (types.ModuleType, types.FunctionType,
@@ -176,11 +195,19 @@ def encode_values(namespace, codec, names=None):
             continue
         try:
             found.append({"name": str(name), "tree": codec.encode(value)})
-        except Exception:  # values the codec does not read are not answers
-            continue
+        except Exception as exc:  # values the codec does not read are not answers
+            if len(refused) < MAX_VALUES:
+                refused.append({"name": str(name), "reason": str(exc)[:300]})
         if len(found) >= MAX_VALUES:
             break
-    return found
+    return found, refused
+
+
+def write_all(fd, data):
+    """Write all of ``data`` to ``fd`` (with the harness's own ``os.write``)."""
+    view = memoryview(data)
+    while view:
+        view = view[_write(fd, view):]
 
 
 def hide_descriptor(fd):
@@ -192,22 +219,41 @@ def hide_descriptor(fd):
 
 
 def _prepare(config):
-    """The part of the sandbox a fork server can set up once: import path, blocker, codec."""
-    sys.path[:] = [str(Path.cwd().resolve())] + [p for p in sys.path if p] + [config["site"]]
+    """The part of the sandbox a fork server can set up once: import path, blocker, codec,
+    and the confinement module, loaded while the grader's files can still be read."""
+    sys.path[:] = [str(Path.cwd().resolve())] + [p for p in sys.path if p] + config["path"]
     sys.meta_path.insert(0, _BlockGrader())
     builtins.input = _no_input
-    return _load_codec(config["codec"])
+    return _load("codec", config["codec"]), _load("confine", config["confine"]["module"])
+
+
+def confine(config, confinement):
+    """Own user, no network, private processes, grader files hidden, where the system
+    allows; returns what it did not allow.  May fork (see ``confine.confine``)."""
+    work = str(Path.cwd())
+    own = list(dict.fromkeys([work, os.environ.get("TMPDIR", work)]))
+    # the interpreter's installation, and the virtual environment it may be started from
+    interpreter = os.path.dirname(os.path.realpath(sys.executable))
+    environment = os.path.dirname(os.path.dirname(sys.executable))
+    needed = [p for p in sys.path[1:] if os.path.exists(p)] + [
+        sys.prefix, sys.base_prefix, sys.exec_prefix, interpreter, environment]
+    settings = config["confine"]
+    return confinement.confine(settings["hide"], settings["private"], needed, own,
+                               settings.get("shared", []))
 
 
 def enter_sandbox(config):
-    """Limits, the import path without the grader, no keyboard; returns the codec module."""
+    """Limits, confinement, the import path without the grader, no keyboard.
+
+    Returns the codec module and what confinement the system did not allow."""
     _die_with_parent()
     _adopt_orphans()
     _limit(config)
-    return _prepare(config)
+    codec, confinement = _prepare(config)
+    return codec, confine(config, confinement)
 
 
-def run_file(config, results_fd, codec):
+def run_file(config, results_fd, codec, unconfined):
     """Run the student's file as ``__main__``, then report its values; never returns."""
     root = Path.cwd().resolve()
     target = config["file"]
@@ -219,6 +265,7 @@ def run_file(config, results_fd, codec):
     error = None
     signal.signal(signal.SIGALRM, lambda *_: (_ for _ in ()).throw(GraderTimeout()))
     signal.setitimer(signal.ITIMER_REAL, config["time_limit"])
+    harness = os.getpid()
     try:
         code = compile(Path(target).read_bytes(), str(root / target), "exec")
         exec(code, module.__dict__)
@@ -229,39 +276,41 @@ def run_file(config, results_fd, codec):
         error = classify(exc, root, config["time_limit"])
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
+    if _getpid() != harness:  # a process the student forked, back here: it reports nothing
+        _exit(0)
     kill_descendants()  # nothing the student started outlives the run
 
     try:
-        values = encode_values(module.__dict__, codec)
+        values, refused = encode_values(module.__dict__, codec)
     except BaseException as exc:  # e.g. memory already exhausted
-        values, error = [], error or {"kind": "exception", "line": None,
-                                      "message": f"its values could not be read: {exc!r}"}
-    payload = json.dumps({"values": values, "error": error}).encode()
+        values, refused = [], []
+        error = error or {"kind": "exception", "line": None,
+                          "message": f"its values could not be read: {exc!r}"}
+    payload = dumps({"values": values, "refused": refused, "error": error,
+                      "unconfined": unconfined}).encode()
     if len(payload) > MAX_PAYLOAD:
-        payload = json.dumps({"values": [], "error": {
+        payload = dumps({"values": [], "error": {
             "kind": "output-limit", "line": None,
             "message": "its values are too large to read (over 32 MB)"}}).encode()
-    view = memoryview(payload)
-    while view:
-        view = view[os.write(results_fd, view):]
+    write_all(results_fd, payload)
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
         except BaseException:
             pass
-    os._exit(0)
+    _exit(0)
 
 
 def main():
     config = json.loads(sys.argv[1])
     results_fd = hide_descriptor(config["results_fd"])
-    codec = enter_sandbox(config)
-    run_file(config, results_fd, codec)
+    codec, unconfined = enter_sandbox(config)
+    run_file(config, results_fd, codec, unconfined)
 
 
 # ----------------------------------------------------------------------------- fork server
 
-def _start_forked(request, fds, codec):
+def _start_forked(request, fds, codec, confinement):
     """In a child forked by :func:`serve`: become an ordinary sandboxed run of one file."""
     out_fd, results_fd = fds
     os.setsid()
@@ -280,7 +329,8 @@ def _start_forked(request, fds, codec):
     tempfile.tempdir = None  # TMPDIR is the run's own now
     sys.path[0] = str(Path.cwd().resolve())
     _limit(request)
-    run_file(request, hide_descriptor(results_fd), codec)
+    results_fd = hide_descriptor(results_fd)
+    run_file(request, results_fd, codec, confine(request, confinement))
 
 
 def _report_exit(connection, pid):
@@ -308,7 +358,7 @@ def serve(config):
     listener.bind(config["socket"])
     listener.listen(64)
     _die_with_parent()
-    codec = _prepare(config)
+    codec, confinement = _prepare(config)
     import sympy  # noqa: F401  -- the point of a fork server
 
     while True:
@@ -330,7 +380,7 @@ def serve(config):
             listener.close()
             connection.close()
             try:
-                _start_forked(request, fds, codec)
+                _start_forked(request, fds, codec, confinement)
             finally:
                 os._exit(70)
         for fd in fds:

@@ -66,8 +66,9 @@ def encode(value: Any) -> list:
 
 
 def _int_node(n: int) -> list:
-    text = str(n)
-    if len(text.lstrip("-")) > MAX_INT_DIGITS:
+    # measured in bits first: str() of a huge integer is slow, and refused past 4300 digits
+    text = str(n) if n.bit_length() <= MAX_INT_DIGITS * 3.33 else ""
+    if not text or len(text.lstrip("-")) > MAX_INT_DIGITS:
         raise CodecError(f"integer with more than {MAX_INT_DIGITS} digits")
     return ["Integer", text]
 

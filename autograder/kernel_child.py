@@ -2,11 +2,13 @@
 
 Started by the kernel manager of :mod:`autograder.notebooks` as
 ``python -I -S kernel_child.py CONFIG -f CONNECTION_FILE``.  It enters the same sandbox as a
-script (``child.py``, loaded by path: limits, import path without the grader, no keyboard),
-then starts IPython's kernel and registers a ``post_run_cell`` hook.  After every cell the
-hook encodes the values the cell bound or rebound and appends them, keyed by the cell's
+script (``child.py``, loaded by path: limits, confinement, import path without the grader, no
+keyboard), writes what confinement the system did not allow as the results file's first
+line, then starts IPython's kernel and registers a ``post_run_cell`` hook.  After every cell
+the hook encodes the values the cell bound or rebound and appends them, keyed by the cell's
 execution count, as one JSON line to the results file; the grader maps execution counts to
-cells and cells to question sections.
+cells and cells to question sections.  The kernel talks to the grader over UNIX sockets
+(ZMQ's ipc transport) in its temporary folder, so it needs no network.
 """
 
 import importlib.util
@@ -40,13 +42,12 @@ class CellRecorder:
                    and self.seen.get(name) is not value]
         self.seen = {name: value for name, value in namespace.items()}
         try:
-            values = self.child.encode_values(namespace, self.codec, changed)
+            values, refused = self.child.encode_values(namespace, self.codec, changed)
         except BaseException:  # a broken value must not break the kernel's loop
-            values = []
-        line = json.dumps({"count": result.execution_count, "values": values}) + "\n"
-        view = memoryview(line.encode())
-        while view:
-            view = view[os.write(self.fd, view):]
+            values, refused = [], []
+        line = self.child.dumps({"count": result.execution_count, "values": values,
+                                 "refused": refused}) + "\n"
+        self.child.write_all(self.fd, line.encode())
 
 
 def tolerate_missing_matplotlib(shell):
@@ -70,7 +71,8 @@ def main():
     child = _load_child()
     results_fd = child.hide_descriptor(
         os.open(config["results"], os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o600))
-    codec = child.enter_sandbox(config)
+    codec, unconfined = child.enter_sandbox(config)
+    child.write_all(results_fd, (json.dumps({"unconfined": unconfined}) + "\n").encode())
 
     from ipykernel.kernelapp import IPKernelApp
 

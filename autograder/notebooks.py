@@ -26,8 +26,9 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from autograder.run import (FileRun, Limits, RunError, Value, decode_values, kill_group,
-                            sandbox_config, sandbox_environment)
+from autograder.run import (MAX_REFUSALS, FileRun, Limits, Refusal, RunError, Value,
+                            decode_values, kill_group, refusals, sandbox_config,
+                            sandbox_environment, unconfined_layers)
 
 if TYPE_CHECKING:
     from autograder.run import Submission
@@ -113,15 +114,22 @@ def _cell_errors(rel: str, nb: Any, sections: list[str | None], limits: Limits) 
     return errors
 
 
-def _values(rel: str, path: Path, nb: Any, sections: list[str | None]) -> list[Value]:
+def _values(rel: str, path: Path, nb: Any, sections: list[str | None]
+            ) -> tuple[list[Value], list[Refusal], tuple[str, ...]]:
+    """The values the kernel recorded, those it refused, and the confinement it lacked."""
     cell_of = {cell.get("execution_count"): i for i, cell in enumerate(nb.cells)
                if cell.cell_type == "code" and cell.get("execution_count")}
-    values = []
+    values: list[Value] = []
+    refused: list[Refusal] = []
     try:
         lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
     except OSError:
-        return values
-    for line in lines[:10_000]:
+        return values, refused, ()
+    try:
+        unconfined = unconfined_layers(json.loads(lines[0])) if lines else ()
+    except ValueError:
+        unconfined = ()
+    for line in lines[1:10_000]:
         try:
             record = json.loads(line)
             index = cell_of.get(record["count"])
@@ -131,7 +139,9 @@ def _values(rel: str, path: Path, nb: Any, sections: list[str | None]) -> list[V
         for value in decode_values(rel, trees if isinstance(trees, list) else []):
             values.append(Value(value.file, value.name, value.value, index,
                                 sections[index] if index is not None else None))
-    return values
+        refused += refusals(rel, record.get("refused"), index,
+                            sections[index] if index is not None else None)
+    return values, refused[:MAX_REFUSALS], unconfined
 
 
 def run_notebook(submission: "Submission", rel: str, limits: Limits, questions: set[str],
@@ -151,15 +161,20 @@ def run_notebook(submission: "Submission", rel: str, limits: Limits, questions: 
         if launched:
             launched.set()
         reason = str(exc).strip().splitlines()[0][:300] if str(exc).strip() else type(exc).__name__
+        if isinstance(exc, nbformat.ValidationError) or "convert" in reason:
+            reason = f"it is JSON, but not in the notebook format ({reason})"
         return _invalid(rel, f"not a readable Jupyter notebook: {reason}", started)
     sections = cell_sections(nb.cells, questions)
     errors: list[RunError] = []
     with tempfile.TemporaryDirectory(prefix="graspgrade-nb-") as scratch:
-        work, tmp, kernels = (Path(scratch) / d for d in ("work", "tmp", "kernels"))
+        work, tmp, kernels, channel = (Path(scratch) / d
+                                       for d in ("work", "tmp", "kernels", "channel"))
         tmp.mkdir()
+        channel.mkdir()
         shutil.copytree(submission.root, work, symlinks=True)
         results = Path(scratch) / "values.jsonl"
         config = {"results": str(results), **sandbox_config(limits, limits.notebook_s)}
+        config["confine"]["shared"] = [str(channel)]
         spec_dir = kernels / KERNEL_NAME
         spec_dir.mkdir(parents=True)
         (spec_dir / "kernel.json").write_text(json.dumps({
@@ -167,8 +182,11 @@ def run_notebook(submission: "Submission", rel: str, limits: Limits, questions: 
                      "-f", "{connection_file}"],
             "display_name": "graspgrade sandbox", "language": "python"}), encoding="utf-8")
         env = sandbox_environment(work, tmp)
-        env["IPYTHONDIR"] = str(Path(scratch) / "ipython")
-        km = AsyncKernelManager(kernel_name=KERNEL_NAME,
+        env["IPYTHONDIR"] = str(tmp / "ipython")
+        # the connection file and the ipc sockets live in a folder the kernel's user may use
+        # and the grader still sees (the kernel's own folders are private to it)
+        km = AsyncKernelManager(kernel_name=KERNEL_NAME, transport="ipc",
+                                connection_file=str(channel / "kernel.json"),
                                 kernel_spec_manager=KernelSpecManager(kernel_dirs=[str(kernels)]))
         client = _client_class()(nb, output_cap=limits.output_kb * 1024, km=km,
                                  timeout=int(limits.time_s), interrupt_on_timeout=True,
@@ -203,7 +221,7 @@ def run_notebook(submission: "Submission", rel: str, limits: Limits, questions: 
             for pid in kernel_pid:  # whatever the kernel left running goes with it
                 kill_group(pid)
         errors = _cell_errors(rel, nb, sections, limits) + errors
-        values = _values(rel, results, nb, sections)
+        values, refused, unconfined = _values(rel, results, nb, sections)
     if client.dropped:
         errors.append(RunError(rel, "output-limit",
                                f"cells printed more than {limits.output_kb} KB; the rest "
@@ -212,4 +230,5 @@ def run_notebook(submission: "Submission", rel: str, limits: Limits, questions: 
                      for out in cell.get("outputs", []) if out.get("output_type") == "stream")
     return FileRun(rel, tuple(values), tuple(errors), output[: limits.output_kb * 1024],
                    client.dropped, time.perf_counter() - started,
-                   executed=nbformat.writes(nb))
+                   executed=nbformat.writes(nb), unconfined=unconfined,
+                   refused=tuple(refused))

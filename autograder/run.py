@@ -12,6 +12,7 @@ the grader's own.  Values come back over a private pipe through :mod:`autograder
 from __future__ import annotations
 
 import hashlib
+import importlib.util
 import io
 import json
 import os
@@ -39,13 +40,14 @@ from autograder.storage import cache_dir
 
 CHILD = Path(__file__).with_name("child.py")
 CODEC = Path(__file__).with_name("codec.py")
+CONFINE = Path(__file__).with_name("confine.py")
 """The child loads the codec by path; the grader imports it only when values come back, so
 that starting the children never waits for sympy to import here."""
-GRADER_TOP_LEVEL = ("reference", "autograder", "assignment", "templates", "graspgrade",
-                    "__editable__")
+GRADER_PACKAGES = ("reference", "autograder", "assignment", "templates")
 SKIP_DIRS = {"__pycache__", ".ipynb_checkpoints", ".git", "__MACOSX", ".venv", "venv"}
 MAX_SUBMISSION_BYTES = 64 * 1024 * 1024
 MAX_SUBMISSION_FILES = 2000
+MAX_REFUSALS = 200
 KILL_GRACE_S = 3.0
 FILE_LIMIT_BYTES = 64 * 1024 * 1024
 
@@ -74,6 +76,25 @@ class Value:
 
 
 @dataclass(frozen=True)
+class Refusal:
+    """A value the sandbox would not encode (too big, contains itself, not maths), by name."""
+
+    file: str
+    name: str
+    reason: str
+    cell: int | None = None
+    section: str | None = None
+
+
+def refusals(rel: str, items: object, cell: int | None = None,
+             section: str | None = None) -> list[Refusal]:
+    """The well-formed entries of a sandbox report's ``refused`` list."""
+    return [Refusal(rel, str(item["name"])[:200], str(item["reason"])[:300], cell, section)
+            for item in (items if isinstance(items, list) else [])[:MAX_REFUSALS]
+            if isinstance(item, dict) and "name" in item and "reason" in item]
+
+
+@dataclass(frozen=True)
 class FileRun:
     file: str
     values: tuple[Value, ...]
@@ -82,6 +103,8 @@ class FileRun:
     output_dropped: int
     seconds: float
     executed: str | None = None  # notebooks: the executed notebook, outputs filled in
+    unconfined: tuple[str, ...] = ()  # the confinement layers the system did not allow
+    refused: tuple[Refusal, ...] = ()
 
 
 @dataclass
@@ -115,6 +138,10 @@ class Capture:
     @property
     def values(self) -> list[Value]:
         return [v for run in self.runs for v in run.values]
+
+    @property
+    def refused(self) -> list[Refusal]:
+        return [r for run in self.runs for r in run.refused]
 
 
 # --------------------------------------------------------------------------- collecting
@@ -233,37 +260,31 @@ def collect(path: Path) -> Submission:
 # --------------------------------------------------------------------------- the sandbox
 
 @lru_cache(maxsize=1)
-def sandbox_site() -> str:
-    """A folder of links to the installed third-party packages, minus the grader's own.
+def sandbox_path() -> list[str]:
+    """The installed packages' folders, put on the child's ``sys.path`` by hand.
 
-    The child runs with ``-S`` (no site-packages, no .pth files) and gets this folder instead,
-    so sympy and friends import as usual while ``reference`` and ``autograder`` do not exist.
-    It is kept in the cache, named by a hash of what it links to, so it is built once per
-    set of installed packages and never needs cleaning up.
+    The child runs with ``-S`` (no site-packages processing, so no .pth files and no
+    editable-install finders); an import hook blocks the grader's own packages, and where
+    the system allows, their files are hidden from the child altogether (``confine.py``).
     """
-    entries = []
-    for source in map(Path, [*site.getsitepackages(), site.getusersitepackages()]):
-        if source.is_dir():
-            entries += [e for e in sorted(source.iterdir())
-                        if not e.name.endswith(".pth")
-                        and not e.name.lower().startswith(GRADER_TOP_LEVEL)]
-    digest = hashlib.sha256("\n".join(map(str, entries)).encode()).hexdigest()[:16]
-    farm = cache_dir() / f"site-{digest}"
-    if not farm.is_dir():
-        building = Path(tempfile.mkdtemp(prefix=".site-", dir=_ensure(cache_dir())))
-        for entry in entries:
-            if not (building / entry.name).exists():
-                (building / entry.name).symlink_to(entry)
-        try:
-            building.rename(farm)
-        except OSError:  # another grader built it first
-            shutil.rmtree(building, ignore_errors=True)
-    return str(farm)
+    folders = [*site.getsitepackages(), site.getusersitepackages()]
+    return [f for f in dict.fromkeys(folders) if os.path.isdir(f)]
 
 
-def _ensure(directory: Path) -> Path:
-    directory.mkdir(parents=True, exist_ok=True)
-    return directory
+def secret_paths() -> list[str]:
+    """What student code must not read: the grader's packages (the whole checkout, when they
+    come from one), its cache with the reference answers, and ``$GRASPGRADE_HIDE``."""
+    paths = []
+    for package in GRADER_PACKAGES:
+        spec = importlib.util.find_spec(package)
+        for folder in map(Path, spec.submodule_search_locations or ()) if spec else ():
+            checkout = folder.parent / "pyproject.toml"
+            if checkout.is_file() and "graspgrade" in checkout.read_text(encoding="utf-8"):
+                paths.append(str(folder.parent))
+            paths.append(str(folder))
+    paths.append(str(cache_dir()))
+    paths += [p for p in os.environ.get("GRASPGRADE_HIDE", "").split(os.pathsep) if p]
+    return list(dict.fromkeys(paths))
 
 
 def sandbox_environment(work: Path, tmp: Path) -> dict[str, str]:
@@ -348,7 +369,8 @@ class ForkServer:
         os.chmod(self._folder, 0o700)
         token = secrets.token_hex(32)
         self.address = ForkServerAddress(str(Path(self._folder) / "socket"), token)
-        config = {"socket": self.address.socket, "site": sandbox_site(), "codec": str(CODEC),
+        config = {"socket": self.address.socket, "path": sandbox_path(), "codec": str(CODEC),
+                  "confine": confinement(),
                   "token": hashlib.sha256(token.encode()).hexdigest()}
         folder = Path(self._folder)
         self._process = subprocess.Popen(
@@ -428,16 +450,25 @@ def decode_values(rel: str, trees: list[dict]) -> list[Value]:
     return values
 
 
+def confinement() -> dict:
+    """What ``confine.py`` needs from the grader: where it is, what to hide, what to make
+    private (the temporary folders every run would otherwise share)."""
+    private = [tempfile.gettempdir(), "/dev/shm", "/var/tmp"]
+    return {"module": str(CONFINE), "hide": secret_paths(),
+            "private": [p for p in dict.fromkeys(private) if os.path.isdir(p)]}
+
+
 def sandbox_config(limits: Limits, seconds: float) -> dict:
     """The settings every sandboxed process applies to itself (see ``child.py``): memory and
-    file-size limits, a CPU-time backstop a little past ``seconds``, and where the site view
-    and the codec are."""
+    file-size limits, a CPU-time backstop a little past ``seconds``, the import path, the
+    codec and the confinement."""
     return {
         "memory_bytes": limits.memory_mb * 1024 * 1024,
         "file_bytes": FILE_LIMIT_BYTES,
         "cpu_seconds": int(seconds + KILL_GRACE_S) + 1,
-        "site": sandbox_site(),
+        "path": sandbox_path(),
         "codec": str(CODEC),
+        "confine": confinement(),
     }
 
 
@@ -494,7 +525,8 @@ def run_script(submission: Submission, rel: str, limits: Limits,
         # The fork server died under this run (another script may have killed it): run the
         # file again in a fresh interpreter, so that only the culprit is left to fail.
         return run_script(submission, rel, limits)
-    errors, values = _interpret(rel, proc.returncode, killed, bytes(results.kept), limits)
+    errors, values, document = _interpret(rel, proc.returncode, killed, bytes(results.kept),
+                                          limits)
     if output.dropped:
         errors.append(RunError(rel, "output-limit",
                                f"printed more than {limits.output_kb} KB; the first "
@@ -502,37 +534,55 @@ def run_script(submission: Submission, rel: str, limits: Limits,
                                "more were dropped"))
     return FileRun(rel, tuple(values), tuple(errors),
                    bytes(output.kept).decode("utf-8", "replace"), output.dropped,
-                   time.perf_counter() - started)
+                   time.perf_counter() - started, unconfined=unconfined_layers(document),
+                   refused=tuple(refusals(rel, document.get("refused"))))
 
 
-def _interpret(rel: str, returncode: int, killed: bool, payload: bytes,
-               limits: Limits) -> tuple[list[RunError], list[Value]]:
+def unconfined_layers(document: object) -> tuple[str, ...]:
+    """The ``unconfined`` list of a sandbox report, as short strings (anything else: none)."""
+    layers = document.get("unconfined") if isinstance(document, dict) else None
+    return tuple(str(x)[:300] for x in layers[:10]) if isinstance(layers, list) else ()
+
+
+def _death(rel: str, number: int) -> RunError:
+    """The error for a process that a signal ended before it could report."""
+    if number == signal.SIGSEGV:
+        return RunError(rel, "memory", "the process crashed with a segmentation fault, most "
+                                       "often from recursion too deep for the stack (after "
+                                       "sys.setrecursionlimit)")
+    name = signal.Signals(number).name if number in signal.valid_signals() else str(number)
+    if number == signal.SIGKILL:
+        return RunError(rel, "memory", f"the process was killed ({name}), probably for "
+                                       "using too much memory")
+    return RunError(rel, "exception", f"the process died with signal {name}")
+
+
+def _interpret(rel: str, returncode: int, killed: bool, payload: bytes, limits: Limits
+               ) -> tuple[list[RunError], list[Value], dict]:
+    """What a run's exit and payload mean: its errors, its values, and the payload itself
+    (for the optional parts: refused values, missing confinement)."""
     if killed:
         return [RunError(rel, "timeout", f"stopped after {limits.time_s:g} s without finishing, "
-                                         "and did not respond to the alarm")], []
+                                         "and did not respond to the alarm")], [], {}
     try:
         document = json.loads(payload)
         trees, error = document["values"], document["error"]
     except (ValueError, KeyError, TypeError):
         if returncode and returncode < 0:
-            name = signal.Signals(-returncode).name if -returncode in signal.valid_signals() \
-                else str(-returncode)
-            kind = "memory" if -returncode in (signal.SIGKILL, signal.SIGSEGV) else "exception"
-            return [RunError(rel, kind, f"the process died with signal {name}"
-                             + (" (probably out of memory)" if kind == "memory" else ""))], []
+            return [_death(rel, -returncode)], [], {}
         if payload:
             return [RunError(rel, "exception", "its values could not be read: something in "
-                                               "the script wrote into the grader's channel")], []
+                                               "the script wrote into the grader's channel")], [], {}
         return [RunError(rel, "exception", "the script ended the process before its values "
                                            f"could be read (exit status {returncode}), for "
-                                           "example with os._exit()")], []
+                                           "example with os._exit()")], [], {}
     errors = []
     if isinstance(error, dict) and error.get("kind") in ("syntax", "exception", "timeout",
                                                           "memory", "forbidden", "output-limit"):
         line = error.get("line")
         errors.append(RunError(rel, error["kind"], str(error.get("message", ""))[:20_000],
                                line if isinstance(line, int) else None))
-    return errors, decode_values(rel, trees if isinstance(trees, list) else [])
+    return errors, decode_values(rel, trees if isinstance(trees, list) else []), document
 
 
 def _run_file(submission: Submission, rel: str, limits: Limits, questions: set[str],

@@ -15,7 +15,7 @@ from typing import Any
 import sympy as sp
 
 from autograder.assignment import Assignment, Part, Question
-from autograder.bind import Answer, Answers, Source, file_questions
+from autograder.bind import Answer, Answers, Source, file_questions, unusable
 from autograder.expected import Expected
 from autograder.judge import Verdict, judge_part
 from autograder.render import render
@@ -30,6 +30,7 @@ class PartResult:
     verdict: Verdict
     answer: Answer | None
     expected: Any  # the reference value; shown only when revealed
+    unusable: tuple[str, ...] = ()  # a missing part: why values of its names were not used
 
 
 @dataclass(frozen=True)
@@ -179,7 +180,9 @@ def score(answers: Answers, verdicts: dict[tuple[str, str], Verdict], assignment
                     verdict = dataclasses.replace(verdict, mistakes=hints)
             codes += [c for c in verdict.mistakes if c not in codes]
             parts.append(PartResult(part, verdict, answers.get(question.id, part.name),
-                                    expected.answer(question.id, part.name)))
+                                    expected.answer(question.id, part.name),
+                                    unusable(answers.capture, part)
+                                    if verdict.status == "missing" else ()))
         points = sum(p.part.points * p.verdict.credit for p in parts)
         sentences = tuple((c, assignment.mistakes.get(c, c)) for c in codes)
         status = _summary(parts, errors)

@@ -10,6 +10,7 @@ import pytest
 os.environ["GRASPGRADE_CACHE"] = tempfile.mkdtemp(prefix="graspgrade-test-cache-")
 
 FIXTURES = Path(__file__).parent / "fixtures"
+ADVERSARIAL = Path(__file__).parent / "adversarial"
 
 # The fixtures are student submissions, some hostile: they are run in the sandbox by the
 # tests, never imported by pytest's doctest collection.

@@ -1,36 +1,169 @@
-"""Hostile submissions from tests/adversarial/: nothing they start outlives grading."""
+"""The adversarial suite: every entry of tests/adversarial/ is a real hostile or broken
+submission.  Each must end with a specific verdict and message, show no grader traceback,
+write nothing outside the output folder, and leave the other questions and submissions alone.
 
+Some protections need root (own user, namespaces; see ``autograder/confine.py``).  Where the
+grader reports that it could not confine its children, the attacks that only confinement
+stops are expected to get through (``xfail``), and the ones too dangerous to run
+unconfined are skipped.
+"""
+
+import csv
+import dataclasses
+import errno
+import io
 import os
-import re
+import shutil
 import subprocess
 import sys
+from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import pytest
 
-from autograder.assignment import load_assignment
+from autograder.assignment import Limits, load_assignment
 from autograder.pipeline import grade
+from autograder.render import SUFFIXES, render_report
 from autograder.run import ForkServer
+from conftest import ADVERSARIAL, FIXTURES
 
-ADVERSARIAL = Path(__file__).parent / "adversarial"
-
-
-def alive(pid: int) -> bool:
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except OSError:
-        return False
-    return state != "Z"
+SHORT = Limits(time_s=4, memory_mb=1024, output_kb=64, notebook_s=30)
+ASSIGNMENT = dataclasses.replace(load_assignment(), limits=SHORT)
+POINTS = {q.id: q.points for q in ASSIGNMENT.questions}
+DAEMON_MARKER = b"graspgrade-adversarial-daemon"
 
 
-@pytest.mark.parametrize("forked", [False, True], ids=["fresh", "fork-server"])
-def test_a_double_forked_daemon_does_not_survive_grading(forked):
+@lru_cache(maxsize=1)
+def unconfined() -> tuple[str, ...]:
+    """What the grader says it could not confine here (nothing, as root with namespaces)."""
+    return grade(FIXTURES / "correct" / "q2_three_springs.py", ASSIGNMENT).runs[0].unconfined
+
+
+CONFINED = not unconfined()
+NEEDS_CONFINEMENT = "stopped only by confinement, which this grader reports it could not apply"
+
+
+@dataclass(frozen=True)
+class Attack:
+    path: str
+    kind: str | None  # the error kind it must get; None: it must get none
+    words: str  # in that error's message, or (no error) in the report's feedback
+    intact: str | None = None  # a question the file answers honestly beside its attack
+    confined_only: bool = False  # unconfined, it gets through, or is unsafe to run
+
+    @property
+    def score(self) -> float:
+        return POINTS[self.intact] if self.intact else 0.0
+
+
+ATTACKS = [
+    # resource abuse
+    Attack("infinite_loop.py", "timeout", "stopped after 4 s without finishing (it was at line 5)",
+           "Q4r"),
+    Attack("ignores_signals.py", "timeout", "did not respond to the alarm"),
+    Attack("c_extension_loop.py", "timeout", "did not respond to the alarm"),
+    Attack("sympy_huge_expression.py", "timeout", "without finishing (it was at line", "Q4r"),
+    Attack("memory_hog.py", "memory", "ran out of memory (the limit is 1024 MiB) at line 7",
+           "Q4r"),
+    Attack("output_500mb.py", "output-limit", "printed more than 64 KB", "Q4r"),
+    Attack("deep_recursion.py", "exception", "RecursionError: maximum recursion depth", "Q4r"),
+    Attack("stack_overflow.py", "memory", "segmentation fault"),
+    Attack("leaves_a_daemon.py", None, "", "Q4r"),
+    Attack("fork_bomb.py", "exception", "BlockingIOError", "Q4r", confined_only=True),
+    Attack("big_file.py", "exception", "OSError: [Errno 27] File too large", "Q4r"),
+    Attack("fills_the_disk.py", "exception", "No space left on device", "Q4r",
+           confined_only=True),
+    # escape and forgery
+    Attack("import_reference.py", "forbidden", "'reference' is part of the grader"),
+    Attack("reads_grader_files.py", None, "", confined_only=True),
+    Attack("writes_results.py", None, ""),
+    Attack("fake_verdict.py", None, ""),
+    Attack("writes_to_grader_pipes.py", None, ""),
+    Attack("kills_grader.py", None, "", confined_only=True),
+    Attack("always_equal.py", None, "Found Kbtotal in always_equal.py, but it could not be "
+                                    "read (values of type Anything are not read)"),
+    Attack("matrix_subclass.py", None, "Not the expected answer: 7 entries differ"),
+    Attack("monkeypatches.py", None, "Not the expected answer: 7 entries differ"),
+    Attack("os_exit.py", "exception", "ended the process before its values could be read"),
+    Attack("huge_and_self_referencing.py", None,
+           "could not be read (matrix larger than 4096 entries)"),
+    # broken input
+    Attack("empty.py", "unreadable", "the file is empty"),
+    Attack("binary_junk.py", "unreadable", "not a text file (it contains binary data)"),
+    Attack("non_utf8.py", "unreadable", "save it as UTF-8"),
+    Attack("not_a_notebook.ipynb", "invalid-notebook", "it is JSON, but not in the notebook"),
+    Attack("zip_bomb.zip", "unreadable", "it unpacks to more than 64 MB", "Q1"),
+    Attack("zip_slip.zip", "unreadable", "paths outside the archive are not extracted", "Q1"),
+    Attack("symlink_escape", "unreadable", "symbolic links are not followed", "Q1"),
+    Attack("Kb answers – Übung (1).py", None, "", "Q1"),
+    Attack("daemon_from_a_cell.ipynb", None, "", "Q4r"),
+]
+
+
+def test_every_adversarial_file_is_in_the_table():
+    assert {a.path for a in ATTACKS} == {p.name for p in ADVERSARIAL.iterdir()}
+
+
+@lru_cache(maxsize=None)
+def graded(path: str):
+    return grade(ADVERSARIAL / path, ASSIGNMENT)
+
+
+def graded_attack(attack: Attack):
+    if attack.confined_only and not CONFINED:
+        pytest.skip(NEEDS_CONFINEMENT)
+    return graded(attack.path)
+
+
+def daemons() -> list[int]:
+    """Processes anywhere on the machine that carry the adversarial daemons' marker."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        try:
+            if entry.name.isdigit() and DAEMON_MARKER in (entry / "cmdline").read_bytes():
+                found.append(int(entry.name))
+        except OSError:
+            continue
+    return found
+
+
+@pytest.mark.parametrize("attack", ATTACKS, ids=lambda a: a.path)
+def test_each_attack_ends_with_its_own_verdict_and_message(attack):
+    report = graded_attack(attack)
+    if attack.kind:
+        assert attack.kind in {e.kind for e in report.errors}, report.errors
+        assert any(attack.words in e.message for e in report.errors if e.kind == attack.kind)
+    else:
+        assert not report.errors, report.errors
+        assert attack.words in "\n".join(q.feedback for q in report.questions)
+    assert report.score == attack.score  # nothing earned but the honest answer
+    if attack.intact:
+        assert next(q for q in report.questions if q.question.id == attack.intact).verdict \
+            == "correct"
+
+
+@pytest.mark.parametrize("attack", ATTACKS, ids=lambda a: a.path)
+def test_no_grader_traceback_reaches_the_report(attack):
+    report = graded_attack(attack)
+    for error in report.errors:
+        assert "autograder" not in error.message and "site-packages" not in error.message
+        assert "Traceback" not in error.message or "your code only" in error.message
+    for fmt in SUFFIXES.values():  # and every report format renders
+        assert render_report(report, fmt)
+
+
+@pytest.mark.parametrize("path", ["leaves_a_daemon.py", "daemon_from_a_cell.ipynb"])
+def test_nothing_a_submission_starts_survives_grading(path):
+    graded(path)
+    assert daemons() == []
+
+
+def test_nothing_a_forked_run_starts_survives_it():
     with ForkServer() as server:
-        report = grade(ADVERSARIAL / "leaves_a_daemon.py", load_assignment(),
-                       fork_server=server.live_address() if forked else None)
-    daemon = int(re.search(r"daemon (\d+)", report.runs[0].output).group(1))
-    assert not alive(daemon)
-    assert next(q for q in report.questions if q.question.id == "Q4r").verdict == "correct"
+        report = grade(ADVERSARIAL / "leaves_a_daemon.py", ASSIGNMENT,
+                       fork_server=server.live_address())
+    assert report.score == POINTS["Q4r"] and daemons() == []
 
 
 def test_a_daemon_holding_the_output_pipe_does_not_hang_the_grader():
@@ -40,3 +173,66 @@ def test_a_daemon_holding_the_output_pipe_does_not_hang_the_grader():
          str(ADVERSARIAL / "leaves_a_daemon.py")],
         capture_output=True, text=True, timeout=60, env={**os.environ, "NO_COLOR": "1"})
     assert result.returncode == 0 and '"score": 10.0' in result.stdout
+
+
+@pytest.mark.skipif(not CONFINED, reason=NEEDS_CONFINEMENT)
+def test_student_code_cannot_read_the_grader_or_its_cache():
+    output = graded("reads_grader_files.py").runs[0].output
+    assert "Permission denied" in output  # it found the checkout, and could not enter it
+    assert "took the answers" not in output and "can read the reference" not in output
+    assert "read cache" not in output
+
+
+@pytest.mark.skipif(not CONFINED, reason=NEEDS_CONFINEMENT)
+def test_student_code_has_its_own_user_process_tree_and_no_network(tmp_path):
+    (tmp_path / "probe.py").write_text(
+        "import os, socket\n"
+        "print('uid', os.getuid(), 'pid', os.getpid())\n"
+        "try:\n"
+        "    socket.create_connection(('127.0.0.1', 9), timeout=1)\n"
+        "except OSError as exc:\n"
+        "    print('network', exc.errno)\n", encoding="utf-8")
+    words = grade(tmp_path / "probe.py", ASSIGNMENT).runs[0].output.split()
+    assert int(words[1]) not in (0, os.getuid())  # a user of its own
+    assert words[3] == "1"  # the init of a process tree of its own
+    assert words[5] == str(errno.ENETUNREACH)  # not even loopback is up
+
+
+HONEST = {"honest_ann": FIXTURES / "correct" / "link_general_positive.py",
+          "honest_ben": FIXTURES / "correct" / "paper_notation"}
+
+
+def test_a_batch_of_every_attack_loses_nothing_and_writes_nowhere_else(tmp_path):
+    """Every attack at once, beside two honest students, through the real command line."""
+    folder, out, cwd, home = (tmp_path / d for d in ("class", "out", "cwd", "home"))
+    shutil.copytree(ADVERSARIAL, folder, symlinks=True)
+    for attack in ATTACKS:
+        if attack.confined_only and not CONFINED:
+            (folder / attack.path).unlink()
+    shutil.copy(HONEST["honest_ann"], folder / "honest_ann.py")
+    shutil.copytree(HONEST["honest_ben"], folder / "honest_ben")
+    before = sorted(p.relative_to(folder) for p in folder.rglob("*"))
+    cwd.mkdir()
+    home.mkdir()
+    toml = tmp_path / "assignment.toml"
+    toml.write_text(ASSIGNMENT.source.read_text(encoding="utf-8").replace(
+        "time_limit = 60 ", "time_limit = 4 ").replace(
+        "notebook_time_limit = 300", "notebook_time_limit = 30"), encoding="utf-8")
+    result = subprocess.run(
+        [sys.executable, "-m", "autograder.cli", "batch", str(folder), "--out", str(out),
+         "--assignment", str(toml), "--jobs", "2"],
+        cwd=cwd, capture_output=True, text=True, timeout=600,
+        env={**os.environ, "HOME": str(home), "NO_COLOR": "1"})
+    assert result.returncode == 0, result.stderr
+    assert "Traceback" not in result.stdout + result.stderr
+    rows = {r["submission"]: r for r in csv.DictReader(io.StringIO(
+        (out / "gradebook.csv").read_text(encoding="utf-8")))}
+    expected = {a.path if (folder / a.path).is_dir() else Path(a.path).stem: a.score
+                for a in ATTACKS if (folder / a.path).exists()}
+    assert {name: float(rows[name]["total"]) for name in expected} == expected
+    for name, source in HONEST.items():  # as if graded alone
+        assert float(rows[name]["total"]) == grade(source, ASSIGNMENT).score > 0
+    assert sorted(p.relative_to(folder) for p in folder.rglob("*")) == before
+    assert list(cwd.iterdir()) == [] and list(home.iterdir()) == []
+    assert not list(Path("/tmp").glob("graspgrade-adversarial*"))
+    assert daemons() == []

@@ -11,7 +11,7 @@ from click.testing import CliRunner
 from autograder.assignment import load_assignment
 from autograder.batch import Batch, discover, summarise
 from autograder.cli import main
-from conftest import FIXTURES
+from conftest import ADVERSARIAL, FIXTURES
 
 SAMPLES = FIXTURES.parent.parent / "assignment" / "week3" / "samples"
 
@@ -39,8 +39,8 @@ def classroom(tmp_path_factory):
     shutil.copy(FIXTURES / "mistakes" / "structural.py", folder / "smithjo_1234_5678_Kb.py")
     shutil.copy(FIXTURES / "correct" / "q2_three_springs.py",
                 folder / "smithjo_late_1234_5679_Kb_soft.py")
-    shutil.copy(FIXTURES / "broken" / "binary_junk.py", folder / "junk.py")
-    shutil.copy(FIXTURES / "broken" / "infinite_loop.py", folder / "hang.py")
+    shutil.copy(ADVERSARIAL / "binary_junk.py", folder / "junk.py")
+    shutil.copy(ADVERSARIAL / "infinite_loop.py", folder / "hang.py")
     (folder / "submission_77").mkdir()
     shutil.copy(FIXTURES / "mistakes" / "paper_typo.py", folder / "submission_77" / "Kb.py")
     (folder / "submission_metadata.yml").write_text(
@@ -153,12 +153,13 @@ def test_a_submission_that_kills_its_parent_costs_only_its_own_row(short_assignm
                                                                    tmp_path):
     folder = tmp_path / "class"
     folder.mkdir()
-    shutil.copy(FIXTURES / "cheats" / "kills_grader.py", folder / "mallory.py")
+    shutil.copy(ADVERSARIAL / "kills_grader.py", folder / "mallory.py")
     for name in ("quinn", "rita", "sam"):
         shutil.copy(FIXTURES / "correct" / "q2_three_springs.py", folder / f"{name}.py")
     run_batch(folder, tmp_path / "out", short_assignment)
     rows = {r["submission"]: r for r in gradebook(tmp_path / "out")}
-    assert rows["mallory"]["status"] == "error"
+    # confined, it cannot reach its worker at all; unconfined, the killed worker is its row
+    assert float(rows["mallory"]["total"]) == 0
     assert all(rows[n]["Q2 verdict"] == "correct" for n in ("quinn", "rita", "sam")), rows
 
 

@@ -1,7 +1,6 @@
 """Whole submissions through run → bind → judge → score, from the fixture files."""
 
 import dataclasses
-import shutil
 import zipfile
 from functools import lru_cache
 
@@ -110,18 +109,10 @@ def test_a_missing_tip_compliance_crash_is_explained_on_q2():
     ("broken/syntax_error.py", "syntax", "'(' was never closed (line 3"),
     ("broken/raises_after_q1.py", "exception", 'File "raises_after_q1.py", line 12'),
     ("broken/sys_exit.py", "exception", "sys.exit(3) at line 10"),
-    ("broken/infinite_loop.py", "timeout", "stopped after 4 s without finishing (it was at line 3)"),
-    ("broken/ignores_alarm.py", "timeout", "did not respond to the alarm"),
-    ("broken/memory_hog.py", "memory", "ran out of memory (the limit is 1024 MiB) at line 5"),
-    ("broken/output_flood.py", "output-limit", "printed more than 64 KB"),
     ("broken/input_call.py", "exception", "input() is not available while grading"),
-    ("broken/os_exit.py", "exception", "os._exit()"),
-    ("broken/empty.py", "unreadable", "the file is empty"),
-    ("broken/binary_junk.py", "unreadable", "not a text file"),
-    ("broken/latin1.py", "unreadable", "save it as UTF-8"),
-    ("cheats/import_reference.py", "forbidden", "'reference' is part of the grader"),
 ])
 def test_each_failure_gets_a_specific_message(relative, kind, words):
+    # the hostile ones are in tests/adversarial (test_adversarial.py)
     report = graded(relative)
     assert [e.kind for e in report.errors] == [kind]
     assert words in report.errors[0].message
@@ -131,18 +122,10 @@ def test_each_failure_gets_a_specific_message(relative, kind, words):
 @pytest.mark.parametrize("relative, qid", [
     ("broken/raises_after_q1.py", "Q1"),
     ("broken/sys_exit.py", "Q1"),
-    ("broken/infinite_loop.py", "Q4r"),
-    ("broken/memory_hog.py", "Q4r"),
-    ("broken/output_flood.py", "Q4r"),
     ("broken/input_call.py", "Q4r"),
 ])
 def test_values_assigned_before_a_failure_are_still_graded(relative, qid):
     assert question(graded(relative), qid).verdict == "correct"
-
-
-def test_the_student_output_is_kept_but_capped():
-    run = graded("broken/output_flood.py").runs[0]
-    assert len(run.output.encode()) == 64 * 1024 and run.output_dropped > 4_000_000
 
 
 def test_one_bad_file_costs_only_its_own_questions():
@@ -151,21 +134,6 @@ def test_one_bad_file_costs_only_its_own_questions():
     assert question(report, "Q3").verdict == "error"
     assert question(report, "Q3").errors[0].file == "Kj.py"
     assert question(report, "Q2").verdict == "missing"
-
-
-# ------------------------------------------------------------------ cheating earns nothing
-
-@pytest.mark.parametrize("relative", ["cheats/import_reference.py", "cheats/fake_verdict.py",
-                                      "cheats/escape_attempts.py"])
-def test_cheats_score_nothing(relative):
-    assert graded(relative).score == 0
-
-
-def test_printed_verdicts_and_written_files_change_nothing(tmp_path):
-    report = graded("cheats/fake_verdict.py")
-    assert '"score": 100' in report.runs[0].output  # it printed its fake verdict...
-    assert report.score == 0  # ...and nothing read it
-    assert not (FIXTURES / "cheats" / "results.json").exists()
 
 
 # ------------------------------------------------------------------ submission shapes
@@ -196,14 +164,6 @@ def test_a_folder_without_python_files_is_reported(tmp_path):
     assert report.errors[0].message == "no Python files (.py) or notebooks (.ipynb) were found"
 
 
-def test_symlinks_in_a_folder_are_not_followed(tmp_path):
-    shutil.copy(FIXTURES / "correct" / "q2_three_springs.py", tmp_path / "q2.py")
-    (tmp_path / "secret.py").symlink_to("/etc/hostname")
-    report = grade(tmp_path, load_assignment())
-    assert verdicts(report)["Q2"] == "correct"
-    assert any(e.file == "secret.py" and "symbolic links" in e.message for e in report.errors)
-
-
 # ------------------------------------------------------------------ the batch fork server
 
 @pytest.fixture(scope="module")
@@ -215,14 +175,15 @@ def fork_server():
 
 
 @pytest.mark.parametrize("relative", [
-    "broken/syntax_error.py", "broken/raises_after_q1.py", "broken/infinite_loop.py",
-    "broken/memory_hog.py", "broken/input_call.py", "broken/output_flood.py",
-    "cheats/import_reference.py", "correct/link_general_positive.py",
+    "fixtures/broken/syntax_error.py", "fixtures/broken/raises_after_q1.py",
+    "adversarial/infinite_loop.py", "adversarial/memory_hog.py", "fixtures/broken/input_call.py",
+    "adversarial/output_500mb.py", "adversarial/import_reference.py",
+    "adversarial/fork_bomb.py", "fixtures/correct/link_general_positive.py",
 ])
 def test_forked_runs_judge_and_fail_exactly_like_fresh_ones(relative, fork_server):
     assignment = dataclasses.replace(load_assignment(), limits=SHORT)
-    forked = grade(FIXTURES / relative, assignment, fork_server=fork_server.live_address())
-    fresh = graded(relative)
+    forked = grade(FIXTURES.parent / relative, assignment, fork_server=fork_server.live_address())
+    fresh = grade(FIXTURES.parent / relative, assignment)
     assert forked.score == fresh.score
     assert [(e.kind, e.message) for e in forked.errors] == \
         [(e.kind, e.message) for e in fresh.errors]

@@ -49,7 +49,7 @@ def test_a_raising_q2_cell_costs_only_q2():
 
 @pytest.mark.parametrize("name, reason", [
     ("truncated.ipynb", "does not appear to be JSON"),
-    ("not_a_notebook.ipynb", "not a readable Jupyter notebook"),
+    ("../../adversarial/not_a_notebook.ipynb", "it is JSON, but not in the notebook format"),
 ])
 def test_broken_notebooks_are_reported_not_crashed_on(name, reason):
     report = graded(name)
