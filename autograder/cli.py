@@ -75,7 +75,9 @@ def main() -> None:
     A submission (PATH) is a .py file, a notebook (.ipynb), a folder of them, or a .zip.
     Each file runs in its own sandboxed process (notebooks in a real Jupyter kernel) with
     time, memory and output limits; a failing file or cell costs only the questions it was
-    meant to answer.
+    meant to answer.  Run as root (as on Gradescope), the sandbox also gives student code a
+    user of its own, no network, a private process tree and no view of the grader's files;
+    grade, batch and gradescope say on stderr when the machine does not allow that.
     """
 
 
@@ -116,6 +118,14 @@ def grade(path: Path, fmt: str, out: Path | None, reveal: bool | None, executed:
             target = executed / report.submission / run.file
             write_atomically(target, run.executed)
             click.echo(f"executed notebook -> {target}", err=True)
+    _note_unconfined(tuple(dict.fromkeys(g for run in report.runs for g in run.unconfined)))
+
+
+def _note_unconfined(gaps: tuple[str, ...]) -> None:
+    """Tell the TA, on stderr, which protections the sandbox could not apply here."""
+    if gaps:
+        click.echo(f"note: student code ran without: {'; '.join(gaps)}. See 'Threat model' "
+                   "in the README.", err=True)
 
 
 @main.command()
@@ -158,8 +168,10 @@ def batch(folder: Path, out: Path, jobs: int | None, force: bool,
     from autograder.batch import Batch
     from autograder.console import batch_progress
     from autograder.pipeline import default_jobs
+    from autograder.run import confinement_gaps
 
     assignment = _load(assignment_path)
+    _note_unconfined(confinement_gaps(assignment.limits))
     runner = Batch(folder, out, assignment, jobs=jobs or default_jobs(), force=force,
                    assignment_path=assignment_path)
     with batch_progress() as show:
@@ -191,11 +203,13 @@ def gradescope(package: Path | None, root: Path, assignment_path: Path | None) -
     students' printed output hidden.  results.json is written even if grading fails.
     """
     from autograder.gradescope import build_package, grade_in_gradescope
+    from autograder.run import confinement_gaps
 
     if package is not None:
         members = build_package(package)
         click.echo(f"{package}: {', '.join(members)}")
         return
+    _note_unconfined(confinement_gaps(_load(assignment_path).limits))
     results = grade_in_gradescope(root, assignment_path)
     click.echo(f"{results['score']:g} points -> {root / 'results' / 'results.json'}")
 

@@ -120,7 +120,8 @@ def build_package(out: Path) -> list[str]:
     """Write the Gradescope autograder zip to ``out``; returns its members."""
     wheel_name, wheel = build_wheel()
     members = {
-        "setup.sh": render("gradescope/setup.sh.j2", wheel=wheel_name).encode(),
+        "setup.sh": render("gradescope/setup.sh.j2", wheel=wheel_name,
+                           packages=PACKAGES).encode(),
         "run_autograder": render("gradescope/run_autograder.j2").encode(),
         wheel_name: wheel,
     }

@@ -585,6 +585,18 @@ def _interpret(rel: str, returncode: int, killed: bool, payload: bytes, limits: 
     return errors, decode_values(rel, trees if isinstance(trees, list) else []), document
 
 
+def confinement_gaps(limits: Limits) -> tuple[str, ...]:
+    """What confinement the sandbox cannot apply on this machine, found by running an empty
+    script in it (for the notice ``grade``, ``batch`` and ``gradescope`` print)."""
+    with tempfile.TemporaryDirectory(prefix="graspgrade-probe-") as folder:
+        (Path(folder) / "probe.py").write_text("pass\n", encoding="utf-8")
+        submission = collect(Path(folder) / "probe.py")
+        try:
+            return run_script(submission, "probe.py", limits).unconfined
+        finally:
+            submission.close()
+
+
 def _run_file(submission: Submission, rel: str, limits: Limits, questions: set[str],
               launched: threading.Event, fork_server: ForkServerAddress | None) -> FileRun:
     if rel.endswith(".ipynb"):

@@ -11,6 +11,7 @@ os.environ["GRASPGRADE_CACHE"] = tempfile.mkdtemp(prefix="graspgrade-test-cache-
 
 FIXTURES = Path(__file__).parent / "fixtures"
 ADVERSARIAL = Path(__file__).parent / "adversarial"
+SAMPLES = Path(__file__).parent.parent / "assignment" / "week3" / "samples"
 
 # The fixtures are student submissions, some hostile: they are run in the sandbox by the
 # tests, never imported by pytest's doctest collection.

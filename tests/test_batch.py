@@ -11,9 +11,7 @@ from click.testing import CliRunner
 from autograder.assignment import load_assignment
 from autograder.batch import Batch, discover, summarise
 from autograder.cli import main
-from conftest import ADVERSARIAL, FIXTURES
-
-SAMPLES = FIXTURES.parent.parent / "assignment" / "week3" / "samples"
+from conftest import ADVERSARIAL, FIXTURES, SAMPLES
 
 
 @pytest.fixture(scope="module")

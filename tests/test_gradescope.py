@@ -12,7 +12,7 @@ import pytest
 from click.testing import CliRunner
 
 from autograder.cli import main
-from autograder.gradescope import build_wheel
+from autograder.gradescope import PACKAGES, build_wheel
 from conftest import FIXTURES
 
 VISIBILITY = {"hidden", "after_due_date", "after_published", "visible"}
@@ -47,7 +47,11 @@ def test_the_package_holds_setup_run_autograder_and_a_wheel(package):
         assert {"setup.sh", "run_autograder"} <= set(names)
         assert (zf.getinfo("run_autograder").external_attr >> 16) & 0o111
         wheel = next(n for n in names if n.endswith(".whl"))
-        assert wheel in zf.read("setup.sh").decode()
+        setup = zf.read("setup.sh").decode()
+        assert wheel in setup
+        closing = next(line for line in setup.splitlines() if line.startswith("chmod"))
+        assert all(f'"$site/{p}"' in closing for p in PACKAGES)  # closed to student code
+        assert "/autograder/source" in closing
 
 
 def test_the_wheel_carries_code_data_metadata_and_the_command():
@@ -82,6 +86,16 @@ def test_run_autograder_grades_the_submission_into_results_json(package, tmp_pat
     assert [t["name"][:3] for t in results["tests"]] == ["Q1:", "Q2:", "Q3:", "Q4:", "Q4r", "Q5:"]
     assert "[one-finger]" in results["tests"][0]["output"]
     assert "link" not in results["tests"][0]["output"]  # expected answers are not revealed
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="student code runs as its own user only as root")
+def test_student_code_cannot_read_the_uploaded_autograder(package, tmp_path):
+    (tmp_path / "submission").mkdir()
+    (tmp_path / "submission" / "Kb.py").write_text(
+        f"Kbtotal = open({str(tmp_path / 'source' / 'setup.sh')!r}).read()\n", encoding="utf-8")
+    results = run_autograder(package, tmp_path)
+    assert "Kb.py: exception" in results["output"]
+    assert "Error: [Errno" in results["output"]  # PermissionError, or gone from its view
 
 
 def test_results_json_is_written_even_when_grading_cannot_run(package, tmp_path):

@@ -1,0 +1,78 @@
+"""Confinement where it cannot all be had: what a grader without root still applies, and the
+notice the TA's commands print about the rest."""
+
+import importlib.util
+import json
+import os
+import resource
+
+from click.testing import CliRunner
+
+import autograder.run
+from autograder.assignment import load_assignment
+from autograder.cli import main
+from conftest import SAMPLES
+
+NOBODY = 65534
+
+
+def load_confine():
+    spec = importlib.util.spec_from_file_location("confine_under_test", autograder.run.CONFINE)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def in_a_child_as_nobody(job):
+    """Run ``job()`` in a forked process that is not root, and return what it returned."""
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        try:
+            if os.geteuid() == 0:
+                os.setgroups([])
+                os.setresgid(NOBODY, NOBODY, NOBODY)
+                os.setresuid(NOBODY, NOBODY, NOBODY)
+            os.write(write, json.dumps(job()).encode())
+        finally:
+            os._exit(0)
+    os.close(write)
+    os.waitpid(pid, 0)
+    with os.fdopen(read) as answer:
+        return json.loads(answer.read())
+
+
+def test_without_root_it_caps_processes_and_says_what_is_missing():
+    confine = load_confine()
+
+    def job():
+        before = confine._tasks_of(os.getuid())
+        gaps = confine.confine([], [], [], [], [])
+        return {"gaps": gaps, "before": before,
+                "limit": resource.getrlimit(resource.RLIMIT_NPROC)}
+
+    seen = in_a_child_as_nobody(job)
+    assert seen["gaps"] == ["own user, no network, private processes and hidden grader files "
+                            "(the grader is not running as root)"]
+    soft, hard = seen["limit"]
+    assert soft == hard  # the student cannot raise it again
+    assert seen["before"] + confine.MAX_PROCESSES - 2 <= soft <= seen["before"] + \
+        confine.MAX_PROCESSES + 2  # (the fork itself may add or end a task)
+
+
+def test_batch_tells_the_ta_what_the_sandbox_could_not_apply(monkeypatch, tmp_path):
+    monkeypatch.setattr(autograder.run, "confinement_gaps",
+                        lambda limits: ("network namespace (Operation not permitted)",))
+    folder = tmp_path / "class"
+    folder.mkdir()
+    (folder / "dave.py").write_bytes((SAMPLES / "dave_paper_notation.py").read_bytes())
+    result = CliRunner().invoke(main, ["batch", str(folder), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 0, result.output
+    assert ("note: student code ran without: network namespace (Operation not permitted). "
+            "See 'Threat model' in the README.") in result.stderr
+
+
+def test_grade_notes_the_gaps_exactly_when_there_are_some():
+    result = CliRunner().invoke(main, ["grade", str(SAMPLES / "dave_paper_notation.py")])
+    gaps = autograder.run.confinement_gaps(load_assignment().limits)
+    assert ("note: student code ran without" in result.stderr) == bool(gaps)
