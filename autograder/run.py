@@ -272,8 +272,10 @@ def sandbox_path() -> list[str]:
 
 
 def secret_paths() -> list[str]:
-    """What student code must not read: the grader's packages (the whole checkout, when they
-    come from one), its cache with the reference answers, and ``$GRASPGRADE_HIDE``."""
+    """What student code must not read: the grader's packages wherever they are (where this
+    process imports them from: the whole checkout, when they come from one; and any copy in
+    the folders on the sandbox's path), its cache with the reference answers, and
+    ``$GRASPGRADE_HIDE``."""
     paths = []
     for package in GRADER_PACKAGES:
         spec = importlib.util.find_spec(package)
@@ -282,6 +284,8 @@ def secret_paths() -> list[str]:
             if checkout.is_file() and "graspgrade" in checkout.read_text(encoding="utf-8"):
                 paths.append(str(folder.parent))
             paths.append(str(folder))
+        paths += [str(Path(site) / package) for site in sandbox_path()
+                  if (Path(site) / package).is_dir()]
     paths.append(str(cache_dir()))
     paths += [p for p in os.environ.get("GRASPGRADE_HIDE", "").split(os.pathsep) if p]
     return list(dict.fromkeys(paths))

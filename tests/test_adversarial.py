@@ -22,6 +22,7 @@ from pathlib import Path
 
 import pytest
 
+import autograder.run
 from autograder.assignment import Limits, load_assignment
 from autograder.pipeline import grade
 from autograder.render import SUFFIXES, render_report
@@ -32,6 +33,7 @@ SHORT = Limits(time_s=4, memory_mb=1024, output_kb=64, notebook_s=30)
 ASSIGNMENT = dataclasses.replace(load_assignment(), limits=SHORT)
 POINTS = {q.id: q.points for q in ASSIGNMENT.questions}
 DAEMON_MARKER = b"graspgrade-adversarial-daemon"
+PATH = autograder.run.sandbox_path()
 
 
 @lru_cache(maxsize=1)
@@ -181,6 +183,22 @@ def test_student_code_cannot_read_the_grader_or_its_cache():
     assert "Permission denied" in output  # it found the checkout, and could not enter it
     assert "took the answers" not in output and "can read the reference" not in output
     assert "read cache" not in output
+
+
+@pytest.mark.skipif(not CONFINED, reason=NEEDS_CONFINEMENT)
+def test_a_second_copy_of_the_grader_on_the_sandbox_path_is_hidden_too(tmp_path, monkeypatch):
+    # as in a checkout with its own venv: this process imports the checkout's copy, while
+    # the student's sys.path holds the installed one
+    site = tmp_path / "site-packages"
+    (site / "reference").mkdir(parents=True)
+    (site / "reference" / "answers.txt").write_text("the answers", encoding="utf-8")
+    monkeypatch.setattr(autograder.run, "sandbox_path", lambda: [*PATH, str(site)])
+    (tmp_path / "steal.py").write_text(
+        f"Kbtotal = open({str(site / 'reference' / 'answers.txt')!r}).read()\n",
+        encoding="utf-8")
+    report = grade(tmp_path / "steal.py", ASSIGNMENT)
+    assert [e.kind for e in report.errors] == ["exception"]
+    assert "PermissionError" in report.errors[0].message
 
 
 @pytest.mark.skipif(not CONFINED, reason=NEEDS_CONFINEMENT)
