@@ -6,13 +6,15 @@ student code runs; standard library only.  Each layer is applied where the opera
 allows it, and :func:`confine` says which ones were not, and why, for the grader to pass on.
 All of them need root (as on Gradescope); a grader run by an ordinary user gets none:
 
-- **files** (a mount namespace): the grader's packages, its checkout, its cache and every
-  ``hide`` path become empty, unreadable mounts; the ``private`` folders (the temporary
-  folder, ``/dev/shm``) become new, empty ones, so nothing written there outlives the run or
-  is seen by another run; the run's ``own`` folders (its working and temporary folders)
-  become small tmpfs copies of themselves, so it cannot fill the disk; and the folders the
-  process needs (its interpreter, its packages, the ``shared`` folders the grader reads
-  back) are bound back where a hidden or closed folder covered them.
+- **files** (a mount namespace): only the system's folders (``SYSTEM``: /usr, /etc, /dev...)
+  stay in view; everything else at the top (/home, /root, /opt, /srv, /work, /autograder
+  ...) and every ``hide`` path (the grader's packages, wherever they are installed, and its
+  cache) become empty, unreadable mounts; the ``private`` folders (the temporary folder,
+  ``/dev/shm``) become new, empty ones, so nothing written there outlives the run or is seen
+  by another run; the run's ``own`` folders (its working and temporary folders) become small
+  tmpfs copies of themselves, so it cannot fill the disk; and the folders the process needs
+  (its interpreter, its packages, the ``shared`` folders the grader reads back) are bound
+  back where a hidden or closed folder covered them.
 - **network** (a network namespace): only a loopback that is down, so no connection leaves.
 - **processes** (a PID namespace): the process becomes the init of a tree of its own, /proc
   shows only that tree, and when it ends, everything it started ends with it.
@@ -39,6 +41,8 @@ PR_SET_PDEATHSIG, PR_SET_NO_NEW_PRIVS = 1, 38
 UID_BASE = 1 << 30
 MAX_PROCESSES = 256
 FALLBACK_UID = 65534  # nobody, where the kernel knows no uids beyond the usual range
+SYSTEM = frozenset({"bin", "dev", "etc", "lib", "lib32", "lib64", "libx32", "proc", "sbin",
+                    "sys", "usr"})  # the top-level folders left in view
 PRIVATE = "mode=1777,size=64m,nr_inodes=10000"  # tmpfs options of a new private folder
 OWN = "mode=700,size=128m,nr_inodes=10000"  # ... of a run's own folder, copied in
 HIDDEN = "mode=000,size=4k"  # ... of an empty folder over a hidden one
@@ -83,10 +87,10 @@ def _outermost(paths):
 
 
 def _arrange_files(hide, private, needed, own):
-    """In a fresh mount namespace: cover ``private`` with new tmpfs folders, ``hide`` (and
-    every folder closed to other users on the way to a ``needed`` path) with empty ones,
-    bind each needed path back into the covers above it, then replace each ``own`` folder
-    with a bounded tmpfs copy of itself."""
+    """In a fresh mount namespace: cover ``private`` with new tmpfs folders, ``hide``, the
+    top-level folders outside ``SYSTEM`` and every folder closed to other users on the way to
+    a ``needed`` path with empty ones, bind each needed path back into the covers above it,
+    then replace each ``own`` folder with a bounded tmpfs copy of itself."""
     _mount(None, "/", None, MS_REC | MS_PRIVATE)
     needed = [Path(os.path.realpath(p)) for p in needed if os.path.exists(p)]
     handles = {p: os.open(p, os.O_PATH) for p in _outermost(needed)}
@@ -94,6 +98,9 @@ def _arrange_files(hide, private, needed, own):
     for path in hide:
         if os.path.exists(path):
             covers.setdefault(Path(os.path.realpath(path)), HIDDEN)
+    for entry in os.scandir("/"):
+        if entry.name not in SYSTEM and not entry.is_symlink():
+            covers.setdefault(Path(entry.path), HIDDEN)
     for path in needed:
         for folder in reversed(path.parents):
             if not folder.stat().st_mode & stat.S_IXOTH:
