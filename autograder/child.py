@@ -218,10 +218,14 @@ def hide_descriptor(fd):
     return hidden
 
 
+def _import_path(config):
+    sys.path[:] = [str(Path.cwd().resolve())] + [p for p in sys.path if p] + config["path"]
+
+
 def _prepare(config):
     """The part of the sandbox a fork server can set up once: import path, blocker, codec,
     and the confinement module, loaded while the grader's files can still be read."""
-    sys.path[:] = [str(Path.cwd().resolve())] + [p for p in sys.path if p] + config["path"]
+    _import_path(config)
     sys.meta_path.insert(0, _BlockGrader())
     builtins.input = _no_input
     return _load("codec", config["codec"]), _load("confine", config["confine"]["module"])
@@ -389,8 +393,18 @@ def serve(config):
         threading.Thread(target=_report_exit, args=(connection, pid), daemon=True).start()
 
 
+def probe(config):
+    """Confine this process as a run would be, and print what the system did not allow
+    (for the grader's notice; no student code runs, and sympy is not imported)."""
+    _import_path(config)
+    gaps = confine(config, _load("confine", config["confine"]["module"]))
+    sys.stdout.write(json.dumps(gaps))
+
+
 if __name__ == "__main__":
     if sys.argv[1] == "--serve":
         serve(json.loads(sys.argv[2]))
+    elif sys.argv[1] == "--probe":
+        probe(json.loads(sys.argv[2]))
     else:
         main()

@@ -575,8 +575,8 @@ def _interpret(rel: str, returncode: int, killed: bool, payload: bytes, limits: 
         if returncode and returncode < 0:
             return [_death(rel, -returncode)], [], {}
         if payload:
-            return [RunError(rel, "exception", "its values could not be read: something in "
-                                               "the script wrote into the grader's channel")], [], {}
+            return [RunError(rel, "exception", "its values could not be read: something in the "
+                                               "script wrote into the grader's channel")], [], {}
         return [RunError(rel, "exception", "the script ended the process before its values "
                                            f"could be read (exit status {returncode}), for "
                                            "example with os._exit()")], [], {}
@@ -590,15 +590,21 @@ def _interpret(rel: str, returncode: int, killed: bool, payload: bytes, limits: 
 
 
 def confinement_gaps(limits: Limits) -> tuple[str, ...]:
-    """What confinement the sandbox cannot apply on this machine, found by running an empty
-    script in it (for the notice ``grade``, ``batch`` and ``gradescope`` print)."""
-    with tempfile.TemporaryDirectory(prefix="graspgrade-probe-") as folder:
-        (Path(folder) / "probe.py").write_text("pass\n", encoding="utf-8")
-        submission = collect(Path(folder) / "probe.py")
+    """What confinement the sandbox cannot apply on this machine, found by confining a
+    process as a run would be (for the notice ``batch`` and ``gradescope`` print)."""
+    with tempfile.TemporaryDirectory(prefix="graspgrade-probe-") as scratch:
+        work, tmp = Path(scratch) / "work", Path(scratch) / "tmp"
+        work.mkdir()
+        tmp.mkdir()
+        config = sandbox_config(limits, limits.time_s)
         try:
-            return run_script(submission, "probe.py", limits).unconfined
-        finally:
-            submission.close()
+            done = subprocess.run([sys.executable, "-I", "-S", str(CHILD), "--probe",
+                                   json.dumps(config)], cwd=work, env=sandbox_environment(
+                                       work, tmp), stdin=subprocess.DEVNULL,
+                                  capture_output=True, timeout=30, check=True)
+            return unconfined_layers({"unconfined": json.loads(done.stdout)})
+        except (subprocess.SubprocessError, ValueError) as exc:
+            return (f"a sandboxed process could not even be confined ({exc})",)
 
 
 def _run_file(submission: Submission, rel: str, limits: Limits, questions: set[str],
