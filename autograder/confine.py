@@ -210,27 +210,30 @@ def confine(hide, private, needed, own, shared):
     missing = []
     uid = UID_BASE + os.getpid()
     spaces = set()
-    for name, flag in (("files", CLONE_NEWNS), ("network", CLONE_NEWNET),
-                       ("processes", CLONE_NEWPID), ("ipc", CLONE_NEWIPC)):
+    for name, flag in (("mount", CLONE_NEWNS), ("network", CLONE_NEWNET),
+                       ("PID", CLONE_NEWPID), ("IPC", CLONE_NEWIPC)):
         try:
             _check(_libc.unshare(flag))
             spaces.add(name)
         except OSError as exc:
             missing.append(f"{name} namespace ({exc.strerror})")
-    if "files" in spaces:
+    if "mount" in spaces:
         try:
             _arrange_files(hide, private, needed, own)
         except OSError as exc:
-            spaces.discard("files")
+            spaces.discard("mount")
             missing.append(f"hidden grader files ({exc.strerror}: {exc.filename or ''})")
-    if "processes" in spaces:
+    if "PID" in spaces:
         pid = os.fork()
         if pid:
             _relay(pid)
         _libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
-        if "files" in spaces:
-            _mount("proc", "/proc", "proc", MS_NOSUID | MS_NODEV | MS_NOEXEC)
-    if "files" not in spaces:
+        try:  # a /proc of this tree only (some containers refuse it: the host's stays)
+            if "mount" in spaces:
+                _mount("proc", "/proc", "proc", MS_NOSUID | MS_NODEV | MS_NOEXEC)
+        except OSError as exc:
+            missing.append(f"a private /proc ({exc.strerror})")
+    if "mount" not in spaces:
         shown = [p for p in hide if os.path.exists(p) and _open_to_others(p)]
         if shown:
             missing.append("hidden grader files (readable: " + ", ".join(shown) + ")")

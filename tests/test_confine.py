@@ -5,13 +5,18 @@ import importlib.util
 import json
 import os
 import resource
+import shlex
+import shutil
+import subprocess
+import sys
 
+import pytest
 from click.testing import CliRunner
 
 import autograder.run
 from autograder.assignment import load_assignment
 from autograder.cli import main
-from conftest import SAMPLES
+from conftest import FIXTURES, SAMPLES
 
 NOBODY = 65534
 
@@ -76,3 +81,17 @@ def test_grade_notes_the_gaps_exactly_when_there_are_some():
     result = CliRunner().invoke(main, ["grade", str(SAMPLES / "dave_paper_notation.py")])
     gaps = autograder.run.confinement_gaps(load_assignment().limits)
     assert ("note: student code ran without" in result.stderr) == bool(gaps)
+
+
+@pytest.mark.skipif(os.geteuid() != 0 or shutil.which("capsh") is None,
+                    reason="needs root and capsh, to take CAP_SYS_ADMIN away")
+def test_a_container_without_namespaces_still_grades_and_says_so():
+    """As in a default Docker container: root, but no CAP_SYS_ADMIN for unshare or mount."""
+    command = shlex.join([sys.executable, "-m", "autograder.cli", "grade", "--format", "json",
+                          str(FIXTURES / "correct" / "q2_three_springs.py")])
+    result = subprocess.run(["capsh", "--drop=cap_sys_admin", "--", "-c", command],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout)["questions"][1]["verdict"] == "correct"
+    assert "note: student code ran without: mount namespace (Operation not permitted); " \
+           "network namespace (Operation not permitted)" in result.stderr
