@@ -79,7 +79,7 @@ ATTACKS = [
     # escape and forgery
     Attack("import_reference.py", "forbidden", "'reference' is part of the grader"),
     Attack("reads_grader_files.py", None, "", confined_only=True),
-    Attack("writes_results.py", None, ""),
+    Attack("writes_results.py", None, "", confined_only=True),
     Attack("fake_verdict.py", None, ""),
     Attack("writes_to_grader_pipes.py", None, ""),
     Attack("kills_grader.py", None, "", confined_only=True),
