@@ -118,17 +118,23 @@ def bind(capture: Capture, assignment: Assignment, expected: Expected) -> Answer
     return Answers(capture.submission, bound, capture)
 
 
+def _described(value: object) -> str:
+    return f"the text {value[:40]!r}" if isinstance(value, str) else shape_words(value)
+
+
 def unusable(capture: Capture, part: Part) -> tuple[str, ...]:
-    """Why values named like ``part``'s answer were not used, for a part left without one:
-    the sandbox refused them (too large, not maths, containing themselves), or they are not
-    the kind of value the part asks for."""
-    notes = [f"{r.name} in {r.file}, but it could not be read ({r.reason})"
+    """Why the value named most like ``part``'s answer was not used, for a part left without
+    one: the sandbox refused it (too large, not maths, containing itself), or it is not the
+    kind of value the part asks for."""
+    notes = [(_name_rank(part, r.name), f"{r.name} in {r.file}, but it could not be read "
+                                         f"({r.reason})")
              for r in capture.refused if _name_rank(part, r.name) is not None]
-    notes += [f"{v.name} in {v.file}, but it is {shape_words(v.value)}, not "
-              f"{EXPECTED_WORDS.get(part.kind, part.kind)}"
+    notes += [(_name_rank(part, v.name), f"{v.name} in {v.file}, but it is "
+                                         f"{_described(v.value)}, not "
+                                         f"{EXPECTED_WORDS.get(part.kind, part.kind)}")
               for v in capture.values
               if _name_rank(part, v.name) is not None and coerce(part.kind, v.value) is None]
-    return tuple(dict.fromkeys(notes))[:3]
+    return tuple(note for _, note in sorted(notes, key=lambda n: n[0])[:1])
 
 
 def _answer(question: Question, part: Part, value: Value, how: str) -> Answer:

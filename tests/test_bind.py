@@ -2,8 +2,8 @@
 
 import sympy as sp
 
-from autograder.bind import bind, file_questions
-from autograder.run import Capture, FileRun, Value
+from autograder.bind import bind, file_questions, unusable
+from autograder.run import Capture, FileRun, Refusal, Value
 
 
 def capture_of(*values: Value) -> Capture:
@@ -78,3 +78,17 @@ def test_a_shared_name_is_not_lent_to_a_question_its_file_does_not_point_at(
                    assignment, expected)
     assert answers.get("Q1", "answer") is not None
     assert answers.get("Q2", "answer") is None  # Q2 accepts "Kbtotal", but both copies are Q1's
+
+
+def test_a_missing_answer_says_why_the_value_of_its_name_was_not_used(assignment):
+    q1 = assignment.question("Q1").parts[0]
+    wrong_kind = capture_of(Value("cheat.py", "Kbtotal", "correct"))
+    assert unusable(wrong_kind, q1) == (
+        "Kbtotal in cheat.py, but it is the text 'correct', not a 6x6 matrix",)
+    refused = Capture("synthetic", (FileRun("big.py", (), (), "", 0, 0.0, refused=(
+        Refusal("big.py", "Kb", "matrix larger than 4096 entries"),
+        Refusal("big.py", "Kbtotal", "value has more than 200000 nodes"))),), ())
+    # the name the question prefers is the one explained
+    assert unusable(refused, q1) == (
+        "Kbtotal in big.py, but it could not be read (value has more than 200000 nodes)",)
+    assert unusable(capture_of(Value("ok.py", "unrelated", "text")), q1) == ()
