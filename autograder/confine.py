@@ -4,7 +4,8 @@ a view of the file system without the grader's files.
 Loaded by path inside the sandbox (``child.py``) after the limits are set and before any
 student code runs; standard library only.  Each layer is applied where the operating system
 allows it, and :func:`confine` says which ones were not, and why, for the grader to pass on.
-All of them need root (as on Gradescope); a grader run by an ordinary user gets none:
+As root (as on Gradescope) it applies all of them; a grader run by an ordinary user gets
+all but the own user, through a user namespace, where the kernel allows those:
 
 - **files** (a mount namespace): only the system's folders (``SYSTEM``: /usr, /etc, /dev...)
   stay in view; everything else at the top (/home, /root, /opt, /srv, /work, /autograder
@@ -18,9 +19,11 @@ All of them need root (as on Gradescope); a grader run by an ordinary user gets 
 - **network** (a network namespace): only a loopback that is down, so no connection leaves.
 - **processes** (a PID namespace): the process becomes the init of a tree of its own, /proc
   shows only that tree, and when it ends, everything it started ends with it.
-- **user**: a uid of its own (``UID_BASE`` + the grader-side pid, so concurrent runs cannot
-  touch each other), no groups, no new privileges through setuid programs, and a cap on its
-  processes; the working folders are handed to it first.
+- **user** (root only): a uid of its own (``UID_BASE`` + the grader-side pid, so concurrent
+  runs cannot touch each other), no groups, no new privileges through setuid programs, and a
+  cap on its processes; the working folders are handed to it first.  Without root, the
+  process keeps its uid and is moved into a second user namespace instead, which has no
+  power over the mounts that hide the grader's files.
 """
 
 import ctypes
@@ -33,10 +36,12 @@ from pathlib import Path
 
 CLONE_NEWNS = 0x00020000
 CLONE_NEWIPC = 0x08000000
+CLONE_NEWUSER = 0x10000000
 CLONE_NEWPID = 0x20000000
 CLONE_NEWNET = 0x40000000
-MS_NOSUID, MS_NODEV, MS_NOEXEC = 0x2, 0x4, 0x8
-MS_BIND, MS_REC, MS_PRIVATE = 0x1000, 0x4000, 0x40000
+MS_RDONLY, MS_NOSUID, MS_NODEV, MS_NOEXEC, MS_REMOUNT = 0x1, 0x2, 0x4, 0x8, 0x20
+MS_NOATIME, MS_NODIRATIME, MS_BIND, MS_REC = 0x400, 0x800, 0x1000, 0x4000
+MS_PRIVATE, MS_RELATIME = 0x40000, 0x200000
 PR_SET_PDEATHSIG, PR_SET_NO_NEW_PRIVS = 1, 38
 UID_BASE = 1 << 30
 MAX_PROCESSES = 256
@@ -86,12 +91,26 @@ def _outermost(paths):
     return kept
 
 
-def _arrange_files(hide, private, needed, own):
+def _read_only(path):
+    """Remount the bind at ``path`` read-only, keeping the flags its file system has (a user
+    namespace may not drop them)."""
+    kept = os.statvfs(path).f_flag
+    flags = MS_REMOUNT | MS_BIND | MS_RDONLY
+    for st_flag, ms_flag in ((os.ST_NOSUID, MS_NOSUID), (os.ST_NODEV, MS_NODEV),
+                             (os.ST_NOEXEC, MS_NOEXEC), (os.ST_NOATIME, MS_NOATIME),
+                             (os.ST_NODIRATIME, MS_NODIRATIME), (os.ST_RELATIME, MS_RELATIME)):
+        flags |= ms_flag if kept & st_flag else 0
+    _mount(None, path, None, flags)
+
+
+def _arrange_files(hide, private, needed, own, writable):
     """In a fresh mount namespace: cover ``private`` with new tmpfs folders, ``hide``, the
     top-level folders outside ``SYSTEM`` and every folder closed to other users on the way to
-    a ``needed`` path with empty ones, bind each needed path back into the covers above it,
-    then replace each ``own`` folder with a bounded tmpfs copy of itself."""
+    a ``needed`` path with empty ones, bind each needed path back into the covers above it
+    (read-only, unless it holds a ``writable`` folder), then replace each ``own`` folder with
+    a bounded tmpfs copy of itself."""
     _mount(None, "/", None, MS_REC | MS_PRIVATE)
+    writable = [Path(os.path.realpath(p)) for p in writable]
     needed = [Path(os.path.realpath(p)) for p in needed if os.path.exists(p)]
     handles = {p: os.open(p, os.O_PATH) for p in _outermost(needed)}
     covers = {Path(os.path.realpath(p)): PRIVATE for p in private if os.path.isdir(p)}
@@ -124,6 +143,8 @@ def _arrange_files(hide, private, needed, own):
             else:
                 path.touch()
             _mount(f"/proc/self/fd/{handles[path]}", path, None, MS_BIND | MS_REC)
+            if not any(w.is_relative_to(path) for w in writable):
+                _read_only(path)
     for handle in handles.values():
         os.close(handle)
     for folder in own:
@@ -186,6 +207,21 @@ def _cap_tasks(limit):
     resource.setrlimit(resource.RLIMIT_NPROC, (limit, limit))
 
 
+def _enter_user_namespace():
+    """A user namespace in which this process keeps its own uid and gid: without root, it
+    gives the powers to make the other namespaces (and, entered a second time, takes the
+    powers over them away again)."""
+    uid, gid = os.geteuid(), os.getegid()
+    _check(_libc.unshare(CLONE_NEWUSER))
+    for name, text in (("setgroups", "deny"), ("uid_map", f"{uid} {uid} 1"),
+                       ("gid_map", f"{gid} {gid} 1")):
+        mapping = os.open(f"/proc/self/{name}", os.O_WRONLY)
+        try:
+            os.write(mapping, text.encode())
+        finally:
+            os.close(mapping)
+
+
 def _become(uid):
     _cap_tasks(MAX_PROCESSES)
     _libc.prctl(PR_SET_NO_NEW_PRIVS, 1, 0, 0, 0)
@@ -203,10 +239,14 @@ def confine(hide, private, needed, own, shared):
     continues as the namespace's init, and the original process only relays.
     """
     needed = [*needed, *own, *shared]
-    if os.geteuid() != 0:
+    root = os.geteuid() == 0
+    if not root:
         _cap_tasks(_tasks_of(os.getuid()) + MAX_PROCESSES)
-        return ["own user, no network, private processes and hidden grader files "
-                "(the grader is not running as root)"]
+        try:
+            _enter_user_namespace()
+        except OSError as exc:
+            return ["no network, private processes and hidden grader files (the grader is "
+                    f"not root, and the kernel refuses a user namespace: {exc.strerror})"]
     missing = []
     uid = UID_BASE + os.getpid()
     spaces = set()
@@ -219,7 +259,7 @@ def confine(hide, private, needed, own, shared):
             missing.append(f"{name} namespace ({exc.strerror})")
     if "mount" in spaces:
         try:
-            _arrange_files(hide, private, needed, own)
+            _arrange_files(hide, private, needed, own, [*own, *shared])
         except OSError as exc:
             spaces.discard("mount")
             missing.append(f"hidden grader files ({exc.strerror}: {exc.filename or ''})")
@@ -233,6 +273,10 @@ def confine(hide, private, needed, own, shared):
                 _mount("proc", "/proc", "proc", MS_NOSUID | MS_NODEV | MS_NOEXEC)
         except OSError as exc:
             missing.append(f"a private /proc ({exc.strerror})")
+    if not root:  # the same user, without the namespace's powers over these mounts
+        _libc.prctl(PR_SET_NO_NEW_PRIVS, 1, 0, 0, 0)
+        _enter_user_namespace()
+        return missing
     if "mount" not in spaces:
         shown = [p for p in hide if os.path.exists(p) and _open_to_others(p)]
         if shown:

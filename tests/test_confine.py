@@ -1,14 +1,19 @@
 """Confinement where it cannot all be had: what a grader without root still applies, and the
 notice the TA's commands print about the rest."""
 
+import ctypes
+import errno
 import importlib.util
 import json
 import os
 import resource
 import shlex
 import shutil
+import socket
 import subprocess
 import sys
+import tempfile
+from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
@@ -21,8 +26,8 @@ from conftest import FIXTURES, SAMPLES
 NOBODY = 65534
 
 
-def load_confine():
-    spec = importlib.util.spec_from_file_location("confine_under_test", autograder.run.CONFINE)
+def load(path):
+    spec = importlib.util.spec_from_file_location(f"{path.stem}_under_test", path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -38,7 +43,12 @@ def in_a_child_as_nobody(job):
                 os.setgroups([])
                 os.setresgid(NOBODY, NOBODY, NOBODY)
                 os.setresuid(NOBODY, NOBODY, NOBODY)
+                ctypes.CDLL(None).prctl(4, 1, 0, 0, 0)  # PR_SET_DUMPABLE, as if never root
             os.write(write, json.dumps(job()).encode())
+        except BaseException as exc:  # reported to the test, not lost with the child
+            import traceback
+
+            os.write(write, json.dumps({"raised": traceback.format_exc()}).encode())
         finally:
             os._exit(0)
     os.close(write)
@@ -47,8 +57,14 @@ def in_a_child_as_nobody(job):
         return json.loads(answer.read())
 
 
-def test_without_root_it_caps_processes_and_says_what_is_missing():
-    confine = load_confine()
+def test_without_root_it_caps_processes_and_says_what_is_missing(monkeypatch):
+    confine = load(autograder.run.CONFINE)
+
+    def refuse(flag):  # a kernel without unprivileged user namespaces
+        ctypes.set_errno(1)
+        return -1
+
+    monkeypatch.setattr(confine._libc, "unshare", refuse)
 
     def job():
         before = confine._tasks_of(os.getuid())
@@ -57,12 +73,51 @@ def test_without_root_it_caps_processes_and_says_what_is_missing():
                 "limit": resource.getrlimit(resource.RLIMIT_NPROC)}
 
     seen = in_a_child_as_nobody(job)
-    assert seen["gaps"] == ["own user, no network, private processes and hidden grader files "
-                            "(the grader is not running as root)"]
+    assert seen["gaps"] == ["no network, private processes and hidden grader files (the "
+                            "grader is not root, and the kernel refuses a user namespace: "
+                            "Operation not permitted)"]
     soft, hard = seen["limit"]
     assert soft == hard  # the student cannot raise it again
     assert seen["before"] + confine.MAX_PROCESSES - 2 <= soft <= seen["before"] + \
         confine.MAX_PROCESSES + 2  # (the fork itself may add or end a task)
+
+
+def test_without_root_a_user_namespace_gives_every_other_layer():
+    child, confine = load(autograder.run.CHILD), load(autograder.run.CONFINE)
+    config = {"confine": autograder.run.confinement()}
+    scratch = Path(tempfile.mkdtemp(prefix="graspgrade-userns-"))
+    scratch.chmod(0o711)
+    for folder in ("work", "tmp"):
+        (scratch / folder).mkdir()
+        os.chown(scratch / folder, NOBODY, NOBODY)
+    private = config["confine"]["private"][0]  # the temporary folder: always covered
+
+    def job():
+        os.chdir(scratch / "work")
+        os.environ["TMPDIR"] = str(scratch / "tmp")
+        gaps = child.confine(config, confine)
+        try:  # (a bytes address: no codec to import, the interpreter being out of reach)
+            socket.socket().connect((b"127.0.0.1", 9))
+            network = None
+        except OSError as exc:
+            network = exc.errno
+        unmount = ctypes.CDLL(None, use_errno=True).umount2(private.encode(), 0)
+        return {"gaps": gaps, "pid": os.getpid(), "network": network,
+                "grader": os.path.exists(autograder.run.CONFINE),
+                "unmount": [unmount, ctypes.get_errno()], "uid": os.getuid()}
+
+    try:
+        seen = in_a_child_as_nobody(job)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+    assert "raised" not in seen, seen["raised"]
+    if seen["gaps"] and "refuses a user namespace" in seen["gaps"][0]:
+        pytest.skip("this kernel refuses unprivileged user namespaces")
+    assert seen["gaps"] == [] and seen["uid"] == NOBODY  # the grader's own user, but:
+    assert seen["pid"] == 1  # a process tree of its own
+    assert seen["network"] == errno.ENETUNREACH  # no network
+    assert seen["grader"] is False  # the grader's files out of sight
+    assert seen["unmount"] == [-1, errno.EPERM]  # and no way to uncover them
 
 
 def test_batch_tells_the_ta_what_the_sandbox_could_not_apply(monkeypatch, tmp_path):
