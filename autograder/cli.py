@@ -75,9 +75,9 @@ def main() -> None:
     A submission (PATH) is a .py file, a notebook (.ipynb), a folder of them, or a .zip.
     Each file runs in its own sandboxed process (notebooks in a real Jupyter kernel) with
     time, memory and output limits; a failing file or cell costs only the questions it was
-    meant to answer.  Run as root (as on Gradescope), the sandbox also gives student code a
-    user of its own, no network, a private process tree and no view of the grader's files;
-    grade, batch and gradescope say on stderr when the machine does not allow that.
+    meant to answer.  Where the kernel allows, student code also gets no network, a private
+    process tree and no view of the grader's files (and, run as root as on Gradescope, a
+    user of its own); grade, batch and gradescope say on stderr what the machine refused.
     """
 
 
