@@ -7,7 +7,8 @@ Prints:
 - judge: median time of one 6x6 comparison (target <= 20 ms), right and wrong answers;
 - grade overhead: wall time of `graspgrade grade` divided by bare `python file.py` of the same
   files, run alternately so that both see the same machine (target <= 1.15);
-- confinement: what confining one run costs (as root), against a bare run of a sample;
+- confinement: `graspgrade grade` confined against the same with the namespaces refused
+  (needs root and capsh);
 - notebook: `graspgrade grade` of one notebook against `jupyter nbconvert --to notebook
   --execute` of the same notebook (needs the bench extra: pip install '.[bench]').
 """
@@ -89,47 +90,22 @@ def bench_overhead(rounds: int) -> None:
 
 
 def bench_confinement(rounds: int) -> None:
-    """What confining one run costs (namespaces, mounts, its own user), against a bare run
-    of the shortest sample."""
-    if os.geteuid() != 0:
-        print("confinement       skipped: only a grader run as root confines its children")
+    """`graspgrade grade` confined (namespaces, mounts, own user) against the same command
+    in a process without CAP_SYS_ADMIN, where the kernel refuses the namespaces (as in a
+    default Docker container), alternately."""
+    if os.geteuid() != 0 or shutil.which("capsh") is None:
+        print("confinement       skipped: needs root and capsh")
         return
-    import importlib.util
-    import json
-
-    from autograder import run
-
-    def load(name: str, path: Path):
-        spec = importlib.util.spec_from_file_location(name, path)
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        return module
-
-    child, confine = load("bench_child", run.CHILD), load("bench_confine", run.CONFINE)
-    config = {"confine": run.confinement()}
-    costs = []
-    for _ in range(rounds):
-        with tempfile.TemporaryDirectory() as scratch:
-            read, write = os.pipe()
-            pid = os.fork()
-            if pid == 0:  # a child, as a sandboxed run would be
-                os.chdir(scratch)
-                start = time.perf_counter()
-                gaps = child.confine(config, confine)
-                os.write(write, json.dumps([time.perf_counter() - start, gaps]).encode())
-                os._exit(0)
-            os.close(write)
-            with os.fdopen(read) as answer:
-                cost, gaps = json.loads(answer.read())
-            os.waitpid(pid, 0)
-            costs.append(cost)
     sample = samples_dir() / "dave_paper_notation.py"
-    bare = statistics.median(_timed([sys.executable, sample.name], sample.parent)
-                             for _ in range(3))
-    share = statistics.median(costs) / bare
-    print(f"confinement       {median_ms(costs):6.1f} ms per run = {share:.3f} of a bare run "
-          f"of {sample.name} ({bare:.2f} s)" + (f"; not applied: {'; '.join(gaps)}" if gaps
-                                                 else ""))
+    command = [sys.executable, "-m", "autograder.cli", "grade", "--format", "json", str(sample)]
+    refused = ["capsh", "--drop=cap_sys_admin", "--", "-c", " ".join(command)]
+    confined, plain = [], []
+    for _ in range(rounds):
+        confined.append(_timed(command, Path.cwd()))
+        plain.append(_timed(refused, Path.cwd()))
+    a, b = statistics.median(confined), statistics.median(plain)
+    print(f"confinement       grade {a:6.2f} s / namespaces refused {b:6.2f} s = {a / b:.2f} "
+          f"({sample.name})")
 
 
 def bench_notebook(rounds: int) -> None:
@@ -160,7 +136,7 @@ def main() -> None:
     bench_judge(max(rounds, 30))
     load_expected(load_assignment())  # the grade runs below start from a warm cache
     bench_overhead(rounds)
-    bench_confinement(max(rounds, 20))
+    bench_confinement(rounds)
     bench_notebook(max(3, rounds // 2))
 
 
