@@ -160,14 +160,18 @@ def _row_of(report, entry: Entry, digest: str) -> Row:
 
 
 def grade_entry(entry: Entry, digest: str, out: Path, assignment_path: str | None,
-                fork_server, results) -> None:
-    """Worker body: grade one submission, write its reports, send its row back."""
+                fork_server, results, scratch_root: str) -> None:
+    """Worker body: grade one submission, write its reports, send its row back.
+
+    Its temporary folders go under ``scratch_root``, which the batch removes at the end, so
+    that a worker killed midway leaves nothing behind."""
     from autograder.assignment import load_assignment
     from autograder.expected import load_expected
     from autograder.pipeline import grade
     from autograder.render import write_reports
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides when workers stop
+    tempfile.tempdir = scratch_root
     assignment = load_assignment(Path(assignment_path) if assignment_path else None)
     with tempfile.TemporaryDirectory(prefix="graspgrade-batch-") as scratch:
         report = grade(lay_out(entry, Path(scratch)), assignment, reveal=True,
@@ -252,10 +256,12 @@ class Batch:
             return
         from autograder.run import ForkServer
 
-        with ForkServer() as scripts:
-            yield from self._grade_with(todo, scripts)
+        with ForkServer() as scripts, \
+                tempfile.TemporaryDirectory(prefix="graspgrade-batch-") as scratch_root:
+            yield from self._grade_with(todo, scripts, scratch_root)
 
-    def _grade_with(self, todo: list[tuple[Entry, str]], scripts) -> Iterator[Row]:
+    def _grade_with(self, todo: list[tuple[Entry, str]], scripts, scratch_root: str
+                    ) -> Iterator[Row]:
         context = multiprocessing.get_context("forkserver")
         context.set_forkserver_preload(["autograder.pipeline", "autograder.bind",
                                         "autograder.score", "autograder.render",
@@ -272,7 +278,7 @@ class Batch:
                     worker = context.Process(
                         target=grade_entry, name=f"grade {entry.name}", daemon=True,
                         args=(entry, digest, self.out, self.assignment_path,
-                              scripts.live_address(), send))
+                              scripts.live_address(), send, scratch_root))
                     worker.start()
                     send.close()
                     running[worker.sentinel] = (worker, receive, entry, digest,

@@ -457,7 +457,7 @@ def decode_values(rel: str, trees: list[dict]) -> list[Value]:
 def confinement() -> dict:
     """What ``confine.py`` needs from the grader: where it is, what to hide, what to make
     private (the temporary folders every run would otherwise share)."""
-    private = [tempfile.gettempdir(), "/dev/shm", "/var/tmp"]
+    private = ["/tmp", tempfile.gettempdir(), "/dev/shm", "/var/tmp"]
     return {"module": str(CONFINE), "hide": secret_paths(),
             "private": [p for p in dict.fromkeys(private) if os.path.isdir(p)]}
 

@@ -1,13 +1,17 @@
 """Shared test setup: a private reference cache, and paths to the fixture submissions."""
 
+import atexit
 import os
+import shutil
 import tempfile
 from pathlib import Path
 
 import pytest
 
-# Every test run builds its own reference cache, so a stale one on the machine cannot hide a bug.
+# Every test run builds its own reference cache, so a stale one on the machine cannot hide a
+# bug; it goes when the run ends.
 os.environ["GRASPGRADE_CACHE"] = tempfile.mkdtemp(prefix="graspgrade-test-cache-")
+atexit.register(shutil.rmtree, os.environ["GRASPGRADE_CACHE"], ignore_errors=True)
 
 FIXTURES = Path(__file__).parent / "fixtures"
 ADVERSARIAL = Path(__file__).parent / "adversarial"

@@ -3,7 +3,9 @@
 import csv
 import io
 import shutil
+import tempfile
 import zipfile
+from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
@@ -187,9 +189,12 @@ def test_a_worker_killed_with_sigkill_is_an_error_row_and_a_rerun_completes_it(
 
     batch = Batch(folder, tmp_path / "out", load_assignment(short_assignment), jobs=1,
                   assignment_path=short_assignment)
+    scratch = set(Path(tempfile.gettempdir()).glob("graspgrade-*"))
     batch.run(after_ann)
     rows = {r["submission"]: r for r in gradebook(tmp_path / "out")}
     assert killed == ["ben"]
+    # the killed worker's temporary folders went with the batch's
+    assert set(Path(tempfile.gettempdir()).glob("graspgrade-*")) == scratch
     assert rows["ben"]["status"] == "error" and rows["ann"]["status"] == "graded"
     _, progress, _ = run_batch(folder, tmp_path / "out", short_assignment)
     assert progress.skipped == 1  # only the killed worker's submission is graded again
