@@ -24,9 +24,9 @@ from pathlib import Path
 from autograder import __version__
 from autograder.assignment import Assignment
 from autograder.render import render
+from autograder.run import GRADER_PACKAGES
 from autograder.storage import write_atomically
 
-PACKAGES = ("reference", "autograder", "assignment", "templates")
 
 
 def results_json(report) -> dict:
@@ -86,7 +86,7 @@ def grade_in_gradescope(root: Path, assignment_path: Path | None = None) -> dict
 def _wheel_files() -> dict[str, bytes]:
     """Every file of the installed graspgrade, as it would sit in a wheel."""
     files: dict[str, bytes] = {}
-    for package in PACKAGES:
+    for package in GRADER_PACKAGES:
         base = Path(importlib.import_module(package).__file__).parent
         for path in sorted(base.rglob("*")):
             if path.is_file() and "__pycache__" not in path.parts and path.suffix != ".pyc":
@@ -121,7 +121,7 @@ def build_package(out: Path) -> list[str]:
     wheel_name, wheel = build_wheel()
     members = {
         "setup.sh": render("gradescope/setup.sh.j2", wheel=wheel_name,
-                           packages=PACKAGES).encode(),
+                           packages=GRADER_PACKAGES).encode(),
         "run_autograder": render("gradescope/run_autograder.j2").encode(),
         wheel_name: wheel,
     }

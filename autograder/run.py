@@ -43,7 +43,7 @@ CODEC = Path(__file__).with_name("codec.py")
 CONFINE = Path(__file__).with_name("confine.py")
 """The child loads the codec by path; the grader imports it only when values come back, so
 that starting the children never waits for sympy to import here."""
-GRADER_PACKAGES = ("reference", "autograder", "assignment", "templates")
+GRADER_PACKAGES = ("reference", "autograder", "assignment", "templates")  # also the wheel's
 SKIP_DIRS = {"__pycache__", ".ipynb_checkpoints", ".git", "__MACOSX", ".venv", "venv"}
 MAX_SUBMISSION_BYTES = 64 * 1024 * 1024
 MAX_SUBMISSION_FILES = 2000

@@ -12,7 +12,8 @@ import pytest
 from click.testing import CliRunner
 
 from autograder.cli import main
-from autograder.gradescope import PACKAGES, build_wheel
+from autograder.gradescope import build_wheel
+from autograder.run import GRADER_PACKAGES
 from conftest import FIXTURES
 
 VISIBILITY = {"hidden", "after_due_date", "after_published", "visible"}
@@ -50,7 +51,7 @@ def test_the_package_holds_setup_run_autograder_and_a_wheel(package):
         setup = zf.read("setup.sh").decode()
         assert wheel in setup
         closing = next(line for line in setup.splitlines() if line.startswith("chmod"))
-        assert all(f'"$site/{p}"' in closing for p in PACKAGES)  # closed to student code
+        assert all(f'"$site/{p}"' in closing for p in GRADER_PACKAGES)  # closed to student code
         assert "/autograder/source" in closing
 
 
