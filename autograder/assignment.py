@@ -28,6 +28,36 @@ class Part:
 
 
 @dataclass(frozen=True)
+class Step:
+    """One intermediate of a question's computation, as students name it.
+
+    ``key`` is what the reference result's ``steps()`` calls it; ``instance`` is which of the
+    chain's instances it belongs to (the left or the right finger, say), or None for a step
+    the instances share.  ``names`` are the variable names students give it, most usual first.
+    """
+
+    key: str
+    instance: str | None
+    what: str
+    names: tuple[str, ...]
+    transpose: bool = False  # the transpose is an accepted way of writing it
+    index: int = 0  # which of the reference's per-instance values
+
+    @property
+    def id(self) -> str:
+        return self.key if self.instance is None else f"{self.key}[{self.instance}]"
+
+
+@dataclass(frozen=True)
+class Chain:
+    """The steps of a computation, in the order the reference computes them."""
+
+    id: str
+    steps: tuple[Step, ...]
+    end: str  # why the answer does not follow from the last steps: "{answer} is not their sum"
+
+
+@dataclass(frozen=True)
 class Question:
     id: str
     title: str
@@ -36,6 +66,8 @@ class Question:
     file_hints: tuple[str, ...] = ()
     specialisations: tuple[tuple[str, str], ...] = ()
     partial: dict[str, float] = field(default_factory=dict)
+    chain: Chain | None = None
+    output_hints: tuple[str, ...] = ()  # words of a printed line that states the answer
 
 
 @dataclass(frozen=True)
@@ -56,6 +88,12 @@ class Assignment:
     mistakes: dict[str, str]
     questions: tuple[Question, ...]
     source: Path
+
+    @property
+    def step_names(self) -> frozenset[str]:
+        """Every name any question's steps go by: such a value is never bound as an answer."""
+        return frozenset(n for q in self.questions if q.chain for s in q.chain.steps
+                         for n in s.names)
 
     def question(self, qid: str) -> Question:
         for q in self.questions:
@@ -124,7 +162,45 @@ def _specialisations(items: list[str], where: str) -> tuple[tuple[str, str], ...
     return tuple(found)
 
 
-def _question(table: dict[str, Any], index: int, mistakes: dict[str, str]) -> Question:
+def _chain(table: dict[str, Any], where: str) -> Chain:
+    """A ``[[chain]]`` table: its instances, and steps whose names and sentence may hold
+    ``{instance}`` and ``{n}`` (1-based), expanded once per instance."""
+    chain_id = _need(table, "id", str, where)
+    where = f"chain {chain_id}"
+    instances = _names(table, "instances", where) or ("",)
+    steps = []
+    for i, raw in enumerate(table.get("step", [])):
+        here = f"{where} step {i + 1}"
+        key = _need(raw, "id", str, here)
+        what = _need(raw, "what", str, here)
+        names = _names(raw, "names", here)
+        shared = not raw.get("per_instance", True)
+        for n, instance in enumerate(instances[:1] if shared else instances):
+            fill = {"instance": instance, "n": n + 1}
+            try:
+                steps.append(Step(key, None if shared or not instance else instance,
+                                  what.format(**fill), tuple(x.format(**fill) for x in names),
+                                  bool(raw.get("transpose", False)), n))
+            except (KeyError, IndexError, ValueError) as exc:
+                raise AssignmentError(f"{here}: bad placeholder in a name or 'what' ({exc}); "
+                                      "use {instance} and {n}") from None
+    if not steps:
+        raise AssignmentError(f"{where}: no [[chain.step]] tables")
+    return Chain(chain_id, tuple(steps),
+                 str(table.get("end", "{answer} does not follow from them")))
+
+
+def _suffixed(chain: Chain, suffix: str) -> Chain:
+    """``chain`` with each step's names tried with ``suffix`` first (``KjQ4`` beside ``Kj``)."""
+    if not suffix:
+        return chain
+    steps = tuple(Step(s.key, s.instance, s.what, tuple(n + suffix for n in s.names) + s.names,
+                       s.transpose, s.index) for s in chain.steps)
+    return Chain(chain.id, steps, chain.end)
+
+
+def _question(table: dict[str, Any], index: int, mistakes: dict[str, str],
+              chains: dict[str, Chain]) -> Question:
     where = f"question {index + 1}"
     qid = _need(table, "id", str, where)
     where = f"question {qid}"
@@ -143,6 +219,13 @@ def _question(table: dict[str, Any], index: int, mistakes: dict[str, str]) -> Qu
             raise AssignmentError(f"{where}: partial credit names unknown mistake code {code!r}")
         if not isinstance(fraction, (int, float)) or not 0 <= fraction <= 1:
             raise AssignmentError(f"{where}: partial credit for {code!r} must be between 0 and 1")
+    chain = None
+    if "chain" in table:
+        name = _need(table, "chain", str, where)
+        if name not in chains:
+            raise AssignmentError(f"{where}: chain {name!r} is not one of the [[chain]] tables "
+                                  f"({', '.join(sorted(chains)) or 'none'})")
+        chain = _suffixed(chains[name], str(table.get("step_suffix", "")))
     return Question(
         id=qid,
         title=_need(table, "title", str, where),
@@ -151,6 +234,8 @@ def _question(table: dict[str, Any], index: int, mistakes: dict[str, str]) -> Qu
         file_hints=_names(table, "file_hints", where),
         specialisations=_specialisations(table.get("specialisations", []), where),
         partial={code: float(f) for code, f in partial.items()},
+        chain=chain,
+        output_hints=_names(table, "output_hints", where),
     )
 
 
@@ -174,10 +259,19 @@ def load_assignment(path: Path | None = None) -> Assignment:
     raw_questions = data.get("question", [])
     if not raw_questions:
         raise AssignmentError(f"{path}: no [[question]] tables")
-    questions = tuple(_question(q, i, mistakes) for i, q in enumerate(raw_questions))
+    chains = {c.id: c for c in (_chain(t, f"chain {i + 1}")
+                                for i, t in enumerate(data.get("chain", [])))}
+    questions = tuple(_question(q, i, mistakes, chains) for i, q in enumerate(raw_questions))
     ids = [q.id for q in questions]
     if len(set(ids)) != len(ids):
         raise AssignmentError(f"{path}: question ids repeat: {ids}")
+    step_names = {n for q in questions if q.chain for s in q.chain.steps for n in s.names}
+    for q in questions:
+        for part in q.parts:
+            clash = sorted(step_names & set(part.names))
+            if clash:
+                raise AssignmentError(f"question {q.id}: {', '.join(clash)} name a step of a "
+                                      "chain, and a step is never an answer")
     try:
         limits = Limits(
             time_s=float(meta.get("time_limit", 60)),

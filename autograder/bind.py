@@ -1,22 +1,42 @@
-"""Stage 2, bind: decide which captured value answers which question.
+"""Stage 2, bind: decide which captured value answers which question, all at once.
 
-In order of trust: a value whose *name* is one the assignment lists for the question
-(``Kbtotal``, ``Kb_total``, ...), preferring files whose name points at that question
-(``Kb_soft.py`` → Q2); then, for questions still unanswered, a value whose *content* is the
-right answer or one of its known mistakes.  A value answers one question at most, and every
-answer records where it came from.
+Every value a submission left is a *candidate* (a name reassigned in a later cell or
+statement gives one candidate per value).  Binding weighs, for every question at once, what
+is known of each candidate: its name (``Kbtotal``, ``Kb_total``, ...), the file or notebook
+section it came from (``Kb_soft.py`` → Q2), how recent it is, and — from the table of
+verdicts (:class:`autograder.judge.Judgements`) — whether it *is* a question's right answer:
+
+1. a value exactly right for a question answers it (named values first), so a ``Kbtotal``
+   that computes the soft-finger stiffness answers the soft-finger question, and the report
+   says so;
+2. the remaining questions take the values named for them, files pointing at them first,
+   later values before earlier ones (an earlier value of a name counts only when its later
+   value went to another question);
+3. a question still unanswered takes a value that is one of its known mistakes, from a file
+   whose name points at it.
+
+Values named like an intermediate step of a chain (``Kb1``, ``Jq2``) and symbols named like an
+answer (the spring constant ``kb``, not the matrix ``Kb``) are never answers.  A question
+answered only by an unnamed value, among many unnamed variants of it, is not credited: that is
+guessing, and a person decides.
 """
 
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import PurePosixPath
 
+import sympy as sp
+
 from autograder.assignment import Assignment, Part, Question
-from autograder.expected import Expected
-from autograder.judge import EXPECTED_WORDS, coerce, judge_part, shape_words
+from autograder.judge import EXPECTED_WORDS, Judgements, coerce, compare, shape_words
 from autograder.run import Capture, Value
+from autograder.steps import agreement
+
+GUESS_LIMIT = 3
+"""Unnamed variants of one answer (itself, negated, scaled, transposed, a few entries off)
+beyond which a value found by content is not credited but sent to a person."""
 
 
 @dataclass(frozen=True)
@@ -33,6 +53,8 @@ class Answer:
     value: object
     source: Source
     how: str  # "name" | "content"
+    key: int = -1  # the candidate's index in the capture's values
+    guesses: int = 0  # found by content among this many unnamed variants (0: not counted)
 
 
 @dataclass(frozen=True)
@@ -40,6 +62,7 @@ class Answers:
     submission: str
     bound: dict[tuple[str, str], Answer]
     capture: Capture
+    notes: dict[str, tuple[str, ...]] = field(default_factory=dict)  # per question id
 
     def get(self, qid: str, part: str) -> Answer | None:
         return self.bound.get((qid, part))
@@ -77,45 +100,217 @@ def _claimed(name: str, questions: frozenset[str] | set[str], assignment: Assign
                for q in assignment.questions if q.id in questions for part in q.parts)
 
 
-def _order_key(value: Value) -> tuple:
-    return (value.cell is None, value.cell or 0)
+def _is_symbol_definition(value: Value) -> bool:
+    """``kb = symbols('kb')``: a bare symbol under (roughly) its own name is a parameter."""
+    return isinstance(value.value, sp.Symbol) and _squash(value.value.name) == _squash(value.name)
 
 
-def bind(capture: Capture, assignment: Assignment, expected: Expected) -> Answers:
-    """Bind answers by name, then by content, one value per question part."""
-    values = capture.values
-    offers = []
-    for question in assignment.questions:
-        for part in question.parts:
-            for index, value in enumerate(values):
-                rank = _name_rank(part, value.name)
-                if rank is None or coerce(part.kind, value.value) is None:
-                    continue
-                points_at = ({value.section} if value.section
-                             else file_questions(value.file, assignment))
-                fit = 0 if question.id in points_at else 1 if not points_at else 2
-                if fit == 2 and _claimed(value.name, points_at, assignment):
-                    continue  # Kbtotal in a Q1 file is Q1's, even though Q2 accepts the name
-                # a later value of the same name (re-assigned, later cell) beats an earlier one
-                offers.append(((fit, rank, -index), question, part, index))
-    bound: dict[tuple[str, str], Answer] = {}
-    used: set[int] = set()
-    for _, question, part, index in sorted(offers, key=lambda o: o[0]):
-        key = (question.id, part.name)
-        if key in bound or index in used:
-            continue
-        bound[key] = _answer(question, part, values[index], "name")
-        used.add(index)
-    for question in assignment.questions:
-        for part in question.parts:
-            key = (question.id, part.name)
-            if key in bound:
+def _points_at(value: Value, assignment: Assignment) -> frozenset[str]:
+    return frozenset({value.section}) if value.section else file_questions(value.file,
+                                                                            assignment)
+
+
+def _name_fit(value: Value, question: Question, assignment: Assignment) -> int | None:
+    """0: its file or section points at the question, 1: at none, 2: at another question;
+    None when it points elsewhere and a question there takes the name."""
+    points_at = _points_at(value, assignment)
+    if question.id in points_at:
+        return 0
+    if not points_at:
+        return 1
+    return None if _claimed(value.name, points_at, assignment) else 2
+
+
+class _Binder:
+    """One binding decision over a capture: see the module's docstring for the order."""
+
+    def __init__(self, capture: Capture, assignment: Assignment, table: Judgements) -> None:
+        self.values = capture.values
+        self.assignment, self.table = assignment, table
+        steps = assignment.step_names
+        self.candidates = [i for i, v in enumerate(self.values)
+                           if v.name not in steps and not _is_symbol_definition(v)]
+        last: dict[tuple[str, str], int] = {}
+        for i, v in enumerate(self.values):
+            last[(v.file, v.name)] = i
+        self.latest = {i: last[(v.file, v.name)] for i, v in enumerate(self.values)}
+        self.parts = [(q, p) for q in assignment.questions for p in q.parts]
+        self.bound: dict[tuple[str, str], Answer] = {}
+        self.used: set[int] = set()
+        self.notes: dict[str, list[str]] = {}
+        self.follows: dict[tuple[str, str, str], int] = {}
+
+    def fits(self, i: int, question: Question, part: Part) -> bool:
+        return self.table.shape_fits(self.values[i].value, question, part)
+
+    def rank(self, i: int, question: Question, part: Part) -> tuple[int, int] | None:
+        """(file fit, name rank) of candidate ``i`` as ``part``'s answer, None if unnamed.
+
+        The fit is 0 when its file or section points at the question, 1 when at none, 2 when
+        at another, and 3 when at another that takes the name too (``Kbtotal`` in a Q1 file
+        is Q1's before Q2's, though Q2 accepts the name)."""
+        rank = _name_rank(part, self.values[i].name)
+        fit = _name_fit(self.values[i], question, self.assignment)
+        return None if rank is None else (3 if fit is None else fit, rank)
+
+    def best_question(self, i: int) -> str | None:
+        """The question candidate ``i``'s name and file point at most strongly."""
+        ranked = [(r, q.id) for q, p in self.parts if (r := self.rank(i, q, p)) is not None]
+        return min(ranked)[1] if ranked else None
+
+    def take(self, i: int, question: Question, part: Part, how: str, guesses: int = 0) -> None:
+        v = self.values[i]
+        self.bound[(question.id, part.name)] = Answer(
+            question.id, part.name, v.value, Source(v.file, v.name, v.cell), how, i, guesses)
+        self.used.add(i)
+
+    def free(self, question: Question, part: Part) -> bool:
+        return (question.id, part.name) not in self.bound
+
+    def right_answers(self) -> None:
+        offers = []
+        for question, part in self.parts:
+            for i in self.candidates:
+                rank = self.rank(i, question, part)
+                if (rank is None and part.kind != "matrix") or not self.fits(i, question, part):
+                    continue  # a scalar such as w is every submission's symbol: names only
+                if self.table.correct(i, self.values[i].value, question, part):
+                    offers.append(((rank is None, rank or (9, 0), self.latest[i] != i, -i),
+                                   question, part, i))
+        for _, question, part, i in sorted(offers, key=lambda o: o[0]):
+            if not self.free(question, part) or i in self.used:
                 continue
-            found = _by_content(question, part, values, used, assignment, expected)
-            if found is not None:
-                bound[key] = _answer(question, part, values[found], "content")
-                used.add(found)
-    return Answers(capture.submission, bound, capture)
+            named = self.rank(i, question, part) is not None
+            guesses = 0 if named else self.guesses(question, part)
+            self.take(i, question, part, "name" if named else "content", guesses)
+            home = self.best_question(i)
+            if home is not None and home != question.id:
+                v = self.values[i]
+                moved = f"{v.name} in {v.file} is the answer to {question.id}, not to {home}"
+                for qid in (home, question.id):
+                    self.notes.setdefault(qid, []).append(moved)
+
+    def named_answers(self) -> None:
+        offers = []
+        for question, part in self.parts:
+            for i in self.candidates:
+                rank = self.rank(i, question, part)
+                if rank is None or i in self.used or not self._current(i, question):
+                    continue
+                if coerce(part.kind, self.values[i].value) is None:
+                    continue
+                unexplained = self._unexplained(i, question, part)
+                if rank[0] == 3 and (self._explained_at_home(i) or unexplained
+                                     and not self._follows_better(i, question, part)):
+                    continue  # claimed by the question its file points at
+                # among values wrong for no known reason, the computation a file follows
+                # decides before its name does
+                follows = -self._follows(i, question, part) if unexplained else 0
+                offers.append(((unexplained, follows, *rank, self.latest[i] != i, -i),
+                               question, part, i))
+        for _, question, part, i in sorted(offers, key=lambda o: o[0]):
+            if self.free(question, part) and i not in self.used:
+                self.take(i, question, part, "name")
+
+    def _unexplained(self, i: int, question: Question, part: Part) -> bool:
+        """Whether a named value is wrong for ``part`` for no known reason: a value that is a
+        known mistake of one question it is named for goes there before one it explains
+        nowhere (a Kb script edited for Q2 with the 3x6 H kept is a Q2 attempt)."""
+        if not self.fits(i, question, part):
+            return True
+        verdict = self.table.verdict(i, self.values[i].value, question, part)
+        return not verdict.mistakes or "numeric-values" in verdict.mistakes
+
+    def _explained_at_home(self, i: int) -> bool:
+        """Whether the value is right, or a known mistake, for a question its file points at."""
+        home = _points_at(self.values[i], self.assignment)
+        return any(not self._unexplained(i, q, p) for q, p in self.parts if q.id in home)
+
+    def _follows(self, i: int, question: Question, part: Part) -> int:
+        """How many of the question's steps the value's file computes right, by name."""
+        slot = (self.values[i].file, question.id, part.name)
+        if slot not in self.follows:
+            self.follows[slot] = agreement(question, part, self.values[i].file, self.values,
+                                           self.assignment, self.table.expected)
+        return self.follows[slot]
+
+    def _follows_better(self, i: int, question: Question, part: Part) -> bool:
+        """Whether the value's file follows ``question``'s computation further than that of
+        every question its file points at (a Kb script edited for Q2 has Q2's 4x6 H)."""
+        mine = self._follows(i, question, part)
+        return all(mine > self._follows(i, q, p) for q, p in self.parts
+                   if q.id in _points_at(self.values[i], self.assignment))
+
+    def _current(self, i: int, question: Question) -> bool:
+        """A name's latest value; or an earlier one, for the question the name points at
+        most, when the latest went to another question (a name reused cell after cell)."""
+        latest = self.latest[i]
+        if latest == i:
+            return True
+        went = next((a.qid for a in self.bound.values() if a.key == latest), None)
+        return went is not None and went != question.id and self.best_question(i) == question.id
+
+    def known_mistakes(self) -> None:
+        """A question's known mistake, from a file that points at it (a left-finger
+        intermediate in some other file is not an attempt at Q2)."""
+        for question, part in self.parts:
+            if part.kind != "matrix" or not self.free(question, part):
+                continue
+            for i in sorted(self.candidates, key=lambda i: -i):
+                v = self.values[i]
+                if (i in self.used or self.latest[i] != i or not self.fits(i, question, part)
+                        or question.id not in file_questions(v.file, self.assignment)):
+                    continue
+                verdict = self.table.verdict(i, v.value, question, part)
+                if verdict.mistakes and "numeric-values" not in verdict.mistakes:
+                    self.take(i, question, part, "content")
+                    break
+
+    def guesses(self, question: Question, part: Part) -> int:
+        """How many distinct unnamed values are this part's answer or a near variant of it."""
+        want = self.table.expected.answer(question.id, part.name)
+        seen: list[sp.MatrixBase] = []
+        for i in self.candidates:
+            if self.rank(i, question, part) is not None or not self.fits(i, question, part):
+                continue
+            got = coerce(part.kind, self.values[i].value)
+            if any(got == s for s in seen):
+                continue
+            if self.table.correct(i, self.values[i].value, question, part) or _near(got, want):
+                seen.append(got)
+        return len(seen)
+
+    def duplicates(self) -> None:
+        """Where other files define the graded answer's name too, say so."""
+        for answer in self.bound.values():
+            if answer.how != "name":
+                continue
+            others = sorted({v.file for v in self.values
+                             if v.name == answer.source.name and v.file != answer.source.file})
+            if others:
+                self.notes.setdefault(answer.qid, []).append(
+                    f"{answer.source.name} is also defined in {', '.join(others)}; "
+                    f"the one graded is in {answer.source.file}")
+
+
+def _near(got: sp.MatrixBase, want: sp.MatrixBase) -> bool:
+    """A cheap variant of ``want``: negated, transposed, or a quarter of its entries off."""
+    if got.shape != want.shape:
+        return False
+    if any(compare(got, w, prove=False).equal for w in (-want, want.T)):
+        return True
+    return len(compare(got, want, prove=False).differing) <= max(1, len(want) // 4)
+
+
+def bind(capture: Capture, assignment: Assignment, table: Judgements) -> Answers:
+    """Choose one value per question part (see the module's docstring)."""
+    binder = _Binder(capture, assignment, table)
+    binder.right_answers()
+    binder.named_answers()
+    binder.known_mistakes()
+    binder.duplicates()
+    notes = {qid: tuple(dict.fromkeys(n)) for qid, n in binder.notes.items()}
+    return Answers(capture.submission, binder.bound, capture, notes)
 
 
 def _described(value: object) -> str:
@@ -133,35 +328,6 @@ def unusable(capture: Capture, part: Part) -> tuple[str, ...]:
                                          f"{_described(v.value)}, not "
                                          f"{EXPECTED_WORDS.get(part.kind, part.kind)}")
               for v in capture.values
-              if _name_rank(part, v.name) is not None and coerce(part.kind, v.value) is None]
+              if _name_rank(part, v.name) is not None and coerce(part.kind, v.value) is None
+              and not _is_symbol_definition(v)]
     return tuple(note for _, note in sorted(notes, key=lambda n: n[0])[:1])
-
-
-def _answer(question: Question, part: Part, value: Value, how: str) -> Answer:
-    return Answer(question.id, part.name, value.value,
-                  Source(value.file, value.name, value.cell), how)
-
-
-def _by_content(question: Question, part: Part, values: list[Value], used: set[int],
-                assignment: Assignment, expected: Expected) -> int | None:
-    """The index of an unused value that is this part's answer or a known mistake of it.
-
-    Only matrices are matched by content: a scalar answer such as Q4r's ``w`` is also the
-    symbol every submission defines, so scalars must be named to count.  A value that only
-    resembles a known mistake is taken only from a file whose name points at the question:
-    a left-finger intermediate of Q1 is not an attempt at Q2.
-    """
-    if part.kind != "matrix":
-        return None
-    fallback = None
-    for index in sorted(range(len(values)), key=lambda i: _order_key(values[i]), reverse=True):
-        value = values[index]
-        if index in used or coerce(part.kind, value.value) is None:
-            continue
-        verdict = judge_part(value.value, question, part, assignment, expected)
-        if verdict.status == "correct":
-            return index
-        if (verdict.mistakes and fallback is None and "numeric-values" not in verdict.mistakes
-                and question.id in file_questions(value.file, assignment)):
-            fallback = index
-    return fallback

@@ -65,11 +65,20 @@ def _finger_terms(result: Any) -> list[Any]:
     return [term.contribution for term in getattr(result, "fingers", ())]
 
 
-def generate(part: Part) -> tuple[Any, list[CatalogEntry], dict[str, str]]:
-    """The right answer of ``part``, its catalog, and the mistakes under which it fails."""
+def reference_steps(result: Any) -> dict[str, list[Any]]:
+    """The intermediates a reference result keeps, by step key, one value per instance: what
+    its ``steps()`` returns, or nothing for a result without steps."""
+    steps = getattr(result, "steps", None)
+    return {key: list(values) for key, values in steps().items()} if callable(steps) else {}
+
+
+def generate(part: Part) -> tuple[Any, list[CatalogEntry], dict[str, str], dict[str, list]]:
+    """The right answer of ``part``, its catalog, the mistakes under which it fails, and the
+    intermediates of the right computation."""
     compute = _resolve(part.reference)
     result = compute()
     right = _value(result)
+    steps = reference_steps(result)
     catalog: list[CatalogEntry] = []
     failures: dict[str, str] = {}
 
@@ -83,7 +92,7 @@ def generate(part: Part) -> tuple[Any, list[CatalogEntry], dict[str, str]]:
         for term in _finger_terms(result):
             keep(("one-finger",), term)
     if "mistakes" not in inspect.signature(compute).parameters:
-        return right, catalog, failures
+        return right, catalog, failures, steps
     from reference.example2 import VARIANTS
 
     effective = []
@@ -102,18 +111,29 @@ def generate(part: Part) -> tuple[Any, list[CatalogEntry], dict[str, str]]:
         except ValueError:
             continue
         keep((first, second), value)
-    return right, catalog, failures
+    return right, catalog, failures, steps
 
 
 class Expected:
     """Reference answers and catalog for one assignment; catalog trees decode on first use."""
 
     def __init__(self, answers: dict[str, Any], catalog_trees: dict[str, list[dict]],
-                 failures: dict[str, dict[str, str]]) -> None:
+                 failures: dict[str, dict[str, str]],
+                 step_trees: dict[str, dict[str, list[dict]]] | None = None) -> None:
         self.answers = answers
         self._catalog_trees = catalog_trees
         self.failures = failures
+        self._step_trees = step_trees or {}
         self._catalog: dict[str, list[CatalogEntry]] = {}
+        self._steps: dict[tuple[str, str, int], Any] = {}
+
+    def step(self, qid: str, part: str, key: str, index: int) -> Any:
+        """The reference value of one intermediate step, or None if the reference has none."""
+        slot = (part_key(qid, part), key, index)
+        if slot not in self._steps:
+            trees = self._step_trees.get(slot[0], {}).get(key, [])
+            self._steps[slot] = codec.decode(trees[index]) if index < len(trees) else None
+        return self._steps[slot]
 
     def answer(self, qid: str, part: str) -> Any:
         return self.answers[part_key(qid, part)]
@@ -145,17 +165,19 @@ def cache_key(assignment: Assignment) -> str:
 
 def build_cache(assignment: Assignment) -> dict:
     """Compute every answer and catalog of ``assignment`` as the cache's JSON document."""
-    answers, catalogs, failures = {}, {}, {}
+    answers, catalogs, failures, steps = {}, {}, {}, {}
     for question in assignment.questions:
         for part in question.parts:
-            right, catalog, failed = generate(part)
+            right, catalog, failed, intermediates = generate(part)
             key = part_key(question.id, part.name)
             answers[key] = codec.encode(right)
             catalogs[key] = [{"codes": list(e.codes), "tree": codec.encode(e.value)}
                              for e in catalog]
             failures[key] = failed
+            steps[key] = {step: [codec.encode(v) for v in values]
+                          for step, values in intermediates.items()}
     return {"key": cache_key(assignment), "answers": answers, "catalog": catalogs,
-            "failures": failures}
+            "failures": failures, "steps": steps}
 
 
 def load_expected(assignment: Assignment, directory: Path | None = None) -> Expected:
@@ -173,4 +195,5 @@ def load_expected(assignment: Assignment, directory: Path | None = None) -> Expe
         except OSError:
             pass  # a read-only cache location only costs the recomputation next time
     answers = {k: codec.decode(tree) for k, tree in document["answers"].items()}
-    return Expected(answers, document["catalog"], document["failures"])
+    return Expected(answers, document["catalog"], document["failures"],
+                    document.get("steps", {}))

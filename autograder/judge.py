@@ -324,9 +324,11 @@ def _reading_note(reading: dict[str, str]) -> list[str]:
     return ["read " + ", ".join(f"{k} as {v}" for k, v in sorted(moved.items()))]
 
 
-def judge_part(value: Any, question: Question, part: Part, assignment: Assignment,
-               expected: Expected, *, seed: int = 0) -> Verdict:
-    """Judge one bound value against the reference answer of ``part``."""
+def accept(value: Any, question: Question, part: Part, assignment: Assignment,
+           expected: Expected, *, seed: int = 0) -> Verdict | None:
+    """The verdict on ``value`` when it needs no diagnosis: correct, undecided, or of the wrong
+    shape or kind.  None means it is a wrong answer of the right shape (see :func:`diagnose`).
+    """
     want_raw = expected.answer(question.id, part.name)
     got_raw = coerce(part.kind, value)
     if got_raw is None:
@@ -341,31 +343,100 @@ def judge_part(value: Any, question: Question, part: Part, assignment: Assignmen
         return Verdict(question.id, part.name, "incorrect",
                        shape_problem=f"expected a {want.rows}x{want.cols} matrix, found "
                                      f"{shape_words(got_raw)}")
+    found = _equal_under_readings(got, want, question, assignment, expected, seed=seed)
+    if found is None:
+        return None
+    result, reading, notes = found
+    if result.equal is None:
+        cells = ", ".join(f"({i + 1},{j + 1})" for i, j in result.undecided)
+        return Verdict(question.id, part.name, "needs-review",
+                       notes=(f"entries {cells} agree at random points but could not be "
+                              "proved equal in time; a person will check them",))
+    return Verdict(question.id, part.name, "correct", 1.0, notes=tuple(notes),
+                   reading={k: v for k, v in reading.items() if k != v})
+
+
+def _equal_under_readings(got: sp.MatrixBase, want: sp.MatrixBase, question: Question,
+                          assignment: Assignment, expected: Expected, *, seed: int = 0,
+                          prove: bool = True
+                          ) -> tuple[Comparison, dict[str, str], list[str]] | None:
+    """The first reading, specialisation and float treatment under which ``got`` equals
+    ``want`` (or, failing that, is undecided), with the notes that say what was used."""
     # Floats are tried rationalised first (0.5 -> 1/2), then as they are, within 1e-12.
     candidates = [(rationalise(got), "floats read as exact rationals (within 1e-12)")]
     if _has_float(got):
         candidates.append((got, "floats equal the exact answer within a relative 1e-12"))
     student = {s.name for s in got.free_symbols}
     known = set(expected.symbols) | {s.name for s in want.free_symbols}
-    undecided: Comparison | None = None
+    undecided = None
     for reading in readings(student, known, assignment.aliases):
         for candidate, float_note in candidates:
             g, w, applied = specialise(apply_reading(candidate, reading), want,
                                        question.specialisations)
-            result = compare(g, w, seed=seed)
+            result = compare(g, w, seed=seed, prove=prove)
+            notes = _reading_note(reading) + [f"accepted {a}" for a in applied]
+            notes += [float_note] if _has_float(got) else []
             if result.equal:
-                notes = _reading_note(reading) + [f"accepted {a}" for a in applied]
-                notes += [float_note] if _has_float(got) else []
-                return Verdict(question.id, part.name, "correct", 1.0, notes=tuple(notes),
-                               reading={k: v for k, v in reading.items() if k != v})
+                return result, reading, notes
             if result.equal is None and undecided is None:
-                undecided = result
-    if undecided is not None:
-        cells = ", ".join(f"({i + 1},{j + 1})" for i, j in undecided.undecided)
-        return Verdict(question.id, part.name, "needs-review",
-                       notes=(f"entries {cells} agree at random points but could not be "
-                              "proved equal in time; a person will check them",))
-    return diagnose(got, want, question, part, assignment, expected, seed=seed)
+                undecided = result, reading, notes
+    return undecided
+
+
+def judge_part(value: Any, question: Question, part: Part, assignment: Assignment,
+               expected: Expected, *, seed: int = 0) -> Verdict:
+    """Judge one bound value against the reference answer of ``part``."""
+    return (accept(value, question, part, assignment, expected, seed=seed)
+            or _diagnose_value(value, question, part, assignment, expected, seed=seed))
+
+
+def _diagnose_value(value: Any, question: Question, part: Part, assignment: Assignment,
+                    expected: Expected, *, seed: int = 0) -> Verdict:
+    """:func:`diagnose` of a value that :func:`accept` left undecided (a wrong matrix)."""
+    want = _matrix_of(expected.answer(question.id, part.name))
+    return diagnose(_matrix_of(coerce(part.kind, value)), want, question, part, assignment,
+                    expected, seed=seed)
+
+
+@dataclass(frozen=True)
+class StepCheck:
+    """A student's value of one intermediate step against the reference's."""
+
+    right: bool
+    entries: tuple[tuple[int, int], ...] = ()  # 0-based, where it differs
+    got: tuple[Any, ...] = ()  # the student's entries there
+    expected: tuple[Any, ...] = ()  # the reference's (for staff only)
+    notes: tuple[str, ...] = ()  # the reading used: transpose, link = 1, r as w
+    shape_problem: str | None = None
+
+
+def check_step(value: Any, want: Any, question: Question, assignment: Assignment,
+               expected: Expected, *, transpose: bool = False) -> StepCheck | None:
+    """Compare a student's intermediate with the reference's; None if it is not a matrix.
+
+    Agreement at the random points is taken as equality (a step is evidence, not a grade).
+    With ``transpose`` the transposed value is an accepted way of writing the step.
+    """
+    got = coerce("matrix", value)
+    if got is None:
+        return None
+    want = _matrix_of(want)
+    forms = [(got, [])] + ([(got.T, ["read as its transpose"])] if transpose else [])
+    for form, note in forms:
+        if form.shape == want.shape:
+            found = _equal_under_readings(form, want, question, assignment, expected,
+                                          prove=False)
+            if found is not None and found[0].equal:
+                return StepCheck(True, notes=tuple(note + found[2]))
+    same = [(form, note) for form, note in forms if form.shape == want.shape]
+    if not same:
+        return StepCheck(False, shape_problem=f"is {shape_words(got)}, where "
+                                              f"a {want.rows}x{want.cols} matrix belongs")
+    form, note = same[0]
+    g, w, reading = _primary(form, want, assignment, expected, question)
+    cells = compare(g, w, prove=False).differing
+    return StepCheck(False, cells, tuple(g[c] for c in cells), tuple(w[c] for c in cells),
+                     tuple(note + _reading_note(reading)))
 
 
 def _primary(got: sp.MatrixBase, want: sp.MatrixBase, assignment: Assignment,
@@ -464,3 +535,45 @@ def _judge_exact(got: Any, want: Any, question: Question, part: Part) -> Verdict
     if not diff:
         return Verdict(question.id, part.name, "correct", 1.0, notes=notes)
     return Verdict(question.id, part.name, "incorrect", notes=notes, diff=diff)
+
+
+class Judgements:
+    """The table of verdicts of a submission's candidate values against the question parts
+    they could answer, each computed once: binding reads it to choose, scoring reuses it.
+
+    Candidates are keyed by their index in the capture.  ``accepted`` is the cheap half (is
+    it right?); ``verdict`` adds the diagnosis of a wrong answer.
+    """
+
+    def __init__(self, assignment: Assignment, expected: Expected) -> None:
+        self.assignment, self.expected = assignment, expected
+        self._accepted: dict[tuple[int, str, str], Verdict | None] = {}
+        self._full: dict[tuple[int, str, str], Verdict] = {}
+
+    def accepted(self, key: int, value: Any, question: Question, part: Part) -> Verdict | None:
+        slot = (key, question.id, part.name)
+        if slot not in self._accepted:
+            self._accepted[slot] = accept(value, question, part, self.assignment,
+                                          self.expected)
+        return self._accepted[slot]
+
+    def correct(self, key: int, value: Any, question: Question, part: Part) -> bool:
+        found = self.accepted(key, value, question, part)
+        return found is not None and found.status == "correct"
+
+    def verdict(self, key: int, value: Any, question: Question, part: Part) -> Verdict:
+        slot = (key, question.id, part.name)
+        if slot not in self._full:
+            self._full[slot] = (self.accepted(key, value, question, part)
+                                or _diagnose_value(value, question, part, self.assignment,
+                                                   self.expected))
+        return self._full[slot]
+
+    def shape_fits(self, value: Any, question: Question, part: Part) -> bool:
+        """Whether ``value`` is of the kind (and, for a matrix, the shape) ``part`` wants."""
+        got = coerce(part.kind, value)
+        if got is None:
+            return False
+        if part.kind != "matrix":
+            return True
+        return got.shape == _matrix_of(self.expected.answer(question.id, part.name)).shape

@@ -41,12 +41,14 @@ def grade(path: Path, assignment: Assignment, *, reveal: bool = False,
             # while the children run: the stages that need sympy, and the reference cache
             from autograder.bind import bind
             from autograder.expected import load_expected
+            from autograder.judge import Judgements
             from autograder.score import judge_all, score
 
             expected = expected or load_expected(assignment)
             captured = capture(submission, futures)
     finally:
         submission.close()
-    answers = bind(captured, assignment, expected)
-    return score(answers, judge_all(answers, assignment, expected), assignment, expected,
+    table = Judgements(assignment, expected)
+    answers = bind(captured, assignment, table)
+    return score(answers, judge_all(answers, assignment, table), assignment, expected,
                  reveal=reveal)

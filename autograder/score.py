@@ -15,11 +15,12 @@ from typing import Any
 import sympy as sp
 
 from autograder.assignment import Assignment, Part, Question
-from autograder.bind import Answer, Answers, Source, file_questions, unusable
+from autograder.bind import GUESS_LIMIT, Answer, Answers, Source, file_questions, unusable
 from autograder.expected import Expected
-from autograder.judge import Verdict, judge_part
+from autograder.judge import Judgements, Verdict
 from autograder.render import render
 from autograder.run import FileRun, RunError
+from autograder.steps import StepFinding, Trace, trace
 
 SINGULAR_WORDS = ("invertible", "singular", "det == 0")
 
@@ -31,6 +32,7 @@ class PartResult:
     answer: Answer | None
     expected: Any  # the reference value; shown only when revealed
     unusable: tuple[str, ...] = ()  # a missing part: why values of its names were not used
+    trace: Trace | None = None  # the answer's intermediate steps, where the chain has them
 
 
 @dataclass(frozen=True)
@@ -43,6 +45,7 @@ class QuestionResult:
     sentences: tuple[tuple[str, str], ...]  # (code, sentence)
     errors: tuple[RunError, ...]
     feedback: str
+    notes: tuple[str, ...] = ()  # how binding decided: moved answers, names defined twice
 
     @property
     def source(self) -> Source | None:
@@ -105,20 +108,57 @@ def _question_json(q: QuestionResult, reveal: bool) -> dict:
         "feedback": q.feedback,
         "answer": _latex([p.answer.value for p in q.parts if p.answer]) or "",
         "expected": _latex([p.expected for p in q.parts]) if reveal else None,
+        "first_wrong_step": next((_step_json(p.trace.first_wrong, reveal) for p in q.parts
+                                  if p.trace and p.trace.first_wrong), None),
     }
 
 
-def judge_all(answers: Answers, assignment: Assignment, expected: Expected
+def _step_json(found: StepFinding, reveal: bool) -> dict:
+    """A step in the report's JSON: entries 1-based, the reference's entries only revealed."""
+    check = found.check
+    return {"step": found.step.id, "what": found.step.what, "name": found.value.name,
+            "file": found.value.file,
+            "cell": None if found.value.cell is None else found.value.cell + 1,
+            "entries": [[i + 1, j + 1] for i, j in check.entries],
+            "got": [sp.sstr(g) for g in check.got],
+            "expected": [sp.sstr(e) for e in check.expected] if reveal else None,
+            "problem": check.shape_problem}
+
+
+def judge_all(answers: Answers, assignment: Assignment, table: Judgements
               ) -> dict[tuple[str, str], Verdict]:
-    """Stage 3 over a whole submission: a verdict for every part, bound or not."""
+    """Stage 3 over a whole submission: a verdict for every part, bound or not.
+
+    A value found only by its content among many unnamed variants of it is not credited
+    (that is guessing); a part with no value whose answer the output states in words is not
+    missing either.  A person decides both."""
     verdicts = {}
     for question in assignment.questions:
         for part in question.parts:
             answer = answers.get(question.id, part.name)
-            verdicts[(question.id, part.name)] = (
-                judge_part(answer.value, question, part, assignment, expected)
-                if answer else Verdict(question.id, part.name, "missing"))
+            if answer is None:
+                verdict = _printed(question, part, answers)
+            elif answer.guesses > GUESS_LIMIT:
+                verdict = Verdict(question.id, part.name, "needs-review", notes=(
+                    f"found only by its value, among {answer.guesses} unnamed values that "
+                    "are this answer or variants of it; name the one you mean",))
+            else:
+                verdict = table.verdict(answer.key, answer.value, question, part)
+            verdicts[(question.id, part.name)] = verdict
     return verdicts
+
+
+def _printed(question: Question, part: Part, answers: Answers) -> Verdict:
+    """``missing``, unless a printed line names the answer: then a person reads it."""
+    hints = [h.lower() for h in question.output_hints]
+    for run in answers.capture.runs if hints else ():
+        for line in run.output.splitlines():
+            if any(h in line.lower() for h in hints):
+                quoted = " ".join(line.split())[:160]
+                return Verdict(question.id, part.name, "needs-review", notes=(
+                    f"no value holds the answer, but {run.file} prints {quoted!r}; "
+                    f"assign it to {part.names[0]} to have it graded",))
+    return Verdict(question.id, part.name, "missing")
 
 
 def _related_errors(question: Question, verdicts: list[Verdict], answers: Answers,
@@ -168,6 +208,8 @@ def score(answers: Answers, verdicts: dict[tuple[str, str], Verdict], assignment
           expected: Expected, *, reveal: bool) -> Report:
     """Stage 4: points, verdicts and feedback for every question."""
     results = []
+    values = answers.capture.values
+    answered = {(a.source.file, a.source.name) for a in answers.bound.values()}
     for question in assignment.questions:
         own = [verdicts[(question.id, part.name)] for part in question.parts]
         errors = _related_errors(question, own, answers, assignment)
@@ -179,17 +221,21 @@ def score(answers: Answers, verdicts: dict[tuple[str, str], Verdict], assignment
                 if hints:
                     verdict = dataclasses.replace(verdict, mistakes=hints)
             codes += [c for c in verdict.mistakes if c not in codes]
-            parts.append(PartResult(part, verdict, answers.get(question.id, part.name),
+            answer = answers.get(question.id, part.name)
+            parts.append(PartResult(part, verdict, answer,
                                     expected.answer(question.id, part.name),
                                     unusable(answers.capture, part)
-                                    if verdict.status == "missing" else ()))
+                                    if verdict.status == "missing" else (),
+                                    trace(question, part, answer and values[answer.key],
+                                          verdict, values, answered, assignment, expected)))
         points = sum(p.part.points * p.verdict.credit for p in parts)
         sentences = tuple((c, assignment.mistakes.get(c, c)) for c in codes)
         status = _summary(parts, errors)
+        notes = answers.notes.get(question.id, ())
         feedback = render("report/feedback.txt.j2", status=status, parts=parts,
                           sentences=sentences, errors=errors, multipart=len(parts) > 1,
-                          reveal=reveal).strip()
+                          reveal=reveal, notes=notes, question=question).strip()
         results.append(QuestionResult(question, status, round(points, 6), tuple(parts),
-                                      tuple(codes), sentences, errors, feedback))
+                                      tuple(codes), sentences, errors, feedback, notes))
     return Report(answers.submission, assignment.title, tuple(results),
                   tuple(answers.capture.errors), answers.capture.runs, reveal)

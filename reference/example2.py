@@ -72,16 +72,38 @@ VARIANTS: dict[str, Mistakes] = {
 """Each mistake code of the grader with the switch that reproduces it."""
 
 
+DIRECT_STEPS = ("jacobian", "wrench_map", "H", "Cf", "Kfp", "Kp", "Kb")
+GEOMETRIC_STEPS = ("jacobian", "wrench_map", "H", "contact_twist", "transmitted", "joint_motion",
+                   "fingertip_twist", "relative_twist", "delta_J", "body_force_change", "Kj")
+
+
+def _steps(fingers: tuple[DirectTerms, ...] | tuple[GeometricTerms, ...],
+           names: tuple[str, ...]) -> dict[str, tuple[sp.Matrix, ...]]:
+    return {name: tuple(getattr(f, name) for f in fingers) for name in names}
+
+
 @dataclass(frozen=True)
 class DirectAnswer:
     total: sp.Matrix
     fingers: tuple[DirectTerms, ...]
+
+    def steps(self) -> dict[str, tuple[sp.Matrix, ...]]:
+        """Each intermediate, in computation order, one value per finger (left first).
+
+        >>> [m.shape for m in q1_direct_stiffness().steps()["Kfp"]]
+        [(3, 3), (3, 3)]
+        """
+        return _steps(self.fingers, DIRECT_STEPS)
 
 
 @dataclass(frozen=True)
 class GeometricAnswer:
     total: sp.Matrix
     fingers: tuple[GeometricTerms, ...]
+
+    def steps(self) -> dict[str, tuple[sp.Matrix, ...]]:
+        """Each intermediate, in computation order, one value per finger (left first)."""
+        return _steps(self.fingers, GEOMETRIC_STEPS)
 
 
 def fingers(mistakes: Mistakes = NO_MISTAKES, *, joints: sp.Matrix | None = None) -> list[Finger]:

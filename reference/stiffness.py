@@ -42,10 +42,10 @@ def finger_compliance(finger: Finger, tip: sp.Matrix | None = None) -> sp.Matrix
 
 
 def contact_stiffness(H: sp.Matrix, compliance: sp.Matrix) -> sp.Matrix:
-    """Kp = Hᵀ·(H·Cf·Hᵀ)⁻¹·H, the fingertip stiffness restricted to what the contact passes.
+    """Kfp = (H·Cf·Hᵀ)⁻¹, the stiffness of the directions the contact transmits.
 
     >>> from reference.contacts import hard_contact_H
-    >>> contact_stiffness(hard_contact_H(), sp.eye(6)) == sp.diag(1, 1, 1, 0, 0, 0)
+    >>> contact_stiffness(hard_contact_H(), 2 * sp.eye(6)) == sp.eye(3) / 2
     True
     """
     seen = H * compliance * H.T
@@ -54,15 +54,23 @@ def contact_stiffness(H: sp.Matrix, compliance: sp.Matrix) -> sp.Matrix:
             f"H·Cf·Hᵀ ({seen.rows}x{seen.cols}) is singular: the contact transmits a "
             "direction in which the finger has no compliance to invert"
         )
-    return H.T * seen.inv() * H
+    return seen.inv()
 
 
 @dataclass(frozen=True)
 class DirectTerms:
-    """One finger's direct-stiffness intermediates, kept for diagnosis."""
+    """One finger's direct-stiffness intermediates, in the order they are computed.
+
+    ``Kfp`` is the contact's own stiffness (H·Cf·Hᵀ)⁻¹, 3x3 for a point contact with friction
+    and 4x4 for a soft finger; ``Kp = Hᵀ·Kfp·H`` is the same in the 6x6 contact frame.
+    """
 
     finger: str
+    jacobian: sp.Matrix
+    wrench_map: sp.Matrix
+    H: sp.Matrix
     Cf: sp.Matrix
+    Kfp: sp.Matrix
     Kp: sp.Matrix
     Kb: sp.Matrix
 
@@ -75,9 +83,11 @@ class DirectTerms:
 def direct_stiffness(finger: Finger, H: sp.Matrix, tip: sp.Matrix | None = None) -> DirectTerms:
     """One finger's contribution to the body stiffness Kb (paper eq 29 is the sum of two)."""
     cf = finger_compliance(finger, tip)
-    kp = contact_stiffness(H, cf)
+    kfp = contact_stiffness(H, cf)
+    kp = H.T * kfp * H  # Kp = Hᵀ·(H·Cf·Hᵀ)⁻¹·H, 6x6 in the contact frame
     kb = finger.wrench_map * kp * finger.wrench_map.T
-    return DirectTerms(finger.name, cf, kp, kb.applyfunc(sp.cancel))
+    return DirectTerms(finger.name, finger.jacobian, finger.wrench_map, H, cf, kfp, kp,
+                       kb.applyfunc(sp.cancel))
 
 
 def delta_J(rotation: Sequence[sp.Expr], translation: Sequence[sp.Expr],
@@ -106,9 +116,16 @@ def rolling_translation(radius: sp.Expr, rotation: Sequence[sp.Expr],
 
 @dataclass(frozen=True)
 class GeometricTerms:
-    """One finger's geometric-stiffness intermediates, kept for diagnosis."""
+    """One finger's geometric-stiffness intermediates, in the order they are computed."""
 
     finger: str
+    jacobian: sp.Matrix
+    wrench_map: sp.Matrix
+    H: sp.Matrix
+    contact_twist: sp.Matrix  # Jbtranᵀ·t, the contact frame's motion
+    transmitted: sp.Matrix  # H·Jbtranᵀ·t, what the contact passes to the finger
+    joint_motion: sp.Matrix  # (H·J)⁻¹·H·Jbtranᵀ·t
+    fingertip_twist: sp.Matrix  # J·dq
     relative_twist: sp.Matrix
     delta_J: sp.Matrix
     body_force_change: sp.Matrix
@@ -137,12 +154,15 @@ def geometric_stiffness(
     """
     t = BODY_TWIST
     contact_twist = finger.wrench_map.T * t
-    joints = (H * finger.jacobian).inv() * H * contact_twist
-    relative = finger.jacobian * joints - contact_twist
+    transmitted = H * contact_twist
+    joints = (H * finger.jacobian).inv() * transmitted
+    fingertip = finger.jacobian * joints
+    relative = fingertip - contact_twist
     rotation = list(relative[3:, 0])
     translation = relative[:3, :] + rolling_translation(radius, rotation, sign=rolling_sign)
     dJ = delta_J(rotation, list(translation), transposed_blocks=transposed_blocks)
     grasp_force = sp.Matrix([0, 0, -fn, 0, 0, 0])
     change = (-finger.wrench_map * dJ * grasp_force).applyfunc(sp.expand)
-    return GeometricTerms(finger.name, relative, dJ, change,
+    return GeometricTerms(finger.name, finger.jacobian, finger.wrench_map, H, contact_twist,
+                          transmitted, joints, fingertip, relative, dJ, change,
                           change.jacobian(t).applyfunc(sp.factor))

@@ -2,8 +2,13 @@
 
 import sympy as sp
 
-from autograder.bind import bind, file_questions, unusable
+from autograder.bind import bind as bind_with_table, file_questions, unusable
+from autograder.judge import Judgements
 from autograder.run import Capture, FileRun, Refusal, Value
+
+
+def bind(capture: Capture, assignment, expected):
+    return bind_with_table(capture, assignment, Judgements(assignment, expected))
 
 
 def capture_of(*values: Value) -> Capture:
@@ -45,10 +50,10 @@ def test_an_unnamed_matrix_is_bound_by_its_content(assignment, expected):
 def test_a_known_mistake_is_bound_by_content_only_from_its_questions_file(
         assignment, expected):
     left_only = expected.catalog("Q1", "answer")[0].value
-    answers = bind(capture_of(Value("Kb_left.py", "Kb1", left_only)), assignment, expected)
-    assert answers.get("Q1", "answer").source.name == "Kb1"
+    answers = bind(capture_of(Value("Kb_left.py", "K_left", left_only)), assignment, expected)
+    assert answers.get("Q1", "answer").source.name == "K_left"
     # the same matrix in a file about nothing in particular is not taken as an attempt
-    answers = bind(capture_of(Value("work.py", "Kb1", left_only)), assignment, expected)
+    answers = bind(capture_of(Value("work.py", "K_left", left_only)), assignment, expected)
     assert answers.get("Q1", "answer") is None and answers.get("Q2", "answer") is None
 
 

@@ -1,0 +1,162 @@
+"""Stage 3b, trace: where a wrong answer's computation first went wrong.
+
+An assignment may declare, per question, the chain of intermediate steps its reference
+computes (the finger's Jacobian, the contact map, ... the finger's term), with the names
+students give them.  For a wrong answer the student's own intermediates are found — by name,
+else by value (a value of the step's shape equal to the reference's, or a few entries off) —
+and compared in the chain's order; the first that differs is reported with its entries.  When
+every step found is right, the break lies between the last of them and the answer.  For a
+right answer a wrong step is reported too, as harmless: it does not change the answer.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from autograder.assignment import Assignment, Part, Question, Step
+from autograder.expected import Expected
+from autograder.judge import StepCheck, Verdict, check_step, coerce
+from autograder.run import Value
+
+
+@dataclass(frozen=True)
+class StepFinding:
+    """A student's value of one step, and how it compares with the reference's."""
+
+    step: Step
+    value: Value
+    check: StepCheck
+    how: str  # "name" | "value"
+
+
+@dataclass(frozen=True)
+class Trace:
+    found: tuple[StepFinding, ...]
+    first_wrong: StepFinding | None = None  # a wrong answer's first wrong step
+    chain_break: str | None = None  # every step found is right: where the chain breaks
+    harmless: tuple[StepFinding, ...] = ()  # a right answer's wrong steps
+
+
+def _candidates(answer: Value, values: list[Value]) -> list[Value]:
+    """The values the answer's computation may have left: its own file first; in a notebook,
+    what stood before the answer's cell (the latest value of each name up to it)."""
+    own, other = [], []
+    for value in values:
+        if value.file == answer.file:
+            if answer.cell is None or (value.cell or 0) <= answer.cell:
+                own.append(value)
+        else:
+            other.append(value)
+    latest: dict[tuple[str, str], Value] = {}
+    for value in own + other:
+        latest[(value.file, value.name)] = value
+    ordered = [v for v in own if latest[(v.file, v.name)] is v]
+    return ordered + [v for v in other if latest[(v.file, v.name)] is v]
+
+
+def trace(question: Question, part: Part, answer: Value | None, verdict: Verdict,
+          values: list[Value], answered: set[tuple[str, str]], assignment: Assignment,
+          expected: Expected) -> Trace | None:
+    """Trace ``answer`` through ``question``'s chain, or None when there is nothing to trace.
+
+    ``values`` are the submission's values; ``answered`` the (file, name) of every value bound
+    as some question's answer, which no step may claim.
+    """
+    chain = question.chain
+    if chain is None or answer is None or verdict.status not in ("correct", "incorrect"):
+        return None
+    pool = _candidates(answer, values)
+    taken = set(answered)
+    found = _by_name(question, part, pool, taken, assignment, expected)
+    wants = {s.id: expected.step(question.id, part.name, s.key, s.index) for s in chain.steps}
+
+    def check(step: Step, value: Value) -> StepCheck | None:
+        return check_step(value.value, wants[step.id], question, assignment, expected,
+                          transpose=step.transpose)
+
+    if verdict.status == "incorrect":
+        _by_value(chain.steps, pool, taken, found, check, wants)
+    ordered = tuple(found[s.id] for s in chain.steps if s.id in found)
+    wrong = [f for f in ordered if not f.check.right]
+    if verdict.status == "correct":
+        return Trace(ordered, harmless=tuple(f for f in wrong if f.how == "name")[:1])
+    if wrong:
+        return Trace(ordered, first_wrong=wrong[0])
+    return Trace(ordered, chain_break=_chain_break(chain.steps, found, chain.end, answer.name))
+
+
+def agreement(question: Question, part: Part, file: str, values: list[Value],
+              assignment: Assignment, expected: Expected) -> int:
+    """How many of ``question``'s steps ``file`` computes right, by their names: which
+    question's computation a file follows, when its answer is right for none."""
+    pool = [v for v in values if v.file == file]
+    return sum(f.check.right for f in _by_name(question, part, pool, set(), assignment,
+                                               expected).values())
+
+
+def _by_name(question: Question, part: Part, pool: list[Value], taken: set[tuple[str, str]],
+             assignment: Assignment, expected: Expected) -> dict[str, StepFinding]:
+    """The steps of ``question``'s chain found under their names in ``pool``."""
+    found: dict[str, StepFinding] = {}
+    for step in question.chain.steps if question.chain else ():
+        want = expected.step(question.id, part.name, step.key, step.index)
+        for name in step.names if want is not None else ():
+            value = next((v for v in pool if v.name == name), None)
+            result = (check_step(value.value, want, question, assignment, expected,
+                                 transpose=step.transpose) if value is not None else None)
+            if result is not None:
+                found[step.id] = StepFinding(step, value, result, "name")
+                taken.add((value.file, value.name))
+                break
+    return found
+
+
+def _by_value(steps: tuple[Step, ...], pool: list[Value], taken: set[tuple[str, str]],
+              found: dict[str, StepFinding], check, wants: dict) -> None:
+    """Steps not found by name: first a value equal to the reference step, then one of its
+    shape that is off in a few entries."""
+    missing = [s for s in steps if s.id not in found and wants[s.id] is not None]
+    checks: dict[tuple[str, int], StepCheck] = {}
+    for step in missing:
+        shape = wants[step.id].shape
+        for index, value in enumerate(pool):
+            matrix = coerce("matrix", value.value)
+            if ((value.file, value.name) in taken or matrix is None
+                    or shape not in (matrix.shape, matrix.shape[::-1])):
+                continue
+            result = check(step, value)
+            if result is not None:
+                checks[(step.id, index)] = result
+    for near in (False, True):
+        for step in missing:
+            if step.id in found:
+                continue
+            best = None
+            for (sid, index), result in checks.items():
+                value = pool[index]
+                if sid != step.id or (value.file, value.name) in taken:
+                    continue
+                few = max(1, len(wants[step.id]) // 4)
+                fits = result.right if not near else (not result.shape_problem
+                                                      and len(result.entries) <= few)
+                if fits and (best is None or len(result.entries) < len(best[1].entries)):
+                    best = (value, result)
+            if best is not None:
+                found[step.id] = StepFinding(step, best[0], best[1], "value")
+                taken.add((best[0].file, best[0].name))
+
+
+def _chain_break(steps: tuple[Step, ...], found: dict[str, StepFinding], end: str,
+                 answer: str) -> str | None:
+    """Where a chain whose found steps are all right breaks: after the latest step found for
+    every instance ("your Kb1 and Kb2 are right; Kbtotal is not their sum", the chain's own
+    sentence when that is its last step)."""
+    keys = list(dict.fromkeys(s.key for s in steps))
+    for key in reversed(keys):
+        group = [s for s in steps if s.key == key]
+        if all(s.id in found for s in group):
+            names = " and ".join(found[s.id].value.name for s in group)
+            rest = (end if key == keys[-1]
+                    else "{answer} does not follow from them").format(answer=answer)
+            return f"your {names} {'are' if len(group) > 1 else 'is'} right; {rest}"
+    return None
