@@ -110,15 +110,16 @@ def _points_at(value: Value, assignment: Assignment) -> frozenset[str]:
                                                                             assignment)
 
 
-def _name_fit(value: Value, question: Question, assignment: Assignment) -> int | None:
-    """0: its file or section points at the question, 1: at none, 2: at another question;
-    None when it points elsewhere and a question there takes the name."""
+def _name_fit(value: Value, question: Question, assignment: Assignment) -> int:
+    """0: its file or section points at the question, 1: at none, 2: at another question,
+    3: at another that takes the name too (``Kbtotal`` in a Q1 file is Q1's before Q2's,
+    though Q2 accepts the name)."""
     points_at = _points_at(value, assignment)
     if question.id in points_at:
         return 0
     if not points_at:
         return 1
-    return None if _claimed(value.name, points_at, assignment) else 2
+    return 3 if _claimed(value.name, points_at, assignment) else 2
 
 
 class _Binder:
@@ -139,19 +140,16 @@ class _Binder:
         self.used: set[int] = set()
         self.notes: dict[str, list[str]] = {}
         self.follows: dict[tuple[str, str, str], int] = {}
+        self.moved: list[tuple[int, str, str]] = []  # (candidate, question, its name's)
 
     def fits(self, i: int, question: Question, part: Part) -> bool:
         return self.table.shape_fits(self.values[i].value, question, part)
 
     def rank(self, i: int, question: Question, part: Part) -> tuple[int, int] | None:
-        """(file fit, name rank) of candidate ``i`` as ``part``'s answer, None if unnamed.
-
-        The fit is 0 when its file or section points at the question, 1 when at none, 2 when
-        at another, and 3 when at another that takes the name too (``Kbtotal`` in a Q1 file
-        is Q1's before Q2's, though Q2 accepts the name)."""
+        """(file fit, name rank) of candidate ``i`` as ``part``'s answer, None if unnamed."""
         rank = _name_rank(part, self.values[i].name)
-        fit = _name_fit(self.values[i], question, self.assignment)
-        return None if rank is None else (3 if fit is None else fit, rank)
+        return None if rank is None else (_name_fit(self.values[i], question, self.assignment),
+                                          rank)
 
     def best_question(self, i: int) -> str | None:
         """The question candidate ``i``'s name and file point at most strongly."""
@@ -185,10 +183,7 @@ class _Binder:
             self.take(i, question, part, "name" if named else "content", guesses)
             home = self.best_question(i)
             if home is not None and home != question.id:
-                v = self.values[i]
-                moved = f"{v.name} in {v.file} is the answer to {question.id}, not to {home}"
-                for qid in (home, question.id):
-                    self.notes.setdefault(qid, []).append(moved)
+                self.moved.append((i, question.id, home))
 
     def named_answers(self) -> None:
         offers = []
@@ -280,6 +275,18 @@ class _Binder:
                 seen.append(got)
         return len(seen)
 
+    def moves(self) -> None:
+        """Say where a named value went to another question than its name points at, unless
+        that question is answered under the same name anyway (a name reused per question)."""
+        for i, qid, home in self.moved:
+            v = self.values[i]
+            if any(a.qid == home and a.source.name == v.name and a.source.file == v.file
+                   for a in self.bound.values()):
+                continue
+            moved = f"{v.name} in {v.file} is the answer to {qid}, not to {home}"
+            for question in (home, qid):
+                self.notes.setdefault(question, []).append(moved)
+
     def duplicates(self) -> None:
         """Where other files define the graded answer's name too, say so."""
         for answer in self.bound.values():
@@ -308,6 +315,7 @@ def bind(capture: Capture, assignment: Assignment, table: Judgements) -> Answers
     binder.right_answers()
     binder.named_answers()
     binder.known_mistakes()
+    binder.moves()
     binder.duplicates()
     notes = {qid: tuple(dict.fromkeys(n)) for qid, n in binder.notes.items()}
     return Answers(capture.submission, binder.bound, capture, notes)

@@ -12,6 +12,8 @@ is only kept as output.
 notebook kernel's harness (``kernel_child.py``), which loads this file by path.
 """
 
+import __future__
+import ast
 import builtins
 import fcntl
 import importlib.abc
@@ -203,6 +205,31 @@ def encode_values(namespace, codec, names=None):
     return found, refused
 
 
+MAX_OVERWRITTEN = 200
+
+
+def run_statements(source, filename, namespace, overwritten):
+    """Run a script's top-level statements one by one in ``namespace``, appending to
+    ``overwritten`` each matrix-like value a later statement replaced, as (name, value).
+
+    A script edited for the next question often reassigns its answer (``Kbtotal`` for Q1,
+    then for Q2); each value it held is a candidate answer of its own."""
+    tree = ast.parse(source, filename)
+    flags = 0
+    for node in tree.body:
+        if isinstance(node, ast.ImportFrom) and node.module == "__future__":
+            flags |= sum(getattr(__future__, a.name).compiler_flag for a in node.names
+                         if hasattr(__future__, a.name))
+    for node in tree.body:
+        before = dict(namespace)
+        exec(compile(ast.Module([node], []), filename, "exec", flags=flags, dont_inherit=True),
+             namespace)
+        for name, old in before.items():
+            if (namespace.get(name) is not old and hasattr(old, "shape")
+                    and not name.startswith("_") and len(overwritten) < MAX_OVERWRITTEN):
+                overwritten.append((name, old))
+
+
 def write_all(fd, data):
     """Write all of ``data`` to ``fd`` (with the harness's own ``os.write``)."""
     view = memoryview(data)
@@ -270,9 +297,10 @@ def run_file(config, results_fd, codec, unconfined):
     signal.signal(signal.SIGALRM, lambda *_: (_ for _ in ()).throw(GraderTimeout()))
     signal.setitimer(signal.ITIMER_REAL, config["time_limit"])
     harness = os.getpid()
+    overwritten = []
     try:
-        code = compile(Path(target).read_bytes(), str(root / target), "exec")
-        exec(code, module.__dict__)
+        run_statements(Path(target).read_bytes(), str(root / target), module.__dict__,
+                       overwritten)
     except SystemExit as exc:
         if exc.code not in (None, 0):
             error = classify(exc, root, config["time_limit"])
@@ -286,6 +314,8 @@ def run_file(config, results_fd, codec, unconfined):
 
     try:
         values, refused = encode_values(module.__dict__, codec)
+        earlier = [encode_values({name: value}, codec)[0] for name, value in overwritten]
+        values = [v for found in earlier for v in found][:MAX_VALUES - len(values)] + values
     except BaseException as exc:  # e.g. memory already exhausted
         values, refused = [], []
         error = error or {"kind": "exception", "line": None,

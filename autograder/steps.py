@@ -65,6 +65,10 @@ def trace(question: Question, part: Part, answer: Value | None, verdict: Verdict
     chain = question.chain
     if chain is None or answer is None or verdict.status not in ("correct", "incorrect"):
         return None
+    position = next(k for k, v in enumerate(values) if v is answer)
+    if answer.cell is None and any(v.file == answer.file and v.name == answer.name
+                                   for v in values[position + 1:]):
+        return None  # a value a script later overwrote: which steps stood then is not known
     pool = _candidates(answer, values)
     taken = set(answered)
     found = _by_name(question, part, pool, taken, assignment, expected)
