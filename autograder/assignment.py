@@ -68,6 +68,7 @@ class Question:
     partial: dict[str, float] = field(default_factory=dict)
     chain: Chain | None = None
     output_hints: tuple[str, ...] = ()  # words of a printed line that states the answer
+    unknown: str | None = None  # the symbol the answer is solved for (never an answer itself)
 
 
 @dataclass(frozen=True)
@@ -236,6 +237,7 @@ def _question(table: dict[str, Any], index: int, mistakes: dict[str, str],
         partial={code: float(f) for code, f in partial.items()},
         chain=chain,
         output_hints=_names(table, "output_hints", where),
+        unknown=table.get("unknown"),
     )
 
 

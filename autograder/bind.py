@@ -30,7 +30,7 @@ from pathlib import PurePosixPath
 import sympy as sp
 
 from autograder.assignment import Assignment, Part, Question
-from autograder.judge import EXPECTED_WORDS, Judgements, coerce, compare, shape_words
+from autograder.judge import EXPECTED_WORDS, Judgements, coerce, shape_words
 from autograder.run import Capture, Value
 from autograder.steps import agreement
 
@@ -263,15 +263,13 @@ class _Binder:
 
     def guesses(self, question: Question, part: Part) -> int:
         """How many distinct unnamed values are this part's answer or a near variant of it."""
-        want = self.table.expected.answer(question.id, part.name)
         seen: list[sp.MatrixBase] = []
         for i in self.candidates:
             if self.rank(i, question, part) is not None or not self.fits(i, question, part):
                 continue
             got = coerce(part.kind, self.values[i].value)
-            if any(got == s for s in seen):
-                continue
-            if self.table.correct(i, self.values[i].value, question, part) or _near(got, want):
+            if all(got != s for s in seen) and self.table.near(i, self.values[i].value,
+                                                                 question, part):
                 seen.append(got)
         return len(seen)
 
@@ -298,15 +296,6 @@ class _Binder:
                 self.notes.setdefault(answer.qid, []).append(
                     f"{answer.source.name} is also defined in {', '.join(others)}; "
                     f"the one graded is in {answer.source.file}")
-
-
-def _near(got: sp.MatrixBase, want: sp.MatrixBase) -> bool:
-    """A cheap variant of ``want``: negated, transposed, or a quarter of its entries off."""
-    if got.shape != want.shape:
-        return False
-    if any(compare(got, w, prove=False).equal for w in (-want, want.T)):
-        return True
-    return len(compare(got, want, prove=False).differing) <= max(1, len(want) // 4)
 
 
 def bind(capture: Capture, assignment: Assignment, table: Judgements) -> Answers:

@@ -16,8 +16,8 @@ and against structural relations to the right answer.
 from __future__ import annotations
 
 import random
-import signal
-import threading
+import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from itertools import product
 from typing import Any
@@ -25,11 +25,13 @@ from typing import Any
 import sympy as sp
 
 from autograder.assignment import Assignment, Part, Question
+from autograder.budget import Deadline, OverBudget, oversized
 from autograder.codec import CodecError, parse_text
 from autograder.expected import Expected
 
 POINTS = 3
-SIMPLIFY_BUDGET_S = 2.0
+SIMPLIFY_BUDGET_S = 2.0  # one entry's proof
+QUESTION_BUDGET_S = 10.0  # everything done with one question's candidates, diagnosis included
 FLOAT_TOLERANCE = sp.Rational(1, 10**12)
 MAX_READINGS = 64
 
@@ -195,29 +197,18 @@ def _scale(want: sp.MatrixBase, point: dict) -> list[sp.Expr]:
     return [s if s != 0 else whole for s in sizes]
 
 
-class _Budget(Exception):
-    pass
-
-
 def _prove_zero(diff: sp.Expr) -> bool | None:
     """True if ``diff`` is provably 0, None if the proof ran out of time or tools."""
-    if diff.is_rational_function():
-        return sp.cancel(diff) == 0
-    if threading.current_thread() is not threading.main_thread():
-        return sp.simplify(diff) == 0 or None
-
-    def alarm(*_: Any) -> None:
-        raise _Budget
-
-    previous = signal.signal(signal.SIGALRM, alarm)
-    signal.setitimer(signal.ITIMER_REAL, SIMPLIFY_BUDGET_S)
+    deadline = Deadline(SIMPLIFY_BUDGET_S)
     try:
-        return True if sp.simplify(diff) == 0 else None
-    except _Budget:
+        with deadline:
+            if diff.is_rational_function():
+                return sp.cancel(diff) == 0
+            return True if sp.simplify(diff) == 0 else None
+    except OverBudget as error:
+        if not deadline.expired(error):
+            raise
         return None
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
 
 
 def compare(got: sp.MatrixBase, want: sp.MatrixBase, *, seed: int = 0,
@@ -325,10 +316,15 @@ def _reading_note(reading: dict[str, str]) -> list[str]:
 
 
 def accept(value: Any, question: Question, part: Part, assignment: Assignment,
-           expected: Expected, *, seed: int = 0) -> Verdict | None:
+           expected: Expected, *, seed: int = 0, literal: bool = False) -> Verdict | None:
     """The verdict on ``value`` when it needs no diagnosis: correct, undecided, or of the wrong
     shape or kind.  None means it is a wrong answer of the right shape (see :func:`diagnose`).
+    ``literal`` reads every symbol as itself (no aliases).
     """
+    too_big = oversized(value)
+    if too_big:
+        return Verdict(question.id, part.name, "needs-review",
+                       notes=(f"the answer is too large to judge safely: {too_big}",))
     want_raw = expected.answer(question.id, part.name)
     got_raw = coerce(part.kind, value)
     if got_raw is None:
@@ -343,7 +339,8 @@ def accept(value: Any, question: Question, part: Part, assignment: Assignment,
         return Verdict(question.id, part.name, "incorrect",
                        shape_problem=f"expected a {want.rows}x{want.cols} matrix, found "
                                      f"{shape_words(got_raw)}")
-    found = _equal_under_readings(got, want, question, assignment, expected, seed=seed)
+    found = _equal_under_readings(got, want, question, assignment, expected, seed=seed,
+                                  literal=literal)
     if found is None:
         return None
     result, reading, notes = found
@@ -358,7 +355,7 @@ def accept(value: Any, question: Question, part: Part, assignment: Assignment,
 
 def _equal_under_readings(got: sp.MatrixBase, want: sp.MatrixBase, question: Question,
                           assignment: Assignment, expected: Expected, *, seed: int = 0,
-                          prove: bool = True
+                          prove: bool = True, literal: bool = False
                           ) -> tuple[Comparison, dict[str, str], list[str]] | None:
     """The first reading, specialisation and float treatment under which ``got`` equals
     ``want`` (or, failing that, is undecided), with the notes that say what was used."""
@@ -369,7 +366,9 @@ def _equal_under_readings(got: sp.MatrixBase, want: sp.MatrixBase, question: Que
     student = {s.name for s in got.free_symbols}
     known = set(expected.symbols) | {s.name for s in want.free_symbols}
     undecided = None
-    for reading in readings(student, known, assignment.aliases):
+    options = [{n: n for n in student}] if literal else readings(student, known,
+                                                                   assignment.aliases)
+    for reading in options:
         for candidate, float_note in candidates:
             g, w, applied = specialise(apply_reading(candidate, reading), want,
                                        question.specialisations)
@@ -542,20 +541,63 @@ class Judgements:
     they could answer, each computed once: binding reads it to choose, scoring reuses it.
 
     Candidates are keyed by their index in the capture.  ``accepted`` is the cheap half (is
-    it right?); ``verdict`` adds the diagnosis of a wrong answer.
+    it right?); ``verdict`` adds the diagnosis of a wrong answer.  Everything done for one
+    question shares one time budget (:meth:`within`): past it, the verdict is needs-review.
     """
 
-    def __init__(self, assignment: Assignment, expected: Expected) -> None:
+    def __init__(self, assignment: Assignment, expected: Expected,
+                 budget_s: float = QUESTION_BUDGET_S) -> None:
         self.assignment, self.expected = assignment, expected
+        self.budget_s = budget_s
         self._accepted: dict[tuple[int, str, str], Verdict | None] = {}
         self._full: dict[tuple[int, str, str], Verdict] = {}
+        self._spent: dict[str, float] = {}
+
+    def within(self, qid: str, work: Callable[[], Any], fallback: Callable[[], Any]) -> Any:
+        """``work()`` under what is left of question ``qid``'s budget, else ``fallback()``."""
+        left = self.budget_s - self._spent.get(qid, 0.0)
+        if left <= 0:
+            return fallback()
+        deadline, started = Deadline(left), time.monotonic()
+        try:
+            with deadline:
+                return work()
+        except OverBudget as error:
+            if not deadline.expired(error):
+                raise
+            self._spent[qid] = self.budget_s
+            return fallback()
+        finally:
+            self._spent[qid] = self._spent.get(qid, 0.0) + time.monotonic() - started
+
+    def _over(self, question: Question, part: Part) -> Verdict:
+        return Verdict(question.id, part.name, "needs-review", notes=(
+            f"judging it took longer than the {self.budget_s:g} s this question may take; "
+            "a person will check it",))
 
     def accepted(self, key: int, value: Any, question: Question, part: Part) -> Verdict | None:
         slot = (key, question.id, part.name)
         if slot not in self._accepted:
-            self._accepted[slot] = accept(value, question, part, self.assignment,
-                                          self.expected)
+            self._accepted[slot] = self.within(
+                question.id,
+                lambda: accept(value, question, part, self.assignment, self.expected),
+                lambda: self._over(question, part))
         return self._accepted[slot]
+
+    def literally(self, value: Any, question: Question, part: Part) -> Verdict:
+        """The verdict with every symbol read as itself, when the hand-in gives no ground for
+        reading a scalar answer's symbols otherwise."""
+        def literal() -> Verdict:
+            found = accept(value, question, part, self.assignment, self.expected, literal=True)
+            if found is not None:
+                return found
+            got = _matrix_of(coerce(part.kind, value))
+            want = _matrix_of(self.expected.answer(question.id, part.name))
+            cells = compare(got, want, prove=False).differing
+            return Verdict(question.id, part.name, "incorrect",
+                           diff=tuple(EntryDiff(i, j, got[i, j], want[i, j]) for i, j in cells))
+
+        return self.within(question.id, literal, lambda: self._over(question, part))
 
     def correct(self, key: int, value: Any, question: Question, part: Part) -> bool:
         found = self.accepted(key, value, question, part)
@@ -564,15 +606,32 @@ class Judgements:
     def verdict(self, key: int, value: Any, question: Question, part: Part) -> Verdict:
         slot = (key, question.id, part.name)
         if slot not in self._full:
-            self._full[slot] = (self.accepted(key, value, question, part)
-                                or _diagnose_value(value, question, part, self.assignment,
-                                                   self.expected))
+            self._full[slot] = self.accepted(key, value, question, part) or self.within(
+                question.id,
+                lambda: _diagnose_value(value, question, part, self.assignment, self.expected),
+                lambda: self._over(question, part))
         return self._full[slot]
 
-    def shape_fits(self, value: Any, question: Question, part: Part) -> bool:
-        """Whether ``value`` is of the kind (and, for a matrix, the shape) ``part`` wants."""
+    def near(self, key: int, value: Any, question: Question, part: Part) -> bool:
+        """A cheap variant of the answer: negated, transposed, or a quarter of its entries
+        off (what a hand-in guessing at the answer offers)."""
+        if self.correct(key, value, question, part):
+            return True
+        want = _matrix_of(self.expected.answer(question.id, part.name))
         got = coerce(part.kind, value)
-        if got is None:
+
+        def near() -> bool:
+            if any(compare(got, w, prove=False).equal for w in (-want, want.T)):
+                return True
+            return len(compare(got, want, prove=False).differing) <= max(1, len(want) // 4)
+
+        return self.within(question.id, near, lambda: False)
+
+    def shape_fits(self, value: Any, question: Question, part: Part) -> bool:
+        """Whether ``value`` is of the kind (and, for a matrix, the shape) ``part`` wants,
+        and small enough to judge."""
+        got = coerce(part.kind, value)
+        if got is None or oversized(value):
             return False
         if part.kind != "matrix":
             return True

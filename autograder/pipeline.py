@@ -50,5 +50,5 @@ def grade(path: Path, assignment: Assignment, *, reveal: bool = False,
         submission.close()
     table = Judgements(assignment, expected)
     answers = bind(captured, assignment, table)
-    return score(answers, judge_all(answers, assignment, table), assignment, expected,
+    return score(answers, judge_all(answers, assignment, table), assignment, table,
                  reveal=reveal)

@@ -17,7 +17,8 @@ import sympy as sp
 from autograder.assignment import Assignment, Part, Question
 from autograder.bind import GUESS_LIMIT, Answer, Answers, Source, file_questions, unusable
 from autograder.expected import Expected
-from autograder.judge import Judgements, Verdict
+from autograder.budget import oversized
+from autograder.judge import Judgements, Verdict, coerce
 from autograder.render import render
 from autograder.run import FileRun, RunError
 from autograder.steps import StepFinding, Trace, trace
@@ -145,6 +146,33 @@ def judge_all(answers: Answers, assignment: Assignment, table: Judgements
             else:
                 verdict = table.verdict(answer.key, answer.value, question, part)
             verdicts[(question.id, part.name)] = verdict
+    return _one_reading(verdicts, answers, assignment, table)
+
+
+def _one_reading(verdicts: dict[tuple[str, str], Verdict], answers: Answers,
+                 assignment: Assignment, table: Judgements) -> dict[tuple[str, str], Verdict]:
+    """A hand-in reads its symbols one way throughout.  A matrix answer shows how (``r`` is
+    the half-width when ``R`` is the fingertip radius); a lone scalar cannot: ``r_crit = r``
+    is the radius itself unless a matrix answer of the same hand-in reads ``r`` as ``w``.
+    A scalar answer read in a way no matrix answer confirms is judged with its symbols as
+    they are; an answer that is only the unknown it solves for is never right."""
+    kinds = {(q.id, p.name): p.kind for q in assignment.questions for p in q.parts}
+    shown = {(k, v) for key, verdict in verdicts.items() if kinds[key] == "matrix"
+             and verdict.status == "correct" for k, v in verdict.reading.items()}
+    for question in assignment.questions:
+        for part in question.parts:
+            key = (question.id, part.name)
+            verdict, answer = verdicts[key], answers.get(*key)
+            if kinds[key] == "matrix" or verdict.status != "correct" or answer is None:
+                continue
+            if set(verdict.reading.items()) <= shown:
+                continue
+            literal = table.literally(answer.value, question, part)
+            if question.unknown and coerce(part.kind, answer.value) == sp.Symbol(question.unknown):
+                literal = dataclasses.replace(literal, status="incorrect", credit=0.0, details=(
+                    f"{answer.source.name} is {question.unknown} itself, the unknown to solve "
+                    "for",))
+            verdicts[key] = literal
     return verdicts
 
 
@@ -205,8 +233,10 @@ def _summary(parts: list[PartResult], errors: tuple[RunError, ...]) -> str:
 
 
 def score(answers: Answers, verdicts: dict[tuple[str, str], Verdict], assignment: Assignment,
-          expected: Expected, *, reveal: bool) -> Report:
-    """Stage 4: points, verdicts and feedback for every question."""
+          table: Judgements, *, reveal: bool) -> Report:
+    """Stage 4: points, verdicts and feedback for every question; the intermediate steps are
+    traced within each question's budget in ``table``."""
+    expected = table.expected
     results = []
     values = answers.capture.values
     answered = {(a.source.file, a.source.name) for a in answers.bound.values()}
@@ -222,12 +252,16 @@ def score(answers: Answers, verdicts: dict[tuple[str, str], Verdict], assignment
                     verdict = dataclasses.replace(verdict, mistakes=hints)
             codes += [c for c in verdict.mistakes if c not in codes]
             answer = answers.get(question.id, part.name)
-            parts.append(PartResult(part, verdict, answer,
+            found = table.within(question.id, lambda: trace(
+                question, part, answer and values[answer.key], verdict, values, answered,
+                assignment, expected), lambda: None)
+            shown = answer
+            if answer is not None and oversized(answer.value):
+                shown = dataclasses.replace(answer, value=f"(not shown: {oversized(answer.value)})")
+            parts.append(PartResult(part, verdict, shown,
                                     expected.answer(question.id, part.name),
                                     unusable(answers.capture, part)
-                                    if verdict.status == "missing" else (),
-                                    trace(question, part, answer and values[answer.key],
-                                          verdict, values, answered, assignment, expected)))
+                                    if verdict.status == "missing" else (), found))
         points = sum(p.part.points * p.verdict.credit for p in parts)
         sentences = tuple((c, assignment.mistakes.get(c, c)) for c in codes)
         status = _summary(parts, errors)

@@ -1,0 +1,98 @@
+"""Answers built to hang or fool the judge, in the grader's own process: each ends in a
+verdict with its reason, never a hang and never undeserved points."""
+
+import signal
+import time
+from concurrent.futures import ThreadPoolExecutor
+from functools import lru_cache
+
+import pytest
+
+from autograder.assignment import load_assignment
+from autograder.budget import Deadline, OverBudget
+from autograder.judge import Judgements
+from autograder.pipeline import grade
+from autograder.run import capture, collect, start_runs
+from conftest import ADVERSARIAL
+
+
+@lru_cache(maxsize=None)
+def questions(name: str) -> dict:
+    report = grade(ADVERSARIAL / name, load_assignment()).to_json()
+    return {q["id"]: q for q in report["questions"]}
+
+
+def test_a_huge_exponent_is_refused_before_any_arithmetic():
+    q1 = questions("judge_huge_exponent.py")["Q1"]
+    assert q1["verdict"] == "needs-review" and q1["score"] == 0
+    assert "raises to a power larger than 1000" in q1["feedback"]
+
+
+def test_an_answer_too_large_to_judge_goes_to_a_person():
+    q1 = questions("judge_many_nodes.py")["Q1"]
+    assert q1["verdict"] == "needs-review"
+    assert "more than 20,000 terms" in q1["feedback"]
+
+
+def test_zeros_in_disguise_are_proved_or_sent_to_a_person_within_the_budget(assignment,
+                                                                             expected):
+    assert questions("judge_zero_in_disguise.py")["Q3"]["verdict"] in ("correct",
+                                                                      "needs-review")
+    # the same answer with a budget too small to prove it: a person decides, with the reason
+    from autograder.bind import bind
+    from autograder.score import judge_all
+
+    submission = collect(ADVERSARIAL / "judge_zero_in_disguise.py")
+    try:
+        with ThreadPoolExecutor(1) as pool:
+            futures = start_runs(submission, assignment.limits, pool, 1, set(), None)
+            captured = capture(submission, futures)
+    finally:
+        submission.close()
+    table = Judgements(assignment, expected, budget_s=0.05)
+    verdict = judge_all(bind(captured, assignment, table), assignment, table)[("Q3", "answer")]
+    assert verdict.status == "needs-review"
+    assert "longer than the 0.05 s this question may take" in verdict.notes[0]
+
+
+def test_many_unnamed_variants_of_the_answer_earn_nothing_and_go_to_a_person():
+    q = questions("shotgun_guesses.py")
+    assert q["Q1"]["verdict"] == "needs-review" and q["Q1"]["score"] == 0
+    assert "unnamed values that are this answer or variants of it" in q["Q1"]["feedback"]
+    assert all(q[i]["score"] == 0 for i in q)
+
+
+def test_the_unknown_is_never_its_own_answer():
+    q = questions("unknown_as_its_own_answer.py")
+    assert q["Q4"]["verdict"] == "correct"  # r is the fingertip radius here...
+    assert q["Q4r"]["verdict"] == "incorrect"  # ...so r_crit = r cannot be read as w
+    assert "r_crit is r itself, the unknown to solve for" in q["Q4r"]["feedback"]
+
+
+def test_an_inner_deadline_handles_its_own_expiry_and_hands_the_rest_back():
+    outer, inner = Deadline(5.0), Deadline(0.05)
+    with outer:
+        try:
+            with inner:
+                while True:
+                    pass
+        except OverBudget as error:
+            assert inner.expired(error) and not outer.expired(error)
+        assert 0 < signal.getitimer(signal.ITIMER_REAL)[0] <= 5.0
+
+
+def test_an_outer_deadline_is_not_swallowed_by_an_inner_one():
+    outer, inner = Deadline(0.05), Deadline(5.0)
+    with pytest.raises(OverBudget) as raised:
+        with outer:
+            try:
+                with inner:
+                    while True:
+                        pass
+            except OverBudget as error:
+                if not inner.expired(error):
+                    raise
+    assert outer.expired(raised.value)
+    started = time.monotonic()
+    time.sleep(0.1)  # nothing is left armed afterwards
+    assert time.monotonic() - started >= 0.1
