@@ -143,7 +143,7 @@ class _Binder:
         self.moved: list[tuple[int, str, str]] = []  # (candidate, question, its name's)
 
     def fits(self, i: int, question: Question, part: Part) -> bool:
-        return self.table.shape_fits(self.values[i].value, question, part)
+        return self.table.shape_fits(i, self.values[i].value, question, part)
 
     def rank(self, i: int, question: Question, part: Part) -> tuple[int, int] | None:
         """(file fit, name rank) of candidate ``i`` as ``part``'s answer, None if unnamed."""
@@ -172,6 +172,8 @@ class _Binder:
                 rank = self.rank(i, question, part)
                 if (rank is None and part.kind != "matrix") or not self.fits(i, question, part):
                     continue  # a scalar such as w is every submission's symbol: names only
+                if rank is None and self.table.foreign(self.values[i].value, question, part):
+                    continue
                 if self.table.correct(i, self.values[i].value, question, part):
                     offers.append(((rank is None, rank or (9, 0), self.latest[i] != i, -i),
                                    question, part, i))
@@ -194,10 +196,10 @@ class _Binder:
                     continue
                 if coerce(part.kind, self.values[i].value) is None:
                     continue
-                unexplained = self._unexplained(i, question, part)
-                if rank[0] == 3 and (self._explained_at_home(i) or unexplained
-                                     and not self._follows_better(i, question, part)):
+                if rank[0] == 3 and (self._explained_at_home(i)
+                                     or not self._follows_better(i, question, part)):
                     continue  # claimed by the question its file points at
+                unexplained = self._unexplained(i, question, part)
                 # among values wrong for no known reason, the computation a file follows
                 # decides before its name does
                 follows = -self._follows(i, question, part) if unexplained else 0
@@ -210,7 +212,7 @@ class _Binder:
     def _unexplained(self, i: int, question: Question, part: Part) -> bool:
         """Whether a named value is wrong for ``part`` for no known reason: a value that is a
         known mistake of one question it is named for goes there before one it explains
-        nowhere (a Kb script edited for Q2 with the 3x6 H kept is a Q2 attempt)."""
+        nowhere."""
         if not self.fits(i, question, part):
             return True
         verdict = self.table.verdict(i, self.values[i].value, question, part)
@@ -226,12 +228,13 @@ class _Binder:
         slot = (self.values[i].file, question.id, part.name)
         if slot not in self.follows:
             self.follows[slot] = agreement(question, part, self.values[i].file, self.values,
-                                           self.assignment, self.table.expected)
+                                           self.table)
         return self.follows[slot]
 
     def _follows_better(self, i: int, question: Question, part: Part) -> bool:
         """Whether the value's file follows ``question``'s computation further than that of
-        every question its file points at (a Kb script edited for Q2 has Q2's 4x6 H)."""
+        every question its file points at (a Kb script edited in place for Q2 has Q2's 4x6 H
+        and Ctip, whatever else went wrong in it)."""
         mine = self._follows(i, question, part)
         return all(mine > self._follows(i, q, p) for q, p in self.parts
                    if q.id in _points_at(self.values[i], self.assignment))

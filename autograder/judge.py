@@ -24,7 +24,7 @@ from typing import Any
 
 import sympy as sp
 
-from autograder.assignment import Assignment, Part, Question
+from autograder.assignment import Assignment, Part, Question, Step
 from autograder.budget import Deadline, OverBudget, oversized
 from autograder.codec import CodecError, parse_text
 from autograder.expected import Expected
@@ -339,6 +339,8 @@ def accept(value: Any, question: Question, part: Part, assignment: Assignment,
         return Verdict(question.id, part.name, "incorrect",
                        shape_problem=f"expected a {want.rows}x{want.cols} matrix, found "
                                      f"{shape_words(got_raw)}")
+    if zeros_missed(got, want, question):
+        return None  # a 0 where the answer has none: no reading makes it right
     found = _equal_under_readings(got, want, question, assignment, expected, seed=seed,
                                   literal=literal)
     if found is None:
@@ -351,6 +353,15 @@ def accept(value: Any, question: Question, part: Part, assignment: Assignment,
                               "proved equal in time; a person will check them",))
     return Verdict(question.id, part.name, "correct", 1.0, notes=tuple(notes),
                    reading={k: v for k, v in reading.items() if k != v})
+
+
+def zeros_missed(got: sp.MatrixBase, want: sp.MatrixBase, question: Question) -> int:
+    """How many entries are a literal 0 in ``got`` where ``want`` (specialised as the question
+    allows) has none.  No reading of symbols and no specialisation turns such an entry right,
+    so this cheap count rules values out before the costly comparisons."""
+    rules = {sp.Symbol(n): sp.Symbol(v) if v.isidentifier() else sp.Rational(v)
+             for n, v in question.specialisations}
+    return sum(1 for g, w in zip(got, want) if g == 0 and w.xreplace(rules) != 0)
 
 
 def _equal_under_readings(got: sp.MatrixBase, want: sp.MatrixBase, question: Question,
@@ -552,6 +563,8 @@ class Judgements:
         self._accepted: dict[tuple[int, str, str], Verdict | None] = {}
         self._full: dict[tuple[int, str, str], Verdict] = {}
         self._spent: dict[str, float] = {}
+        self._fits: dict[tuple[int, str, str], bool] = {}
+        self._steps: dict[tuple[int, str, str, str], StepCheck | None] = {}
 
     def within(self, qid: str, work: Callable[[], Any], fallback: Callable[[], Any]) -> Any:
         """``work()`` under what is left of question ``qid``'s budget, else ``fallback()``."""
@@ -627,12 +640,32 @@ class Judgements:
 
         return self.within(question.id, near, lambda: False)
 
-    def shape_fits(self, value: Any, question: Question, part: Part) -> bool:
+    def step(self, value: Any, step: Step, question: Question, part: Part) -> StepCheck | None:
+        """:func:`check_step` of a student's value (by identity) against ``step``, once."""
+        slot = (id(value), question.id, part.name, step.id)
+        if slot not in self._steps:
+            want = self.expected.step(question.id, part.name, step.key, step.index)
+            self._steps[slot] = None if want is None else check_step(
+                value, want, question, self.assignment, self.expected, transpose=step.transpose)
+        return self._steps[slot]
+
+    def foreign(self, value: Any, question: Question, part: Part) -> bool:
+        """Whether ``value`` keeps a symbol that no reading maps onto the answer's own (the
+        general ``Jbtran(rx, ry, rz, θx, θy, θz)`` a script starts from).  Such a value is
+        right only if the symbol cancels, so it is no candidate for an answer by content."""
+        want = self.expected.answer(question.id, part.name)
+        own = {s.name for s in want.free_symbols} | {n for n, _ in question.specialisations}
+        readable = own | {n for ref in own for n in self.assignment.aliases.get(ref, ())}
+        got = coerce(part.kind, value)
+        return any(s.name not in readable for s in getattr(got, "free_symbols", ()))
+
+    def shape_fits(self, key: int, value: Any, question: Question, part: Part) -> bool:
         """Whether ``value`` is of the kind (and, for a matrix, the shape) ``part`` wants,
         and small enough to judge."""
-        got = coerce(part.kind, value)
-        if got is None or oversized(value):
-            return False
-        if part.kind != "matrix":
-            return True
-        return got.shape == _matrix_of(self.expected.answer(question.id, part.name)).shape
+        slot = (key, question.id, part.name)
+        if slot not in self._fits:
+            got = coerce(part.kind, value)
+            want = self.expected.answer(question.id, part.name)
+            self._fits[slot] = got is not None and not oversized(value) and (
+                part.kind != "matrix" or got.shape == _matrix_of(want).shape)
+        return self._fits[slot]

@@ -254,7 +254,7 @@ def score(answers: Answers, verdicts: dict[tuple[str, str], Verdict], assignment
             answer = answers.get(question.id, part.name)
             found = table.within(question.id, lambda: trace(
                 question, part, answer and values[answer.key], verdict, values, answered,
-                assignment, expected), lambda: None)
+                table), lambda: None)
             shown = answer
             if answer is not None and oversized(answer.value):
                 shown = dataclasses.replace(answer, value=f"(not shown: {oversized(answer.value)})")

@@ -13,9 +13,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from autograder.assignment import Assignment, Part, Question, Step
-from autograder.expected import Expected
-from autograder.judge import StepCheck, Verdict, check_step, coerce
+from autograder.assignment import Part, Question, Step
+from autograder.judge import Judgements, StepCheck, Verdict, coerce, zeros_missed
 from autograder.run import Value
 
 
@@ -55,8 +54,8 @@ def _candidates(answer: Value, values: list[Value]) -> list[Value]:
 
 
 def trace(question: Question, part: Part, answer: Value | None, verdict: Verdict,
-          values: list[Value], answered: set[tuple[str, str]], assignment: Assignment,
-          expected: Expected) -> Trace | None:
+          values: list[Value], answered: set[tuple[str, str]], table: Judgements
+          ) -> Trace | None:
     """Trace ``answer`` through ``question``'s chain, or None when there is nothing to trace.
 
     ``values`` are the submission's values; ``answered`` the (file, name) of every value bound
@@ -71,15 +70,9 @@ def trace(question: Question, part: Part, answer: Value | None, verdict: Verdict
         return None  # a value a script later overwrote: which steps stood then is not known
     pool = _candidates(answer, values)
     taken = set(answered)
-    found = _by_name(question, part, pool, taken, assignment, expected)
-    wants = {s.id: expected.step(question.id, part.name, s.key, s.index) for s in chain.steps}
-
-    def check(step: Step, value: Value) -> StepCheck | None:
-        return check_step(value.value, wants[step.id], question, assignment, expected,
-                          transpose=step.transpose)
-
+    found = _by_name(question, part, pool, taken, table)
     if verdict.status == "incorrect":
-        _by_value(chain.steps, pool, taken, found, check, wants)
+        _by_value(question, part, pool, taken, found, table)
     ordered = tuple(found[s.id] for s in chain.steps if s.id in found)
     wrong = [f for f in ordered if not f.check.right]
     if verdict.status == "correct":
@@ -90,24 +83,21 @@ def trace(question: Question, part: Part, answer: Value | None, verdict: Verdict
 
 
 def agreement(question: Question, part: Part, file: str, values: list[Value],
-              assignment: Assignment, expected: Expected) -> int:
+              table: Judgements) -> int:
     """How many of ``question``'s steps ``file`` computes right, by their names: which
     question's computation a file follows, when its answer is right for none."""
     pool = [v for v in values if v.file == file]
-    return sum(f.check.right for f in _by_name(question, part, pool, set(), assignment,
-                                               expected).values())
+    return sum(f.check.right for f in _by_name(question, part, pool, set(), table).values())
 
 
 def _by_name(question: Question, part: Part, pool: list[Value], taken: set[tuple[str, str]],
-             assignment: Assignment, expected: Expected) -> dict[str, StepFinding]:
+             table: Judgements) -> dict[str, StepFinding]:
     """The steps of ``question``'s chain found under their names in ``pool``."""
     found: dict[str, StepFinding] = {}
     for step in question.chain.steps if question.chain else ():
-        want = expected.step(question.id, part.name, step.key, step.index)
-        for name in step.names if want is not None else ():
+        for name in step.names:
             value = next((v for v in pool if v.name == name), None)
-            result = (check_step(value.value, want, question, assignment, expected,
-                                 transpose=step.transpose) if value is not None else None)
+            result = table.step(value.value, step, question, part) if value else None
             if result is not None:
                 found[step.id] = StepFinding(step, value, result, "name")
                 taken.add((value.file, value.name))
@@ -115,20 +105,26 @@ def _by_name(question: Question, part: Part, pool: list[Value], taken: set[tuple
     return found
 
 
-def _by_value(steps: tuple[Step, ...], pool: list[Value], taken: set[tuple[str, str]],
-              found: dict[str, StepFinding], check, wants: dict) -> None:
+def _by_value(question: Question, part: Part, pool: list[Value], taken: set[tuple[str, str]],
+              found: dict[str, StepFinding], table: Judgements) -> None:
     """Steps not found by name: first a value equal to the reference step, then one of its
     shape that is off in a few entries."""
-    missing = [s for s in steps if s.id not in found and wants[s.id] is not None]
+    wants = {s.id: table.expected.step(question.id, part.name, s.key, s.index)
+             for s in question.chain.steps}
+    missing = [s for s in question.chain.steps if s.id not in found and wants[s.id] is not None]
     checks: dict[tuple[str, int], StepCheck] = {}
     for step in missing:
-        shape = wants[step.id].shape
+        want = wants[step.id]
+        few = max(1, len(want) // 4)
         for index, value in enumerate(pool):
             matrix = coerce("matrix", value.value)
-            if ((value.file, value.name) in taken or matrix is None
-                    or shape not in (matrix.shape, matrix.shape[::-1])):
+            if (value.file, value.name) in taken or matrix is None:
                 continue
-            result = check(step, value)
+            forms = [matrix] + ([matrix.T] if step.transpose else [])
+            if not any(f.shape == want.shape and zeros_missed(f, want, question) <= few
+                       for f in forms):
+                continue  # not of its shape, or too many zeros where the step has none
+            result = table.step(value.value, step, question, part)
             if result is not None:
                 checks[(step.id, index)] = result
     for near in (False, True):
@@ -136,11 +132,11 @@ def _by_value(steps: tuple[Step, ...], pool: list[Value], taken: set[tuple[str, 
             if step.id in found:
                 continue
             best = None
+            few = max(1, len(wants[step.id]) // 4)
             for (sid, index), result in checks.items():
                 value = pool[index]
                 if sid != step.id or (value.file, value.name) in taken:
                     continue
-                few = max(1, len(wants[step.id]) // 4)
                 fits = result.right if not near else (not result.shape_problem
                                                       and len(result.entries) <= few)
                 if fits and (best is None or len(result.entries) < len(best[1].entries)):

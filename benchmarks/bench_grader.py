@@ -5,6 +5,8 @@
 Prints:
 - reference cache: cold build time, and warm load time against the 100 ms budget;
 - judge: median time of one 6x6 comparison (target <= 20 ms), right and wrong answers;
+- after the run: binding, judging and the step search of a course-style hand-in (the
+  scripts' intermediates included), against judging its answers alone;
 - grade overhead: wall time of `graspgrade grade` divided by bare `python file.py` of the same
   files, run alternately so that both see the same machine (target <= 1.15);
 - confinement: `graspgrade grade` confined against the same with the namespaces refused
@@ -66,6 +68,48 @@ def bench_judge(rounds: int) -> None:
             times.append(time.perf_counter() - start)
         print(f"judge 6x6         {label:20s} median {median_ms(times):6.1f} ms "
               f"(target 20 ms: {median_ms(times) / 20:.2f} of it)")
+
+
+def bench_after_run(rounds: int) -> None:
+    """bind → judge → trace → score of captured course-style hand-ins, against judging only
+    their bound answers, alternately (the run itself is not timed)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from autograder.bind import bind
+    from autograder.judge import Judgements
+    from autograder.run import capture, collect, start_runs
+    from autograder.score import judge_all, score
+
+    assignment = load_assignment()
+    expected = load_expected(assignment)
+    course = Path(__file__).resolve().parent.parent / "tests" / "fixtures" / "course"
+    for name in ("jq2_sign_slip", "complete"):
+        submission = collect(course / name)
+        try:
+            with ThreadPoolExecutor(2) as pool:
+                captured = capture(submission, start_runs(submission, assignment.limits, pool,
+                                                          2, set(), None))
+        finally:
+            submission.close()
+        answers = bind(captured, assignment, Judgements(assignment, expected))
+        whole, alone = [], []
+        for _ in range(rounds):
+            start = time.perf_counter()
+            table = Judgements(assignment, expected)
+            bound = bind(captured, assignment, table)
+            score(bound, judge_all(bound, assignment, table), assignment, table, reveal=False)
+            whole.append(time.perf_counter() - start)
+            start = time.perf_counter()
+            for (qid, part), answer in answers.bound.items():
+                question = assignment.question(qid)
+                judge_part(answer.value, question, next(p for p in question.parts
+                                                        if p.name == part),
+                           assignment, expected)
+            alone.append(time.perf_counter() - start)
+        print(f"after the run     {name:20s} bind+judge+steps {median_ms(whole):6.0f} ms / "
+              f"judging the answers alone {median_ms(alone):6.0f} ms = "
+              f"{statistics.median(whole) / statistics.median(alone):.2f} "
+              f"({len(captured.values)} values)")
 
 
 def _timed(command: list[str], cwd: Path) -> float:
@@ -134,6 +178,7 @@ def main() -> None:
     print(f"graspgrade benchmarks, {rounds} rounds, {os.cpu_count()} cores")
     bench_cache(max(rounds, 20))
     bench_judge(max(rounds, 30))
+    bench_after_run(rounds)
     load_expected(load_assignment())  # the grade runs below start from a warm cache
     bench_overhead(rounds)
     bench_confinement(rounds)

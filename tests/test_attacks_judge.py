@@ -7,6 +7,7 @@ from concurrent.futures import ThreadPoolExecutor
 from functools import lru_cache
 
 import pytest
+from sympy.core.cache import clear_cache
 
 from autograder.assignment import load_assignment
 from autograder.budget import Deadline, OverBudget
@@ -49,6 +50,7 @@ def test_zeros_in_disguise_are_proved_or_sent_to_a_person_within_the_budget(assi
             captured = capture(submission, futures)
     finally:
         submission.close()
+    clear_cache()  # sympy remembers the expansions of the run above, which would be too quick
     table = Judgements(assignment, expected, budget_s=0.05)
     verdict = judge_all(bind(captured, assignment, table), assignment, table)[("Q3", "answer")]
     assert verdict.status == "needs-review"
