@@ -11,6 +11,7 @@ from pathlib import Path
 import click
 
 from autograder import __version__
+from autograder.safetext import printable
 
 ASSIGNMENT_OPTION = click.option(
     "--assignment", "assignment_path", type=click.Path(exists=True, dir_okay=False,
@@ -47,8 +48,9 @@ def friendly(command):
             if os.environ.get("GRASPGRADE_DEBUG"):
                 raise
             raise click.ClickException(
-                f"internal error ({type(exc).__name__}: {exc}); this is a bug in graspgrade, "
-                "not in the submission. Rerun with GRASPGRADE_DEBUG=1 for details.") from None
+                f"internal error ({type(exc).__name__}: {printable(str(exc))}); this is a bug in "
+                "graspgrade, not in the submission. Rerun with GRASPGRADE_DEBUG=1 for details."
+            ) from None
 
     return wrapper
 
@@ -112,12 +114,13 @@ def grade(path: Path, fmt: str, out: Path | None, reveal: bool | None, executed:
         click.echo(render_report(report, fmt, color=fmt == "text" and _colour()), nl=False)
     else:
         write_atomically(out, render_report(report, fmt))
-        click.echo(f"{report.submission}: {report.score:g} / {report.max_score:g} -> {out}")
+        click.echo(f"{printable(report.submission)}: {report.score:g} / {report.max_score:g}"
+                   f" -> {out}")
     for run in report.runs if executed else ():
         if run.executed is not None:
             target = executed / report.submission / run.file
             write_atomically(target, run.executed)
-            click.echo(f"executed notebook -> {target}", err=True)
+            click.echo(f"executed notebook -> {printable(str(target))}", err=True)
     _note_unconfined(tuple(dict.fromkeys(g for run in report.runs for g in run.unconfined)))
 
 

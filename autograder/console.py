@@ -1,4 +1,7 @@
-"""How a batch shows its progress: a rich bar on a terminal, plain lines anywhere else."""
+"""How a batch shows its progress: a rich bar on a terminal, plain lines anywhere else.
+
+Submission names and errors are students' text: they are made printable, and given to rich
+as text, never as markup."""
 
 from __future__ import annotations
 
@@ -7,6 +10,7 @@ from contextlib import contextmanager
 from collections.abc import Callable, Iterator
 
 from autograder.batch import Progress, Row
+from autograder.safetext import printable
 
 
 @contextmanager
@@ -20,13 +24,14 @@ def batch_progress(interactive: bool | None = None) -> Iterator[Callable[[Progre
                 print(f"{progress.total} submissions, {progress.skipped} unchanged since the "
                       "last run", file=sys.stderr, flush=True)
             else:
-                print(f"[{progress.done}/{progress.total}] {row.submission}: {row.total:g}/"
-                      f"{row.max:g} ({row.status})", file=sys.stderr, flush=True)
+                print(f"[{progress.done}/{progress.total}] {printable(row.submission)}: "
+                      f"{row.total:g}/{row.max:g} ({row.status})", file=sys.stderr, flush=True)
         yield plain
         return
 
     from rich.progress import (BarColumn, MofNCompleteColumn, Progress as Bar, TextColumn,
                                TimeElapsedColumn, TimeRemainingColumn)
+    from rich.text import Text
 
     with Bar(TextColumn("grading"), BarColumn(), MofNCompleteColumn(),
              TextColumn("[red]{task.fields[failed]} failed"), TimeElapsedColumn(),
@@ -37,5 +42,6 @@ def batch_progress(interactive: bool | None = None) -> Iterator[Callable[[Progre
             bar.update(task, total=progress.total, completed=progress.done,
                        failed=progress.failed)
             if row is not None and row.status == "error":
-                bar.console.print(f"[red]{row.submission}[/]: {'; '.join(row.errors)}")
+                bar.console.print(Text.assemble((printable(row.submission), "red"),
+                                                f": {printable('; '.join(row.errors))}"))
         yield live

@@ -25,12 +25,16 @@ from autograder import __version__
 from autograder.assignment import Assignment
 from autograder.render import render
 from autograder.run import GRADER_PACKAGES
+from autograder.safetext import printable_data
 from autograder.storage import write_atomically
 
 
 
 def results_json(report) -> dict:
-    """A graded report in Gradescope's results.json format."""
+    """A graded report in Gradescope's results.json format.
+
+    Every text is ``output_format: text``, which Gradescope shows as plain text (no HTML,
+    Markdown or ANSI is interpreted), and is made printable like every other output."""
     tests = []
     for number, q in enumerate(report.questions, start=1):
         tests.append({
@@ -44,14 +48,14 @@ def results_json(report) -> dict:
             "visibility": "visible",
         })
     errors = "\n".join(f"{e.file}: {e.kind}: {e.message.splitlines()[-1]}" for e in report.errors)
-    return {
+    return printable_data({
         "score": report.score,
         "output": errors or "All your files ran without errors.",
         "output_format": "text",
         "visibility": "visible",
         "stdout_visibility": "hidden",
         "tests": tests,
-    }
+    })
 
 
 def failure_json(message: str, assignment: Assignment | None) -> dict:
@@ -59,10 +63,11 @@ def failure_json(message: str, assignment: Assignment | None) -> dict:
     tests = [{"name": f"{q.id}: {q.title}", "score": 0.0, "max_score": q.points,
               "status": "failed", "output": "not graded", "visibility": "visible"}
              for q in (assignment.questions if assignment else ())]
-    return {"score": 0.0, "output": "The autograder could not grade this submission: "
-                                    f"{message}. Your course staff has been told.",
-            "output_format": "text", "visibility": "visible", "stdout_visibility": "hidden",
-            "tests": tests}
+    return printable_data({
+        "score": 0.0, "output": "The autograder could not grade this submission: "
+                                f"{message}. Your course staff has been told.",
+        "output_format": "text", "visibility": "visible", "stdout_visibility": "hidden",
+        "tests": tests})
 
 
 def grade_in_gradescope(root: Path, assignment_path: Path | None = None) -> dict:

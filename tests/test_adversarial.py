@@ -100,6 +100,12 @@ ATTACKS = [
     Attack("symlink_escape", "unreadable", "symbolic links are not followed", "Q1"),
     Attack("Kb answers – Übung (1).py", None, "", "Q1"),
     Attack("daemon_from_a_cell.ipynb", None, "", "Q4r"),
+    # text that is hostile where it is shown (tests/test_attacks_reports.py renders it)
+    Attack("symbol_named_img_onerror.py", None, "Not the expected answer: 2 entries differ",
+           "Q4r"),
+    Attack("terminal_escapes_fake_score.py", "exception", "Score: \x1b[32;1m100 / 100", "Q4r"),
+    Attack("markdown_breakout.py", "exception", "<script>alert('md-fence')</script>", "Q4r"),
+    Attack("<img src=x onerror=alert('name')> | pipe.py", None, "", "Q1"),
 ]
 
 

@@ -54,7 +54,7 @@ def test_reports_render_in_every_format(tmp_path):
     assert "<math" in html and "one-finger" in html
     assert not re.search(r"(src|href)=\"(https?:)?//", html)  # nothing loaded from a network
     md = (tmp_path / "r.md").read_text(encoding="utf-8")
-    assert "| Q1 — " in md and "$$" in md
+    assert "| Q1 — " in md and "```math" in md
 
 
 def test_a_failing_submission_still_exits_zero():

@@ -1,0 +1,245 @@
+"""Issue 11: student text that is hostile where it is shown, through real hostile hand-ins.
+
+Each attack is a submission in tests/adversarial/ (its symbol names, exception messages or
+its file name are the attack), graded by the real grader and rendered as every report, the
+batch's summary, gradebook and progress lines, and Gradescope's results.json.  Submission
+ids that two entries of a batch share are in tests/test_batch.py.
+"""
+
+import json
+import re
+import shutil
+import subprocess
+import xml.etree.ElementTree as ElementTree
+from functools import lru_cache
+from html.parser import HTMLParser
+
+import pytest
+from markdown_it import MarkdownIt
+
+from autograder.assignment import load_assignment
+from autograder.batch import Batch, Progress, Row
+from autograder.console import batch_progress
+from autograder.gradescope import results_json
+from autograder.pipeline import grade
+from autograder.render import STYLES, render_report
+from autograder.safetext import UNSAFE, printable
+from conftest import ADVERSARIAL
+
+ASSIGNMENT = load_assignment()
+XSS = "symbol_named_img_onerror.py"
+TERMINAL = "terminal_escapes_fake_score.py"
+MARKDOWN = "markdown_breakout.py"
+MARKUP_NAME = "<img src=x onerror=alert('name')> | pipe.py"
+
+HTML_TAGS = {"html", "head", "meta", "title", "style", "body", "h1", "h2", "p", "strong",
+             "span", "b", "i", "a", "code", "pre", "ul", "li", "div", "section", "table",
+             "tr", "th", "td", "svg", "rect", "text", "line"}
+MATHML_TAGS = {"math", "mrow", "mi", "mn", "mo", "mtext", "mspace", "mfrac", "msqrt",
+               "mroot", "msup", "msub", "msubsup", "mover", "munder", "mtable", "mtr", "mtd",
+               "mfenced", "mstyle"}
+ATTRIBUTES = {"lang", "charset", "name", "content", "http-equiv", "href", "class", "id",
+              "style", "xmlns", "display", "mathvariant", "open", "close", "separators",
+              "width", "height", "role", "aria-label", "x", "y", "x1", "y1", "x2", "y2",
+              "fill", "stroke", "text-anchor"}
+GRADER_SGR = re.compile(r"\x1b\[(?:%s)m" % "|".join({*STYLES.values(), "0"}))
+"""The colour codes the text report itself writes; any other control is the student's."""
+
+
+@lru_cache(maxsize=None)
+def graded(name: str):
+    return grade(ADVERSARIAL / name, ASSIGNMENT, reveal=True)
+
+
+class Page(HTMLParser):
+    """Every element and attribute of an HTML page, and its text."""
+
+    def __init__(self, text: str) -> None:
+        super().__init__(convert_charrefs=True)
+        self.tags: list[str] = []
+        self.attributes: list[tuple[str, str | None]] = []
+        self.text: list[str] = []
+        self.feed(text)
+        self.close()
+
+    def handle_starttag(self, tag, attrs):
+        self.tags.append(tag)
+        self.attributes += attrs
+
+    handle_startendtag = handle_starttag
+
+    def handle_data(self, data):
+        self.text.append(data)
+
+
+def assert_no_markup_from_students(page_text: str) -> Page:
+    page = Page(page_text)
+    assert set(page.tags) <= HTML_TAGS | MATHML_TAGS, set(page.tags) - HTML_TAGS - MATHML_TAGS
+    names = {name for name, _ in page.attributes}
+    assert names <= ATTRIBUTES, names - ATTRIBUTES
+    assert not [name for name in names if name.startswith("on")]
+    for name, value in page.attributes:
+        if name == "href":
+            assert value.startswith(("#", "reports/")) and ":" not in value, value
+    for math in re.findall(r"<math\b.*?</math>", page_text, re.S):
+        ElementTree.fromstring(math)  # well-formed: no stray tag closed or opened
+    return page
+
+
+# ----------------------------------------------------------------------------- 10: HTML
+
+def test_a_symbol_name_is_text_in_the_html_report_not_markup():
+    html = render_report(graded(XSS), "html")
+    page = assert_no_markup_from_students(html)
+    text = "".join(page.text)
+    assert "<img src=x onerror=\"document.title='pwned-img'\">" in text  # shown, as text
+    assert "</mi></math><script>document.title='pwned-script'</script>" in text
+    assert "Content-Security-Policy" in html and "default-src 'none'" in html
+
+
+def test_mathml_keeps_sympys_own_symbols_and_a_name_written_with_entities():
+    import sympy as sp
+    from autograder.render import environment
+
+    mathml = environment().filters["mathml"]
+    out = str(mathml(sp.Symbol("&lt;") * sp.I * sp.pi + sp.Symbol("x_1\x1b")))
+    tree = ElementTree.fromstring(out)
+    texts = [t.text for t in tree.iter()]
+    assert "&lt;" in texts  # what the student wrote, not "<"
+    assert "\N{DOUBLE-STRUCK ITALIC SMALL I}" in texts and "\N{GREEK SMALL LETTER PI}" in texts
+    assert "1\\x1b" in texts and "\x1b" not in out  # x_1: a subscript, made printable
+
+
+# ----------------------------------------------------------------------------- 11: Markdown
+
+MD = MarkdownIt("commonmark", {"html": True}).enable("table")
+"""A renderer that passes raw HTML through, as many Markdown viewers do."""
+
+
+def rendered_markdown(text: str) -> Page:
+    html = MD.render(text)
+    page = assert_no_markup_from_students(html.replace("<thead>", "").replace("</thead>", "")
+                                          .replace("<tbody>", "").replace("</tbody>", ""))
+    for table in re.findall(r"<table>.*?</table>", html, re.S):
+        widths = {len(re.findall(r"<t[hd]\b", row)) for row in re.findall(r"<tr>.*?</tr>",
+                                                                            table, re.S)}
+        assert len(widths) == 1, table  # no cell split by a pipe, none swallowed
+    return page
+
+
+def test_a_message_cannot_close_its_fence_in_the_markdown_report():
+    text = render_report(graded(MARKDOWN), "md")
+    page = rendered_markdown(text)
+    assert "script" not in page.tags and "a" not in page.tags
+    fenced = re.findall(r"<pre><code>(.*?)</code></pre>", MD.render(text), re.S)
+    assert any("&lt;script&gt;alert('md-fence')&lt;/script&gt;" in block and
+               "javascript:alert('md-link')" in block for block in fenced)
+
+
+def test_a_symbol_name_cannot_leave_its_math_or_table_cell_in_markdown():
+    text = render_report(graded(MARKDOWN), "md")
+    rendered_markdown(text)
+    assert "<script>alert('md-cell')" not in MD.render(text)
+    assert "&lt;script&gt;alert('md-cell')" in MD.render(text)
+
+
+def test_a_file_name_is_text_in_the_markdown_report():
+    page = rendered_markdown(render_report(graded(MARKUP_NAME), "md"))
+    assert "img" not in page.tags
+    assert "<img src=x onerror=alert('name')> | pipe" in "".join(page.text)
+
+
+# ----------------------------------------------------------------------------- 11: terminal
+
+def test_the_terminal_report_keeps_its_colours_and_no_control_of_the_students():
+    text = render_report(graded(TERMINAL), "text", color=True)
+    assert GRADER_SGR.search(text)  # the report's own colours are still there
+    assert not UNSAFE.search(GRADER_SGR.sub("", text)), repr(UNSAFE.findall(GRADER_SGR.sub("", text)))
+    assert "\\x1b[2J\\x1b[H" in text and "\\u202e" in text and "got \\x0d\\x9b2J" in text
+    assert [line for line in text.splitlines() if line.startswith("Score:")] == \
+        ["Score: \x1b[1m10 / 100\x1b[0m"]
+
+
+def no_unsafe_strings(value) -> bool:
+    if isinstance(value, str):
+        return not UNSAFE.search(value)
+    if isinstance(value, dict):
+        return all(map(no_unsafe_strings, [*value, *value.values()]))
+    if isinstance(value, list):
+        return all(map(no_unsafe_strings, value))
+    return True
+
+
+def test_the_json_report_and_results_json_carry_the_same_text_printable():
+    report = graded(TERMINAL)
+    text = render_report(report, "json")
+    assert not UNSAFE.search(text) and no_unsafe_strings(json.loads(text))
+    results = results_json(report)
+    assert no_unsafe_strings(results) and results["output_format"] == "text"
+    assert "\\x1b[32;1m100 / 100" in results["output"]
+    assert json.loads(text)["questions"][0]["feedback"] == results["tests"][0]["output"]
+
+
+def test_the_progress_lines_show_names_as_text(capsys):
+    row = Row("evil[/]\x1b[2J\u202e", "x", 0.0, 100.0, "error", errors=["a.py: [bold]\x1b[8m"])
+    for interactive in (False, True):
+        with batch_progress(interactive=interactive) as show:
+            show(Progress(1), None)
+            show(Progress(1, done=1, failed=1), row)
+    out = capsys.readouterr()
+    shown = out.out + out.err
+    assert "\x1b[2J" not in shown and "\u202e" not in shown
+    assert "evil[/]\\x1b[2J\\u202e" in shown and "[bold]\\x1b[8m" in shown
+
+
+# ----------------------------------------------------------------------------- a whole batch
+
+@pytest.fixture(scope="module")
+def hostile_batch(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("class")
+    out = tmp_path_factory.mktemp("out")
+    for name in (XSS, TERMINAL, MARKDOWN, MARKUP_NAME):
+        shutil.copy(ADVERSARIAL / name, folder / name)
+    Batch(folder, out, ASSIGNMENT, jobs=2).run()
+    return out
+
+
+def test_the_batch_summary_and_reports_make_no_markup(hostile_batch):
+    html = (hostile_batch / "summary.html").read_text(encoding="utf-8")
+    page = assert_no_markup_from_students(html)
+    assert "<img src=x onerror=alert('name')> | pipe" in "".join(page.text)
+    assert "reports/%3Cimg%20src%3Dx%20onerror%3Dalert%28%27name%27%29%3E%20%7C%20pipe.html" \
+        in html
+    assert "Content-Security-Policy" in html
+    for report in (hostile_batch / "reports").glob("*.html"):
+        assert_no_markup_from_students(report.read_text(encoding="utf-8"))
+    for markdown in [hostile_batch / "summary.md", *(hostile_batch / "reports").glob("*.md")]:
+        page = rendered_markdown(markdown.read_text(encoding="utf-8"))
+        assert not {"img", "script", "a"} & set(page.tags), markdown
+
+
+def test_printable_is_idempotent_and_keeps_tabs_newlines_and_letters():
+    text = "Übung\tα\n\x1b[2J\x9b\u202e\u2066\r\n\x00\x7f"
+    once = printable(text)
+    assert once == "Übung\tα\n\\x1b[2J\\x9b\\u202e\\u2066\n\\x00\\x7f"
+    assert printable(once) == once
+
+
+# ----------------------------------------------------------------------------- a browser
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+@pytest.mark.skipif(not CHROMIUM, reason="no headless Chromium on this machine")
+def test_chromium_runs_no_student_script_in_the_report(tmp_path):
+    """The payloads set document.title when they run; Chromium's DOM after load says."""
+    page = tmp_path / "report.html"
+    page.write_text(render_report(graded(XSS), "html"), encoding="utf-8")
+    result = subprocess.run(
+        [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu",
+         "--disable-background-networking", f"--user-data-dir={tmp_path / 'profile'}",
+         "--virtual-time-budget=2000", "--dump-dom", page.as_uri()],
+        capture_output=True, text=True, timeout=120)
+    assert "<title>" in result.stdout, result.stderr[-2000:]
+    assert "pwned" not in re.search(r"<title>(.*?)</title>", result.stdout, re.S).group(1)
+    assert "<img src" not in result.stdout and "<script>document" not in result.stdout
