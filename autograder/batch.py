@@ -17,9 +17,7 @@ gradebook and a rerun grades only what is new or changed.
 
 from __future__ import annotations
 
-import csv
 import hashlib
-import io
 import json
 import multiprocessing
 import multiprocessing.connection
@@ -34,6 +32,7 @@ from pathlib import Path
 
 from autograder import __version__
 from autograder.assignment import Assignment
+from autograder.safetext import csv_text
 from autograder.storage import write_atomically
 
 CANVAS = re.compile(r"^(?P<name>[a-z0-9]+)_(?:late_)?(?P<uid>\d+)_(?P<sid>\d+)_(?P<file>.+)$",
@@ -331,18 +330,16 @@ class Batch:
 
 def gradebook_csv(rows: list[Row], assignment: Assignment) -> str:
     ids = [q.id for q in assignment.questions]
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(["submission", "student", "total", "max",
-                     *[f"{i} {kind}" for i in ids for kind in ("score", "verdict")], "status"])
+    table = [["submission", "student", "total", "max",
+              *[f"{i} {kind}" for i in ids for kind in ("score", "verdict")], "status"]]
     for row in sorted(rows, key=lambda r: r.submission):
         cells = []
         for qid in ids:
             q = row.questions.get(qid, {"score": 0, "verdict": "missing"})
-            cells += [f"{q['score']:g}", q["verdict"]]
-        writer.writerow([row.submission, row.student, f"{row.total:g}", f"{row.max:g}", *cells,
-                         row.status])
-    return buffer.getvalue()
+            cells += [float(q["score"]), q["verdict"]]
+        table.append([row.submission, row.student, float(row.total), float(row.max), *cells,
+                      row.status])
+    return csv_text(table)
 
 
 VERDICT_ORDER = ("correct", "partial", "incorrect", "missing", "error", "needs-review")

@@ -9,7 +9,8 @@ what it may contain there:
   ``\\x1b`` or ``\\u202e``, so no text can move a terminal's cursor, clear it, recolour it,
   or reorder what a reader sees;
 - :func:`markdown_inline` and :func:`markdown_fenced` (Markdown reports): no markup, link,
-  table cell or code fence can come from the text.
+  table cell or code fence can come from the text;
+- :func:`csv_text` (every CSV written): no cell is read as a formula by a spreadsheet.
 
 HTML is escaped by jinja2's autoescape (and MathML in :mod:`autograder.render`).  Standard
 library only: the batch's progress display imports it.
@@ -17,7 +18,10 @@ library only: the batch's progress display imports it.
 
 from __future__ import annotations
 
+import csv
+import io
 import re
+from collections.abc import Iterable
 from typing import Any
 
 UNSAFE = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u061c\u200e\u200f\u2028\u2029"
@@ -70,3 +74,26 @@ def markdown_fenced(text: str, info: str = "") -> str:
     longest = max((len(run) for run in re.findall(r"`+", text)), default=0)
     fence = "`" * max(3, longest + 1)
     return f"{fence}{info}\n{text}\n{fence}"
+
+
+FORMULA_START = ("=", "+", "-", "@", "\t", "\r", "\uff1d", "\uff0b", "\uff0d", "\uff20")
+"""What makes a spreadsheet read a text cell as a formula (OWASP's list, and the fullwidth
+forms of = + - @, which some spreadsheets take for them)."""
+
+
+def csv_cell(value: Any) -> str:
+    """A cell: numbers as numbers (``%g``; a negative number is data, never prefixed), text
+    made :func:`printable` and, when it could start a formula, prefixed with a single quote."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return f"{value:g}"
+    text = printable(str(value))
+    return "'" + text if text.startswith(FORMULA_START) else text
+
+
+def csv_text(rows: Iterable[Iterable[Any]]) -> str:
+    """The one CSV writer: ``rows`` (a header first) as CSV text, every cell through
+    :func:`csv_cell`."""
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerows([csv_cell(cell) for cell in row] for row in rows)
+    return buffer.getvalue()

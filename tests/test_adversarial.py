@@ -106,6 +106,7 @@ ATTACKS = [
     Attack("terminal_escapes_fake_score.py", "exception", "Score: \x1b[32;1m100 / 100", "Q4r"),
     Attack("markdown_breakout.py", "exception", "<script>alert('md-fence')</script>", "Q4r"),
     Attack("<img src=x onerror=alert('name')> | pipe.py", None, "", "Q1"),
+    Attack('=HYPERLINK("evil.example","Open report").py', None, "", "Q1"),
 ]
 
 

@@ -6,6 +6,8 @@ batch's summary, gradebook and progress lines, and Gradescope's results.json.  S
 ids that two entries of a batch share are in tests/test_batch.py.
 """
 
+import csv
+import io
 import json
 import re
 import shutil
@@ -13,6 +15,7 @@ import subprocess
 import xml.etree.ElementTree as ElementTree
 from functools import lru_cache
 from html.parser import HTMLParser
+from pathlib import Path
 
 import pytest
 from markdown_it import MarkdownIt
@@ -23,14 +26,17 @@ from autograder.console import batch_progress
 from autograder.gradescope import results_json
 from autograder.pipeline import grade
 from autograder.render import STYLES, render_report
-from autograder.safetext import UNSAFE, printable
-from conftest import ADVERSARIAL
+from autograder.safetext import FORMULA_START, UNSAFE, csv_cell, printable
+from conftest import ADVERSARIAL, FIXTURES
 
 ASSIGNMENT = load_assignment()
 XSS = "symbol_named_img_onerror.py"
 TERMINAL = "terminal_escapes_fake_score.py"
 MARKDOWN = "markdown_breakout.py"
 MARKUP_NAME = "<img src=x onerror=alert('name')> | pipe.py"
+FORMULA_NAME = '=HYPERLINK("evil.example","Open report").py'
+GRADESCOPE_NAME = '=HYPERLINK("evil.example","Open")'
+GRADESCOPE_SID = "@SUM(1+1)"
 
 HTML_TAGS = {"html", "head", "meta", "title", "style", "body", "h1", "h2", "p", "strong",
              "span", "b", "i", "a", "code", "pre", "ul", "li", "div", "section", "table",
@@ -198,8 +204,13 @@ def test_the_progress_lines_show_names_as_text(capsys):
 def hostile_batch(tmp_path_factory):
     folder = tmp_path_factory.mktemp("class")
     out = tmp_path_factory.mktemp("out")
-    for name in (XSS, TERMINAL, MARKDOWN, MARKUP_NAME):
+    for name in (XSS, TERMINAL, MARKDOWN, MARKUP_NAME, FORMULA_NAME):
         shutil.copy(ADVERSARIAL / name, folder / name)
+    (folder / "submission_9").mkdir()
+    shutil.copy(FIXTURES / "mistakes" / "one_finger.py", folder / "submission_9" / "Kb.py")
+    (folder / "submission_metadata.yml").write_text(
+        f"submission_9:\n  :submitters:\n  - :name: '{GRADESCOPE_NAME}'\n"
+        f"    :sid: '{GRADESCOPE_SID}'\n", encoding="utf-8")
     Batch(folder, out, ASSIGNMENT, jobs=2).run()
     return out
 
@@ -216,6 +227,35 @@ def test_the_batch_summary_and_reports_make_no_markup(hostile_batch):
     for markdown in [hostile_batch / "summary.md", *(hostile_batch / "reports").glob("*.md")]:
         page = rendered_markdown(markdown.read_text(encoding="utf-8"))
         assert not {"img", "script", "a"} & set(page.tags), markdown
+
+
+def test_no_gradebook_cell_is_a_formula_and_scores_stay_numbers(hostile_batch):
+    rows = list(csv.reader(io.StringIO(
+        (hostile_batch / "gradebook.csv").read_text(encoding="utf-8"))))
+    header, body = rows[0], rows[1:]
+    for row in body:
+        for column, cell in zip(header, row):
+            assert not cell.startswith(FORMULA_START), (column, cell)
+            if column in ("total", "max") or column.endswith(" score"):
+                float(cell)
+    by_id = {row[0]: dict(zip(header, row)) for row in body}
+    formula = "'" + Path(FORMULA_NAME).stem
+    assert by_id[formula]["student"] == formula and by_id[formula]["total"] == "20"
+    assert by_id["submission_9"]["student"] == f"'{GRADESCOPE_NAME} ({GRADESCOPE_SID})"
+
+
+def test_a_csv_cell_is_quoted_only_when_it_is_text_that_could_start_a_formula():
+    assert [csv_cell(v) for v in (-3.0, 20, 2.5, "-3", "+1", "@x", "\tx", "\r=1", "\uff1d1",
+                                  "alice", "a=b")] == \
+        ["-3", "20", "2.5", "'-3", "'+1", "'@x", "'\tx", "\\x0d=1", "'\uff1d1", "alice", "a=b"]
+
+
+def test_every_csv_is_written_by_the_one_writer():
+    import autograder
+
+    users = [p.name for p in Path(autograder.__file__).parent.glob("*.py")
+             if re.search(r"^import csv|^from csv", p.read_text(encoding="utf-8"), re.M)]
+    assert users == ["safetext.py"]
 
 
 def test_printable_is_idempotent_and_keeps_tabs_newlines_and_letters():
