@@ -26,7 +26,8 @@ import shutil
 import signal
 import tempfile
 import time
-from collections.abc import Callable, Iterator
+from collections import Counter
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
@@ -43,11 +44,26 @@ WORKER_GRACE_S = 120.0
 
 @dataclass(frozen=True)
 class Entry:
-    """One submission of a batch: its name, its student, and the paths it is made of."""
+    """One submission of a batch: its name (the submission's id: its state row, reports and
+    gradebook row), its student, the paths it is made of, and the name it would have had
+    if another entry had not had it too."""
 
     name: str
     student: str
     paths: tuple[Path, ...]
+    renamed_from: str = ""
+
+    @property
+    def canvas(self) -> bool:
+        return len(self.paths) > 1 or (self.paths[0].is_file()
+                                       and bool(CANVAS.match(self.paths[0].name)))
+
+    @property
+    def origin(self) -> str:
+        """What the entry is in the batch folder: ``carl.py``, ``carl/``, Canvas files."""
+        if self.canvas:
+            return f"the Canvas files of {self.student}"
+        return self.paths[0].name + ("/" if self.paths[0].is_dir() else "")
 
 
 @dataclass
@@ -106,7 +122,43 @@ def discover(folder: Path) -> list[Entry]:
         elif path.is_dir() or path.suffix.lower() in (".py", ".ipynb", ".zip"):
             entries.append(Entry(path.stem if path.is_file() else path.name, path.stem, (path,)))
     entries += [Entry(key, students[key], tuple(paths)) for key, paths in canvas.items()]
-    return sorted(entries, key=lambda e: e.name)
+    return _unique(entries)
+
+
+def _unique(entries: list[Entry]) -> list[Entry]:
+    """The entries with names that are unique, and the same on every run over the folder.
+
+    A file whose name (without its extension) another entry has too is named by its whole
+    file name instead: ``carl/`` stays ``carl``, ``carl.py`` becomes ``carl.py``.  Should a
+    name still be shared (a folder named like a Canvas student, ``carl.py`` beside
+    ``carl.py.zip``), the later ones in file-name order get ``~2``, ``~3``...
+    """
+    shared = Counter(e.name for e in entries)
+    whole = [replace(e, name=e.paths[0].name, renamed_from=e.name)
+             if shared[e.name] > 1 and not e.canvas and e.paths[0].is_file() else e
+             for e in entries]
+    names = {e.name for e in whole}
+    taken: set[str] = set()
+    unique = []
+    for entry in sorted(whole, key=lambda e: (e.name, [p.name for p in e.paths])):
+        name, n = entry.name, 1
+        while name in taken or (name != entry.name and name in names):
+            n += 1
+            name = f"{entry.name}~{n}"
+        taken.add(name)
+        unique.append(entry if name == entry.name else
+                      replace(entry, name=name, renamed_from=entry.renamed_from or entry.name))
+    return sorted(unique, key=lambda e: e.name)
+
+
+def renames(entries: list[Entry]) -> list[str]:
+    """One sentence per name that several entries have, saying which id each one got."""
+    notes = []
+    for name in sorted({e.renamed_from for e in entries if e.renamed_from}):
+        group = [e for e in entries if name in (e.name, e.renamed_from)]
+        notes.append(f"{len(group)} entries are named {name!r}: "
+                     + ", ".join(f"{e.origin} → {e.name!r}" for e in group))
+    return notes
 
 
 def _read(path: Path) -> str:
@@ -190,6 +242,7 @@ class Progress:
     done: int = 0
     failed: int = 0
     skipped: int = 0
+    renamed: list[str] = field(default_factory=list)  # renames(): shown before grading starts
 
 
 class Batch:
@@ -225,7 +278,7 @@ class Batch:
         load_expected(self.assignment)  # build the cache once, before the workers need it
         key = cache_key(self.assignment)
         entries = discover(self.folder)
-        progress = Progress(len(entries))
+        progress = Progress(len(entries), renamed=renames(entries))
         todo = []
         for entry in entries:
             digest = content_hash(entry, key)
@@ -320,7 +373,7 @@ class Batch:
     def write_outputs(self, entries: list[Entry]) -> None:
         rows = self.rows(entries)
         write_atomically(self.out / "gradebook.csv", gradebook_csv(rows, self.assignment))
-        summary = summarise(rows, self.assignment)
+        summary = summarise(rows, self.assignment, renames(entries))
         from autograder.render import render
 
         for suffix in ("html", "md"):
@@ -345,8 +398,9 @@ def gradebook_csv(rows: list[Row], assignment: Assignment) -> str:
 VERDICT_ORDER = ("correct", "partial", "incorrect", "missing", "error", "needs-review")
 
 
-def summarise(rows: list[Row], assignment: Assignment) -> dict:
-    """The numbers behind the class summary (the template draws them)."""
+def summarise(rows: list[Row], assignment: Assignment, renamed: Iterable[str] = ()) -> dict:
+    """The numbers behind the class summary (the template draws them); ``renamed`` are the
+    :func:`renames` of the batch's entries."""
     maximum = assignment.max_score or 1
     bins = [0] * 10
     for row in rows:
@@ -373,6 +427,7 @@ def summarise(rows: list[Row], assignment: Assignment) -> dict:
         "per_question": per_question, "verdicts": VERDICT_ORDER, "mistakes": common,
         "review": [r for r in rows if r.status == "needs-review"],
         "errors": [r for r in rows if r.status == "error"],
+        "renamed": list(renamed),
         "mean": sum(scores) / len(scores) if scores else 0.0,
         "median": scores[len(scores) // 2] if scores else 0.0,
     }

@@ -21,6 +21,8 @@ def batch_progress(interactive: bool | None = None) -> Iterator[Callable[[Progre
     if not interactive:
         def plain(progress: Progress, row: Row | None) -> None:
             if row is None:
+                for note in progress.renamed:
+                    print(f"note: {printable(note)}", file=sys.stderr)
                 print(f"{progress.total} submissions, {progress.skipped} unchanged since the "
                       "last run", file=sys.stderr, flush=True)
             else:
@@ -41,7 +43,10 @@ def batch_progress(interactive: bool | None = None) -> Iterator[Callable[[Progre
         def live(progress: Progress, row: Row | None) -> None:
             bar.update(task, total=progress.total, completed=progress.done,
                        failed=progress.failed)
-            if row is not None and row.status == "error":
+            if row is None:
+                for note in progress.renamed:
+                    bar.console.print(Text(f"note: {printable(note)}"))
+            elif row.status == "error":
                 bar.console.print(Text.assemble((printable(row.submission), "red"),
                                                 f": {printable('; '.join(row.errors))}"))
         yield live

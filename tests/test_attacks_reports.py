@@ -190,11 +190,11 @@ def test_the_progress_lines_show_names_as_text(capsys):
     row = Row("evil[/]\x1b[2J\u202e", "x", 0.0, 100.0, "error", errors=["a.py: [bold]\x1b[8m"])
     for interactive in (False, True):
         with batch_progress(interactive=interactive) as show:
-            show(Progress(1), None)
+            show(Progress(1, renamed=["2 entries are named '\x1b]0;x\x07'"]), None)
             show(Progress(1, done=1, failed=1), row)
     out = capsys.readouterr()
     shown = out.out + out.err
-    assert "\x1b[2J" not in shown and "\u202e" not in shown
+    assert "\x1b[2J" not in shown and "\u202e" not in shown and "\x1b]0;" not in shown
     assert "evil[/]\\x1b[2J\\u202e" in shown and "[bold]\\x1b[8m" in shown
 
 

@@ -11,8 +11,9 @@ import pytest
 from click.testing import CliRunner
 
 from autograder.assignment import load_assignment
-from autograder.batch import Batch, discover, summarise
+from autograder.batch import Batch, discover, renames, summarise
 from autograder.cli import main
+from autograder.pipeline import grade
 from conftest import ADVERSARIAL, FIXTURES, SAMPLES
 
 
@@ -210,3 +211,42 @@ def test_the_cli_prints_a_summary_line(classroom, short_assignment, tmp_path):
     assert result.exit_code == 0, result.output
     assert "1 submissions: 1 graded now, 0 unchanged, 0 with errors" in result.stdout
     assert "[1/1] dave: 100/100 (graded)" in result.stderr
+
+
+def test_entries_that_share_a_name_each_keep_their_own_row(short_assignment, tmp_path):
+    folder, out = tmp_path / "class", tmp_path / "out"
+    shutil.copytree(SAMPLES / "alice", folder / "carl")
+    shutil.copy(FIXTURES / "mistakes" / "one_finger.py", folder / "carl.py")
+    result = CliRunner().invoke(main, ["batch", str(folder), "--out", str(out),
+                                       "--assignment", str(short_assignment)])
+    assert result.exit_code == 0, result.output
+    rows = {r["submission"]: r for r in gradebook(out)}
+    assert rows["carl"]["total"] == "100"
+    alone = grade(folder / "carl.py", load_assignment(short_assignment))
+    assert float(rows["carl.py"]["total"]) == alone.score
+    assert rows["carl.py"]["Q1 verdict"] == "incorrect" != rows["carl"]["Q1 verdict"]
+    assert (out / "reports" / "carl.json").exists() and (out / "reports" / "carl.py.json").exists()
+    note = "2 entries are named 'carl': carl/ → 'carl', carl.py → 'carl.py'"
+    assert f"note: {note}" in result.stderr
+    assert note in (out / "summary.md").read_text(encoding="utf-8")
+    _, progress, _ = run_batch(folder, out, short_assignment)
+    assert progress.skipped == 2  # the same ids on the next run: nothing is graded again
+
+
+def test_submission_ids_are_unique_and_the_same_on_every_run(tmp_path):
+    for folder in ("carl", "smithjo_1234"):
+        (tmp_path / folder).mkdir()
+    for file in ("carl.py", "carl.ipynb", "carl.py.zip", "smithjo_1234_5678_Kb.py"):
+        (tmp_path / file).write_text("x = 1\n", encoding="utf-8")
+    entries = discover(tmp_path)
+    assert [(e.name, [p.name for p in e.paths]) for e in entries] == [
+        ("carl", ["carl"]), ("carl.ipynb", ["carl.ipynb"]), ("carl.py", ["carl.py"]),
+        ("carl.py~2", ["carl.py.zip"]), ("smithjo_1234", ["smithjo_1234"]),
+        ("smithjo_1234~2", ["smithjo_1234_5678_Kb.py"])]
+    assert discover(tmp_path) == entries
+    assert renames(entries) == [
+        "3 entries are named 'carl': carl/ → 'carl', carl.ipynb → 'carl.ipynb', "
+        "carl.py → 'carl.py'",
+        "2 entries are named 'carl.py': carl.py → 'carl.py', carl.py.zip → 'carl.py~2'",
+        "2 entries are named 'smithjo_1234': smithjo_1234/ → 'smithjo_1234', "
+        "the Canvas files of smithjo (1234) → 'smithjo_1234~2'"]
