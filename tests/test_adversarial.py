@@ -27,6 +27,7 @@ from autograder.assignment import Limits, load_assignment
 from autograder.pipeline import grade
 from autograder.render import SUFFIXES, render_report
 from autograder.run import ForkServer
+from autograder.safetext import csv_cell
 from conftest import ADVERSARIAL, FIXTURES
 
 SHORT = Limits(time_s=4, memory_mb=1024, output_kb=64, notebook_s=30)
@@ -252,8 +253,8 @@ def test_a_batch_of_every_attack_loses_nothing_and_writes_nowhere_else(tmp_path)
     assert "Traceback" not in result.stdout + result.stderr
     rows = {r["submission"]: r for r in csv.DictReader(io.StringIO(
         (out / "gradebook.csv").read_text(encoding="utf-8")))}
-    expected = {a.path if (folder / a.path).is_dir() else Path(a.path).stem: a.score
-                for a in ATTACKS if (folder / a.path).exists()}
+    expected = {csv_cell(a.path if (folder / a.path).is_dir() else Path(a.path).stem): a.score
+                for a in ATTACKS if (folder / a.path).exists()}  # ids, as the gradebook writes them
     assert {name: float(rows[name]["total"]) for name in expected} == expected
     for name, source in HONEST.items():  # as if graded alone
         assert float(rows[name]["total"]) == grade(source, ASSIGNMENT).score > 0
