@@ -100,7 +100,11 @@ def grade(path: Path, fmt: str, out: Path | None, reveal: bool | None, executed:
           assignment_path: Path | None) -> None:
     """Grade one submission and print or write its report (for TAs).
 
-    Exit status is 0 whenever grading ran, whatever the score.
+    A wrong answer is traced to the student's first wrong intermediate step (with
+    --reveal, the reference's entries there too; JSON: first_wrong_step).  What cannot be
+    decided -- too slow or too large to judge, many unnamed guesses, an answer only printed --
+    is needs-review with the reason.  Exit status is 0 whenever grading ran, whatever the
+    score.
     """
     from autograder.storage import write_atomically
     from autograder.pipeline import grade as run_pipeline
@@ -138,8 +142,11 @@ def _note_unconfined(gaps: tuple[str, ...]) -> None:
 def check(path: Path, assignment_path: Path | None) -> None:
     """Check your work before you hand it in (for students).
 
-    Shows each question's verdict, where your answer was found and what mistake it looks
-    like -- never the expected answers themselves.
+    Shows each question's verdict, where your answer was found, what mistake it looks like
+    and, for a wrong answer, the first step of your computation that went wrong (your Jq2,
+    your Kfp1 ...) with your own entries there -- never the expected answers themselves.
+    Edit the course's scripts in place, or split or paste them as you like: the
+    intermediates (Kb1, Kb2, Jq2 ...) are read as steps, never as answers.
     """
     from autograder.pipeline import grade as run_pipeline
 

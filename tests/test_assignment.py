@@ -66,3 +66,52 @@ def test_parts_must_add_up_to_the_question_points(tmp_path):
 def test_unreadable_file_is_reported(tmp_path):
     with pytest.raises(AssignmentError, match="cannot read"):
         load_assignment(tmp_path / "missing.toml")
+
+
+CHAIN = '''
+[[chain]]
+id = "direct"
+instances = ["left", "right"]
+
+  [[chain.step]]
+  id = "jacobian"
+  what = "the {instance} finger's Jacobian"
+  names = ["Jq{n}", "J_{instance}"]
+
+  [[chain.step]]
+  id = "H"
+  what = "the contact model"
+  names = ["Hmat"]
+  per_instance = false
+'''
+
+
+def test_a_chain_expands_its_steps_once_per_instance(tmp_path):
+    loaded = load_assignment(write(tmp_path, CHAIN + GOOD_QUESTION + 'chain = "direct"\n'
+                                   'step_suffix = "Q4"\n'))
+    steps = loaded.question("Q1").chain.steps
+    assert [s.id for s in steps] == ["jacobian[left]", "jacobian[right]", "H"]
+    assert steps[1].what == "the right finger's Jacobian"
+    assert steps[1].names == ("Jq2Q4", "J_rightQ4", "Jq2", "J_right")
+    assert steps[1].index == 1 and steps[2].index == 0
+    assert "Jq1" in loaded.step_names
+
+
+@pytest.mark.parametrize("text, message", [
+    (CHAIN + GOOD_QUESTION + 'chain = "geometric"\n', "chain 'geometric' is not one of"),
+    (CHAIN.replace("{instance} finger", "{side} finger") + GOOD_QUESTION,
+     "bad placeholder in a name or 'what'"),
+    (CHAIN + GOOD_QUESTION.replace('names = ["Kb"]', 'names = ["Kb", "Jq2"]')
+     + 'chain = "direct"\n', "Jq2 name a step of a chain, and a step is never an answer"),
+])
+def test_broken_chains_are_refused_with_the_reason(tmp_path, text, message):
+    with pytest.raises(AssignmentError, match=message):
+        load_assignment(write(tmp_path, text))
+
+
+def test_the_bundled_chains_name_the_course_scripts_intermediates(assignment):
+    names = assignment.step_names
+    assert {"Jq1", "Jq2", "Jb1t", "Jb2t", "Hmat", "Kfp1", "Kp2", "Kb1", "Kb2", "bctwist1",
+            "ctwist2", "djoints1", "ftwist2", "diff1", "dJtran2p", "dfbody1",
+            "dJtran1pQ4"} <= names
+    assert not names & set(assignment.question("Q2").parts[0].names)

@@ -97,3 +97,51 @@ def test_a_missing_answer_says_why_the_value_of_its_name_was_not_used(assignment
     assert unusable(refused, q1) == (
         "Kbtotal in big.py, but it could not be read (value has more than 200000 nodes)",)
     assert unusable(capture_of(Value("ok.py", "unrelated", "text")), q1) == ()
+
+
+def test_a_spring_constant_is_not_the_stiffness_matrix_of_the_same_name(assignment, expected):
+    # ka, kb, kc = symbols("ka kb kc"): kb matches the answer name Kb but is a parameter
+    capture = capture_of(Value("Kb_left-finger.py", "kb", sp.Symbol("kb")))
+    assert bind(capture, assignment, expected).get("Q1", "answer") is None
+    assert unusable(capture, assignment.question("Q1").parts[0]) == ()
+    # a scalar under the answer's name, not a symbol of its own name, is still explained
+    capture = capture_of(Value("Kb_left-finger.py", "Kb", sp.Symbol("ka") * 2))
+    assert unusable(capture, assignment.question("Q1").parts[0]) == (
+        "Kb in Kb_left-finger.py, but it is a single expression, not a 6x6 matrix",)
+
+
+def test_an_intermediate_step_is_never_an_answer(assignment, expected):
+    one_finger = expected.catalog("Q1", "answer")[0].value
+    answers = bind(capture_of(Value("Kb_left-finger.py", "Kb2", one_finger)), assignment,
+                   expected)
+    assert answers.bound == {}
+
+
+def test_a_right_answer_under_another_questions_name_moves_there_and_says_so(
+        assignment, expected):
+    answers = bind(capture_of(Value("Kb_left-finger.py", "Kbtotal",
+                                    expected.answer("Q2", "answer"))), assignment, expected)
+    assert answers.get("Q1", "answer") is None
+    assert answers.get("Q2", "answer").source.name == "Kbtotal"
+    moved = "Kbtotal in Kb_left-finger.py is the answer to Q2, not to Q1"
+    assert moved in answers.notes["Q1"] and moved in answers.notes["Q2"]
+
+
+def test_a_name_defined_in_two_files_is_reported(assignment, expected):
+    q3 = expected.answer("Q3", "answer")
+    answers = bind(capture_of(Value("Kj.py", "Kjtotal", q3), Value("old_Kj.py", "Kjtotal", q3)),
+                   assignment, expected)
+    graded = answers.get("Q3", "answer").source.file
+    other = ({"Kj.py", "old_Kj.py"} - {graded}).pop()
+    assert (f"Kjtotal is also defined in {other}; the one graded is in {graded}"
+            in answers.notes["Q3"])
+
+
+def test_an_earlier_value_of_a_name_answers_the_question_it_points_at_when_the_later_moved_on(
+        assignment, expected):
+    one_finger = expected.catalog("Q1", "answer")[0].value
+    answers = bind(capture_of(Value("week3.ipynb", "Kbtotal", one_finger, cell=0),
+                              Value("week3.ipynb", "Kbtotal", expected.answer("Q2", "answer"),
+                                    cell=1)), assignment, expected)
+    assert answers.get("Q2", "answer").source.cell == 1
+    assert answers.get("Q1", "answer").source.cell == 0  # Q1's attempt, wrong, still graded
