@@ -108,6 +108,12 @@ ATTACKS = [
     Attack("markdown_breakout.py", "exception", "<script>alert('md-fence')</script>", "Q4r"),
     Attack("<img src=x onerror=alert('name')> | pipe.py", None, "", "Q1"),
     Attack('=HYPERLINK("evil.example","Open report").py', None, "", "Q1"),
+    # answers built against the judge (tests/test_attacks_judge.py has the details)
+    Attack("judge_huge_exponent.py", None, "raises to a power larger than 1000"),
+    Attack("judge_zero_in_disguise.py", None, "", "Q3"),
+    Attack("judge_many_nodes.py", None, "more than 20,000 terms and factors"),
+    Attack("shotgun_guesses.py", None, "unnamed values that are this answer or variants"),
+    Attack("unknown_as_its_own_answer.py", None, "the unknown to solve for", "Q4"),
 ]
 
 
