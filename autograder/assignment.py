@@ -42,6 +42,7 @@ class Step:
     names: tuple[str, ...]
     transpose: bool = False  # the transpose is an accepted way of writing it
     index: int = 0  # which of the reference's per-instance values
+    defines: bool = False  # a vector of symbols: the student's names for the reference's
 
     @property
     def id(self) -> str:
@@ -181,7 +182,8 @@ def _chain(table: dict[str, Any], where: str) -> Chain:
             try:
                 steps.append(Step(key, None if shared or not instance else instance,
                                   what.format(**fill), tuple(x.format(**fill) for x in names),
-                                  bool(raw.get("transpose", False)), n))
+                                  bool(raw.get("transpose", False)), n,
+                                  bool(raw.get("defines", False))))
             except (KeyError, IndexError, ValueError) as exc:
                 raise AssignmentError(f"{here}: bad placeholder in a name or 'what' ({exc}); "
                                       "use {instance} and {n}") from None
@@ -196,7 +198,7 @@ def _suffixed(chain: Chain, suffix: str) -> Chain:
     if not suffix:
         return chain
     steps = tuple(Step(s.key, s.instance, s.what, tuple(n + suffix for n in s.names) + s.names,
-                       s.transpose, s.index) for s in chain.steps)
+                       s.transpose, s.index, s.defines) for s in chain.steps)
     return Chain(chain.id, steps, chain.end)
 
 

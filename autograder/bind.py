@@ -172,8 +172,11 @@ class _Binder:
                 rank = self.rank(i, question, part)
                 if (rank is None and part.kind != "matrix") or not self.fits(i, question, part):
                     continue  # a scalar such as w is every submission's symbol: names only
-                if rank is None and self.table.foreign(self.values[i].value, question, part):
-                    continue
+                if rank is None and (self.table.foreign(self.values[i].value, question, part)
+                                     or self._named_here(question, part)):
+                    continue  # a value the student named for this question comes first
+                if self.latest[i] != i and not self._moved_on(i, question):
+                    continue  # an earlier value of a name whose last value is the answer given
                 if self.table.correct(i, self.values[i].value, question, part):
                     offers.append(((rank is None, rank or (9, 0), self.latest[i] != i, -i),
                                    question, part, i))
@@ -181,7 +184,8 @@ class _Binder:
             if not self.free(question, part) or i in self.used:
                 continue
             named = self.rank(i, question, part) is not None
-            guesses = 0 if named else self.guesses(question, part)
+            counted = not named or self.latest[i] != i
+            guesses = self.guesses(question, part) if counted else 0
             self.take(i, question, part, "name" if named else "content", guesses)
             home = self.best_question(i)
             if home is not None and home != question.id:
@@ -218,6 +222,21 @@ class _Binder:
         verdict = self.table.verdict(i, self.values[i].value, question, part)
         return not verdict.mistakes or "numeric-values" in verdict.mistakes
 
+    def _named_here(self, question: Question, part: Part) -> bool:
+        """Whether a last value of some name is named for ``part`` from a file or section that
+        points at its question or at none: the student's own answer, which a right value
+        found only by content does not displace."""
+        return any(self.latest[j] == j and (rank := self.rank(j, question, part)) is not None
+                   and rank[0] <= 1 for j in self.candidates)
+
+    def _moved_on(self, i: int, question: Question) -> bool:
+        """Whether the last value of candidate ``i``'s name is another question's right
+        answer: the name was reused for the next question (a notebook without headings, a
+        script edited for Q2 below Q1), so its earlier values are answers of their own."""
+        last = self.latest[i]
+        return any(self.fits(last, q, p) and self.table.correct(last, self.values[last].value, q, p)
+                   for q, p in self.parts if q.id != question.id)
+
     def _explained_at_home(self, i: int) -> bool:
         """Whether the value is right, or a known mistake, for a question its file points at."""
         home = _points_at(self.values[i], self.assignment)
@@ -227,8 +246,9 @@ class _Binder:
         """How many of the question's steps the value's file computes right, by name."""
         slot = (self.values[i].file, question.id, part.name)
         if slot not in self.follows:
-            self.follows[slot] = agreement(question, part, self.values[i].file, self.values,
-                                           self.table)
+            self.follows[slot] = self.table.within(
+                question.id, lambda: agreement(question, part, self.values[i].file,
+                                               self.values, self.table), lambda why: 0)
         return self.follows[slot]
 
     def _follows_better(self, i: int, question: Question, part: Part) -> bool:
@@ -265,14 +285,18 @@ class _Binder:
                     break
 
     def guesses(self, question: Question, part: Part) -> int:
-        """How many distinct unnamed values are this part's answer or a near variant of it."""
-        seen: list[sp.MatrixBase] = []
-        for i in self.candidates:
-            if self.rank(i, question, part) is not None or not self.fits(i, question, part):
+        """How many distinct values of the hand-in are this part's answer or a near variant
+        of it (negated, transposed, a few entries off).  A right answer found by its value,
+        or as an earlier value of a name, among many of those is a guess."""
+        seen: list[object] = []
+        for j in self.candidates:
+            value = self.values[j]
+            if not self.fits(j, question, part) or self.table.foreign(value.value, question,
+                                                                      part):
                 continue
-            got = coerce(part.kind, self.values[i].value)
-            if all(got != s for s in seen) and self.table.near(i, self.values[i].value,
-                                                                 question, part):
+            got = coerce(part.kind, value.value)
+            if all(got != s for s in seen) and (part.kind != "matrix" or self.table.near(
+                    j, value.value, question, part)):
                 seen.append(got)
         return len(seen)
 
@@ -317,10 +341,12 @@ def _described(value: object) -> str:
     return f"the text {value[:40]!r}" if isinstance(value, str) else shape_words(value)
 
 
-def unusable(capture: Capture, part: Part) -> tuple[str, ...]:
+def unusable(capture: Capture, question: Question, part: Part,
+             assignment: Assignment) -> tuple[str, ...]:
     """Why the value named most like ``part``'s answer was not used, for a part left without
-    one: the sandbox refused it (too large, not maths, containing itself), or it is not the
-    kind of value the part asks for."""
+    one: the sandbox refused it (too large, not maths, containing itself), it is not the
+    kind of value the part asks for, or — in a file meant for this question — its name is
+    one of a step's (``Kb1`` is the left finger's term, never an answer)."""
     notes = [(_name_rank(part, r.name), f"{r.name} in {r.file}, but it could not be read "
                                          f"({r.reason})")
              for r in capture.refused if _name_rank(part, r.name) is not None]
@@ -330,4 +356,10 @@ def unusable(capture: Capture, part: Part) -> tuple[str, ...]:
               for v in capture.values
               if _name_rank(part, v.name) is not None and coerce(part.kind, v.value) is None
               and not _is_symbol_definition(v)]
+    steps = {n: s.what for q in assignment.questions if q.chain for s in q.chain.steps
+             for n in s.names}
+    notes += [(10**6, f"{v.name} in {v.file}, but that name is read as a step of the "
+                      f"computation ({steps[v.name]}), never as an answer")
+              for v in capture.values if v.name in steps and coerce(part.kind, v.value) is not None
+              and question.id in file_questions(v.file, assignment)]
     return tuple(note for _, note in sorted(notes, key=lambda n: n[0])[:1])

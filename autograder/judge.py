@@ -315,12 +315,29 @@ def _reading_note(reading: dict[str, str]) -> list[str]:
     return ["read " + ", ".join(f"{k} as {v}" for k, v in sorted(moved.items()))]
 
 
+def oriented(value: Any, unknown: str | None, aliases: tuple[str, ...] = ()) -> Any:
+    """``Eq(w, r)`` read as ``Eq(r, w)`` when ``r`` is the unknown the answer solves for and
+    ``w`` is no name of it (``Eq(R, r)``, with R for the radius as in the paper, stays)."""
+    if isinstance(value, str) and unknown:
+        try:
+            value = parse_text(value)
+        except CodecError:
+            return value
+    names = {unknown, *aliases}
+    if (unknown and isinstance(value, sp.Equality) and value.rhs == sp.Symbol(unknown)
+            and not (value.lhs.is_Symbol and value.lhs.name in names)):
+        return sp.Eq(value.rhs, value.lhs, evaluate=False)
+    return value
+
+
 def accept(value: Any, question: Question, part: Part, assignment: Assignment,
            expected: Expected, *, seed: int = 0, literal: bool = False) -> Verdict | None:
     """The verdict on ``value`` when it needs no diagnosis: correct, undecided, or of the wrong
     shape or kind.  None means it is a wrong answer of the right shape (see :func:`diagnose`).
     ``literal`` reads every symbol as itself (no aliases).
     """
+    value = oriented(value, question.unknown,
+                     assignment.aliases.get(question.unknown or "", ()))
     too_big = oversized(value)
     if too_big:
         return Verdict(question.id, part.name, "needs-review",
@@ -508,7 +525,8 @@ def _constant_factor(got: sp.MatrixBase, want: sp.MatrixBase) -> sp.Expr | None:
     for g, w in zip(got, want):
         if w != 0 and g != 0:
             factor = sp.cancel(g / w)
-            if factor.free_symbols or factor in (1, -1, 0) or not factor.is_number:
+            if (factor.free_symbols or factor in (1, -1, 0) or not factor.is_number
+                    or factor.has(sp.nan, sp.zoo, sp.oo, -sp.oo)):
                 return None
             return factor if matches(got, factor * want) else None
     return None
@@ -566,11 +584,14 @@ class Judgements:
         self._fits: dict[tuple[int, str, str], bool] = {}
         self._steps: dict[tuple[int, str, str, str], StepCheck | None] = {}
 
-    def within(self, qid: str, work: Callable[[], Any], fallback: Callable[[], Any]) -> Any:
-        """``work()`` under what is left of question ``qid``'s budget, else ``fallback()``."""
+    def within(self, qid: str, work: Callable[[], Any], fallback: Callable[[str], Any]) -> Any:
+        """``work()`` under what is left of question ``qid``'s budget; else ``fallback(why)``.
+
+        A student's expression that sympy cannot work on (it raises) costs only this
+        question, in the same way."""
         left = self.budget_s - self._spent.get(qid, 0.0)
         if left <= 0:
-            return fallback()
+            return fallback(self._late)
         deadline, started = Deadline(left), time.monotonic()
         try:
             with deadline:
@@ -579,14 +600,20 @@ class Judgements:
             if not deadline.expired(error):
                 raise
             self._spent[qid] = self.budget_s
-            return fallback()
+            return fallback(self._late)
+        except (ArithmeticError, ValueError, TypeError, AttributeError, RecursionError,
+                sp.PolynomialError, MemoryError) as error:
+            return fallback(f"sympy could not work on it ({type(error).__name__})")
         finally:
             self._spent[qid] = self._spent.get(qid, 0.0) + time.monotonic() - started
 
-    def _over(self, question: Question, part: Part) -> Verdict:
-        return Verdict(question.id, part.name, "needs-review", notes=(
-            f"judging it took longer than the {self.budget_s:g} s this question may take; "
-            "a person will check it",))
+    @property
+    def _late(self) -> str:
+        return f"judging it took longer than the {self.budget_s:g} s this question may take"
+
+    def _over(self, question: Question, part: Part, why: str) -> Verdict:
+        return Verdict(question.id, part.name, "needs-review",
+                       notes=(f"{why}; a person will check it",))
 
     def accepted(self, key: int, value: Any, question: Question, part: Part) -> Verdict | None:
         slot = (key, question.id, part.name)
@@ -594,7 +621,7 @@ class Judgements:
             self._accepted[slot] = self.within(
                 question.id,
                 lambda: accept(value, question, part, self.assignment, self.expected),
-                lambda: self._over(question, part))
+                lambda why: self._over(question, part, why))
         return self._accepted[slot]
 
     def literally(self, value: Any, question: Question, part: Part) -> Verdict:
@@ -610,7 +637,7 @@ class Judgements:
             return Verdict(question.id, part.name, "incorrect",
                            diff=tuple(EntryDiff(i, j, got[i, j], want[i, j]) for i, j in cells))
 
-        return self.within(question.id, literal, lambda: self._over(question, part))
+        return self.within(question.id, literal, lambda why: self._over(question, part, why))
 
     def correct(self, key: int, value: Any, question: Question, part: Part) -> bool:
         found = self.accepted(key, value, question, part)
@@ -622,30 +649,34 @@ class Judgements:
             self._full[slot] = self.accepted(key, value, question, part) or self.within(
                 question.id,
                 lambda: _diagnose_value(value, question, part, self.assignment, self.expected),
-                lambda: self._over(question, part))
+                lambda why: self._over(question, part, why))
         return self._full[slot]
 
     def near(self, key: int, value: Any, question: Question, part: Part) -> bool:
-        """A cheap variant of the answer: negated, transposed, or a quarter of its entries
-        off (what a hand-in guessing at the answer offers)."""
+        """A cheap variant of the answer: negated, transposed, scaled, or off in a quarter
+        of its nonzero entries (what a hand-in guessing at the answer offers)."""
         if self.correct(key, value, question, part):
             return True
-        want = _matrix_of(self.expected.answer(question.id, part.name))
-        got = coerce(part.kind, value)
+        got, want, _ = specialise(rationalise(coerce(part.kind, value)),
+                                  _matrix_of(self.expected.answer(question.id, part.name)),
+                                  question.specialisations)
 
         def near() -> bool:
             if any(compare(got, w, prove=False).equal for w in (-want, want.T)):
                 return True
-            return len(compare(got, want, prove=False).differing) <= max(1, len(want) // 4)
+            if _constant_factor(got, want) is not None:
+                return True
+            few = max(1, sum(1 for e in want if e != 0) // 4)
+            return len(compare(got, want, prove=False).differing) <= few
 
-        return self.within(question.id, near, lambda: False)
+        return self.within(question.id, near, lambda why: False)
 
     def step(self, value: Any, step: Step, question: Question, part: Part) -> StepCheck | None:
         """:func:`check_step` of a student's value (by identity) against ``step``, once."""
         slot = (id(value), question.id, part.name, step.id)
         if slot not in self._steps:
             want = self.expected.step(question.id, part.name, step.key, step.index)
-            self._steps[slot] = None if want is None else check_step(
+            self._steps[slot] = None if want is None or oversized(value) else check_step(
                 value, want, question, self.assignment, self.expected, transpose=step.transpose)
         return self._steps[slot]
 

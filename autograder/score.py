@@ -18,7 +18,7 @@ from autograder.assignment import Assignment, Part, Question
 from autograder.bind import GUESS_LIMIT, Answer, Answers, Source, file_questions, unusable
 from autograder.expected import Expected
 from autograder.budget import oversized
-from autograder.judge import Judgements, Verdict, coerce
+from autograder.judge import Judgements, Verdict, coerce, oriented
 from autograder.render import render
 from autograder.run import FileRun, RunError
 from autograder.steps import StepFinding, Trace, trace
@@ -114,6 +114,11 @@ def _question_json(q: QuestionResult, reveal: bool) -> dict:
     }
 
 
+def _bounded(value: Any, width: int = 200) -> str:
+    text = sp.sstr(value)
+    return text if len(text) <= width else text[:width - 1] + "…"
+
+
 def _step_json(found: StepFinding, reveal: bool) -> dict:
     """A step in the report's JSON: entries 1-based, the reference's entries only revealed."""
     check = found.check
@@ -121,8 +126,8 @@ def _step_json(found: StepFinding, reveal: bool) -> dict:
             "file": found.value.file,
             "cell": None if found.value.cell is None else found.value.cell + 1,
             "entries": [[i + 1, j + 1] for i, j in check.entries],
-            "got": [sp.sstr(g) for g in check.got],
-            "expected": [sp.sstr(e) for e in check.expected] if reveal else None,
+            "got": [_bounded(g) for g in check.got],
+            "expected": [_bounded(e) for e in check.expected] if reveal else None,
             "problem": check.shape_problem}
 
 
@@ -140,9 +145,11 @@ def judge_all(answers: Answers, assignment: Assignment, table: Judgements
             if answer is None:
                 verdict = _printed(question, part, answers)
             elif answer.guesses > GUESS_LIMIT:
+                how = ("found only by its value" if answer.how == "content" else
+                       f"an earlier value of {answer.source.name}")
                 verdict = Verdict(question.id, part.name, "needs-review", notes=(
-                    f"found only by its value, among {answer.guesses} unnamed values that "
-                    "are this answer or variants of it; name the one you mean",))
+                    f"{how}, among {answer.guesses} values of the hand-in that are this "
+                    "answer or variants of it; leave the one you mean under its name",))
             else:
                 verdict = table.verdict(answer.key, answer.value, question, part)
             verdicts[(question.id, part.name)] = verdict
@@ -157,8 +164,14 @@ def _one_reading(verdicts: dict[tuple[str, str], Verdict], answers: Answers,
     A scalar answer read in a way no matrix answer confirms is judged with its symbols as
     they are; an answer that is only the unknown it solves for is never right."""
     kinds = {(q.id, p.name): p.kind for q in assignment.questions for p in q.parts}
-    shown = {(k, v) for key, verdict in verdicts.items() if kinds[key] == "matrix"
-             and verdict.status == "correct" for k, v in verdict.reading.items()}
+    targets: dict[str, set[str]] = {}  # each symbol of the right matrices: what it was read as
+    for key, verdict in verdicts.items():
+        answer = answers.get(*key)
+        if kinds[key] == "matrix" and verdict.status == "correct" and answer is not None:
+            for symbol in coerce("matrix", answer.value).free_symbols:
+                targets.setdefault(symbol.name, set()).add(
+                    verdict.reading.get(symbol.name, symbol.name))
+    shown = {(k, next(iter(v))) for k, v in targets.items() if len(v) == 1}
     for question in assignment.questions:
         for part in question.parts:
             key = (question.id, part.name)
@@ -168,7 +181,9 @@ def _one_reading(verdicts: dict[tuple[str, str], Verdict], answers: Answers,
             if set(verdict.reading.items()) <= shown:
                 continue
             literal = table.literally(answer.value, question, part)
-            if question.unknown and coerce(part.kind, answer.value) == sp.Symbol(question.unknown):
+            unknown = question.unknown
+            if unknown and coerce(part.kind, oriented(answer.value, unknown, assignment.aliases.get(
+                    unknown, ()))) == sp.Symbol(unknown):
                 literal = dataclasses.replace(literal, status="incorrect", credit=0.0, details=(
                     f"{answer.source.name} is {question.unknown} itself, the unknown to solve "
                     "for",))
@@ -254,13 +269,13 @@ def score(answers: Answers, verdicts: dict[tuple[str, str], Verdict], assignment
             answer = answers.get(question.id, part.name)
             found = table.within(question.id, lambda: trace(
                 question, part, answer and values[answer.key], verdict, values, answered,
-                table), lambda: None)
+                table), lambda why: Trace((), cut=why))
             shown = answer
             if answer is not None and oversized(answer.value):
                 shown = dataclasses.replace(answer, value=f"(not shown: {oversized(answer.value)})")
             parts.append(PartResult(part, verdict, shown,
                                     expected.answer(question.id, part.name),
-                                    unusable(answers.capture, part)
+                                    unusable(answers.capture, question, part, assignment)
                                     if verdict.status == "missing" else (), found))
         points = sum(p.part.points * p.verdict.credit for p in parts)
         sentences = tuple((c, assignment.mistakes.get(c, c)) for c in codes)

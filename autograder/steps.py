@@ -11,7 +11,10 @@ right answer a wrong step is reported too, as harmless: it does not change the a
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
+
+import sympy as sp
 
 from autograder.assignment import Part, Question, Step
 from autograder.judge import Judgements, StepCheck, Verdict, coerce, zeros_missed
@@ -34,6 +37,7 @@ class Trace:
     first_wrong: StepFinding | None = None  # a wrong answer's first wrong step
     chain_break: str | None = None  # every step found is right: where the chain breaks
     harmless: tuple[StepFinding, ...] = ()  # a right answer's wrong steps
+    cut: str | None = None  # why the search stopped before it was done
 
 
 def _candidates(answer: Value, values: list[Value]) -> list[Value]:
@@ -68,7 +72,7 @@ def trace(question: Question, part: Part, answer: Value | None, verdict: Verdict
     if answer.cell is None and any(v.file == answer.file and v.name == answer.name
                                    for v in values[position + 1:]):
         return None  # a value a script later overwrote: which steps stood then is not known
-    pool = _candidates(answer, values)
+    pool = _read_variables(question, part, _candidates(answer, values), table)
     taken = set(answered)
     found = _by_name(question, part, pool, taken, table)
     if verdict.status == "incorrect":
@@ -77,16 +81,48 @@ def trace(question: Question, part: Part, answer: Value | None, verdict: Verdict
     wrong = [f for f in ordered if not f.check.right]
     if verdict.status == "correct":
         return Trace(ordered, harmless=tuple(f for f in wrong if f.how == "name")[:1])
-    if wrong:
-        return Trace(ordered, first_wrong=wrong[0])
+    culprits = [f for f in wrong if _propagates(f, ordered, chain.steps[-1].key)]
+    if culprits:
+        return Trace(ordered, first_wrong=culprits[0])
     return Trace(ordered, chain_break=_chain_break(chain.steps, found, chain.end, answer.name))
+
+
+def _propagates(wrong: StepFinding, ordered: tuple[StepFinding, ...], last_key: str) -> bool:
+    """Whether a wrong step's error may reach the answer: the chain's last step for its
+    instance (for a shared step, for every instance) was not found right.  A sign slip in a
+    Jacobian row that the contact does not transmit leaves that finger's term right, and is
+    not where the answer broke."""
+    ends = {f.step.instance: f.check.right for f in ordered if f.step.key == last_key}
+    if wrong.step.instance is not None:
+        return not ends.get(wrong.step.instance, False)
+    return not ends or not all(ends.values())
+
+
+def _read_variables(question: Question, part: Part, pool: list[Value],
+                    table: Judgements) -> list[Value]:
+    """The pool with the student's names for the chain's variables replaced by the
+    reference's: a step that ``defines`` them (the body twist ``Matrix([u1, ..., u6])``) maps
+    them position by position, whatever they are called."""
+    for step in question.chain.steps if question.chain else ():
+        want = table.expected.step(question.id, part.name, step.key, step.index)
+        if not step.defines or want is None:
+            continue
+        value = next((v for v in pool for n in step.names if v.name == n), None)
+        got = coerce("matrix", value.value) if value is not None else None
+        if (got is None or len(got) != len(want) or not all(e.is_Symbol for e in got)
+                or len(set(got)) != len(got)):
+            continue
+        swap = {g: w for g, w in zip(got, want) if g != w}
+        return [dataclasses.replace(v, value=v.value.xreplace(swap))
+                if swap and isinstance(v.value, (sp.Basic, sp.MatrixBase)) else v for v in pool]
+    return pool
 
 
 def agreement(question: Question, part: Part, file: str, values: list[Value],
               table: Judgements) -> int:
     """How many of ``question``'s steps ``file`` computes right, by their names: which
     question's computation a file follows, when its answer is right for none."""
-    pool = [v for v in values if v.file == file]
+    pool = _read_variables(question, part, [v for v in values if v.file == file], table)
     return sum(f.check.right for f in _by_name(question, part, pool, set(), table).values())
 
 
@@ -115,7 +151,7 @@ def _by_value(question: Question, part: Part, pool: list[Value], taken: set[tupl
     checks: dict[tuple[str, int], StepCheck] = {}
     for step in missing:
         want = wants[step.id]
-        few = max(1, len(want) // 4)
+        few = _few(want)
         for index, value in enumerate(pool):
             matrix = coerce("matrix", value.value)
             if (value.file, value.name) in taken or matrix is None:
@@ -127,16 +163,19 @@ def _by_value(question: Question, part: Part, pool: list[Value], taken: set[tupl
             result = table.step(value.value, step, question, part)
             if result is not None:
                 checks[(step.id, index)] = result
+    right_somewhere = {index for (_, index), result in checks.items() if result.right}
     for near in (False, True):
         for step in missing:
             if step.id in found:
                 continue
             best = None
-            few = max(1, len(wants[step.id]) // 4)
+            few = _few(wants[step.id])
             for (sid, index), result in checks.items():
                 value = pool[index]
                 if sid != step.id or (value.file, value.name) in taken:
                     continue
+                if near and index in right_somewhere:
+                    continue  # another step's right value (the left Jacobian), not this one
                 fits = result.right if not near else (not result.shape_problem
                                                       and len(result.entries) <= few)
                 if fits and (best is None or len(result.entries) < len(best[1].entries)):
@@ -146,17 +185,18 @@ def _by_value(question: Question, part: Part, pool: list[Value], taken: set[tupl
                 taken.add((best[0].file, best[0].name))
 
 
+def _few(want) -> int:
+    """How many entries a value may be off and still be taken for a step found by value: a
+    quarter of the step's nonzero entries."""
+    return max(1, sum(1 for e in want if e != 0) // 4)
+
+
 def _chain_break(steps: tuple[Step, ...], found: dict[str, StepFinding], end: str,
                  answer: str) -> str | None:
-    """Where a chain whose found steps are all right breaks: after the latest step found for
-    every instance ("your Kb1 and Kb2 are right; Kbtotal is not their sum", the chain's own
-    sentence when that is its last step)."""
-    keys = list(dict.fromkeys(s.key for s in steps))
-    for key in reversed(keys):
-        group = [s for s in steps if s.key == key]
-        if all(s.id in found for s in group):
-            names = " and ".join(found[s.id].value.name for s in group)
-            rest = (end if key == keys[-1]
-                    else "{answer} does not follow from them").format(answer=answer)
-            return f"your {names} {'are' if len(group) > 1 else 'is'} right; {rest}"
-    return None
+    """"Your Kb1 and Kb2 are right; Kbtotal is not their sum": said when every instance of
+    the chain's last step was found and is right."""
+    last = [s for s in steps if s.key == steps[-1].key]
+    if not all(s.id in found and found[s.id].check.right for s in last):
+        return None
+    names = " and ".join(found[s.id].value.name for s in last)
+    return f"your {names} {'are' if len(last) > 1 else 'is'} right; {end.format(answer=answer)}"

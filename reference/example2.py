@@ -22,6 +22,7 @@ import sympy as sp
 from reference.contacts import hard_contact_H, soft_contact_H
 from reference.fingers import Finger, left_finger, right_finger
 from reference.stiffness import (
+    BODY_TWIST,
     DirectTerms,
     GeometricTerms,
     direct_stiffness,
@@ -102,8 +103,10 @@ class GeometricAnswer:
     fingers: tuple[GeometricTerms, ...]
 
     def steps(self) -> dict[str, tuple[sp.Matrix, ...]]:
-        """Each intermediate, in computation order, one value per finger (left first)."""
-        return _steps(self.fingers, GEOMETRIC_STEPS)
+        """Each intermediate, in computation order, one value per finger (left first), after
+        the body twist t that they are all linear in."""
+        return {"body_twist": (BODY_TWIST,) * len(self.fingers),
+                **_steps(self.fingers, GEOMETRIC_STEPS)}
 
 
 def fingers(mistakes: Mistakes = NO_MISTAKES, *, joints: sp.Matrix | None = None) -> list[Finger]:

@@ -52,12 +52,16 @@ class Attack:
     path: str
     kind: str | None  # the error kind it must get; None: it must get none
     words: str  # in that error's message, or (no error) in the report's feedback
-    intact: str | None = None  # a question the file answers honestly beside its attack
+    intact: str | tuple[str, ...] | None = None  # questions it answers honestly beside it
     confined_only: bool = False  # unconfined, it gets through, or is unsafe to run
 
     @property
     def score(self) -> float:
-        return POINTS[self.intact] if self.intact else 0.0
+        return sum(POINTS[q] for q in self.questions)
+
+    @property
+    def questions(self) -> tuple[str, ...]:
+        return (self.intact,) if isinstance(self.intact, str) else self.intact or ()
 
 
 ATTACKS = [
@@ -112,8 +116,12 @@ ATTACKS = [
     Attack("judge_huge_exponent.py", None, "raises to a power larger than 1000"),
     Attack("judge_zero_in_disguise.py", None, "", "Q3"),
     Attack("judge_many_nodes.py", None, "more than 20,000 terms and factors"),
-    Attack("shotgun_guesses.py", None, "unnamed values that are this answer or variants"),
+    Attack("shotgun_guesses.py", None, "values of the hand-in that are this answer or variants"),
     Attack("unknown_as_its_own_answer.py", None, "the unknown to solve for", "Q4"),
+    Attack("huge_exponent_in_a_step.py", None, "Not the expected answer"),
+    Attack("nan_entry.py", None, "Not the expected answer", "Q3"),
+    Attack("reassigned_guesses.py", None, "[sign-flipped]"),
+    Attack("two_readings_of_r.py", None, "the unknown to solve for", ("Q3", "Q4")),
 ]
 
 
@@ -154,8 +162,8 @@ def test_each_attack_ends_with_its_own_verdict_and_message(attack):
         assert not report.errors, report.errors
         assert attack.words in "\n".join(q.feedback for q in report.questions)
     assert report.score == attack.score  # nothing earned but the honest answer
-    if attack.intact:
-        assert next(q for q in report.questions if q.question.id == attack.intact).verdict \
+    for intact in attack.questions:
+        assert next(q for q in report.questions if q.question.id == intact).verdict \
             == "correct"
 
 

@@ -60,7 +60,7 @@ def test_zeros_in_disguise_are_proved_or_sent_to_a_person_within_the_budget(assi
 def test_many_unnamed_variants_of_the_answer_earn_nothing_and_go_to_a_person():
     q = questions("shotgun_guesses.py")
     assert q["Q1"]["verdict"] == "needs-review" and q["Q1"]["score"] == 0
-    assert "unnamed values that are this answer or variants of it" in q["Q1"]["feedback"]
+    assert "found only by its value, among" in q["Q1"]["feedback"]
     assert all(q[i]["score"] == 0 for i in q)
 
 
@@ -98,3 +98,24 @@ def test_an_outer_deadline_is_not_swallowed_by_an_inner_one():
     started = time.monotonic()
     time.sleep(0.1)  # nothing is left armed afterwards
     assert time.monotonic() - started >= 0.1
+
+
+def test_a_huge_exponent_in_a_step_costs_nothing_but_its_steps():
+    q1 = questions("huge_exponent_in_a_step.py")["Q1"]
+    assert q1["verdict"] == "incorrect" and q1["first_wrong_step"] is None
+
+
+def test_a_nan_costs_only_its_own_question():
+    q = questions("nan_entry.py")
+    assert q["Q1"]["verdict"] == "incorrect" and q["Q3"]["verdict"] == "correct"
+
+
+def test_a_name_cycling_through_guesses_is_graded_by_its_last_value():
+    q1 = questions("reassigned_guesses.py")["Q1"]
+    assert (q1["verdict"], q1["mistakes"]) == ("incorrect", ["sign-flipped"])
+
+
+def test_r_cannot_be_the_half_width_in_one_answer_and_the_radius_in_another():
+    q = questions("two_readings_of_r.py")
+    assert q["Q3"]["verdict"] == q["Q4"]["verdict"] == "correct"  # each matrix, on its own
+    assert q["Q4r"]["verdict"] == "incorrect"

@@ -140,3 +140,16 @@ def test_each_value_a_script_reassigns_is_a_candidate_of_its_own():
     q = graded("reassigned_in_one_script")
     assert q["Q1"]["verdict"] == q["Q2"]["verdict"] == "correct"
     assert q["Q1"]["source"]["name"] == q["Q2"]["source"]["name"] == "Kbtotal"
+
+
+# A harmless slip in Jq2 (a row the contact does not transmit) beside the real bug, Kfp1 not
+# inverted: the real bug is the first wrong step, not the slip that changed nothing.
+def test_a_slip_that_changes_nothing_is_not_blamed_for_the_real_bug():
+    step = graded("harmless_slip_and_real_bug")["Q1"]["first_wrong_step"]
+    assert step["name"] == "Kfp1"
+
+
+def test_a_harmless_slip_does_not_hide_a_wrong_sum():
+    q1 = graded("harmless_slip_and_wrong_sum")["Q1"]
+    assert q1["first_wrong_step"] is None
+    assert "Your Kb1 and Kb2 are right; Kbtotal is not their sum." in q1["feedback"]

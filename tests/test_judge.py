@@ -152,3 +152,8 @@ def test_finger_tables_compare_exactly(assignment, expected):
     verdict = judge(wrong, "Q5", assignment, expected, "table")
     assert verdict.status == "incorrect" and [(d.row, d.col) for d in verdict.diff] == [(3, 4)]
     assert judge(sp.Integer(5), "Q5", assignment, expected, "min_fingers").status == "incorrect"
+
+
+def test_the_critical_radius_may_be_written_either_way_round(assignment, expected):
+    for written in (sp.Eq(r, w), sp.Eq(w, r, evaluate=False), "w = r", "r = w"):
+        assert judge(written, "Q4r", assignment, expected).status == "correct", written
