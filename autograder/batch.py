@@ -34,7 +34,7 @@ from pathlib import Path
 
 from autograder import __version__
 from autograder.assignment import Assignment
-from autograder.storage import write_atomically
+from autograder.storage import scratch_folder, write_atomically
 
 CANVAS = re.compile(r"^(?P<name>[a-z0-9]+)_(?:late_)?(?P<uid>\d+)_(?P<sid>\d+)_(?P<file>.+)$",
                     re.I)
@@ -173,7 +173,7 @@ def grade_entry(entry: Entry, digest: str, out: Path, assignment_path: str | Non
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides when workers stop
     tempfile.tempdir = scratch_root
     assignment = load_assignment(Path(assignment_path) if assignment_path else None)
-    with tempfile.TemporaryDirectory(prefix="graspgrade-batch-") as scratch:
+    with scratch_folder("graspgrade-batch-") as scratch:
         report = grade(lay_out(entry, Path(scratch)), assignment, reveal=True,
                        expected=load_expected(assignment), jobs=1, fork_server=fork_server)
     report = replace(report, submission=entry.name)
@@ -257,7 +257,7 @@ class Batch:
         from autograder.run import ForkServer
 
         with ForkServer() as scripts, \
-                tempfile.TemporaryDirectory(prefix="graspgrade-batch-") as scratch_root:
+                scratch_folder("graspgrade-batch-") as scratch_root:
             yield from self._grade_with(todo, scripts, scratch_root)
 
     def _grade_with(self, todo: list[tuple[Entry, str]], scripts, scratch_root: str

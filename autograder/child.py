@@ -315,8 +315,15 @@ def main():
 # ----------------------------------------------------------------------------- fork server
 
 def _start_forked(request, fds, codec, confinement):
-    """In a child forked by :func:`serve`: become an ordinary sandboxed run of one file."""
+    """In a child forked by :func:`serve`: become an ordinary sandboxed run of one file.
+
+    Before anything else it closes every descriptor but its own two: the server's listening
+    socket, and its connections to the other runs in flight, whose exit statuses they carry.
+    """
     out_fd, results_fd = fds
+    keep = sorted({0, 1, 2, out_fd, results_fd})
+    for low, high in zip([-1, *keep], [*keep, os.sysconf("SC_OPEN_MAX")]):
+        os.closerange(low + 1, high)
     os.setsid()
     _die_with_parent()
     _adopt_orphans()
@@ -337,12 +344,45 @@ def _start_forked(request, fds, codec, confinement):
     run_file(request, results_fd, codec, confine(request, confinement))
 
 
-def _report_exit(connection, pid):
+def _report_exit(connection, pid, in_flight):
     _, status = os.waitpid(pid, 0)
     try:
-        connection.sendall(json.dumps({"status": status}).encode())
+        connection.sendall(json.dumps({"status": status}).encode() + b"\n")
+    except OSError:
+        pass
     finally:
+        in_flight.discard(connection)
         connection.close()
+
+
+def _receive(connection, buffer, token_hash):
+    """A request: ``token (32 bytes) + JSON``, with two descriptors attached.
+
+    The message is read into ``buffer``, which is reused and whose token part is zeroed once
+    checked, so no copy of a token is left in the memory every forked child inherits.
+    Returns the request and its descriptors (None when the token is wrong)."""
+    import hashlib
+    import hmac
+    import socket
+
+    fds = []
+    try:
+        size, ancillary, _, _ = connection.recvmsg_into(
+            [buffer], socket.CMSG_SPACE(2 * 4))
+        for level, kind, data in ancillary:
+            if level == socket.SOL_SOCKET and kind == socket.SCM_RIGHTS:
+                fds += list(memoryview(data).cast("i")[:len(data) // 4])
+        valid = len(fds) == 2 and size > 32 and hmac.compare_digest(
+            hashlib.sha256(memoryview(buffer)[:32]).digest(), token_hash)
+        request = json.loads(bytes(buffer[32:size])) if valid else None
+    except (OSError, ValueError):
+        request = None
+    finally:
+        buffer[:32] = bytes(32)
+    if request is None:
+        for fd in fds:
+            os.close(fd)
+    return request, fds
 
 
 def serve(config):
@@ -350,10 +390,9 @@ def serve(config):
 
     Requests come over the UNIX socket ``config["socket"]`` with the child's stdout and
     results pipes attached, and must carry the token whose SHA-256 is ``config["token"]``
-    (the server keeps only the hash, so a forked child cannot forge requests).  It answers
-    with the child's pid, then with its exit status.
+    (the server keeps only the hash, and no copy of a token it received, so a forked child
+    cannot forge requests).  It answers with the child's pid, then with its exit status.
     """
-    import hashlib
     import socket
     import threading
 
@@ -365,24 +404,19 @@ def serve(config):
     codec, confinement = _prepare(config)
     import sympy  # noqa: F401  -- the point of a fork server
 
+    buffer = bytearray(1 << 16)
+    in_flight = {listener}  # every socket a forked child must not keep
     while True:
         connection, _ = listener.accept()
-        try:
-            message, fds, _, _ = socket.recv_fds(connection, 65536, 2)
-            request = json.loads(message)
-            valid = (len(fds) == 2 and hashlib.sha256(
-                str(request.pop("token", "")).encode()).digest() == token_hash)
-        except (OSError, ValueError):
-            valid, fds = False, []
-        if not valid:
-            for fd in fds:
-                os.close(fd)
+        request, fds = _receive(connection, buffer, token_hash)
+        if request is None:
             connection.close()
             continue
+        in_flight.add(connection)
         pid = os.fork()
         if pid == 0:
-            listener.close()
-            connection.close()
+            for held in list(in_flight):  # closed below, by number: never again by object
+                held.detach()
             try:
                 _start_forked(request, fds, codec, confinement)
             finally:
@@ -390,7 +424,8 @@ def serve(config):
         for fd in fds:
             os.close(fd)
         connection.sendall(json.dumps({"pid": pid}).encode() + b"\n")
-        threading.Thread(target=_report_exit, args=(connection, pid), daemon=True).start()
+        threading.Thread(target=_report_exit, args=(connection, pid, in_flight),
+                         daemon=True).start()
 
 
 def probe(config):

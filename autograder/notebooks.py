@@ -20,15 +20,15 @@ import re
 import shutil
 import subprocess
 import sys
-import tempfile
 import threading
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from autograder.run import (MAX_REFUSALS, FileRun, Limits, Refusal, RunError, Value,
-                            decode_values, kill_group, refusals, sandbox_config,
+                            decode_values, end_run, refusals, sandbox_config,
                             sandbox_environment, unconfined_layers)
+from autograder.storage import scratch_folder
 
 if TYPE_CHECKING:
     from autograder.run import Submission
@@ -166,7 +166,7 @@ def run_notebook(submission: "Submission", rel: str, limits: Limits, questions: 
         return _invalid(rel, f"not a readable Jupyter notebook: {reason}", started)
     sections = cell_sections(nb.cells, questions)
     errors: list[RunError] = []
-    with tempfile.TemporaryDirectory(prefix="graspgrade-nb-") as scratch:
+    with scratch_folder("graspgrade-nb-") as scratch:
         work, tmp, kernels, channel = (Path(scratch) / d
                                        for d in ("work", "tmp", "kernels", "channel"))
         tmp.mkdir()
@@ -199,7 +199,7 @@ def run_notebook(submission: "Submission", rel: str, limits: Limits, questions: 
         def stop_everything() -> None:
             expired.set()
             for pid in kernel_pid:
-                kill_group(pid)
+                end_run(pid)
 
         watchdog = threading.Timer(limits.notebook_s, stop_everything)
         watchdog.start()
@@ -219,7 +219,7 @@ def run_notebook(submission: "Submission", rel: str, limits: Limits, questions: 
         finally:
             watchdog.cancel()
             for pid in kernel_pid:  # whatever the kernel left running goes with it
-                kill_group(pid)
+                end_run(pid)
         errors = _cell_errors(rel, nb, sections, limits) + errors
         values, refused, unconfined = _values(rel, results, nb, sections)
     if client.dropped:

@@ -36,7 +36,8 @@ from pathlib import Path, PurePosixPath
 from typing import Any
 
 from autograder.assignment import Limits
-from autograder.storage import cache_dir
+from autograder.confine import UID_BASE
+from autograder.storage import cache_dir, remove_tree, scratch_folder
 
 CHILD = Path(__file__).with_name("child.py")
 CODEC = Path(__file__).with_name("codec.py")
@@ -47,6 +48,8 @@ GRADER_PACKAGES = ("reference", "autograder", "assignment", "templates")  # also
 SKIP_DIRS = {"__pycache__", ".ipynb_checkpoints", ".git", "__MACOSX", ".venv", "venv"}
 MAX_SUBMISSION_BYTES = 64 * 1024 * 1024
 MAX_SUBMISSION_FILES = 2000
+MAX_FOLDER_DEPTH = 32  # folders inside a submission, and characters in one of its paths
+MAX_PATH_CHARS = 1024
 MAX_REFUSALS = 200
 KILL_GRACE_S = 3.0
 FILE_LIMIT_BYTES = 64 * 1024 * 1024
@@ -115,12 +118,12 @@ class Submission:
     root: Path
     files: list[str]  # scripts and notebooks, relative to root
     problems: list[RunError] = field(default_factory=list)
-    _tmp: tempfile.TemporaryDirectory | None = None
+    _private: bool = False  # root is the grader's own copy, removed by close()
 
     def close(self) -> None:
-        if self._tmp is not None:
-            self._tmp.cleanup()
-            self._tmp = None
+        if self._private:
+            remove_tree(self.root)
+            self._private = False
 
 
 @dataclass(frozen=True)
@@ -157,12 +160,29 @@ def _visible(parts: tuple[str, ...]) -> bool:
     return not any(p in SKIP_DIRS or p.startswith(".") for p in parts)
 
 
+def _too_deep(name: str, folders: int) -> RunError | None:
+    """The error for a path nested deeper, or named longer, than a submission may be."""
+    shown = name if len(name) <= 120 else name[:60] + "…" + name[-40:]
+    if folders > MAX_FOLDER_DEPTH:
+        return RunError(shown, "unreadable", f"it is {folders} folders deep, and at most "
+                                             f"{MAX_FOLDER_DEPTH} are read; it was left out")
+    if len(name) > MAX_PATH_CHARS:
+        return RunError(shown, "unreadable", f"its path is {len(name):,} characters long, and "
+                                             f"at most {MAX_PATH_CHARS:,} are read; it was "
+                                             "left out")
+    return None
+
+
 def _copy_files(source: Path, dest: Path, problems: list[RunError]) -> None:
     """Copy the regular files under ``source``; symlinks and oversized trees are refused."""
     total = count = 0
     for dirpath, dirnames, filenames in os.walk(source, followlinks=False):
         rel_dir = Path(dirpath).relative_to(source)
         dirnames[:] = sorted(d for d in dirnames if _visible((d,)))
+        deep = _too_deep(str(rel_dir), len(rel_dir.parts)) if dirnames else None
+        if deep:  # (os.walk recurses: a deeper tree is not even walked)
+            problems.append(deep)
+            dirnames[:] = []
         for name in sorted(filenames):
             src = Path(dirpath) / name
             rel = rel_dir / name
@@ -199,6 +219,10 @@ def _extract_zip(archive: Path, dest: Path, problems: list[RunError]) -> None:
                     continue
                 if not _visible(parts) or (info.external_attr >> 16) & 0o170000 == 0o120000:
                     continue
+                deep = _too_deep(info.filename, len(parts) - 1)
+                if deep:
+                    problems.append(deep)
+                    continue
                 total += info.file_size
                 if total > MAX_SUBMISSION_BYTES:
                     raise zipfile.BadZipFile("it unpacks to more than 64 MB")
@@ -230,17 +254,20 @@ def _screen(root: Path, rel: str) -> RunError | None:
 def collect(path: Path) -> Submission:
     """Lay out the submission at ``path`` (file, folder or .zip) in a private folder."""
     path = Path(path)
-    tmp = tempfile.TemporaryDirectory(prefix="graspgrade-sub-")
-    root = Path(tmp.name)
+    root = Path(tempfile.mkdtemp(prefix="graspgrade-sub-"))
     problems: list[RunError] = []
-    if path.is_dir():
-        _copy_files(path, root, problems)
-    elif path.suffix.lower() == ".zip":
-        _extract_zip(path, root, problems)
-    elif path.is_file():
-        shutil.copyfile(path, root / path.name)
-    else:
-        problems.append(RunError(path.name, "unreadable", "no such file or folder"))
+    try:
+        if path.is_dir():
+            _copy_files(path, root, problems)
+        elif path.suffix.lower() == ".zip":
+            _extract_zip(path, root, problems)
+        elif path.is_file():
+            shutil.copyfile(path, root / path.name)
+        else:
+            problems.append(RunError(path.name, "unreadable", "no such file or folder"))
+    except BaseException:
+        remove_tree(root)
+        raise
     files = []
     for file in sorted(p for p in root.rglob("*") if p.suffix in (".py", ".ipynb")):
         rel = file.relative_to(root).as_posix()
@@ -254,7 +281,7 @@ def collect(path: Path) -> Submission:
     if not files and not problems:
         problems.append(RunError(path.name, "unreadable",
                                  "no Python files (.py) or notebooks (.ipynb) were found"))
-    return Submission(path.stem if path.suffix else path.name, root, files, problems, tmp)
+    return Submission(path.stem if path.suffix else path.name, root, files, problems, True)
 
 
 # --------------------------------------------------------------------------- the sandbox
@@ -396,9 +423,9 @@ class ForkServer:
         return self.address
 
     def close(self) -> None:
-        kill_group(self._process.pid)
+        end_run(self._process.pid)  # the server, and every run it forked still going
         self._process.wait()
-        shutil.rmtree(self._folder, ignore_errors=True)
+        remove_tree(self._folder)
 
     def __enter__(self) -> "ForkServer":
         return self
@@ -408,38 +435,119 @@ class ForkServer:
 
 
 class _ForkedChild:
-    """A process forked by the fork server, with the part of Popen's interface runs use."""
+    """A process forked by the fork server, with the part of Popen's interface runs use.
+
+    When the process has ended is seen from here, through a pidfd, not taken from the
+    server's word; only how it ended (the wait status) is the server's, read as one line
+    once the process is gone.  Nothing a forked run can reach carries that line: the
+    connection is closed in every forked child (``child.py``).
+    """
 
     def __init__(self, address: ForkServerAddress, request: dict, out_fd: int,
                  results_fd: int) -> None:
         self._connection = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
         self._connection.connect(address.socket)
-        message = json.dumps({**request, "token": address.token}).encode()
+        message = bytes.fromhex(address.token) + json.dumps(request).encode()
         socket.send_fds(self._connection, [message], [out_fd, results_fd])
         self._reader = self._connection.makefile("rb")
         self.pid = int(json.loads(self._reader.readline())["pid"])
+        try:
+            self._ended: int | None = os.pidfd_open(self.pid)
+        except OSError:  # gone already (or a kernel without pidfds): the server's word only
+            self._ended = None
         self.returncode: int | None = None
         self.server_lost = False  # the server died before it could report the exit status
 
     def wait(self, timeout: float | None = None) -> int:
         if self.returncode is None:
-            self._connection.settimeout(timeout)
+            if self._ended is not None:
+                ended = select.poll()
+                ended.register(self._ended, select.POLLIN)
+                if not ended.poll(None if timeout is None else timeout * 1000):
+                    raise subprocess.TimeoutExpired("forked child", timeout)
+            self._connection.settimeout(timeout if self._ended is None else KILL_GRACE_S)
             try:
-                status = int(json.loads(self._reader.read())["status"])
+                status = int(json.loads(self._reader.readline())["status"])
             except (TimeoutError, socket.timeout):
-                raise subprocess.TimeoutExpired("forked child", timeout) from None
+                if self._ended is None:
+                    raise subprocess.TimeoutExpired("forked child", timeout) from None
+                status, self.server_lost = 0, True
             except (OSError, ValueError, KeyError, TypeError):
                 status, self.server_lost = 0, True
             self.returncode = os.waitstatus_to_exitcode(status) if status else 0
             self._connection.close()
+            if self._ended is not None:
+                os.close(self._ended)
         return self.returncode
 
 
-def kill_group(pid: int) -> None:
-    try:
-        os.killpg(pid, signal.SIGKILL)
-    except (ProcessLookupError, PermissionError):
-        pass
+def _processes() -> dict[int, tuple[int, int, int, str]]:
+    """Every process in view: pid -> (parent pid, process group, uid, state)."""
+    found = {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:  # (status, not the folder's owner: that is root once a process changed user)
+            with open(f"/proc/{entry}/status", "rb") as status:
+                fields = dict(line.split(b":", 1) for line in status if b":" in line)
+            found[int(entry)] = (int(fields[b"PPid"]), int(fields[b"NSpgid"].split()[0]),
+                                 int(fields[b"Uid"].split()[0]),
+                                 fields[b"State"].split()[0].decode())
+        except (OSError, ValueError, KeyError, IndexError):
+            continue
+    return found
+
+
+def _of_run(pid: int, processes: dict[int, tuple[int, int, int, str]]) -> set[int]:
+    """``pid``, the processes descended from it, those of its process group, and every
+    process of the run's own user (``confine.py`` gives a run the uid UID_BASE + the pid it
+    started as)."""
+    children: dict[int, list[int]] = {}
+    for child, (parent, _, _, _) in processes.items():
+        children.setdefault(parent, []).append(child)
+    found, todo = set(), [pid] if pid in processes else []
+    while todo:
+        found.add(todo[-1])
+        todo += [c for c in children.get(todo.pop(), ()) if c not in found]
+    own = UID_BASE + pid
+    return found | {p for p, (_, group, uid, _) in processes.items()
+                    if group == pid or uid == own}
+
+
+def end_run(pid: int, deadline_s: float = 10.0) -> None:
+    """Kill the process ``pid`` started for a run and everything that came of it, and wait
+    until they are gone: decided here, whatever the run's processes did to themselves.
+
+    The group kill alone misses a process that moved to a session of its own, and dying
+    with its parent misses one that cleared ``PR_SET_PDEATHSIG``.  So the run's processes
+    are found from this side (``pid``'s descendants, which include its PID namespace's init
+    when it has one, and every process of the run's own user), stopped so that none can fork
+    any more (none is killed before all are stopped: a dead parent's children would be
+    handed to the system's init, out of the tree), then killed; killing the init takes its
+    whole PID namespace down.
+    """
+    victims: set[int] = set()
+    for _ in range(100):  # stopped processes cannot fork: this ends
+        found = {p for p in _of_run(pid, _processes()) if p not in victims}
+        if not found:
+            break
+        for victim in found:
+            try:
+                os.kill(victim, signal.SIGSTOP)
+            except OSError:
+                pass
+        victims |= found
+    for victim in victims:
+        try:
+            os.kill(victim, signal.SIGKILL)
+        except OSError:
+            pass
+    stop = time.monotonic() + deadline_s
+    while time.monotonic() < stop:
+        processes = _processes()
+        if all(processes.get(v, (0, 0, 0, "Z"))[3] in "ZX" for v in victims):
+            return
+        time.sleep(0.01)
 
 
 def decode_values(rel: str, trees: list[dict]) -> list[Value]:
@@ -485,7 +593,7 @@ def run_script(submission: Submission, rel: str, limits: Limits,
     ``fork_server`` the child is forked from it instead of started as a new interpreter.
     """
     started = time.perf_counter()
-    with tempfile.TemporaryDirectory(prefix="graspgrade-run-") as scratch:
+    with scratch_folder("graspgrade-run-") as scratch:
         work, tmp = Path(scratch) / "work", Path(scratch) / "tmp"
         tmp.mkdir()
         shutil.copytree(submission.root, work, symlinks=True)
@@ -521,7 +629,7 @@ def run_script(submission: Submission, rel: str, limits: Limits,
         except subprocess.TimeoutExpired:
             killed = True
         finally:
-            kill_group(proc.pid)
+            end_run(proc.pid)
             proc.wait()
         results.finish(grace=2)
         output.finish(grace=0.5)

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 
@@ -29,3 +31,73 @@ def cache_dir() -> Path:
         return Path(os.environ["GRASPGRADE_CACHE"])
     base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
     return Path(base) / "graspgrade"
+
+
+def remove_tree(path: str | os.PathLike) -> None:
+    """Remove ``path`` and everything under it, however deep, and never raise.
+
+    Student code may leave a tree deeper than Python's recursion limit, or whose paths are
+    longer than the system's, in a run's folders; ``shutil.rmtree`` would fail on both.
+    This walks down through folder descriptors, one level at a time, without recursion and
+    without following symbolic links; what cannot be removed is left, silently.
+    """
+    flags = os.O_RDONLY | os.O_DIRECTORY | os.O_NOFOLLOW
+    try:
+        top = os.open(path, flags)
+    except OSError:
+        try:
+            os.unlink(path)
+        except OSError:
+            pass
+        return
+    stack = [(top, _subfolders(top), None)]  # (folder, its subfolders left, its name)
+    while stack:
+        folder, pending, _ = stack[-1]
+        if pending:
+            name = pending.pop()
+            try:
+                os.chmod(name, 0o700, dir_fd=folder)  # one the student closed to its owner
+                inner = os.open(name, flags, dir_fd=folder)
+            except OSError:
+                continue
+            stack.append((inner, _subfolders(inner), name))
+            continue
+        os.close(folder)
+        _, _, name = stack.pop()
+        if stack:
+            try:
+                os.rmdir(name, dir_fd=stack[-1][0])
+            except OSError:
+                pass
+    try:
+        os.rmdir(path)
+    except OSError:
+        pass
+
+
+def _subfolders(folder: int) -> list[str]:
+    """Remove every entry of ``folder`` that is not a folder; return the names of the rest."""
+    found = []
+    try:
+        with os.scandir(folder) as entries:
+            for entry in entries:
+                try:
+                    if entry.is_dir(follow_symlinks=False):
+                        found.append(entry.name)
+                    else:
+                        os.unlink(entry.name, dir_fd=folder)
+                except OSError:
+                    continue
+    except OSError:
+        pass
+    return found
+
+
+@contextmanager
+def scratch_folder(prefix: str) -> Iterator[str]:
+    """A new temporary folder, private to its creator, removed by :func:`remove_tree`."""
+    folder = tempfile.mkdtemp(prefix=prefix)
+    try:
+        yield folder
+    finally:
+        remove_tree(folder)

@@ -1,0 +1,270 @@
+"""The sandbox attack round of issue 11: each attack is a real hostile submission in
+tests/adversarial/, and each test checks what it must no longer achieve: an honest
+neighbour's grade, leftovers (processes, temporary folders, disk), a bounded grader.
+
+Timings are never asserted, except as generous bounds for "does not hang".
+"""
+
+import dataclasses
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+import pytest
+from click.testing import CliRunner
+
+import autograder.run
+from autograder import codec
+from autograder.assignment import Limits, load_assignment
+from autograder.cli import main
+from autograder.pipeline import grade
+from autograder.run import ForkServer, collect, run_script
+from conftest import ADVERSARIAL, FIXTURES
+from test_adversarial import CONFINED, NEEDS_CONFINEMENT, daemons
+
+SHORT = Limits(time_s=4, memory_mb=1024, output_kb=64, notebook_s=30)
+ASSIGNMENT = dataclasses.replace(load_assignment(), limits=SHORT)
+HONEST = FIXTURES / "correct" / "link_general_positive.py"
+
+
+@pytest.fixture
+def private_tmp(tmp_path, monkeypatch):
+    """A temporary folder of the test's own (the machine's /tmp is shared with others)."""
+    folder = tmp_path / "tmp"
+    folder.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(folder))
+    return folder
+
+
+def kill_daemons() -> None:
+    """Whatever a failed test left running goes, so one failure does not load the others."""
+    for pid in daemons():
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except OSError:
+            pass
+
+
+# ------------------------------------------------------------------ 1. batch sabotage
+
+def test_a_forked_script_cannot_touch_its_neighbours_runs_or_read_the_token(tmp_path):
+    (tmp_path / "honest.py").write_text("import time\ntime.sleep(3)\n" + HONEST.read_text(
+        encoding="utf-8"), encoding="utf-8")
+    honest = collect(tmp_path / "honest.py")
+    saboteur = collect(ADVERSARIAL / "sabotages_batch_neighbours.py")
+    limits = dataclasses.replace(SHORT, time_s=20)
+    try:
+        with ForkServer() as server:
+            address = server.live_address()
+            launched, runs = threading.Event(), {}
+            thread = threading.Thread(target=lambda: runs.setdefault("honest", run_script(
+                honest, "honest.py", limits, launched, address)))
+            thread.start()
+            assert launched.wait(30)
+            runs["saboteur"] = run_script(saboteur, "sabotages_batch_neighbours.py", limits,
+                                          fork_server=address)
+            thread.join(60)
+            assert not thread.is_alive()  # does not hang
+    finally:
+        honest.close()
+        saboteur.close()
+    assert runs["honest"].errors == ()
+    assert {"Kbtotal", "Kbtotal_soft"} <= {v.name for v in runs["honest"].values}
+    output = runs["saboteur"].output
+    assert "sockets sabotaged: 0" in output
+    assert address.token not in output
+
+
+# ------------------------------------------------------------ 2. escape after the run
+
+def test_nothing_of_a_run_outlives_it_even_cut_loose_from_its_parent():
+    try:
+        result = subprocess.run(
+            [sys.executable, "-m", "autograder.cli", "grade", "--format", "json",
+             str(ADVERSARIAL / "escapes_after_the_run.py")],
+            capture_output=True, text=True, timeout=120, env={**os.environ, "NO_COLOR": "1"})
+        left = daemons()
+    finally:
+        kill_daemons()
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout)["errors"][0]["kind"] == "timeout"
+    assert left == []
+
+
+def test_nothing_of_a_forked_run_outlives_it_either():
+    try:
+        with ForkServer() as server:
+            report = grade(ADVERSARIAL / "escapes_after_the_run.py", ASSIGNMENT,
+                           fork_server=server.live_address())
+            left = daemons()  # the server still runs: nothing was killed by its exit
+    finally:
+        kill_daemons()
+    assert [e.kind for e in report.errors] == ["timeout"]
+    assert left == []
+
+
+def test_without_namespaces_the_grader_still_kills_a_tree_that_left_its_group():
+    """The fallback: a process tree whose members moved to sessions of their own, ignore
+    every signal they can and no longer die with their parent."""
+    script = (
+        "import os, signal, sys, time\n"
+        "for n in signal.valid_signals():\n"
+        "    try: signal.signal(n, signal.SIG_IGN)\n"
+        "    except (OSError, ValueError): pass\n"
+        "for _ in range(3):\n"
+        "    if os.fork() == 0:\n"
+        "        os.setsid()\n"
+        "        if os.fork() == 0:\n"
+        "            os.execv(sys.executable, [sys.executable, '-c', 'while True: pass',\n"
+        "                     'graspgrade-adversarial-' + 'daemon'])\n"
+        "        time.sleep(600)\n"
+        "print('ready', flush=True)\n"
+        "time.sleep(600)\n")
+    root = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
+                            start_new_session=True)
+    try:
+        assert root.stdout.readline() == b"ready\n"
+        deadline = time.monotonic() + 30
+        while len(daemons()) < 3 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert len(daemons()) == 3
+        autograder.run.end_run(root.pid)
+        assert root.wait(timeout=30) == -signal.SIGKILL
+        assert daemons() == []
+    finally:
+        root.kill()
+        root.wait()
+        kill_daemons()
+
+
+# ------------------------------------------------- 3. the notebook's connection folder
+
+@pytest.mark.skipif(not CONFINED, reason=NEEDS_CONFINEMENT)
+def test_a_notebook_cannot_fill_the_disk_through_its_connection_folder(private_tmp):
+    report = grade(ADVERSARIAL / "fills_the_kernel_channel.ipynb", ASSIGNMENT)
+    assert next(q for q in report.questions if q.question.id == "Q4r").verdict == "correct"
+    [said] = [line for line in report.runs[0].output.splitlines() if "channel" in line]
+    written = int(said.split()[4])
+    assert written <= 2 << 20  # of the 256 MB it tried (it wrote them all before)
+    assert list(private_tmp.iterdir()) == []
+
+
+def test_removing_a_tree_deeper_than_the_recursion_limit_neither_raises_nor_leaves_it(
+        tmp_path):
+    top = tmp_path / "scratch"
+    top.mkdir()
+    folder = os.open(top, os.O_RDONLY)
+    for _ in range(sys.getrecursionlimit() + 200):
+        os.mkdir("d", dir_fd=folder)
+        with open(os.open("f", os.O_WRONLY | os.O_CREAT, dir_fd=folder), "w") as out:
+            out.write("x")
+        inner = os.open("d", os.O_RDONLY, dir_fd=folder)
+        os.close(folder)
+        folder = inner
+    os.close(folder)
+    autograder.storage.remove_tree(top)
+    assert not top.exists()
+    autograder.storage.remove_tree(top)  # gone already: still nothing raised
+
+
+# ------------------------------------------------------------ 4. a zip entry too deep
+
+def test_a_zip_entry_two_thousand_folders_deep_is_named_and_refused(private_tmp):
+    report = grade(ADVERSARIAL / "deep_zip_entry.zip", ASSIGNMENT)
+    [error] = report.errors
+    assert error.kind == "unreadable" and error.file.startswith("a/a/a/")
+    assert "2000 folders deep" in error.message and len(error.file) < 200
+    assert report.questions[0].verdict == "correct"  # the rest of the zip is graded
+    assert list(private_tmp.iterdir()) == []
+
+
+# ----------------------------------------------------------- 5. huge notebook messages
+
+PEAK = ("import resource, sys\n"
+        "from autograder.assignment import load_assignment\n"
+        "from autograder.pipeline import grade\n"
+        "report = grade(sys.argv[1], load_assignment())\n"
+        "print(report.score, [e.kind for e in report.errors])\n"
+        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n")
+
+
+def test_the_graders_memory_stays_bounded_whatever_a_cell_prints():
+    result = subprocess.run([sys.executable, "-c", PEAK,
+                             str(ADVERSARIAL / "huge_cell_output.ipynb")],
+                            capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    verdict, peak_kb = result.stdout.splitlines()[-2:]
+    assert verdict == "10.0 ['output-limit']"
+    assert int(peak_kb) < 400 * 1024  # the grader's own peak RSS, in KiB (1 GB before)
+
+
+# -------------------------------------------------------- 9. decode-side value limits
+
+def test_a_forged_payload_is_held_to_the_limits_by_the_graders_own_decoder():
+    report = grade(ADVERSARIAL / "forges_a_huge_payload.py", ASSIGNMENT)
+    run = report.runs[0]
+    assert len(run.values) <= codec.MAX_VALUES
+    [error] = report.errors
+    assert error.file == "forges_a_huge_payload.py" and error.kind == "output-limit"
+    assert f"at most {codec.MAX_VALUES:,} values" in error.message and "junk_" in error.message
+    q1 = report.questions[0]
+    assert q1.verdict != "correct" and q1.score == 0
+    assert "Kbtotal" in q1.feedback and f"exponent larger than {codec.MAX_EXPONENT}" in q1.feedback
+
+
+@pytest.mark.parametrize("tree, words", [
+    (["Pow", ["Symbol", "x", []], ["Integer", "1" + "0" * 1999]], "an exponent larger than"),
+    (["Pow", ["Symbol", "x", []], ["Rational", "1", "1" + "0" * 30]], "an exponent larger than"),
+    (["Pow", ["Symbol", "x", []], ["Float", "1e300"]], "an exponent larger than"),
+    (["Mul", *[["Integer", "9" * 1999]] * 20], "digits in all"),
+    (["Integer", "9" * 2001], "an integer with more than"),
+])
+def test_the_decoder_refuses_what_no_answer_needs_and_names_the_limit(tree, words):
+    with pytest.raises(codec.CodecError, match=words):
+        codec.decode(tree)
+
+
+def test_the_decoder_still_reads_ordinary_powers():
+    x = codec.decode(["Symbol", "x", []])
+    assert codec.decode(["Pow", ["Symbol", "x", []], ["Rational", "-3", "2"]]) == x ** -1.5 \
+        or codec.decode(["Pow", ["Symbol", "x", []], ["Rational", "-3", "2"]]) == \
+        x ** codec.sp.Rational(-3, 2)
+    assert codec.decode(["Pow", ["Symbol", "x", []], ["Integer", "12"]]) == x ** 12
+
+
+# ----------------------------------------------------- 13. a forged confinement note
+
+def test_the_confinement_note_is_the_graders_own_never_the_students():
+    result = CliRunner().invoke(main, ["grade", str(ADVERSARIAL / "forges_confinement_note.py")])
+    assert result.exit_code == 0, result.output
+    assert "nothing to worry about" not in result.stderr and "\x1b" not in result.stderr
+    gaps = autograder.run.confinement_gaps(SHORT)
+    assert ("note: student code ran without" in result.stderr) == bool(gaps)
+
+
+@pytest.mark.skipif(not CONFINED, reason=NEEDS_CONFINEMENT)
+def test_a_bad_entry_in_graspgrade_hide_is_skipped_and_named_every_other_layer_kept(
+        tmp_path, monkeypatch):
+    secret = tmp_path / "secret"
+    secret.mkdir()
+    (secret / "answers.txt").write_text("the answers", encoding="utf-8")
+    fifo = tmp_path / "a-fifo"
+    os.mkfifo(fifo)
+    monkeypatch.setenv("GRASPGRADE_HIDE", f"{fifo}{os.pathsep}{secret}")
+    (tmp_path / "steal.py").write_text(
+        "import os\n"
+        f"try:\n    print(open({str(secret / 'answers.txt')!r}).read())\n"
+        "except OSError as exc:\n    print('refused', exc.errno)\n"
+        "print('uid', os.getuid(), 'pid', os.getpid())\n", encoding="utf-8")
+    result = CliRunner().invoke(main, ["grade", str(tmp_path / "steal.py")])
+    assert result.exit_code == 0, result.output
+    words = grade(tmp_path / "steal.py", ASSIGNMENT).runs[0].output.split()
+    assert words[0] == "refused" and words[3] not in ("0", str(os.getuid())) and words[5] == "1"
+    assert autograder.run.confinement_gaps(SHORT) == (
+        f"hiding {fifo} (listed in GRASPGRADE_HIDE, but not a folder or a file)",)
+    assert f"hiding {fifo} (listed in GRASPGRADE_HIDE" in result.stderr
