@@ -30,7 +30,6 @@ dumps, _write, _exit, _getpid = json.dumps, os.write, os._exit, os.getpid
 
 GRADER_PACKAGES = frozenset({"reference", "autograder", "assignment", "templates",
                              "graspgrade"})
-MAX_VALUES = 2000
 MAX_PAYLOAD = 32 * 1024 * 1024
 
 
@@ -196,9 +195,9 @@ def encode_values(namespace, codec, names=None):
         try:
             found.append({"name": str(name), "tree": codec.encode(value)})
         except Exception as exc:  # values the codec does not read are not answers
-            if len(refused) < MAX_VALUES:
+            if len(refused) < codec.MAX_VALUES:
                 refused.append({"name": str(name), "reason": str(exc)[:300]})
-        if len(found) >= MAX_VALUES:
+        if len(found) >= codec.MAX_VALUES:
             break
     return found, refused
 
@@ -243,21 +242,22 @@ def confine(config, confinement):
         sys.prefix, sys.base_prefix, sys.exec_prefix, interpreter, environment]
     settings = config["confine"]
     return confinement.confine(settings["hide"], settings["private"], needed, own,
-                               settings.get("shared", []))
+                               settings.get("channel", []))
 
 
 def enter_sandbox(config):
-    """Limits, confinement, the import path without the grader, no keyboard.
-
-    Returns the codec module and what confinement the system did not allow."""
+    """Limits, confinement, the import path without the grader, no keyboard; returns the
+    codec module.  What confinement did not apply is not reported from here: a process that
+    runs student code is never believed about it (the grader probes for it, ``--probe``)."""
     _die_with_parent()
     _adopt_orphans()
     _limit(config)
     codec, confinement = _prepare(config)
-    return codec, confine(config, confinement)
+    confine(config, confinement)
+    return codec
 
 
-def run_file(config, results_fd, codec, unconfined):
+def run_file(config, results_fd, codec):
     """Run the student's file as ``__main__``, then report its values; never returns."""
     root = Path.cwd().resolve()
     target = config["file"]
@@ -290,8 +290,7 @@ def run_file(config, results_fd, codec, unconfined):
         values, refused = [], []
         error = error or {"kind": "exception", "line": None,
                           "message": f"its values could not be read: {exc!r}"}
-    payload = dumps({"values": values, "refused": refused, "error": error,
-                      "unconfined": unconfined}).encode()
+    payload = dumps({"values": values, "refused": refused, "error": error}).encode()
     if len(payload) > MAX_PAYLOAD:
         payload = dumps({"values": [], "error": {
             "kind": "output-limit", "line": None,
@@ -308,8 +307,7 @@ def run_file(config, results_fd, codec, unconfined):
 def main():
     config = json.loads(sys.argv[1])
     results_fd = hide_descriptor(config["results_fd"])
-    codec, unconfined = enter_sandbox(config)
-    run_file(config, results_fd, codec, unconfined)
+    run_file(config, results_fd, enter_sandbox(config))
 
 
 # ----------------------------------------------------------------------------- fork server
@@ -341,7 +339,8 @@ def _start_forked(request, fds, codec, confinement):
     sys.path[0] = str(Path.cwd().resolve())
     _limit(request)
     results_fd = hide_descriptor(results_fd)
-    run_file(request, results_fd, codec, confine(request, confinement))
+    confine(request, confinement)
+    run_file(request, results_fd, codec)
 
 
 def _report_exit(connection, pid, in_flight):

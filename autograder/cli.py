@@ -100,12 +100,17 @@ def grade(path: Path, fmt: str, out: Path | None, reveal: bool | None, executed:
 
     Exit status is 0 whenever grading ran, whatever the score.
     """
-    from autograder.storage import write_atomically
+    from concurrent.futures import ThreadPoolExecutor
+
     from autograder.pipeline import grade as run_pipeline
+    from autograder.run import confinement_gaps
+    from autograder.storage import write_atomically
 
     assignment = _load(assignment_path)
-    report = run_pipeline(path, assignment,
-                          reveal=assignment.reveal if reveal is None else reveal)
+    with ThreadPoolExecutor(1) as probe:  # the grader's own probe, while the runs run
+        gaps = probe.submit(confinement_gaps, assignment.limits)
+        report = run_pipeline(path, assignment,
+                              reveal=assignment.reveal if reveal is None else reveal)
     from autograder.render import render_report  # after the run: it imports sympy
 
     if out is None:
@@ -118,13 +123,15 @@ def grade(path: Path, fmt: str, out: Path | None, reveal: bool | None, executed:
             target = executed / report.submission / run.file
             write_atomically(target, run.executed)
             click.echo(f"executed notebook -> {target}", err=True)
-    _note_unconfined(tuple(dict.fromkeys(g for run in report.runs for g in run.unconfined)))
+    _note_unconfined(gaps.result())
 
 
 def _note_unconfined(gaps: tuple[str, ...]) -> None:
-    """Tell the TA, on stderr, which protections the sandbox could not apply here."""
-    if gaps:
-        click.echo(f"note: student code ran without: {'; '.join(gaps)}. See 'Threat model' "
+    """Tell the TA, on stderr, which protections the sandbox could not apply here (found by
+    the grader's probe, never reported by student code; printable characters only)."""
+    shown = ["".join(c for c in gap if c.isprintable()) for gap in gaps]
+    if shown:
+        click.echo(f"note: student code ran without: {'; '.join(shown)}. See 'Threat model' "
                    "in the README.", err=True)
 
 

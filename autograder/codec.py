@@ -5,6 +5,13 @@ types; the grader decodes them into fresh sympy objects.  Nothing is unpickled, 
 text is evaluated, and no method of a student object is called in the grader.  Trees that are
 too deep, too large or made of unknown nodes are refused with :class:`CodecError`.
 
+The grader's decoder holds every value to the limits itself, whatever the child claims to
+have applied (a student can write a payload of its own into the results channel): at most
+``MAX_VALUES`` values per payload, ``MAX_NODES`` nodes per value (and ``MAX_FILE_NODES`` for
+all of a file's values, see :class:`Budget`), ``MAX_INT_DIGITS`` digits per integer and
+``MAX_TREE_DIGITS`` in all, exponents up to ``MAX_EXPONENT``.  What is over a limit is refused
+with a :class:`CodecError` that names the limit.
+
 This module imports only the standard library and sympy, so the child can load it by file path
 without the grader's packages being importable there.
 
@@ -30,6 +37,10 @@ MAX_STR = 20_000
 MAX_MATRIX_ENTRIES = 4096
 MAX_POW_DIGITS = 20_000
 """Refuse integer powers whose result would have more digits than this."""
+MAX_TREE_DIGITS = 20_000  # digits of all the numbers of one value together
+MAX_EXPONENT = 1000  # no answer needs x**1001, and x**(10**1999) would stall the judge
+MAX_VALUES = 2000  # values per payload
+MAX_FILE_NODES = 1_000_000  # nodes of all the values one file sends back
 
 FUNCTIONS = {
     "sin": sp.sin, "cos": sp.cos, "tan": sp.tan, "cot": sp.cot, "sec": sp.sec, "csc": sp.csc,
@@ -48,32 +59,44 @@ class CodecError(ValueError):
 
 # --------------------------------------------------------------------------- encode (child)
 
-class _Budget:
-    def __init__(self) -> None:
-        self.nodes = 0
+class Budget:
+    """What decoding (or encoding) one value may spend: ``nodes`` (at most ``MAX_NODES``;
+    fewer when a file's values together near ``MAX_FILE_NODES``: then ``whole_file``) and
+    ``MAX_TREE_DIGITS`` digits."""
+
+    def __init__(self, nodes: int = MAX_NODES, whole_file: bool = False) -> None:
+        self.limit, self.whole_file = nodes, whole_file
+        self.nodes = self.digits = 0
 
     def tick(self, depth: int) -> None:
         self.nodes += 1
-        if self.nodes > MAX_NODES:
-            raise CodecError(f"value has more than {MAX_NODES} nodes")
+        if self.nodes > self.limit:
+            raise CodecError(f"the file's values have more than {MAX_FILE_NODES} nodes in all "
+                             "(the limit)" if self.whole_file else
+                             f"value has more than {MAX_NODES} nodes")
         if depth > MAX_DEPTH:
             raise CodecError(f"value is nested deeper than {MAX_DEPTH} levels")
+
+    def spend_digits(self, count: int) -> None:
+        self.digits += count
+        if self.digits > MAX_TREE_DIGITS:
+            raise CodecError(f"value has more than {MAX_TREE_DIGITS} digits in all (the limit)")
 
 
 def encode(value: Any) -> list:
     """Encode a sympy expression, matrix, number, bool, string or (nested) list/tuple."""
-    return _encode(value, 0, _Budget())
+    return _encode(value, 0, Budget())
 
 
 def _int_node(n: int) -> list:
     # measured in bits first: str() of a huge integer is slow, and refused past 4300 digits
     text = str(n) if n.bit_length() <= MAX_INT_DIGITS * 3.33 else ""
     if not text or len(text.lstrip("-")) > MAX_INT_DIGITS:
-        raise CodecError(f"integer with more than {MAX_INT_DIGITS} digits")
+        raise CodecError(f"an integer with more than {MAX_INT_DIGITS} digits (the limit)")
     return ["Integer", text]
 
 
-def _encode(value: Any, depth: int, budget: _Budget) -> list:
+def _encode(value: Any, depth: int, budget: Budget) -> list:
     budget.tick(depth)
     down = depth + 1
     if type(value) is bool or isinstance(value, sp.logic.boolalg.BooleanAtom):
@@ -101,7 +124,7 @@ def _encode(value: Any, depth: int, budget: _Budget) -> list:
     raise CodecError(f"values of type {type(value).__name__} are not read")
 
 
-def _encode_basic(value: sp.Basic, depth: int, budget: _Budget) -> list:
+def _encode_basic(value: sp.Basic, depth: int, budget: Budget) -> list:
     if isinstance(value, sp.Symbol):
         flags = [a for a in ASSUMPTIONS if value.assumptions0.get(a) is True]
         return ["Symbol", str(value.name), flags]
@@ -130,14 +153,18 @@ def _encode_basic(value: sp.Basic, depth: int, budget: _Budget) -> list:
 
 # --------------------------------------------------------------------------- decode (grader)
 
-def decode(tree: Any) -> Any:
+def decode(tree: Any, budget: Budget | None = None) -> Any:
     """Rebuild a value from :func:`encode`'s tree; symbols come back plain, by name."""
-    return _decode(tree, 0, _Budget())
+    return _decode(tree, 0, budget or Budget())
 
 
-def _text_int(text: Any) -> int:
-    if not isinstance(text, str) or len(text.lstrip("-")) > MAX_INT_DIGITS:
+def _text_int(text: Any, budget: Budget) -> int:
+    if not isinstance(text, str):
         raise CodecError("bad integer")
+    if len(text.lstrip("-")) > MAX_INT_DIGITS:
+        raise CodecError(f"bad integer (an integer with more than {MAX_INT_DIGITS} digits, "
+                         "the limit)")
+    budget.spend_digits(len(text))
     try:
         return int(text)
     except ValueError:
@@ -149,6 +176,9 @@ def _digits(n: int) -> int:
 
 
 def _safe_pow(base: Any, exp: Any) -> sp.Expr:
+    if isinstance(exp, sp.Number) and exp.is_finite and (
+            abs(exp) > MAX_EXPONENT or isinstance(exp, sp.Rational) and exp.q > MAX_EXPONENT):
+        raise CodecError(f"an exponent larger than {MAX_EXPONENT} (the limit)")
     if isinstance(exp, sp.Integer) and isinstance(base, sp.Rational):
         size = max(_digits(int(base.p)), _digits(int(base.q))) * abs(int(exp))
         if size > MAX_POW_DIGITS:
@@ -156,7 +186,7 @@ def _safe_pow(base: Any, exp: Any) -> sp.Expr:
     return sp.Pow(base, exp)
 
 
-def _decode(tree: Any, depth: int, budget: _Budget) -> Any:
+def _decode(tree: Any, depth: int, budget: Budget) -> Any:
     budget.tick(depth)
     if not isinstance(tree, list) or not tree or not isinstance(tree[0], str):
         raise CodecError("malformed value tree")
@@ -167,12 +197,12 @@ def _decode(tree: Any, depth: int, budget: _Budget) -> Any:
             raise CodecError("bad symbol name")
         return sp.Symbol(rest[0])
     if tag == "Integer" and len(rest) == 1:
-        return sp.Integer(_text_int(rest[0]))
+        return sp.Integer(_text_int(rest[0], budget))
     if tag == "Rational" and len(rest) == 2:
-        q = _text_int(rest[1])
+        q = _text_int(rest[1], budget)
         if q == 0:
             raise CodecError("zero denominator")
-        return sp.Rational(_text_int(rest[0]), q)
+        return sp.Rational(_text_int(rest[0], budget), q)
     if tag == "Float" and len(rest) == 1 and isinstance(rest[0], str) and len(rest[0]) < 400:
         try:
             return sp.Float(rest[0])
@@ -242,10 +272,10 @@ def parse_text(text: str) -> Any:
         node = ast.parse(source, mode="eval").body
     except (SyntaxError, ValueError):
         raise CodecError("answer text is not an expression") from None
-    return _from_ast(node, 0, _Budget())
+    return _from_ast(node, 0, Budget())
 
 
-def _from_ast(node: ast.AST, depth: int, budget: _Budget) -> Any:
+def _from_ast(node: ast.AST, depth: int, budget: Budget) -> Any:
     budget.tick(depth)
     down = depth + 1
     if isinstance(node, ast.Constant) and type(node.value) in (int, float, bool):

@@ -13,9 +13,11 @@ all but the own user, through a user namespace, where the kernel allows those:
   cache) become empty, unreadable mounts; the ``private`` folders (the temporary folder,
   ``/dev/shm``) become new, empty ones, so nothing written there outlives the run or is seen
   by another run; the run's ``own`` folders (its working and temporary folders) become small
-  tmpfs copies of themselves, so it cannot fill the disk; and the folders the process needs
-  (its interpreter, its packages, the ``shared`` folders the grader reads back) are bound
-  back where a hidden or closed folder covered them.
+  tmpfs copies of themselves, and its ``channel`` folders (a notebook kernel's sockets, which
+  the grader reaches through ``/proc/PID/root``) tiny ones, so it cannot fill the disk; and
+  the folders the process needs (its interpreter, its packages) are bound back, read-only,
+  where a hidden or closed folder covered them.  A ``hide`` path that is neither a folder
+  nor a file is skipped, and named among what did not apply.
 - **network** (a network namespace): only a loopback that is down, so no connection leaves.
 - **processes** (a PID namespace): the process becomes the init of a tree of its own, /proc
   shows only that tree, and when it ends, everything it started ends with it.
@@ -50,6 +52,7 @@ SYSTEM = frozenset({"bin", "dev", "etc", "lib", "lib32", "lib64", "libx32", "pro
                     "sys", "usr"})  # the top-level folders left in view
 PRIVATE = "mode=1777,size=64m,nr_inodes=10000"  # tmpfs options of a new private folder
 OWN = "mode=700,size=128m,nr_inodes=10000"  # ... of a run's own folder, copied in
+CHANNEL = "mode=700,size=1m,nr_inodes=64"  # ... of a channel folder, copied in
 HIDDEN = "mode=000,size=4k"  # ... of an empty folder over a hidden one
 PASSAGE = "mode=711,size=64k"  # ... of a folder that only leads to paths bound back
 
@@ -103,20 +106,24 @@ def _read_only(path):
     _mount(None, path, None, flags)
 
 
-def _arrange_files(hide, private, needed, own, writable):
+def _arrange_files(hide, private, needed, own, channel):
     """In a fresh mount namespace: cover ``private`` with new tmpfs folders, ``hide``, the
     top-level folders outside ``SYSTEM`` and every folder closed to other users on the way to
     a ``needed`` path with empty ones, bind each needed path back into the covers above it
-    (read-only, unless it holds a ``writable`` folder), then replace each ``own`` folder with
-    a bounded tmpfs copy of itself."""
+    (read-only), then replace each ``own`` and ``channel`` folder with a bounded tmpfs copy of
+    itself.  Returns the ``hide`` paths it skipped, and why."""
     _mount(None, "/", None, MS_REC | MS_PRIVATE)
-    writable = [Path(os.path.realpath(p)) for p in writable]
     needed = [Path(os.path.realpath(p)) for p in needed if os.path.exists(p)]
     handles = {p: os.open(p, os.O_PATH) for p in _outermost(needed)}
     covers = {Path(os.path.realpath(p)): PRIVATE for p in private if os.path.isdir(p)}
+    skipped = []
     for path in hide:
-        if os.path.exists(path):
-            covers.setdefault(Path(os.path.realpath(path)), HIDDEN)
+        real = Path(os.path.realpath(path))
+        if real.is_dir() or real.is_file():
+            covers.setdefault(real, HIDDEN)
+        elif os.path.lexists(path):  # a socket, a device...: nothing can be mounted on it
+            skipped.append(f"hiding {path} (listed in GRASPGRADE_HIDE, but not a folder or "
+                           "a file)")
     for entry in os.scandir("/"):
         if entry.name not in SYSTEM and not entry.is_symlink():
             covers.setdefault(Path(entry.path), HIDDEN)
@@ -143,16 +150,16 @@ def _arrange_files(hide, private, needed, own, writable):
             else:
                 path.touch()
             _mount(f"/proc/self/fd/{handles[path]}", path, None, MS_BIND | MS_REC)
-            if not any(w.is_relative_to(path) for w in writable):
-                _read_only(path)
+            _read_only(path)
     for handle in handles.values():
         os.close(handle)
-    for folder in own:
+    for folder, options in [*((f, OWN) for f in own), *((f, CHANNEL) for f in channel)]:
         original = os.open(folder, os.O_PATH)
-        _mount("tmpfs", folder, "tmpfs", MS_NOSUID | MS_NODEV, OWN)
+        _mount("tmpfs", folder, "tmpfs", MS_NOSUID | MS_NODEV, options)
         shutil.copytree(f"/proc/self/fd/{original}", folder, symlinks=True, dirs_exist_ok=True)
         os.close(original)
     os.chdir(os.getcwd())  # into the new mounts
+    return skipped
 
 
 def _relay(pid):
@@ -230,15 +237,15 @@ def _become(uid):
     os.setresuid(uid, uid, uid)
 
 
-def confine(hide, private, needed, own, shared):
+def confine(hide, private, needed, own, channel):
     """Apply every layer the system allows; return the ones it did not, with the reason.
 
     ``needed`` are the paths the process must still read (interpreter, packages); ``own``
-    and ``shared`` are folders handed to its user, ``own`` ones private to the run and
-    ``shared`` ones seen by the grader too.  With a PID namespace this forks: the caller
-    continues as the namespace's init, and the original process only relays.
+    and ``channel`` are folders handed to its user, private to the run (the grader reaches a
+    channel through the relay's ``/proc/PID/root``).  With a PID namespace this forks: the
+    caller continues as the namespace's init, and the original process only relays.
     """
-    needed = [*needed, *own, *shared]
+    needed = [*needed, *own, *channel]
     root = os.geteuid() == 0
     if not root:
         _cap_tasks(_tasks_of(os.getuid()) + MAX_PROCESSES)
@@ -259,7 +266,7 @@ def confine(hide, private, needed, own, shared):
             missing.append(f"{name} namespace ({exc.strerror})")
     if "mount" in spaces:
         try:
-            _arrange_files(hide, private, needed, own, [*own, *shared])
+            missing += _arrange_files(hide, private, needed, own, channel)
         except OSError as exc:
             spaces.discard("mount")
             missing.append(f"hidden grader files ({exc.strerror}: {exc.filename or ''})")
@@ -285,7 +292,7 @@ def confine(hide, private, needed, own, shared):
             return missing + ["own user (the interpreter is not readable by other users)"]
     for candidate in (uid, FALLBACK_UID):
         try:
-            _hand_over([*own, *shared], candidate)
+            _hand_over([*own, *channel], candidate)
             _become(candidate)
             break
         except OSError as exc:

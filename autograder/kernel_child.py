@@ -3,8 +3,7 @@
 Started by the kernel manager of :mod:`autograder.notebooks` as
 ``python -I -S kernel_child.py CONFIG -f CONNECTION_FILE``.  It enters the same sandbox as a
 script (``child.py``, loaded by path: limits, confinement, import path without the grader, no
-keyboard), writes what confinement the system did not allow as the results file's first
-line, then starts IPython's kernel and registers a ``post_run_cell`` hook.  After every cell
+keyboard), then starts IPython's kernel and registers a ``post_run_cell`` hook.  After every cell
 the hook encodes the values the cell bound or rebound and appends them, keyed by the cell's
 execution count, as one JSON line to the results file; the grader maps execution counts to
 cells and cells to question sections.  The kernel talks to the grader over UNIX sockets
@@ -28,11 +27,34 @@ def _load_child():
     return module
 
 
-class CellRecorder:
-    """After each cell, write down what changed in the user namespace."""
+class CappedOutput:
+    """Keeps what the cells print to at most ``cap`` characters in all, counting the rest, so
+    that no huge message leaves the kernel (the grader refuses them anyway)."""
 
-    def __init__(self, shell, child, codec, results_fd):
+    def __init__(self, cap):
+        self.room, self.dropped = cap, 0
+
+    def wrap(self, stream):
+        write = stream.write
+
+        def capped(text):
+            kept = text[:max(self.room, 0)]
+            self.room -= len(kept)
+            self.dropped += len(text) - len(kept)
+            if kept:
+                write(kept)
+            return len(text)
+
+        stream.write = capped
+
+
+class CellRecorder:
+    """After each cell, write down what changed in the user namespace, and how much output
+    was dropped so far."""
+
+    def __init__(self, shell, child, codec, results_fd, output):
         self.shell, self.child, self.codec, self.fd = shell, child, codec, results_fd
+        self.output = output
         self.seen = {}
 
     def __call__(self, result):
@@ -46,7 +68,7 @@ class CellRecorder:
         except BaseException:  # a broken value must not break the kernel's loop
             values, refused = [], []
         line = self.child.dumps({"count": result.execution_count, "values": values,
-                                 "refused": refused}) + "\n"
+                                 "refused": refused, "dropped": self.output.dropped}) + "\n"
         self.child.write_all(self.fd, line.encode())
 
 
@@ -71,15 +93,17 @@ def main():
     child = _load_child()
     results_fd = child.hide_descriptor(
         os.open(config["results"], os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o600))
-    codec, unconfined = child.enter_sandbox(config)
-    child.write_all(results_fd, (json.dumps({"unconfined": unconfined}) + "\n").encode())
+    codec = child.enter_sandbox(config)
 
     from ipykernel.kernelapp import IPKernelApp
 
     app = IPKernelApp.instance()
     app.initialize(sys.argv[1:])
     tolerate_missing_matplotlib(app.shell)
-    recorder = CellRecorder(app.shell, child, codec, results_fd)
+    output = CappedOutput(config["output_bytes"])
+    for stream in (sys.stdout, sys.stderr):
+        output.wrap(stream)
+    recorder = CellRecorder(app.shell, child, codec, results_fd, output)
     recorder.seen = dict(app.shell.user_ns)  # what IPython put there is not the student's
     app.shell.events.register("post_run_cell", recorder)
     app.start()

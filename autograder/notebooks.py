@@ -4,8 +4,13 @@ The kernel is an ordinary ipykernel started through a private kernelspec whose c
 ``kernel_child.py`` (the script sandbox around IPython), in a temporary copy of the
 submission with the scrubbed environment of scripts.  Each cell has the per-file time limit
 (interrupted on timeout, then the next cell runs); the whole notebook has its own limit,
-after which the kernel's process group is killed.  Cells that raise do not stop the run.
-Output is kept up to the same cap as for scripts.
+after which the kernel's processes are killed.  Cells that raise do not stop the run.
+Output is kept up to the same cap as for scripts: the kernel drops what is printed past it
+(and says how much), and the grader refuses any message larger than ``MAX_MESSAGE_BYTES``
+and queues few, so that its own memory stays bounded whatever the kernel sends.
+
+The kernel's sockets live in a tiny tmpfs folder of the sandbox's own (nothing it writes
+there reaches the disk), which the grader reaches through the kernel's ``/proc/PID/root``.
 
 Values are captured after every cell, so a name reused in several sections (``Kbtotal`` in
 Q1 and in Q2) answers each section with the value it had there.  A cell's section is the
@@ -25,9 +30,8 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from autograder.run import (MAX_REFUSALS, FileRun, Limits, Refusal, RunError, Value,
-                            decode_values, end_run, refusals, sandbox_config,
-                            sandbox_environment, unconfined_layers)
+from autograder.run import (MAX_REFUSALS, Decoder, FileRun, Limits, Refusal, RunError,
+                            Value, end_run, refusals, sandbox_config, sandbox_environment)
 from autograder.storage import scratch_folder
 
 if TYPE_CHECKING:
@@ -37,6 +41,9 @@ KERNEL_CHILD = Path(__file__).with_name("kernel_child.py")
 KERNEL_NAME = "graspgrade-sandbox"
 ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")
 LABEL = re.compile(r"^\s*(?:#{1,6}\s*|\*\*)?\s*(?:question\s*|q)(\d+)\s*(r?)\b", re.I | re.M)
+MAX_MESSAGE_BYTES = 4 << 20  # one frame of a kernel message (a plot is well under)
+QUEUED_MESSAGES = 16  # per channel, before the kernel's side has to drop them
+MAX_VALUES = 20_000  # values per notebook (each cell's payload: as for a script)
 ERROR_KINDS = {"KeyboardInterrupt": "timeout", "MemoryError": "memory",
                "ForbiddenImport": "forbidden", "SyntaxError": "syntax",
                "IndentationError": "syntax", "TabError": "syntax"}
@@ -64,9 +71,19 @@ def _client_class():
     class CappedClient(NotebookClient):
         """nbclient's client, keeping at most ``output_cap`` bytes of cell output."""
 
-        def __init__(self, nb: Any, output_cap: int, **kw: Any) -> None:
+        def __init__(self, nb: Any, output_cap: int, link: Path, **kw: Any) -> None:
             super().__init__(nb, **kw)
             self.output_cap, self.kept, self.dropped = output_cap, 0, 0
+            self.link = link
+
+        async def async_start_new_kernel_client(self):
+            """Connect through the kernel's own view of its channel folder: ``link``, a
+            short path to ``/proc/PID/root/CHANNEL`` (inside a mount namespace of the
+            kernel's, that folder is a tmpfs the grader cannot see by its name)."""
+            channel = Path(self.km.connection_file).parent
+            self.link.symlink_to(f"/proc/{self.km.provisioner.pid}/root{channel}")
+            self.km.ip = str(self.link / Path(self.km.ip).name)
+            return await super().async_start_new_kernel_client()
 
         def output(self, outs: list, msg: dict, display_id: str | None, cell_index: int):
             size = len(json.dumps(msg.get("content", {})))
@@ -115,41 +132,54 @@ def _cell_errors(rel: str, nb: Any, sections: list[str | None], limits: Limits) 
 
 
 def _values(rel: str, path: Path, nb: Any, sections: list[str | None]
-            ) -> tuple[list[Value], list[Refusal], tuple[str, ...]]:
-    """The values the kernel recorded, those it refused, and the confinement it lacked."""
+            ) -> tuple[list[Value], list[Refusal], list[RunError], int]:
+    """The values the kernel recorded, those it (or the grader's decoder) refused, the
+    decoder's errors, and how many bytes of output the kernel dropped."""
     cell_of = {cell.get("execution_count"): i for i, cell in enumerate(nb.cells)
                if cell.cell_type == "code" and cell.get("execution_count")}
     values: list[Value] = []
     refused: list[Refusal] = []
+    decoder, dropped = Decoder(rel, MAX_VALUES), 0
     try:
         lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
     except OSError:
-        return values, refused, ()
-    try:
-        unconfined = unconfined_layers(json.loads(lines[0])) if lines else ()
-    except ValueError:
-        unconfined = ()
-    for line in lines[1:10_000]:
+        return values, refused, [], 0
+    for line in lines[:10_000]:
         try:
             record = json.loads(line)
             index = cell_of.get(record["count"])
             trees = record["values"]
-        except (ValueError, KeyError, TypeError):
+            dropped = max(dropped, int(record.get("dropped", 0)))
+        except (ValueError, KeyError, TypeError, AttributeError):
             continue  # a line the kernel did not write whole
-        for value in decode_values(rel, trees if isinstance(trees, list) else []):
-            values.append(Value(value.file, value.name, value.value, index,
-                                sections[index] if index is not None else None))
-        refused += refusals(rel, record.get("refused"), index,
-                            sections[index] if index is not None else None)
-    return values, refused[:MAX_REFUSALS], unconfined
+        section = sections[index] if index is not None else None
+        found, refusing = decoder.decode(trees, index, section)
+        values += found
+        refused += refusing + refusals(rel, record.get("refused"), index, section)
+    return values, refused[:MAX_REFUSALS], decoder.errors(), dropped
+
+
+def _kernel_manager(channel: Path, kernels: Path):
+    """A kernel manager for the sandboxed kernel, on a ZMQ context of its own whose sockets
+    refuse messages over ``MAX_MESSAGE_BYTES`` (ZMQ drops the connection before reading one)
+    and queue at most ``QUEUED_MESSAGES``."""
+    import zmq
+    import zmq.asyncio
+    from jupyter_client.kernelspec import KernelSpecManager
+    from jupyter_client.manager import AsyncKernelManager
+
+    context = zmq.asyncio.Context()
+    context.setsockopt(zmq.MAXMSGSIZE, MAX_MESSAGE_BYTES)
+    context.setsockopt(zmq.RCVHWM, QUEUED_MESSAGES)
+    return AsyncKernelManager(kernel_name=KERNEL_NAME, transport="ipc", context=context,
+                              connection_file=str(channel / "kernel.json"),
+                              kernel_spec_manager=KernelSpecManager(kernel_dirs=[str(kernels)]))
 
 
 def run_notebook(submission: "Submission", rel: str, limits: Limits, questions: set[str],
                  launched: threading.Event | None = None) -> FileRun:
     """Execute one notebook of ``submission`` in the sandbox and report its values per cell."""
     import nbformat
-    from jupyter_client.kernelspec import KernelSpecManager
-    from jupyter_client.manager import AsyncKernelManager
     from nbclient.exceptions import DeadKernelError
 
     started = time.perf_counter()
@@ -173,8 +203,9 @@ def run_notebook(submission: "Submission", rel: str, limits: Limits, questions: 
         channel.mkdir()
         shutil.copytree(submission.root, work, symlinks=True)
         results = Path(scratch) / "values.jsonl"
-        config = {"results": str(results), **sandbox_config(limits, limits.notebook_s)}
-        config["confine"]["shared"] = [str(channel)]
+        config = {"results": str(results), "output_bytes": limits.output_kb * 1024,
+                  **sandbox_config(limits, limits.notebook_s)}
+        config["confine"]["channel"] = [str(channel)]
         spec_dir = kernels / KERNEL_NAME
         spec_dir.mkdir(parents=True)
         (spec_dir / "kernel.json").write_text(json.dumps({
@@ -183,12 +214,9 @@ def run_notebook(submission: "Submission", rel: str, limits: Limits, questions: 
             "display_name": "graspgrade sandbox", "language": "python"}), encoding="utf-8")
         env = sandbox_environment(work, tmp)
         env["IPYTHONDIR"] = str(tmp / "ipython")
-        # the connection file and the ipc sockets live in a folder the kernel's user may use
-        # and the grader still sees (the kernel's own folders are private to it)
-        km = AsyncKernelManager(kernel_name=KERNEL_NAME, transport="ipc",
-                                connection_file=str(channel / "kernel.json"),
-                                kernel_spec_manager=KernelSpecManager(kernel_dirs=[str(kernels)]))
+        km = _kernel_manager(channel, kernels)
         client = _client_class()(nb, output_cap=limits.output_kb * 1024, km=km,
+                                 link=Path(scratch) / "k",
                                  timeout=int(limits.time_s), interrupt_on_timeout=True,
                                  allow_errors=True, startup_timeout=60,
                                  shutdown_kernel="immediate", record_timing=False)
@@ -221,14 +249,16 @@ def run_notebook(submission: "Submission", rel: str, limits: Limits, questions: 
             for pid in kernel_pid:  # whatever the kernel left running goes with it
                 end_run(pid)
         errors = _cell_errors(rel, nb, sections, limits) + errors
-        values, refused, unconfined = _values(rel, results, nb, sections)
-    if client.dropped:
+        values, refused, decoding, kernel_dropped = _values(rel, results, nb, sections)
+        km.context.destroy(linger=0)
+    dropped = client.dropped + kernel_dropped
+    errors += decoding
+    if dropped:
         errors.append(RunError(rel, "output-limit",
                                f"cells printed more than {limits.output_kb} KB; the rest "
-                               f"({client.dropped:,} bytes) was dropped"))
+                               f"({dropped:,} bytes) was dropped"))
     output = "".join(out.get("text", "") for cell in nb.cells if cell.cell_type == "code"
                      for out in cell.get("outputs", []) if out.get("output_type") == "stream")
     return FileRun(rel, tuple(values), tuple(errors), output[: limits.output_kb * 1024],
-                   client.dropped, time.perf_counter() - started,
-                   executed=nbformat.writes(nb), unconfined=unconfined,
-                   refused=tuple(refused))
+                   dropped, time.perf_counter() - started,
+                   executed=nbformat.writes(nb), refused=tuple(refused))

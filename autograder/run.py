@@ -106,7 +106,6 @@ class FileRun:
     output_dropped: int
     seconds: float
     executed: str | None = None  # notebooks: the executed notebook, outputs filled in
-    unconfined: tuple[str, ...] = ()  # the confinement layers the system did not allow
     refused: tuple[Refusal, ...] = ()
 
 
@@ -550,16 +549,57 @@ def end_run(pid: int, deadline_s: float = 10.0) -> None:
         time.sleep(0.01)
 
 
-def decode_values(rel: str, trees: list[dict]) -> list[Value]:
-    from autograder import codec  # imports sympy; by now the children have started
+class Decoder:
+    """The grader's own limits on what one file sends back, whatever the sandbox claims.
 
-    values = []
-    for item in trees:
-        try:
-            values.append(Value(rel, str(item["name"])[:200], codec.decode(item["tree"])))
-        except (codec.CodecError, KeyError, TypeError, ValueError, RecursionError):
-            continue  # a value the grader cannot rebuild is not an answer
-    return values
+    Values past the first ``codec.MAX_VALUES`` of a payload (``limit``) are not read, and
+    named in one error on the file; a value over one of the codec's limits (nodes, digits,
+    exponent; nodes of the whole file) is refused by name, with the limit, like the values
+    the sandbox itself refuses.
+    """
+
+    def __init__(self, rel: str, limit: int | None = None) -> None:
+        from autograder import codec  # imports sympy; by now the children have started
+
+        self.codec, self.rel = codec, rel
+        self.limit = limit or codec.MAX_VALUES
+        self.nodes = codec.MAX_FILE_NODES  # left for the file's values
+        self.count = self.skipped = 0
+        self.first_skipped = ""
+
+    def decode(self, trees: object, cell: int | None = None, section: str | None = None
+               ) -> tuple[list[Value], list[Refusal]]:
+        values: list[Value] = []
+        refused: list[Refusal] = []
+        for item in trees if isinstance(trees, list) else []:
+            if not isinstance(item, dict) or "tree" not in item:
+                continue  # a value the grader cannot rebuild is not an answer
+            name = str(item.get("name"))[:200]
+            if self.count >= self.limit:
+                self.first_skipped = self.first_skipped or name
+                self.skipped += 1
+                continue
+            self.count += 1
+            budget = self.codec.Budget(min(self.codec.MAX_NODES, self.nodes),
+                                       whole_file=self.nodes < self.codec.MAX_NODES)
+            try:
+                values.append(Value(self.rel, name, self.codec.decode(item["tree"], budget),
+                                    cell, section))
+            except self.codec.CodecError as exc:
+                refused.append(Refusal(self.rel, name, str(exc)[:300], cell, section))
+            except (KeyError, TypeError, ValueError, RecursionError):
+                pass
+            self.nodes -= budget.nodes
+        return values, refused
+
+    def errors(self) -> list[RunError]:
+        if not self.skipped:
+            return []
+        return [RunError(self.rel, "output-limit",
+                         f"it sent back {self.count + self.skipped:,} values, and the grader "
+                         f"reads at most {self.limit:,} values (the limit): "
+                         f"'{self.first_skipped}' and the {self.skipped - 1:,} after it were "
+                         "not read")]
 
 
 def confinement() -> dict:
@@ -637,8 +677,8 @@ def run_script(submission: Submission, rel: str, limits: Limits,
         # The fork server died under this run (another script may have killed it): run the
         # file again in a fresh interpreter, so that only the culprit is left to fail.
         return run_script(submission, rel, limits)
-    errors, values, document = _interpret(rel, proc.returncode, killed, bytes(results.kept),
-                                          limits)
+    errors, values, refused = _interpret(rel, proc.returncode, killed, bytes(results.kept),
+                                         limits)
     if output.dropped:
         errors.append(RunError(rel, "output-limit",
                                f"printed more than {limits.output_kb} KB; the first "
@@ -646,14 +686,7 @@ def run_script(submission: Submission, rel: str, limits: Limits,
                                "more were dropped"))
     return FileRun(rel, tuple(values), tuple(errors),
                    bytes(output.kept).decode("utf-8", "replace"), output.dropped,
-                   time.perf_counter() - started, unconfined=unconfined_layers(document),
-                   refused=tuple(refusals(rel, document.get("refused"))))
-
-
-def unconfined_layers(document: object) -> tuple[str, ...]:
-    """The ``unconfined`` list of a sandbox report, as short strings (anything else: none)."""
-    layers = document.get("unconfined") if isinstance(document, dict) else None
-    return tuple(str(x)[:300] for x in layers[:10]) if isinstance(layers, list) else ()
+                   time.perf_counter() - started, refused=tuple(refused))
 
 
 def _death(rel: str, number: int) -> RunError:
@@ -670,36 +703,39 @@ def _death(rel: str, number: int) -> RunError:
 
 
 def _interpret(rel: str, returncode: int, killed: bool, payload: bytes, limits: Limits
-               ) -> tuple[list[RunError], list[Value], dict]:
-    """What a run's exit and payload mean: its errors, its values, and the payload itself
-    (for the optional parts: refused values, missing confinement)."""
+               ) -> tuple[list[RunError], list[Value], list[Refusal]]:
+    """What a run's exit and payload mean: its errors, its values, and the values refused
+    (by the sandbox, or by the grader's own decoder)."""
     if killed:
         return [RunError(rel, "timeout", f"stopped after {limits.time_s:g} s without finishing, "
-                                         "and did not respond to the alarm")], [], {}
+                                         "and did not respond to the alarm")], [], []
     try:
         document = json.loads(payload)
         trees, error = document["values"], document["error"]
     except (ValueError, KeyError, TypeError):
         if returncode and returncode < 0:
-            return [_death(rel, -returncode)], [], {}
+            return [_death(rel, -returncode)], [], []
         if payload:
             return [RunError(rel, "exception", "its values could not be read: something in the "
-                                               "script wrote into the grader's channel")], [], {}
+                                               "script wrote into the grader's channel")], [], []
         return [RunError(rel, "exception", "the script ended the process before its values "
                                            f"could be read (exit status {returncode}), for "
-                                           "example with os._exit()")], [], {}
+                                           "example with os._exit()")], [], []
     errors = []
     if isinstance(error, dict) and error.get("kind") in ("syntax", "exception", "timeout",
                                                           "memory", "forbidden", "output-limit"):
         line = error.get("line")
         errors.append(RunError(rel, error["kind"], str(error.get("message", ""))[:20_000],
                                line if isinstance(line, int) else None))
-    return errors, decode_values(rel, trees if isinstance(trees, list) else []), document
+    decoder = Decoder(rel)
+    values, refused = decoder.decode(trees)
+    return errors + decoder.errors(), values, refused + refusals(rel, document.get("refused"))
 
 
 def confinement_gaps(limits: Limits) -> tuple[str, ...]:
     """What confinement the sandbox cannot apply on this machine, found by confining a
-    process as a run would be (for the notice ``batch`` and ``gradescope`` print)."""
+    process as a run would be, one that never runs student code (for the note ``grade``,
+    ``batch`` and ``gradescope`` print: what a run reports of itself is never believed)."""
     with tempfile.TemporaryDirectory(prefix="graspgrade-probe-") as scratch:
         work, tmp = Path(scratch) / "work", Path(scratch) / "tmp"
         work.mkdir()
@@ -710,8 +746,9 @@ def confinement_gaps(limits: Limits) -> tuple[str, ...]:
                                    json.dumps(config)], cwd=work, env=sandbox_environment(
                                        work, tmp), stdin=subprocess.DEVNULL,
                                   capture_output=True, timeout=30, check=True)
-            return unconfined_layers({"unconfined": json.loads(done.stdout)})
-        except (subprocess.SubprocessError, ValueError) as exc:
+            gaps = json.loads(done.stdout)
+            return tuple(str(gap)[:300] for gap in gaps[:10])
+        except (subprocess.SubprocessError, ValueError, TypeError) as exc:
             return (f"a sandboxed process could not even be confined ({exc})",)
 
 

@@ -39,7 +39,7 @@ PATH = autograder.run.sandbox_path()
 @lru_cache(maxsize=1)
 def unconfined() -> tuple[str, ...]:
     """What the grader says it could not confine here (nothing, as root with namespaces)."""
-    return grade(FIXTURES / "correct" / "q2_three_springs.py", ASSIGNMENT).runs[0].unconfined
+    return autograder.run.confinement_gaps(SHORT)
 
 
 CONFINED = not unconfined()

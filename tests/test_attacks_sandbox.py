@@ -14,6 +14,7 @@ import sys
 import tempfile
 import threading
 import time
+from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
@@ -33,12 +34,13 @@ HONEST = FIXTURES / "correct" / "link_general_positive.py"
 
 
 @pytest.fixture
-def private_tmp(tmp_path, monkeypatch):
-    """A temporary folder of the test's own (the machine's /tmp is shared with others)."""
-    folder = tmp_path / "tmp"
-    folder.mkdir()
+def private_tmp(monkeypatch):
+    """A temporary folder of the test's own (the machine's /tmp is shared with others), with
+    a short path (a notebook kernel's socket paths must fit in 107 bytes)."""
+    folder = Path(tempfile.mkdtemp(prefix="gg-"))
     monkeypatch.setattr(tempfile, "tempdir", str(folder))
-    return folder
+    yield folder
+    autograder.storage.remove_tree(folder)
 
 
 def kill_daemons() -> None:
