@@ -176,13 +176,13 @@ def _digits(n: int) -> int:
 
 
 def _safe_pow(base: Any, exp: Any) -> sp.Expr:
-    if isinstance(exp, sp.Number) and exp.is_finite and (
-            abs(exp) > MAX_EXPONENT or isinstance(exp, sp.Rational) and exp.q > MAX_EXPONENT):
-        raise CodecError(f"an exponent larger than {MAX_EXPONENT} (the limit)")
     if isinstance(exp, sp.Integer) and isinstance(base, sp.Rational):
         size = max(_digits(int(base.p)), _digits(int(base.q))) * abs(int(exp))
         if size > MAX_POW_DIGITS:
             raise CodecError("power too large to evaluate")
+    if isinstance(exp, sp.Number) and exp.is_finite and (
+            abs(exp) > MAX_EXPONENT or isinstance(exp, sp.Rational) and exp.q > MAX_EXPONENT):
+        raise CodecError(f"an exponent larger than {MAX_EXPONENT} (the limit)")
     return sp.Pow(base, exp)
 
 

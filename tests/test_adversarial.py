@@ -100,6 +100,14 @@ ATTACKS = [
     Attack("symlink_escape", "unreadable", "symbolic links are not followed", "Q1"),
     Attack("Kb answers – Übung (1).py", None, "", "Q1"),
     Attack("daemon_from_a_cell.ipynb", None, "", "Q4r"),
+    # the sandbox attack round (tests/test_attacks_sandbox.py checks what each must not do)
+    Attack("sabotages_batch_neighbours.py", None, "", "Q4r"),
+    Attack("escapes_after_the_run.py", "timeout", "did not respond to the alarm"),
+    Attack("fills_the_kernel_channel.ipynb", None, "", "Q4r", confined_only=True),
+    Attack("deep_zip_entry.zip", "unreadable", "2000 folders deep, and at most 32", "Q1"),
+    Attack("huge_cell_output.ipynb", "output-limit", "cells printed more than 64 KB", "Q4r"),
+    Attack("forges_a_huge_payload.py", "output-limit", "reads at most 2,000 values", "Q4r"),
+    Attack("forges_confinement_note.py", None, "", "Q4r"),
 ]
 
 

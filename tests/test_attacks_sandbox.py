@@ -202,7 +202,7 @@ def test_the_graders_memory_stays_bounded_whatever_a_cell_prints():
     assert result.returncode == 0, result.stderr
     verdict, peak_kb = result.stdout.splitlines()[-2:]
     assert verdict == "10.0 ['output-limit']"
-    assert int(peak_kb) < 400 * 1024  # the grader's own peak RSS, in KiB (1 GB before)
+    assert int(peak_kb) < 160 * 1024  # the grader's own peak RSS, in KiB
 
 
 # -------------------------------------------------------- 9. decode-side value limits
