@@ -8,6 +8,8 @@ Timings are never asserted, except as generous bounds for "does not hang".
 import dataclasses
 import json
 import os
+import shlex
+import shutil
 import signal
 import subprocess
 import sys
@@ -107,6 +109,24 @@ def test_nothing_of_a_forked_run_outlives_it_either():
     finally:
         kill_daemons()
     assert [e.kind for e in report.errors] == ["timeout"]
+    assert left == []
+
+
+@pytest.mark.skipif(os.geteuid() != 0 or shutil.which("capsh") is None,
+                    reason="needs root and capsh, to take CAP_SYS_ADMIN away")
+def test_without_namespaces_nothing_of_a_run_outlives_it_either():
+    """As in a default Docker container: no PID namespace, but a user of the run's own."""
+    command = shlex.join([sys.executable, "-m", "autograder.cli", "grade", "--format", "json",
+                          str(ADVERSARIAL / "escapes_after_the_run.py")])
+    try:
+        result = subprocess.run(["capsh", "--drop=cap_sys_admin", "--", "-c", command],
+                                capture_output=True, text=True, timeout=120)
+        left = daemons()
+    finally:
+        kill_daemons()
+    assert result.returncode == 0, result.stderr
+    assert "PID namespace (Operation not permitted)" in result.stderr
+    assert json.loads(result.stdout)["errors"][0]["kind"] == "timeout"
     assert left == []
 
 
@@ -270,3 +290,7 @@ def test_a_bad_entry_in_graspgrade_hide_is_skipped_and_named_every_other_layer_k
     assert autograder.run.confinement_gaps(SHORT) == (
         f"hiding {fifo} (listed in GRASPGRADE_HIDE, but not a folder or a file)",)
     assert f"hiding {fifo} (listed in GRASPGRADE_HIDE" in result.stderr
+    # and a run that reports "nothing missing" of itself cannot hide that real gap
+    result = CliRunner().invoke(main, ["grade", str(ADVERSARIAL / "forges_confinement_note.py")])
+    assert f"hiding {fifo} (listed in GRASPGRADE_HIDE" in result.stderr
+    assert "nothing to worry about" not in result.stderr
