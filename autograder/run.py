@@ -3,8 +3,8 @@
 A submission is a .py file, a folder, or a .zip.  Each of its scripts runs in a fresh
 temporary copy of the submission (so helper modules and data files work, and one file cannot
 disturb another) as ``python -I -S autograder/child.py``: no stdin, a scrubbed environment,
-its own process group (killed whole afterwards), a time limit enforced twice (an alarm inside,
-a kill outside), memory and file-size limits, output kept up to a cap and the rest counted, and
+its own process group (all its processes, found from here, killed afterwards: ``end_run``), a
+time limit enforced twice (an alarm inside, a kill outside), memory and file-size limits, output kept up to a cap and the rest counted, and
 a ``sys.path`` that holds the standard library and the installed third-party packages but not
 the grader's own.  Values come back over a private pipe through :mod:`autograder.codec`.
 """
