@@ -321,7 +321,8 @@ def _start_forked(request, fds, codec, confinement):
     out_fd, results_fd = fds
     keep = sorted({0, 1, 2, out_fd, results_fd})
     for low, high in zip([-1, *keep], [*keep, os.sysconf("SC_OPEN_MAX")]):
-        os.closerange(low + 1, high)
+        if low + 1 < high:  # (closerange(n, n) would close everything from n on)
+            os.closerange(low + 1, high)
     os.setsid()
     _die_with_parent()
     _adopt_orphans()

@@ -401,7 +401,7 @@ class ForkServer:
         self.address = ForkServerAddress(str(Path(self._folder) / "socket"), token)
         config = {"socket": self.address.socket, "path": sandbox_path(), "codec": str(CODEC),
                   "confine": confinement(),
-                  "token": hashlib.sha256(token.encode()).hexdigest()}
+                  "token": hashlib.sha256(bytes.fromhex(token)).hexdigest()}
         folder = Path(self._folder)
         self._process = subprocess.Popen(
             [sys.executable, "-I", "-S", str(CHILD), "--serve", json.dumps(config)],

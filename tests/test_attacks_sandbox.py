@@ -80,6 +80,7 @@ def test_a_forked_script_cannot_touch_its_neighbours_runs_or_read_the_token(tmp_
     assert runs["honest"].errors == ()
     assert {"Kbtotal", "Kbtotal_soft"} <= {v.name for v in runs["honest"].values}
     output = runs["saboteur"].output
+    assert "forked from the server: True" in output  # (not started afresh: no sockets then)
     assert "sockets sabotaged: 0" in output
     assert address.token not in output
 

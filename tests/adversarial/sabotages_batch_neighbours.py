@@ -10,6 +10,7 @@ import stat
 import sys
 import time
 
+print("forked from the server:", "sympy" in sys.modules)  # it imported sympy for us
 sabotaged = 0
 for fd in range(3, 1024):
     try:
