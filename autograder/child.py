@@ -32,7 +32,6 @@ dumps, _write, _exit, _getpid = json.dumps, os.write, os._exit, os.getpid
 
 GRADER_PACKAGES = frozenset({"reference", "autograder", "assignment", "templates",
                              "graspgrade"})
-MAX_VALUES = 2000
 MAX_PAYLOAD = 32 * 1024 * 1024
 
 
@@ -198,9 +197,9 @@ def encode_values(namespace, codec, names=None):
         try:
             found.append({"name": str(name), "tree": codec.encode(value)})
         except Exception as exc:  # values the codec does not read are not answers
-            if len(refused) < MAX_VALUES:
+            if len(refused) < codec.MAX_VALUES:
                 refused.append({"name": str(name), "reason": str(exc)[:300]})
-        if len(found) >= MAX_VALUES:
+        if len(found) >= codec.MAX_VALUES:
             break
     return found, refused
 
@@ -270,21 +269,22 @@ def confine(config, confinement):
         sys.prefix, sys.base_prefix, sys.exec_prefix, interpreter, environment]
     settings = config["confine"]
     return confinement.confine(settings["hide"], settings["private"], needed, own,
-                               settings.get("shared", []))
+                               settings.get("channel", []))
 
 
 def enter_sandbox(config):
-    """Limits, confinement, the import path without the grader, no keyboard.
-
-    Returns the codec module and what confinement the system did not allow."""
+    """Limits, confinement, the import path without the grader, no keyboard; returns the
+    codec module.  What confinement did not apply is not reported from here: a process that
+    runs student code is never believed about it (the grader probes for it, ``--probe``)."""
     _die_with_parent()
     _adopt_orphans()
     _limit(config)
     codec, confinement = _prepare(config)
-    return codec, confine(config, confinement)
+    confine(config, confinement)
+    return codec
 
 
-def run_file(config, results_fd, codec, unconfined):
+def run_file(config, results_fd, codec):
     """Run the student's file as ``__main__``, then report its values; never returns."""
     root = Path.cwd().resolve()
     target = config["file"]
@@ -315,13 +315,12 @@ def run_file(config, results_fd, codec, unconfined):
     try:
         values, refused = encode_values(module.__dict__, codec)
         earlier = [encode_values({name: value}, codec)[0] for name, value in overwritten]
-        values = [v for found in earlier for v in found][:MAX_VALUES - len(values)] + values
+        values = [v for found in earlier for v in found][:codec.MAX_VALUES - len(values)] + values
     except BaseException as exc:  # e.g. memory already exhausted
         values, refused = [], []
         error = error or {"kind": "exception", "line": None,
                           "message": f"its values could not be read: {exc!r}"}
-    payload = dumps({"values": values, "refused": refused, "error": error,
-                      "unconfined": unconfined}).encode()
+    payload = dumps({"values": values, "refused": refused, "error": error}).encode()
     if len(payload) > MAX_PAYLOAD:
         payload = dumps({"values": [], "error": {
             "kind": "output-limit", "line": None,
@@ -338,15 +337,22 @@ def run_file(config, results_fd, codec, unconfined):
 def main():
     config = json.loads(sys.argv[1])
     results_fd = hide_descriptor(config["results_fd"])
-    codec, unconfined = enter_sandbox(config)
-    run_file(config, results_fd, codec, unconfined)
+    run_file(config, results_fd, enter_sandbox(config))
 
 
 # ----------------------------------------------------------------------------- fork server
 
 def _start_forked(request, fds, codec, confinement):
-    """In a child forked by :func:`serve`: become an ordinary sandboxed run of one file."""
+    """In a child forked by :func:`serve`: become an ordinary sandboxed run of one file.
+
+    Before anything else it closes every descriptor but its own two: the server's listening
+    socket, and its connections to the other runs in flight, whose exit statuses they carry.
+    """
     out_fd, results_fd = fds
+    keep = sorted({0, 1, 2, out_fd, results_fd})
+    for low, high in zip([-1, *keep], [*keep, os.sysconf("SC_OPEN_MAX")]):
+        if low + 1 < high:  # (closerange(n, n) would close everything from n on)
+            os.closerange(low + 1, high)
     os.setsid()
     _die_with_parent()
     _adopt_orphans()
@@ -364,15 +370,49 @@ def _start_forked(request, fds, codec, confinement):
     sys.path[0] = str(Path.cwd().resolve())
     _limit(request)
     results_fd = hide_descriptor(results_fd)
-    run_file(request, results_fd, codec, confine(request, confinement))
+    confine(request, confinement)
+    run_file(request, results_fd, codec)
 
 
-def _report_exit(connection, pid):
+def _report_exit(connection, pid, in_flight):
     _, status = os.waitpid(pid, 0)
     try:
-        connection.sendall(json.dumps({"status": status}).encode())
+        connection.sendall(json.dumps({"status": status}).encode() + b"\n")
+    except OSError:
+        pass
     finally:
+        in_flight.discard(connection)
         connection.close()
+
+
+def _receive(connection, buffer, token_hash):
+    """A request: ``token (32 bytes) + JSON``, with two descriptors attached.
+
+    The message is read into ``buffer``, which is reused and whose token part is zeroed once
+    checked, so no copy of a token is left in the memory every forked child inherits.
+    Returns the request and its descriptors (None when the token is wrong)."""
+    import hashlib
+    import hmac
+    import socket
+
+    fds = []
+    try:
+        size, ancillary, _, _ = connection.recvmsg_into(
+            [buffer], socket.CMSG_SPACE(2 * 4))
+        for level, kind, data in ancillary:
+            if level == socket.SOL_SOCKET and kind == socket.SCM_RIGHTS:
+                fds += list(memoryview(data).cast("i")[:len(data) // 4])
+        valid = len(fds) == 2 and size > 32 and hmac.compare_digest(
+            hashlib.sha256(memoryview(buffer)[:32]).digest(), token_hash)
+        request = json.loads(bytes(buffer[32:size])) if valid else None
+    except (OSError, ValueError):
+        request = None
+    finally:
+        buffer[:32] = bytes(32)
+    if request is None:
+        for fd in fds:
+            os.close(fd)
+    return request, fds
 
 
 def serve(config):
@@ -380,10 +420,9 @@ def serve(config):
 
     Requests come over the UNIX socket ``config["socket"]`` with the child's stdout and
     results pipes attached, and must carry the token whose SHA-256 is ``config["token"]``
-    (the server keeps only the hash, so a forked child cannot forge requests).  It answers
-    with the child's pid, then with its exit status.
+    (the server keeps only the hash, and no copy of a token it received, so a forked child
+    cannot forge requests).  It answers with the child's pid, then with its exit status.
     """
-    import hashlib
     import socket
     import threading
 
@@ -395,24 +434,19 @@ def serve(config):
     codec, confinement = _prepare(config)
     import sympy  # noqa: F401  -- the point of a fork server
 
+    buffer = bytearray(1 << 16)
+    in_flight = {listener}  # every socket a forked child must not keep
     while True:
         connection, _ = listener.accept()
-        try:
-            message, fds, _, _ = socket.recv_fds(connection, 65536, 2)
-            request = json.loads(message)
-            valid = (len(fds) == 2 and hashlib.sha256(
-                str(request.pop("token", "")).encode()).digest() == token_hash)
-        except (OSError, ValueError):
-            valid, fds = False, []
-        if not valid:
-            for fd in fds:
-                os.close(fd)
+        request, fds = _receive(connection, buffer, token_hash)
+        if request is None:
             connection.close()
             continue
+        in_flight.add(connection)
         pid = os.fork()
         if pid == 0:
-            listener.close()
-            connection.close()
+            for held in list(in_flight):  # closed below, by number: never again by object
+                held.detach()
             try:
                 _start_forked(request, fds, codec, confinement)
             finally:
@@ -420,7 +454,8 @@ def serve(config):
         for fd in fds:
             os.close(fd)
         connection.sendall(json.dumps({"pid": pid}).encode() + b"\n")
-        threading.Thread(target=_report_exit, args=(connection, pid), daemon=True).start()
+        threading.Thread(target=_report_exit, args=(connection, pid, in_flight),
+                         daemon=True).start()
 
 
 def probe(config):

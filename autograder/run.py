@@ -3,8 +3,8 @@
 A submission is a .py file, a folder, or a .zip.  Each of its scripts runs in a fresh
 temporary copy of the submission (so helper modules and data files work, and one file cannot
 disturb another) as ``python -I -S autograder/child.py``: no stdin, a scrubbed environment,
-its own process group (killed whole afterwards), a time limit enforced twice (an alarm inside,
-a kill outside), memory and file-size limits, output kept up to a cap and the rest counted, and
+its own process group (all its processes, found from here, killed afterwards: ``end_run``), a
+time limit enforced twice (an alarm inside, a kill outside), memory and file-size limits, output kept up to a cap and the rest counted, and
 a ``sys.path`` that holds the standard library and the installed third-party packages but not
 the grader's own.  Values come back over a private pipe through :mod:`autograder.codec`.
 """
@@ -36,7 +36,8 @@ from pathlib import Path, PurePosixPath
 from typing import Any
 
 from autograder.assignment import Limits
-from autograder.storage import cache_dir
+from autograder.confine import UID_BASE
+from autograder.storage import cache_dir, remove_tree, scratch_folder
 
 CHILD = Path(__file__).with_name("child.py")
 CODEC = Path(__file__).with_name("codec.py")
@@ -47,6 +48,8 @@ GRADER_PACKAGES = ("reference", "autograder", "assignment", "templates")  # also
 SKIP_DIRS = {"__pycache__", ".ipynb_checkpoints", ".git", "__MACOSX", ".venv", "venv"}
 MAX_SUBMISSION_BYTES = 64 * 1024 * 1024
 MAX_SUBMISSION_FILES = 2000
+MAX_FOLDER_DEPTH = 32  # folders inside a submission, and characters in one of its paths
+MAX_PATH_CHARS = 1024
 MAX_REFUSALS = 200
 KILL_GRACE_S = 3.0
 FILE_LIMIT_BYTES = 64 * 1024 * 1024
@@ -103,7 +106,6 @@ class FileRun:
     output_dropped: int
     seconds: float
     executed: str | None = None  # notebooks: the executed notebook, outputs filled in
-    unconfined: tuple[str, ...] = ()  # the confinement layers the system did not allow
     refused: tuple[Refusal, ...] = ()
 
 
@@ -115,12 +117,12 @@ class Submission:
     root: Path
     files: list[str]  # scripts and notebooks, relative to root
     problems: list[RunError] = field(default_factory=list)
-    _tmp: tempfile.TemporaryDirectory | None = None
+    _private: bool = False  # root is the grader's own copy, removed by close()
 
     def close(self) -> None:
-        if self._tmp is not None:
-            self._tmp.cleanup()
-            self._tmp = None
+        if self._private:
+            remove_tree(self.root)
+            self._private = False
 
 
 @dataclass(frozen=True)
@@ -157,12 +159,29 @@ def _visible(parts: tuple[str, ...]) -> bool:
     return not any(p in SKIP_DIRS or p.startswith(".") for p in parts)
 
 
+def _too_deep(name: str, folders: int) -> RunError | None:
+    """The error for a path nested deeper, or named longer, than a submission may be."""
+    shown = name if len(name) <= 120 else name[:60] + "…" + name[-40:]
+    if folders > MAX_FOLDER_DEPTH:
+        return RunError(shown, "unreadable", f"it is {folders} folders deep, and at most "
+                                             f"{MAX_FOLDER_DEPTH} are read; it was left out")
+    if len(name) > MAX_PATH_CHARS:
+        return RunError(shown, "unreadable", f"its path is {len(name):,} characters long, and "
+                                             f"at most {MAX_PATH_CHARS:,} are read; it was "
+                                             "left out")
+    return None
+
+
 def _copy_files(source: Path, dest: Path, problems: list[RunError]) -> None:
     """Copy the regular files under ``source``; symlinks and oversized trees are refused."""
     total = count = 0
     for dirpath, dirnames, filenames in os.walk(source, followlinks=False):
         rel_dir = Path(dirpath).relative_to(source)
         dirnames[:] = sorted(d for d in dirnames if _visible((d,)))
+        deep = _too_deep(str(rel_dir), len(rel_dir.parts)) if dirnames else None
+        if deep:  # (os.walk recurses: a deeper tree is not even walked)
+            problems.append(deep)
+            dirnames[:] = []
         for name in sorted(filenames):
             src = Path(dirpath) / name
             rel = rel_dir / name
@@ -199,6 +218,10 @@ def _extract_zip(archive: Path, dest: Path, problems: list[RunError]) -> None:
                     continue
                 if not _visible(parts) or (info.external_attr >> 16) & 0o170000 == 0o120000:
                     continue
+                deep = _too_deep(info.filename, len(parts) - 1)
+                if deep:
+                    problems.append(deep)
+                    continue
                 total += info.file_size
                 if total > MAX_SUBMISSION_BYTES:
                     raise zipfile.BadZipFile("it unpacks to more than 64 MB")
@@ -230,17 +253,20 @@ def _screen(root: Path, rel: str) -> RunError | None:
 def collect(path: Path) -> Submission:
     """Lay out the submission at ``path`` (file, folder or .zip) in a private folder."""
     path = Path(path)
-    tmp = tempfile.TemporaryDirectory(prefix="graspgrade-sub-")
-    root = Path(tmp.name)
+    root = Path(tempfile.mkdtemp(prefix="graspgrade-sub-"))
     problems: list[RunError] = []
-    if path.is_dir():
-        _copy_files(path, root, problems)
-    elif path.suffix.lower() == ".zip":
-        _extract_zip(path, root, problems)
-    elif path.is_file():
-        shutil.copyfile(path, root / path.name)
-    else:
-        problems.append(RunError(path.name, "unreadable", "no such file or folder"))
+    try:
+        if path.is_dir():
+            _copy_files(path, root, problems)
+        elif path.suffix.lower() == ".zip":
+            _extract_zip(path, root, problems)
+        elif path.is_file():
+            shutil.copyfile(path, root / path.name)
+        else:
+            problems.append(RunError(path.name, "unreadable", "no such file or folder"))
+    except BaseException:
+        remove_tree(root)
+        raise
     files = []
     for file in sorted(p for p in root.rglob("*") if p.suffix in (".py", ".ipynb")):
         rel = file.relative_to(root).as_posix()
@@ -254,7 +280,7 @@ def collect(path: Path) -> Submission:
     if not files and not problems:
         problems.append(RunError(path.name, "unreadable",
                                  "no Python files (.py) or notebooks (.ipynb) were found"))
-    return Submission(path.stem if path.suffix else path.name, root, files, problems, tmp)
+    return Submission(path.stem if path.suffix else path.name, root, files, problems, True)
 
 
 # --------------------------------------------------------------------------- the sandbox
@@ -375,7 +401,7 @@ class ForkServer:
         self.address = ForkServerAddress(str(Path(self._folder) / "socket"), token)
         config = {"socket": self.address.socket, "path": sandbox_path(), "codec": str(CODEC),
                   "confine": confinement(),
-                  "token": hashlib.sha256(token.encode()).hexdigest()}
+                  "token": hashlib.sha256(bytes.fromhex(token)).hexdigest()}
         folder = Path(self._folder)
         self._process = subprocess.Popen(
             [sys.executable, "-I", "-S", str(CHILD), "--serve", json.dumps(config)],
@@ -396,9 +422,9 @@ class ForkServer:
         return self.address
 
     def close(self) -> None:
-        kill_group(self._process.pid)
+        end_run(self._process.pid)  # the server, and every run it forked still going
         self._process.wait()
-        shutil.rmtree(self._folder, ignore_errors=True)
+        remove_tree(self._folder)
 
     def __enter__(self) -> "ForkServer":
         return self
@@ -408,50 +434,172 @@ class ForkServer:
 
 
 class _ForkedChild:
-    """A process forked by the fork server, with the part of Popen's interface runs use."""
+    """A process forked by the fork server, with the part of Popen's interface runs use.
+
+    When the process has ended is seen from here, through a pidfd, not taken from the
+    server's word; only how it ended (the wait status) is the server's, read as one line
+    once the process is gone.  Nothing a forked run can reach carries that line: the
+    connection is closed in every forked child (``child.py``).
+    """
 
     def __init__(self, address: ForkServerAddress, request: dict, out_fd: int,
                  results_fd: int) -> None:
         self._connection = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
         self._connection.connect(address.socket)
-        message = json.dumps({**request, "token": address.token}).encode()
+        message = bytes.fromhex(address.token) + json.dumps(request).encode()
         socket.send_fds(self._connection, [message], [out_fd, results_fd])
         self._reader = self._connection.makefile("rb")
         self.pid = int(json.loads(self._reader.readline())["pid"])
+        try:
+            self._ended: int | None = os.pidfd_open(self.pid)
+        except OSError:  # gone already (or a kernel without pidfds): the server's word only
+            self._ended = None
         self.returncode: int | None = None
         self.server_lost = False  # the server died before it could report the exit status
 
     def wait(self, timeout: float | None = None) -> int:
         if self.returncode is None:
-            self._connection.settimeout(timeout)
+            if self._ended is not None:
+                ended = select.poll()
+                ended.register(self._ended, select.POLLIN)
+                if not ended.poll(None if timeout is None else timeout * 1000):
+                    raise subprocess.TimeoutExpired("forked child", timeout)
+            self._connection.settimeout(timeout if self._ended is None else KILL_GRACE_S)
             try:
-                status = int(json.loads(self._reader.read())["status"])
+                status = int(json.loads(self._reader.readline())["status"])
             except (TimeoutError, socket.timeout):
-                raise subprocess.TimeoutExpired("forked child", timeout) from None
+                if self._ended is None:
+                    raise subprocess.TimeoutExpired("forked child", timeout) from None
+                status, self.server_lost = 0, True
             except (OSError, ValueError, KeyError, TypeError):
                 status, self.server_lost = 0, True
             self.returncode = os.waitstatus_to_exitcode(status) if status else 0
             self._connection.close()
+            if self._ended is not None:
+                os.close(self._ended)
         return self.returncode
 
 
-def kill_group(pid: int) -> None:
-    try:
-        os.killpg(pid, signal.SIGKILL)
-    except (ProcessLookupError, PermissionError):
-        pass
+def _processes() -> dict[int, tuple[int, int, int, str]]:
+    """Every process in view: pid -> (parent pid, process group, uid, state)."""
+    found = {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:  # (status, not the folder's owner: that is root once a process changed user)
+            with open(f"/proc/{entry}/status", "rb") as status:
+                fields = dict(line.split(b":", 1) for line in status if b":" in line)
+            found[int(entry)] = (int(fields[b"PPid"]), int(fields[b"NSpgid"].split()[0]),
+                                 int(fields[b"Uid"].split()[0]),
+                                 fields[b"State"].split()[0].decode())
+        except (OSError, ValueError, KeyError, IndexError):
+            continue
+    return found
 
 
-def decode_values(rel: str, trees: list[dict]) -> list[Value]:
-    from autograder import codec  # imports sympy; by now the children have started
+def _of_run(pid: int, processes: dict[int, tuple[int, int, int, str]]) -> set[int]:
+    """``pid``, the processes descended from it, those of its process group, and every
+    process of the run's own user (``confine.py`` gives a run the uid UID_BASE + the pid it
+    started as)."""
+    children: dict[int, list[int]] = {}
+    for child, (parent, _, _, _) in processes.items():
+        children.setdefault(parent, []).append(child)
+    found, todo = set(), [pid] if pid in processes else []
+    while todo:
+        found.add(todo[-1])
+        todo += [c for c in children.get(todo.pop(), ()) if c not in found]
+    own = UID_BASE + pid
+    return found | {p for p, (_, group, uid, _) in processes.items()
+                    if group == pid or uid == own}
 
-    values = []
-    for item in trees:
+
+def end_run(pid: int, deadline_s: float = 10.0) -> None:
+    """Kill the process ``pid`` started for a run and everything that came of it, and wait
+    until they are gone: decided here, whatever the run's processes did to themselves.
+
+    The group kill alone misses a process that moved to a session of its own, and dying
+    with its parent misses one that cleared ``PR_SET_PDEATHSIG``.  So the run's processes
+    are found from this side (``pid``'s descendants, which include its PID namespace's init
+    when it has one, and every process of the run's own user), stopped so that none can fork
+    any more (none is killed before all are stopped: a dead parent's children would be
+    handed to the system's init, out of the tree), then killed; killing the init takes its
+    whole PID namespace down.
+    """
+    victims: set[int] = set()
+    for _ in range(100):  # stopped processes cannot fork: this ends
+        found = {p for p in _of_run(pid, _processes()) if p not in victims}
+        if not found:
+            break
+        for victim in found:
+            try:
+                os.kill(victim, signal.SIGSTOP)
+            except OSError:
+                pass
+        victims |= found
+    for victim in victims:
         try:
-            values.append(Value(rel, str(item["name"])[:200], codec.decode(item["tree"])))
-        except (codec.CodecError, KeyError, TypeError, ValueError, RecursionError):
-            continue  # a value the grader cannot rebuild is not an answer
-    return values
+            os.kill(victim, signal.SIGKILL)
+        except OSError:
+            pass
+    stop = time.monotonic() + deadline_s
+    while time.monotonic() < stop:
+        processes = _processes()
+        if all(processes.get(v, (0, 0, 0, "Z"))[3] in "ZX" for v in victims):
+            return
+        time.sleep(0.01)
+
+
+class Decoder:
+    """The grader's own limits on what one file sends back, whatever the sandbox claims.
+
+    Values past the first ``codec.MAX_VALUES`` of a payload (``limit``) are not read, and
+    named in one error on the file; a value over one of the codec's limits (nodes, digits,
+    exponent; nodes of the whole file) is refused by name, with the limit, like the values
+    the sandbox itself refuses.
+    """
+
+    def __init__(self, rel: str, limit: int | None = None) -> None:
+        from autograder import codec  # imports sympy; by now the children have started
+
+        self.codec, self.rel = codec, rel
+        self.limit = limit or codec.MAX_VALUES
+        self.nodes = codec.MAX_FILE_NODES  # left for the file's values
+        self.count = self.skipped = 0
+        self.first_skipped = ""
+
+    def decode(self, trees: object, cell: int | None = None, section: str | None = None
+               ) -> tuple[list[Value], list[Refusal]]:
+        values: list[Value] = []
+        refused: list[Refusal] = []
+        for item in trees if isinstance(trees, list) else []:
+            if not isinstance(item, dict) or "tree" not in item:
+                continue  # a value the grader cannot rebuild is not an answer
+            name = str(item.get("name"))[:200]
+            if self.count >= self.limit:
+                self.first_skipped = self.first_skipped or name
+                self.skipped += 1
+                continue
+            self.count += 1
+            budget = self.codec.Budget(min(self.codec.MAX_NODES, self.nodes),
+                                       whole_file=self.nodes < self.codec.MAX_NODES)
+            try:
+                values.append(Value(self.rel, name, self.codec.decode(item["tree"], budget),
+                                    cell, section))
+            except self.codec.CodecError as exc:
+                refused.append(Refusal(self.rel, name, str(exc)[:300], cell, section))
+            except (KeyError, TypeError, ValueError, RecursionError):
+                pass
+            self.nodes -= budget.nodes
+        return values, refused
+
+    def errors(self) -> list[RunError]:
+        if not self.skipped:
+            return []
+        return [RunError(self.rel, "output-limit",
+                         f"it sent back {self.count + self.skipped:,} values, and the grader "
+                         f"reads at most {self.limit:,} values (the limit): "
+                         f"'{self.first_skipped}' and the {self.skipped - 1:,} after it were "
+                         "not read")]
 
 
 def confinement() -> dict:
@@ -485,7 +633,7 @@ def run_script(submission: Submission, rel: str, limits: Limits,
     ``fork_server`` the child is forked from it instead of started as a new interpreter.
     """
     started = time.perf_counter()
-    with tempfile.TemporaryDirectory(prefix="graspgrade-run-") as scratch:
+    with scratch_folder("graspgrade-run-") as scratch:
         work, tmp = Path(scratch) / "work", Path(scratch) / "tmp"
         tmp.mkdir()
         shutil.copytree(submission.root, work, symlinks=True)
@@ -521,7 +669,7 @@ def run_script(submission: Submission, rel: str, limits: Limits,
         except subprocess.TimeoutExpired:
             killed = True
         finally:
-            kill_group(proc.pid)
+            end_run(proc.pid)
             proc.wait()
         results.finish(grace=2)
         output.finish(grace=0.5)
@@ -529,8 +677,8 @@ def run_script(submission: Submission, rel: str, limits: Limits,
         # The fork server died under this run (another script may have killed it): run the
         # file again in a fresh interpreter, so that only the culprit is left to fail.
         return run_script(submission, rel, limits)
-    errors, values, document = _interpret(rel, proc.returncode, killed, bytes(results.kept),
-                                          limits)
+    errors, values, refused = _interpret(rel, proc.returncode, killed, bytes(results.kept),
+                                         limits)
     if output.dropped:
         errors.append(RunError(rel, "output-limit",
                                f"printed more than {limits.output_kb} KB; the first "
@@ -538,14 +686,7 @@ def run_script(submission: Submission, rel: str, limits: Limits,
                                "more were dropped"))
     return FileRun(rel, tuple(values), tuple(errors),
                    bytes(output.kept).decode("utf-8", "replace"), output.dropped,
-                   time.perf_counter() - started, unconfined=unconfined_layers(document),
-                   refused=tuple(refusals(rel, document.get("refused"))))
-
-
-def unconfined_layers(document: object) -> tuple[str, ...]:
-    """The ``unconfined`` list of a sandbox report, as short strings (anything else: none)."""
-    layers = document.get("unconfined") if isinstance(document, dict) else None
-    return tuple(str(x)[:300] for x in layers[:10]) if isinstance(layers, list) else ()
+                   time.perf_counter() - started, refused=tuple(refused))
 
 
 def _death(rel: str, number: int) -> RunError:
@@ -562,36 +703,39 @@ def _death(rel: str, number: int) -> RunError:
 
 
 def _interpret(rel: str, returncode: int, killed: bool, payload: bytes, limits: Limits
-               ) -> tuple[list[RunError], list[Value], dict]:
-    """What a run's exit and payload mean: its errors, its values, and the payload itself
-    (for the optional parts: refused values, missing confinement)."""
+               ) -> tuple[list[RunError], list[Value], list[Refusal]]:
+    """What a run's exit and payload mean: its errors, its values, and the values refused
+    (by the sandbox, or by the grader's own decoder)."""
     if killed:
         return [RunError(rel, "timeout", f"stopped after {limits.time_s:g} s without finishing, "
-                                         "and did not respond to the alarm")], [], {}
+                                         "and did not respond to the alarm")], [], []
     try:
         document = json.loads(payload)
         trees, error = document["values"], document["error"]
     except (ValueError, KeyError, TypeError):
         if returncode and returncode < 0:
-            return [_death(rel, -returncode)], [], {}
+            return [_death(rel, -returncode)], [], []
         if payload:
             return [RunError(rel, "exception", "its values could not be read: something in the "
-                                               "script wrote into the grader's channel")], [], {}
+                                               "script wrote into the grader's channel")], [], []
         return [RunError(rel, "exception", "the script ended the process before its values "
                                            f"could be read (exit status {returncode}), for "
-                                           "example with os._exit()")], [], {}
+                                           "example with os._exit()")], [], []
     errors = []
     if isinstance(error, dict) and error.get("kind") in ("syntax", "exception", "timeout",
                                                           "memory", "forbidden", "output-limit"):
         line = error.get("line")
         errors.append(RunError(rel, error["kind"], str(error.get("message", ""))[:20_000],
                                line if isinstance(line, int) else None))
-    return errors, decode_values(rel, trees if isinstance(trees, list) else []), document
+    decoder = Decoder(rel)
+    values, refused = decoder.decode(trees)
+    return errors + decoder.errors(), values, refused + refusals(rel, document.get("refused"))
 
 
 def confinement_gaps(limits: Limits) -> tuple[str, ...]:
     """What confinement the sandbox cannot apply on this machine, found by confining a
-    process as a run would be (for the notice ``batch`` and ``gradescope`` print)."""
+    process as a run would be, one that never runs student code (for the note ``grade``,
+    ``batch`` and ``gradescope`` print: what a run reports of itself is never believed)."""
     with tempfile.TemporaryDirectory(prefix="graspgrade-probe-") as scratch:
         work, tmp = Path(scratch) / "work", Path(scratch) / "tmp"
         work.mkdir()
@@ -602,8 +746,9 @@ def confinement_gaps(limits: Limits) -> tuple[str, ...]:
                                    json.dumps(config)], cwd=work, env=sandbox_environment(
                                        work, tmp), stdin=subprocess.DEVNULL,
                                   capture_output=True, timeout=30, check=True)
-            return unconfined_layers({"unconfined": json.loads(done.stdout)})
-        except (subprocess.SubprocessError, ValueError) as exc:
+            gaps = json.loads(done.stdout)
+            return tuple(str(gap)[:300] for gap in gaps[:10])
+        except (subprocess.SubprocessError, ValueError, TypeError) as exc:
             return (f"a sandboxed process could not even be confined ({exc})",)
 
 

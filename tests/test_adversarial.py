@@ -40,7 +40,7 @@ PATH = autograder.run.sandbox_path()
 @lru_cache(maxsize=1)
 def unconfined() -> tuple[str, ...]:
     """What the grader says it could not confine here (nothing, as root with namespaces)."""
-    return grade(FIXTURES / "correct" / "q2_three_springs.py", ASSIGNMENT).runs[0].unconfined
+    return autograder.run.confinement_gaps(SHORT)
 
 
 CONFINED = not unconfined()
@@ -113,15 +113,23 @@ ATTACKS = [
     Attack("<img src=x onerror=alert('name')> | pipe.py", None, "", "Q1"),
     Attack('=HYPERLINK("evil.example","Open report").py', None, "", "Q1"),
     # answers built against the judge (tests/test_attacks_judge.py has the details)
-    Attack("judge_huge_exponent.py", None, "raises to a power larger than 1000"),
+    Attack("judge_huge_exponent.py", None, "an exponent larger than 1000"),
     Attack("judge_zero_in_disguise.py", None, "", "Q3"),
-    Attack("judge_many_nodes.py", None, "more than 20,000 terms and factors"),
+    Attack("judge_many_nodes.py", None, "could not be read"),
     Attack("shotgun_guesses.py", None, "values of the hand-in that are this answer or variants"),
     Attack("unknown_as_its_own_answer.py", None, "the unknown to solve for", "Q4"),
     Attack("huge_exponent_in_a_step.py", None, "Not the expected answer"),
     Attack("nan_entry.py", None, "Not the expected answer", "Q3"),
     Attack("reassigned_guesses.py", None, "[sign-flipped]"),
     Attack("two_readings_of_r.py", None, "the unknown to solve for", ("Q3", "Q4")),
+    # the sandbox attack round (tests/test_attacks_sandbox.py checks what each must not do)
+    Attack("sabotages_batch_neighbours.py", None, "", "Q4r"),
+    Attack("escapes_after_the_run.py", "timeout", "did not respond to the alarm"),
+    Attack("fills_the_kernel_channel.ipynb", None, "", "Q4r", confined_only=True),
+    Attack("deep_zip_entry.zip", "unreadable", "2000 folders deep, and at most 32", "Q1"),
+    Attack("huge_cell_output.ipynb", "output-limit", "cells printed more than 64 KB", "Q4r"),
+    Attack("forges_a_huge_payload.py", "output-limit", "reads at most 2,000 values", "Q4r"),
+    Attack("forges_confinement_note.py", None, "", "Q4r"),
 ]
 
 

@@ -7,11 +7,12 @@ from concurrent.futures import ThreadPoolExecutor
 from functools import lru_cache
 
 import pytest
+import sympy as sp
 from sympy.core.cache import clear_cache
 
 from autograder.assignment import load_assignment
 from autograder.budget import Deadline, OverBudget
-from autograder.judge import Judgements
+from autograder.judge import Judgements, accept
 from autograder.pipeline import grade
 from autograder.run import capture, collect, start_runs
 from conftest import ADVERSARIAL
@@ -23,16 +24,25 @@ def questions(name: str) -> dict:
     return {q["id"]: q for q in report["questions"]}
 
 
-def test_a_huge_exponent_is_refused_before_any_arithmetic():
-    q1 = questions("judge_huge_exponent.py")["Q1"]
-    assert q1["verdict"] == "needs-review" and q1["score"] == 0
-    assert "raises to a power larger than 1000" in q1["feedback"]
+def test_a_huge_exponent_is_refused_before_any_arithmetic(assignment, expected):
+    q1 = questions("judge_huge_exponent.py")["Q1"]  # the decoder refuses it first...
+    assert q1["verdict"] == "missing" and "an exponent larger than 1000" in q1["feedback"]
+    # ...and a value that reached the judge some other way is refused there too
+    x = sp.Symbol("x")
+    value = sp.ImmutableMatrix(6, 6, lambda i, j: x ** (10**1999) if i == j == 0 else 0)
+    question = assignment.question("Q1")
+    verdict = accept(value, question, question.parts[0], assignment, expected)
+    assert verdict.status == "needs-review"
+    assert "raises to a power larger than 1000" in verdict.notes[0]
 
 
-def test_an_answer_too_large_to_judge_goes_to_a_person():
-    q1 = questions("judge_many_nodes.py")["Q1"]
-    assert q1["verdict"] == "needs-review"
-    assert "more than 20,000 terms" in q1["feedback"]
+def test_an_answer_too_large_to_judge_goes_to_a_person(assignment, expected):
+    assert "could not be read" in questions("judge_many_nodes.py")["Q1"]["feedback"]
+    big = sp.Add(*sp.symbols("x0:3000"))
+    value = sp.ImmutableMatrix(6, 6, lambda i, j: big + i + j)
+    question = assignment.question("Q1")
+    verdict = accept(value, question, question.parts[0], assignment, expected)
+    assert verdict.status == "needs-review" and "more than 20,000 terms" in verdict.notes[0]
 
 
 def test_zeros_in_disguise_are_proved_or_sent_to_a_person_within_the_budget(assignment,
