@@ -175,7 +175,7 @@ class _Binder:
                 if rank is None and (self.table.foreign(self.values[i].value, question, part)
                                      or self._named_here(question, part)):
                     continue  # a value the student named for this question comes first
-                if self.latest[i] != i and not self._moved_on(i, question):
+                if not self._current(i, question, right=True):
                     continue  # an earlier value of a name whose last value is the answer given
                 if self.table.correct(i, self.values[i].value, question, part):
                     offers.append(((rank is None, rank or (9, 0), self.latest[i] != i, -i),
@@ -259,12 +259,18 @@ class _Binder:
         return all(mine > self._follows(i, q, p) for q, p in self.parts
                    if q.id in _points_at(self.values[i], self.assignment))
 
-    def _current(self, i: int, question: Question) -> bool:
-        """A name's latest value; or an earlier one, for the question the name points at
-        most, when the latest went to another question (a name reused cell after cell)."""
+    def _current(self, i: int, question: Question, *, right: bool = False) -> bool:
+        """Whether candidate ``i`` may answer ``question``: a name's latest value may; an
+        earlier one may answer the notebook section it stands in, or — when the name was
+        reused for the next question — the question the name points at most (``right``: for
+        a right answer, the question it is right for)."""
         latest = self.latest[i]
         if latest == i:
             return True
+        if self.values[i].section:
+            return self.values[i].section == question.id
+        if right:
+            return self._moved_on(i, question)
         went = next((a.qid for a in self.bound.values() if a.key == latest), None)
         return went is not None and went != question.id and self.best_question(i) == question.id
 
