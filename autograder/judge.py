@@ -582,6 +582,8 @@ class Judgements:
         self._full: dict[tuple[int, str, str], Verdict] = {}
         self._spent: dict[str, float] = {}
         self._fits: dict[tuple[int, str, str], bool] = {}
+        self._coerced: dict[tuple[int, str], Any] = {}
+        self._too_big: dict[int, bool] = {}
         self._steps: dict[tuple[int, str, str, str], StepCheck | None] = {}
 
     def within(self, qid: str, work: Callable[[], Any], fallback: Callable[[str], Any]) -> Any:
@@ -695,8 +697,12 @@ class Judgements:
         and small enough to judge."""
         slot = (key, question.id, part.name)
         if slot not in self._fits:
-            got = coerce(part.kind, value)
+            if (key, part.kind) not in self._coerced:
+                self._coerced[(key, part.kind)] = coerce(part.kind, value)
+            if key not in self._too_big:
+                self._too_big[key] = oversized(value) is not None
+            got = self._coerced[(key, part.kind)]
             want = self.expected.answer(question.id, part.name)
-            self._fits[slot] = got is not None and not oversized(value) and (
+            self._fits[slot] = got is not None and not self._too_big[key] and (
                 part.kind != "matrix" or got.shape == _matrix_of(want).shape)
         return self._fits[slot]
