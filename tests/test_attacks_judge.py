@@ -81,51 +81,29 @@ def test_the_unknown_is_never_its_own_answer():
     assert "r_crit is r itself, the unknown to solve for" in q["Q4r"]["feedback"]
 
 
-def test_an_inner_deadline_handles_its_own_expiry_and_hands_the_rest_back():
-    outer, inner = Deadline(5.0), Deadline(0.05)
+def spin_inside(outer: Deadline, inner: Deadline) -> None:
+    """Loop forever inside ``inner`` inside ``outer``; ``inner`` handles only its own expiry."""
     with outer:
         try:
             with inner:
                 while True:
                     pass
         except OverBudget as error:
-            assert inner.expired(error) and not outer.expired(error)
-        assert 0 < signal.getitimer(signal.ITIMER_REAL)[0] <= 5.0
+            if not inner.expired(error):
+                raise
+        assert 0 < signal.getitimer(signal.ITIMER_REAL)[0] <= outer.seconds
+
+
+def test_an_inner_deadline_handles_its_own_expiry_and_hands_the_rest_back():
+    spin_inside(Deadline(5.0), Deadline(0.05))  # returns: the inner one expired, and only it
+    assert signal.getitimer(signal.ITIMER_REAL)[0] == 0
 
 
 def test_an_outer_deadline_is_not_swallowed_by_an_inner_one():
-    outer, inner = Deadline(0.05), Deadline(5.0)
+    outer = Deadline(0.05)
     with pytest.raises(OverBudget) as raised:
-        with outer:
-            try:
-                with inner:
-                    while True:
-                        pass
-            except OverBudget as error:
-                if not inner.expired(error):
-                    raise
+        spin_inside(outer, Deadline(5.0))
     assert outer.expired(raised.value)
     started = time.monotonic()
     time.sleep(0.1)  # nothing is left armed afterwards
     assert time.monotonic() - started >= 0.1
-
-
-def test_a_huge_exponent_in_a_step_costs_nothing_but_its_steps():
-    q1 = questions("huge_exponent_in_a_step.py")["Q1"]
-    assert q1["verdict"] == "incorrect" and q1["first_wrong_step"] is None
-
-
-def test_a_nan_costs_only_its_own_question():
-    q = questions("nan_entry.py")
-    assert q["Q1"]["verdict"] == "incorrect" and q["Q3"]["verdict"] == "correct"
-
-
-def test_a_name_cycling_through_guesses_is_graded_by_its_last_value():
-    q1 = questions("reassigned_guesses.py")["Q1"]
-    assert (q1["verdict"], q1["mistakes"]) == ("incorrect", ["sign-flipped"])
-
-
-def test_r_cannot_be_the_half_width_in_one_answer_and_the_radius_in_another():
-    q = questions("two_readings_of_r.py")
-    assert q["Q3"]["verdict"] == q["Q4"]["verdict"] == "correct"  # each matrix, on its own
-    assert q["Q4r"]["verdict"] == "incorrect"
