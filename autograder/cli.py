@@ -75,9 +75,9 @@ def main() -> None:
     Everyone:     graspgrade demo                  grade the bundled sample submissions
 
     A submission (PATH) is a .py file, a notebook (.ipynb), a folder of them, or a .zip:
-    the course's Kb_left-finger.py and Kj_left-finger.py edited in place, copied per
-    question or pasted into one notebook are all read as meant, and a wrong answer is
-    traced to the first wrong step of its computation.
+    the course's scripts edited in place, copied per question or pasted into one notebook
+    are all read as meant, and a wrong answer is traced to the first wrong step of its
+    computation.
     Each file runs in its own sandboxed process (notebooks in a real Jupyter kernel) with
     time, memory and output limits; a failing file or cell costs only the questions it was
     meant to answer.  Where the kernel allows, student code also gets no network, a private
