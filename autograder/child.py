@@ -12,7 +12,6 @@ is only kept as output.
 notebook kernel's harness (``kernel_child.py``), which loads this file by path.
 """
 
-import __future__
 import ast
 import builtins
 import fcntl
@@ -205,28 +204,70 @@ def encode_values(namespace, codec, names=None):
 
 
 MAX_OVERWRITTEN = 200
+RECORDER = "__graspgrade_rebound__"
 
 
-def run_statements(source, filename, namespace, overwritten):
-    """Run a script's top-level statements one by one in ``namespace``, appending to
-    ``overwritten`` each matrix-like value a later statement replaced, as (name, value).
+class _Rebinding(ast.NodeTransformer):
+    """After every statement that binds names at module level (in ``if``, ``for``, ``with``
+    and ``try`` blocks too, not inside functions or classes), a call that reports them."""
+
+    SCOPES = (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Lambda)
+
+    def generic_visit(self, node):
+        if isinstance(node, self.SCOPES):
+            return node
+        for field, value in ast.iter_fields(node):
+            if isinstance(value, list) and value and isinstance(value[0], ast.stmt):
+                setattr(node, field, [out for stmt in value for out in self._with_call(stmt)])
+        return node
+
+    def _with_call(self, stmt):
+        self.visit(stmt)
+        names = sorted(self._bound(stmt))
+        if not names or isinstance(stmt, ast.ImportFrom) and stmt.module == "__future__":
+            return [stmt]
+        call = ast.Expr(ast.Call(ast.Name(RECORDER, ast.Load()),
+                                 [ast.List([ast.Constant(n) for n in names], ast.Load())], []))
+        return [stmt, ast.fix_missing_locations(ast.copy_location(call, stmt))]
+
+    def _bound(self, stmt):
+        """The names ``stmt`` itself binds or deletes (not those of its nested blocks)."""
+        if isinstance(stmt, (ast.Import, ast.ImportFrom)):
+            return {(a.asname or a.name).split(".")[0] for a in stmt.names if a.name != "*"}
+        if isinstance(stmt, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            return set()
+        targets = {ast.Assign: lambda s: s.targets, ast.AugAssign: lambda s: [s.target],
+                   ast.AnnAssign: lambda s: [s.target], ast.Delete: lambda s: s.targets,
+                   ast.For: lambda s: [s.target], ast.AsyncFor: lambda s: [s.target],
+                   ast.With: lambda s: [i.optional_vars for i in s.items if i.optional_vars]}
+        found = targets.get(type(stmt), lambda s: [])(stmt)
+        return {n.id for t in found for n in ast.walk(t) if isinstance(n, ast.Name)}
+
+
+def run_statements(source, filename, namespace, overwritten, encode):
+    """Run a script in ``namespace`` as Python would, appending to ``overwritten`` each
+    sympy matrix a later statement replaced (or deleted), encoded at once by ``encode``.
 
     A script edited for the next question often reassigns its answer (``Kbtotal`` for Q1,
     then for Q2); each value it held is a candidate answer of its own."""
-    tree = ast.parse(source, filename)
-    flags = 0
-    for node in tree.body:
-        if isinstance(node, ast.ImportFrom) and node.module == "__future__":
-            flags |= sum(getattr(__future__, a.name).compiler_flag for a in node.names
-                         if hasattr(__future__, a.name))
-    for node in tree.body:
-        before = dict(namespace)
-        exec(compile(ast.Module([node], []), filename, "exec", flags=flags, dont_inherit=True),
-             namespace)
-        for name, old in before.items():
-            if (namespace.get(name) is not old and hasattr(old, "shape")
-                    and not name.startswith("_") and len(overwritten) < MAX_OVERWRITTEN):
-                overwritten.append((name, old))
+    tree = _Rebinding().visit(ast.parse(source, filename))
+    code = compile(tree, filename, "exec", dont_inherit=True)
+    current = {}
+
+    def rebound(names):
+        for name in names:
+            old, new = current.get(name), namespace.get(name)
+            if (old is not None and old is not new and len(overwritten) < MAX_OVERWRITTEN
+                    and not name.startswith("_") and hasattr(old, "shape")
+                    and type(old).__module__.startswith("sympy")):
+                try:
+                    overwritten.extend(encode({name: old}))
+                except Exception:  # a value the codec does not read is no answer
+                    pass
+            current[name] = new
+
+    namespace[RECORDER] = rebound
+    exec(code, namespace)
 
 
 def write_all(fd, data):
@@ -300,7 +341,7 @@ def run_file(config, results_fd, codec):
     overwritten = []
     try:
         run_statements(Path(target).read_bytes(), str(root / target), module.__dict__,
-                       overwritten)
+                       overwritten, lambda found: encode_values(found, codec)[0])
     except SystemExit as exc:
         if exc.code not in (None, 0):
             error = classify(exc, root, config["time_limit"])
@@ -314,8 +355,7 @@ def run_file(config, results_fd, codec):
 
     try:
         values, refused = encode_values(module.__dict__, codec)
-        earlier = [encode_values({name: value}, codec)[0] for name, value in overwritten]
-        values = [v for found in earlier for v in found][:codec.MAX_VALUES - len(values)] + values
+        values = overwritten[:codec.MAX_VALUES - len(values)] + values
     except BaseException as exc:  # e.g. memory already exhausted
         values, refused = [], []
         error = error or {"kind": "exception", "line": None,

@@ -51,7 +51,8 @@ def _latex(value: Any) -> str:
 
 
 def _short(value: Any, width: int = 60) -> str:
-    text = sp.sstr(value)
+    """One line of ``value``: a newline in a student's symbol name shows as ``\\n``."""
+    text = sp.sstr(value).replace("\r", "\\r").replace("\n", "\\n")
     return text if len(text) <= width else text[: width - 1] + "…"
 
 

@@ -161,7 +161,7 @@ def test_the_terminal_report_keeps_its_colours_and_no_control_of_the_students():
     text = render_report(graded(TERMINAL), "text", color=True)
     assert GRADER_SGR.search(text)  # the report's own colours are still there
     assert not UNSAFE.search(GRADER_SGR.sub("", text)), repr(UNSAFE.findall(GRADER_SGR.sub("", text)))
-    assert "\\x1b[2J\\x1b[H" in text and "\\u202e" in text and "got \\x0d\\x9b2J" in text
+    assert "\\x1b[2J\\x1b[H" in text and "\\u202e" in text and "got \\r\\x9b2J" in text
     assert [line for line in text.splitlines() if line.startswith("Score:")] == \
         ["Score: \x1b[1m10 / 100\x1b[0m"]
 

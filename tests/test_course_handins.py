@@ -153,3 +153,14 @@ def test_a_harmless_slip_does_not_hide_a_wrong_sum():
     q1 = graded("harmless_slip_and_wrong_sum")["Q1"]
     assert q1["first_wrong_step"] is None
     assert "Your Kb1 and Kb2 are right; Kbtotal is not their sum." in q1["feedback"]
+
+
+# The reassigned script again, its body under `if __name__ == "__main__":`, as many are.
+def test_values_reassigned_inside_a_main_guard_are_candidates_too(tmp_path):
+    from autograder.assignment import load_assignment
+
+    source = (COURSE / "reassigned_in_one_script" / "Kb_left-finger.py").read_text()
+    body = "\n".join("    " + line for line in source.splitlines())
+    (tmp_path / "Kb_left-finger.py").write_text("if __name__ == '__main__':\n" + body + "\n")
+    report = grade(tmp_path, load_assignment()).to_json()
+    assert [q["verdict"] for q in report["questions"][:2]] == ["correct", "correct"]

@@ -107,6 +107,7 @@ def test_a_missing_tip_compliance_crash_is_explained_on_q2():
 
 @pytest.mark.parametrize("relative, kind, words", [
     ("broken/syntax_error.py", "syntax", "'(' was never closed (line 3"),
+    ("broken/future_import_late.py", "syntax", "from __future__ imports must occur at the"),
     ("broken/raises_after_q1.py", "exception", 'File "raises_after_q1.py", line 12'),
     ("broken/sys_exit.py", "exception", "sys.exit(3) at line 10"),
     ("broken/input_call.py", "exception", "input() is not available while grading"),
@@ -117,6 +118,8 @@ def test_each_failure_gets_a_specific_message(relative, kind, words):
     assert [e.kind for e in report.errors] == [kind]
     assert words in report.errors[0].message
     assert "autograder/" not in report.errors[0].message  # no grader frames
+    if kind == "syntax":  # Python runs nothing of such a file, and nothing of it is graded
+        assert report.score == 0
 
 
 @pytest.mark.parametrize("relative, qid", [
