@@ -92,10 +92,10 @@ class Assignment:
     source: Path
 
     @property
-    def step_names(self) -> frozenset[str]:
-        """Every name any question's steps go by: such a value is never bound as an answer."""
-        return frozenset(n for q in self.questions if q.chain for s in q.chain.steps
-                         for n in s.names)
+    def step_names(self) -> dict[str, Step]:
+        """Every name any question's steps go by, with its step: such a value is never bound
+        as an answer."""
+        return _step_names(self.questions)
 
     def question(self, qid: str) -> Question:
         for q in self.questions:
@@ -106,6 +106,10 @@ class Assignment:
     @property
     def max_score(self) -> float:
         return sum(q.points for q in self.questions)
+
+
+def _step_names(questions: tuple[Question, ...]) -> dict[str, Step]:
+    return {n: s for q in questions if q.chain for s in q.chain.steps for n in s.names}
 
 
 def default_assignment_path() -> Path:
@@ -269,10 +273,10 @@ def load_assignment(path: Path | None = None) -> Assignment:
     ids = [q.id for q in questions]
     if len(set(ids)) != len(ids):
         raise AssignmentError(f"{path}: question ids repeat: {ids}")
-    step_names = {n for q in questions if q.chain for s in q.chain.steps for n in s.names}
+    step_names = _step_names(questions)
     for q in questions:
         for part in q.parts:
-            clash = sorted(step_names & set(part.names))
+            clash = sorted(step_names.keys() & set(part.names))
             if clash:
                 raise AssignmentError(f"question {q.id}: {', '.join(clash)} name a step of a "
                                       "chain, and a step is never an answer")

@@ -30,7 +30,7 @@ from pathlib import PurePosixPath
 import sympy as sp
 
 from autograder.assignment import Assignment, Part, Question
-from autograder.judge import EXPECTED_WORDS, Judgements, coerce, shape_words
+from autograder.judge import EXPECTED_WORDS, Judgements, Verdict, coerce, shape_words
 from autograder.run import Capture, Value
 from autograder.steps import agreement
 
@@ -122,6 +122,12 @@ def _name_fit(value: Value, question: Question, assignment: Assignment) -> int:
     return 3 if _claimed(value.name, points_at, assignment) else 2
 
 
+def _explains(verdict: Verdict) -> bool:
+    """Whether a wrong value is one of the question's known mistakes (numbers put in for the
+    symbols say nothing about which question a value was meant for)."""
+    return bool(verdict.mistakes) and "numeric-values" not in verdict.mistakes
+
+
 class _Binder:
     """One binding decision over a capture: see the module's docstring for the order."""
 
@@ -168,12 +174,13 @@ class _Binder:
     def right_answers(self) -> None:
         offers = []
         for question, part in self.parts:
+            named_here = self._named_here(question, part)
             for i in self.candidates:
                 rank = self.rank(i, question, part)
                 if (rank is None and part.kind != "matrix") or not self.fits(i, question, part):
                     continue  # a scalar such as w is every submission's symbol: names only
-                if rank is None and (self.table.foreign(self.values[i].value, question, part)
-                                     or self._named_here(question, part)):
+                if rank is None and (named_here or self.table.foreign(self.values[i].value,
+                                                                      question, part)):
                     continue  # a value the student named for this question comes first
                 if not self._current(i, question, right=True):
                     continue  # an earlier value of a name whose last value is the answer given
@@ -219,8 +226,7 @@ class _Binder:
         nowhere."""
         if not self.fits(i, question, part):
             return True
-        verdict = self.table.verdict(i, self.values[i].value, question, part)
-        return not verdict.mistakes or "numeric-values" in verdict.mistakes
+        return not _explains(self.table.verdict(i, self.values[i].value, question, part))
 
     def _named_here(self, question: Question, part: Part) -> bool:
         """Whether a last value of some name is named for ``part`` from a file or section that
@@ -285,8 +291,7 @@ class _Binder:
                 if (i in self.used or self.latest[i] != i or not self.fits(i, question, part)
                         or question.id not in file_questions(v.file, self.assignment)):
                     continue
-                verdict = self.table.verdict(i, v.value, question, part)
-                if verdict.mistakes and "numeric-values" not in verdict.mistakes:
+                if _explains(self.table.verdict(i, v.value, question, part)):
                     self.take(i, question, part, "content")
                     break
 
@@ -362,10 +367,9 @@ def unusable(capture: Capture, question: Question, part: Part,
               for v in capture.values
               if _name_rank(part, v.name) is not None and coerce(part.kind, v.value) is None
               and not _is_symbol_definition(v)]
-    steps = {n: s.what for q in assignment.questions if q.chain for s in q.chain.steps
-             for n in s.names}
+    steps = assignment.step_names
     notes += [(10**6, f"{v.name} in {v.file}, but that name is read as a step of the "
-                      f"computation ({steps[v.name]}), never as an answer")
+                      f"computation ({steps[v.name].what}), never as an answer")
               for v in capture.values if v.name in steps and coerce(part.kind, v.value) is not None
               and question.id in file_questions(v.file, assignment)]
     return tuple(note for _, note in sorted(notes, key=lambda n: n[0])[:1])

@@ -287,6 +287,11 @@ def apply_reading(value: sp.MatrixBase, reading: dict[str, str]) -> sp.MatrixBas
     return value.xreplace(swap) if swap else value
 
 
+def _specialised(value: str) -> sp.Expr:
+    """The value of a specialisation ``s = v``: a symbol (``ka``) or a number (``1``)."""
+    return sp.Symbol(value) if value.isidentifier() else sp.Rational(value)
+
+
 def specialise(got: sp.MatrixBase, want: sp.MatrixBase,
                rules: tuple[tuple[str, str], ...]) -> tuple[sp.MatrixBase, sp.MatrixBase, list]:
     """Apply each accepted specialisation ``s = v`` unless both sides keep ``s`` general."""
@@ -296,7 +301,7 @@ def specialise(got: sp.MatrixBase, want: sp.MatrixBase,
         in_got, in_want = symbol in got.free_symbols, symbol in want.free_symbols
         if in_got and in_want or not (in_got or in_want):
             continue
-        replacement = sp.Symbol(value) if value.isidentifier() else sp.Rational(value)
+        replacement = _specialised(value)
         got, want = got.xreplace({symbol: replacement}), want.xreplace({symbol: replacement})
         applied.append(f"{name} = {value}")
     return got, want, applied
@@ -315,15 +320,16 @@ def _reading_note(reading: dict[str, str]) -> list[str]:
     return ["read " + ", ".join(f"{k} as {v}" for k, v in sorted(moved.items()))]
 
 
-def oriented(value: Any, unknown: str | None, aliases: tuple[str, ...] = ()) -> Any:
+def oriented(value: Any, question: Question, assignment: Assignment) -> Any:
     """``Eq(w, r)`` read as ``Eq(r, w)`` when ``r`` is the unknown the answer solves for and
     ``w`` is no name of it (``Eq(R, r)``, with R for the radius as in the paper, stays)."""
+    unknown = question.unknown
     if isinstance(value, str) and unknown:
         try:
             value = parse_text(value)
         except CodecError:
             return value
-    names = {unknown, *aliases}
+    names = {unknown, *assignment.aliases.get(unknown or "", ())}
     if (unknown and isinstance(value, sp.Equality) and value.rhs == sp.Symbol(unknown)
             and not (value.lhs.is_Symbol and value.lhs.name in names)):
         return sp.Eq(value.rhs, value.lhs, evaluate=False)
@@ -336,8 +342,7 @@ def accept(value: Any, question: Question, part: Part, assignment: Assignment,
     shape or kind.  None means it is a wrong answer of the right shape (see :func:`diagnose`).
     ``literal`` reads every symbol as itself (no aliases).
     """
-    value = oriented(value, question.unknown,
-                     assignment.aliases.get(question.unknown or "", ()))
+    value = oriented(value, question, assignment)
     too_big = oversized(value)
     if too_big:
         return Verdict(question.id, part.name, "needs-review",
@@ -376,8 +381,7 @@ def zeros_missed(got: sp.MatrixBase, want: sp.MatrixBase, question: Question) ->
     """How many entries are a literal 0 in ``got`` where ``want`` (specialised as the question
     allows) has none.  No reading of symbols and no specialisation turns such an entry right,
     so this cheap count rules values out before the costly comparisons."""
-    rules = {sp.Symbol(n): sp.Symbol(v) if v.isidentifier() else sp.Rational(v)
-             for n, v in question.specialisations}
+    rules = {sp.Symbol(n): _specialised(v) for n, v in question.specialisations}
     return sum(1 for g, w in zip(got, want) if g == 0 and w.xreplace(rules) != 0)
 
 
@@ -514,11 +518,21 @@ def diagnose(got: sp.MatrixBase, want: sp.MatrixBase, question: Question, part: 
         add("numeric-values")
         details.append("missing symbols: " + ", ".join(missing))
     credit = min((question.partial.get(c, 0.0) for c in codes), default=0.0) if codes else 0.0
-    comparison = compare(g, w, seed=seed, prove=False)
-    diff = tuple(EntryDiff(i, j, g[i, j], w[i, j]) for i, j in comparison.differing)
     return Verdict(question.id, part.name, "incorrect", credit, tuple(codes), tuple(details),
                    tuple(_reading_note(reading)),
-                   {k: v for k, v in reading.items() if k != v}, diff)
+                   {k: v for k, v in reading.items() if k != v}, _entry_diff(g, w, seed))
+
+
+def _entry_diff(got: sp.MatrixBase, want: sp.MatrixBase, seed: int = 0) -> tuple[EntryDiff, ...]:
+    """The entries where ``got`` differs from ``want`` at the random points."""
+    return tuple(EntryDiff(i, j, got[i, j], want[i, j])
+                 for i, j in compare(got, want, seed=seed, prove=False).differing)
+
+
+def few_entries(want: sp.MatrixBase) -> int:
+    """How many entries a value may be off and still count as a near variant of ``want``: a
+    quarter of its nonzero entries, at least one."""
+    return max(1, sum(1 for e in want if e != 0) // 4)
 
 
 def _constant_factor(got: sp.MatrixBase, want: sp.MatrixBase) -> sp.Expr | None:
@@ -633,11 +647,9 @@ class Judgements:
             found = accept(value, question, part, self.assignment, self.expected, literal=True)
             if found is not None:
                 return found
-            got = _matrix_of(coerce(part.kind, value))
-            want = _matrix_of(self.expected.answer(question.id, part.name))
-            cells = compare(got, want, prove=False).differing
-            return Verdict(question.id, part.name, "incorrect",
-                           diff=tuple(EntryDiff(i, j, got[i, j], want[i, j]) for i, j in cells))
+            return Verdict(question.id, part.name, "incorrect", diff=_entry_diff(
+                _matrix_of(coerce(part.kind, value)),
+                _matrix_of(self.expected.answer(question.id, part.name))))
 
         return self.within(question.id, literal, lambda why: self._over(question, part, why))
 
@@ -668,8 +680,7 @@ class Judgements:
                 return True
             if _constant_factor(got, want) is not None:
                 return True
-            few = max(1, sum(1 for e in want if e != 0) // 4)
-            return len(compare(got, want, prove=False).differing) <= few
+            return len(compare(got, want, prove=False).differing) <= few_entries(want)
 
         return self.within(question.id, near, lambda why: False)
 

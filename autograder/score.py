@@ -182,8 +182,8 @@ def _one_reading(verdicts: dict[tuple[str, str], Verdict], answers: Answers,
                 continue
             literal = table.literally(answer.value, question, part)
             unknown = question.unknown
-            if unknown and coerce(part.kind, oriented(answer.value, unknown, assignment.aliases.get(
-                    unknown, ()))) == sp.Symbol(unknown):
+            if unknown and coerce(part.kind, oriented(answer.value, question, assignment)) \
+                    == sp.Symbol(unknown):
                 literal = dataclasses.replace(literal, status="incorrect", credit=0.0, details=(
                     f"{answer.source.name} is {question.unknown} itself, the unknown to solve "
                     "for",))
@@ -269,7 +269,7 @@ def score(answers: Answers, verdicts: dict[tuple[str, str], Verdict], assignment
             answer = answers.get(question.id, part.name)
             found = table.within(question.id, lambda: trace(
                 question, part, answer and values[answer.key], verdict, values, answered,
-                table), lambda why: Trace((), cut=why))
+                table), lambda why: Trace(cut=why))
             shown = answer
             if answer is not None and oversized(answer.value):
                 shown = dataclasses.replace(answer, value=f"(not shown: {oversized(answer.value)})")

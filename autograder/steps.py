@@ -17,7 +17,8 @@ from dataclasses import dataclass
 import sympy as sp
 
 from autograder.assignment import Part, Question, Step
-from autograder.judge import Judgements, StepCheck, Verdict, coerce, zeros_missed
+from autograder.judge import (Judgements, StepCheck, Verdict, coerce, few_entries,
+                              zeros_missed)
 from autograder.run import Value
 
 
@@ -33,7 +34,8 @@ class StepFinding:
 
 @dataclass(frozen=True)
 class Trace:
-    found: tuple[StepFinding, ...]
+    """What the step search concluded; every field empty when it found nothing to say."""
+
     first_wrong: StepFinding | None = None  # a wrong answer's first wrong step
     chain_break: str | None = None  # every step found is right: where the chain breaks
     harmless: tuple[StepFinding, ...] = ()  # a right answer's wrong steps
@@ -80,11 +82,11 @@ def trace(question: Question, part: Part, answer: Value | None, verdict: Verdict
     ordered = tuple(found[s.id] for s in chain.steps if s.id in found)
     wrong = [f for f in ordered if not f.check.right]
     if verdict.status == "correct":
-        return Trace(ordered, harmless=tuple(f for f in wrong if f.how == "name")[:1])
+        return Trace(harmless=tuple(f for f in wrong if f.how == "name")[:1])
     culprits = [f for f in wrong if _propagates(f, ordered, chain.steps[-1].key)]
     if culprits:
-        return Trace(ordered, first_wrong=culprits[0])
-    return Trace(ordered, chain_break=_chain_break(chain.steps, found, chain.end, answer.name))
+        return Trace(first_wrong=culprits[0])
+    return Trace(chain_break=_chain_break(chain.steps, found, chain.end, answer.name))
 
 
 def _propagates(wrong: StepFinding, ordered: tuple[StepFinding, ...], last_key: str) -> bool:
@@ -151,7 +153,7 @@ def _by_value(question: Question, part: Part, pool: list[Value], taken: set[tupl
     checks: dict[tuple[str, int], StepCheck] = {}
     for step in missing:
         want = wants[step.id]
-        few = _few(want)
+        few = few_entries(want)
         for index, value in enumerate(pool):
             matrix = coerce("matrix", value.value)
             if (value.file, value.name) in taken or matrix is None:
@@ -169,7 +171,7 @@ def _by_value(question: Question, part: Part, pool: list[Value], taken: set[tupl
             if step.id in found:
                 continue
             best = None
-            few = _few(wants[step.id])
+            few = few_entries(wants[step.id])
             for (sid, index), result in checks.items():
                 value = pool[index]
                 if sid != step.id or (value.file, value.name) in taken:
@@ -183,12 +185,6 @@ def _by_value(question: Question, part: Part, pool: list[Value], taken: set[tupl
             if best is not None:
                 found[step.id] = StepFinding(step, best[0], best[1], "value")
                 taken.add((best[0].file, best[0].name))
-
-
-def _few(want) -> int:
-    """How many entries a value may be off and still be taken for a step found by value: a
-    quarter of the step's nonzero entries."""
-    return max(1, sum(1 for e in want if e != 0) // 4)
 
 
 def _chain_break(steps: tuple[Step, ...], found: dict[str, StepFinding], end: str,

@@ -110,7 +110,7 @@ def test_broken_chains_are_refused_with_the_reason(tmp_path, text, message):
 
 
 def test_the_bundled_chains_name_the_course_scripts_intermediates(assignment):
-    names = assignment.step_names
+    names = assignment.step_names.keys()
     assert {"Jq1", "Jq2", "Jb1t", "Jb2t", "Hmat", "Kfp1", "Kp2", "Kb1", "Kb2", "bctwist1",
             "ctwist2", "djoints1", "ftwist2", "diff1", "dJtran2p", "dfbody1",
             "dJtran1pQ4"} <= names
