@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import math
 import tomllib
 from dataclasses import dataclass, field
+from datetime import datetime
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -81,6 +83,30 @@ class Limits:
 
 
 @dataclass(frozen=True)
+class LatePolicy:
+    """Points taken from late work, as fractions of the assignment's maximum: ``per_day``
+    for each day or part of a day after ``due`` (when the upload time is known), ``flagged``
+    when only a late flag is (Canvas marks files late but gives no time), at most ``cap``."""
+
+    due: datetime | None = None
+    per_day: float = 0.0
+    flagged: float = 0.0
+    cap: float = 1.0
+
+    def fraction(self, late: bool, submitted: datetime | None) -> float | None:
+        """The fraction taken, or None when a per-day penalty applies but the time is not
+        known (a person decides)."""
+        if submitted is not None and self.due is not None:
+            days = math.ceil(max(0.0, (submitted - self.due).total_seconds()) / 86400)
+            return min(self.cap, self.per_day * days)
+        if not late:
+            return 0.0
+        if self.flagged or not self.per_day:
+            return min(self.cap, self.flagged)
+        return None
+
+
+@dataclass(frozen=True)
 class Assignment:
     id: str
     title: str
@@ -90,6 +116,7 @@ class Assignment:
     mistakes: dict[str, str]
     questions: tuple[Question, ...]
     source: Path
+    late: LatePolicy = LatePolicy()
 
     @property
     def step_names(self) -> dict[str, Step]:
@@ -247,6 +274,31 @@ def _question(table: dict[str, Any], index: int, mistakes: dict[str, str],
     )
 
 
+def _late(table: Any, where: str) -> LatePolicy:
+    """The optional ``[late]`` table: due (a TOML date-time with its offset), per_day,
+    flagged and max, each fraction between 0 and 1."""
+    if not isinstance(table, dict):
+        raise AssignmentError(f"{where}: [late] must be a table")
+    unknown = sorted(set(table) - {"due", "per_day", "flagged", "max"})
+    if unknown:
+        raise AssignmentError(f"{where}: [late] has unknown keys {', '.join(unknown)} (it "
+                              "takes due, per_day, flagged and max)")
+    due = table.get("due")
+    if due is not None and not (isinstance(due, datetime) and due.tzinfo is not None):
+        raise AssignmentError(f"{where}: [late] due must be a date-time with its time zone, "
+                              "such as 2026-10-02T23:59:00-07:00")
+    fractions = {}
+    for key in ("per_day", "flagged", "max"):
+        value = table.get(key, 1.0 if key == "max" else 0.0)
+        if not isinstance(value, (int, float)) or isinstance(value, bool) or not 0 <= value <= 1:
+            raise AssignmentError(f"{where}: [late] {key} must be a fraction between 0 and 1, "
+                                  f"not {value!r}")
+        fractions[key] = float(value)
+    if fractions["per_day"] and due is None:
+        raise AssignmentError(f"{where}: [late] per_day needs the due date-time ('due')")
+    return LatePolicy(due, fractions["per_day"], fractions["flagged"], fractions["max"])
+
+
 def load_assignment(path: Path | None = None) -> Assignment:
     """Read ``path`` (the bundled week 3 by default), raising :class:`AssignmentError`."""
     path = path or default_assignment_path()
@@ -298,4 +350,5 @@ def load_assignment(path: Path | None = None) -> Assignment:
         mistakes=dict(mistakes),
         questions=questions,
         source=Path(path),
+        late=_late(data.get("late", {}), str(path)),
     )

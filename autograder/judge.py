@@ -63,7 +63,8 @@ class Verdict:
     status: str  # correct | incorrect | needs-review | missing | error
     credit: float = 0.0
     mistakes: tuple[str, ...] = ()
-    details: tuple[str, ...] = ()  # sentences that refine the mistakes (factor, substitution)
+    details: tuple[str, ...] = ()  # sentences that refine the mistakes (a substitution)
+    revealing: tuple[str, ...] = ()  # ones from which the expected value follows (a factor)
     notes: tuple[str, ...] = ()  # readings, specialisations, floats used to accept
     reading: dict[str, str] = field(default_factory=dict)
     diff: tuple[EntryDiff, ...] = ()
@@ -490,6 +491,7 @@ def diagnose(got: sp.MatrixBase, want: sp.MatrixBase, question: Question, part: 
     g, w, reading = _primary(got, want, assignment, expected, question)
     codes: list[str] = []
     details: list[str] = []
+    revealing: list[str] = []
 
     def add(*found: str) -> None:
         codes.extend(c for c in found if c not in codes)
@@ -506,7 +508,7 @@ def diagnose(got: sp.MatrixBase, want: sp.MatrixBase, question: Question, part: 
     factor = _constant_factor(g, w)
     if factor is not None:
         add("scaled")
-        details.append(f"the factor is {factor}")
+        revealing.append(f"the factor is {factor}")
     if not codes or "symbol-substitution" in codes:
         swap = _substitution(g, w, expected)
         if swap:
@@ -519,7 +521,7 @@ def diagnose(got: sp.MatrixBase, want: sp.MatrixBase, question: Question, part: 
         details.append("missing symbols: " + ", ".join(missing))
     credit = min((question.partial.get(c, 0.0) for c in codes), default=0.0) if codes else 0.0
     return Verdict(question.id, part.name, "incorrect", credit, tuple(codes), tuple(details),
-                   tuple(_reading_note(reading)),
+                   tuple(revealing), tuple(_reading_note(reading)),
                    {k: v for k, v in reading.items() if k != v}, _entry_diff(g, w, seed))
 
 

@@ -19,6 +19,7 @@ from autograder.bind import GUESS_LIMIT, Answer, Answers, Source, file_questions
 from autograder.expected import Expected
 from autograder.budget import oversized
 from autograder.judge import Judgements, Verdict, coerce, oriented
+from autograder.overrides import Decision
 from autograder.render import render
 from autograder.run import FileRun, RunError
 from autograder.steps import StepFinding, Trace, trace
@@ -47,6 +48,8 @@ class QuestionResult:
     errors: tuple[RunError, ...]
     feedback: str
     notes: tuple[str, ...] = ()  # how binding decided: moved answers, names defined twice
+    override: Decision | None = None  # a person's decision (see overrides.py)
+    graded: tuple[str, float] | None = None  # the grader's (verdict, score) it replaced
 
     @property
     def source(self) -> Source | None:
@@ -65,6 +68,8 @@ class Report:
     errors: tuple[RunError, ...]
     runs: tuple[FileRun, ...]
     reveal: bool
+    notices: tuple[str, ...] = ()  # about the submission as a whole: lateness, versions
+    pages: tuple[tuple[str, str], ...] = ()  # (what, relative link) of pages beside it
 
     @property
     def score(self) -> float:
@@ -83,7 +88,32 @@ class Report:
             "questions": [_question_json(q, self.reveal) for q in self.questions],
             "errors": [{"file": e.file, "kind": e.kind, "message": e.message}
                        for e in self.errors],
+            "notices": list(self.notices),
         }
+
+    def student_view(self) -> "Report":
+        """The report as a student may see it: no expected value, nor anything from which
+        one follows (a scale factor)."""
+        return dataclasses.replace(self, reveal=False, questions=tuple(
+            dataclasses.replace(q, feedback=_feedback(q, reveal=False))
+            for q in self.questions))
+
+    def decided(self, decisions: dict[str, Decision]) -> "Report":
+        """The report with a person's decisions: a question decided (and not stale) takes
+        the decision's verdict and points, and keeps the grader's as ``graded``."""
+        questions = []
+        for q in self.questions:
+            decision = decisions.get(q.question.id)
+            if decision is None:
+                questions.append(q)
+            elif decision.stale:
+                questions.append(dataclasses.replace(q, override=decision))
+            else:
+                questions.append(dataclasses.replace(
+                    q, override=decision, graded=(q.verdict, q.score),
+                    verdict=decision.override.verdict, score=decision.override.score))
+        return dataclasses.replace(self, questions=tuple(
+            dataclasses.replace(q, feedback=_feedback(q, self.reveal)) for q in questions))
 
 
 def _latex(values: list[Any]) -> str | None:
@@ -111,7 +141,17 @@ def _question_json(q: QuestionResult, reveal: bool) -> dict:
         "expected": _latex([p.expected for p in q.parts]) if reveal else None,
         "first_wrong_step": next((_step_json(p.trace.first_wrong, reveal) for p in q.parts
                                   if p.trace and p.trace.first_wrong), None),
+        "override": override_json(q),
     }
+
+
+def override_json(q: QuestionResult) -> dict | None:
+    if q.override is None:
+        return None
+    o = q.override.override
+    return {"verdict": o.verdict, "score": o.score, "comment": o.comment, "by": o.by,
+            "at": o.at, "stale": q.override.stale,
+            "graded": {"verdict": q.graded[0], "score": q.graded[1]} if q.graded else None}
 
 
 def _bounded(value: Any, width: int = 200) -> str:
@@ -247,6 +287,14 @@ def _summary(parts: list[PartResult], errors: tuple[RunError, ...]) -> str:
     return "incorrect"
 
 
+def _feedback(q: QuestionResult, reveal: bool) -> str:
+    """One question's feedback sentences (the JSON's "feedback", Gradescope's output)."""
+    return render("report/feedback.txt.j2", status=q.verdict, parts=q.parts,
+                  sentences=q.sentences, errors=q.errors, multipart=len(q.parts) > 1,
+                  reveal=reveal, notes=q.notes, question=q.question, decision=q.override,
+                  graded=q.graded).strip()
+
+
 def score(answers: Answers, verdicts: dict[tuple[str, str], Verdict], assignment: Assignment,
           table: Judgements, *, reveal: bool) -> Report:
     """Stage 4: points, verdicts and feedback for every question; the intermediate steps are
@@ -280,11 +328,9 @@ def score(answers: Answers, verdicts: dict[tuple[str, str], Verdict], assignment
         points = sum(p.part.points * p.verdict.credit for p in parts)
         sentences = tuple((c, assignment.mistakes.get(c, c)) for c in codes)
         status = _summary(parts, errors)
-        notes = answers.notes.get(question.id, ())
-        feedback = render("report/feedback.txt.j2", status=status, parts=parts,
-                          sentences=sentences, errors=errors, multipart=len(parts) > 1,
-                          reveal=reveal, notes=notes, question=question).strip()
-        results.append(QuestionResult(question, status, round(points, 6), tuple(parts),
-                                      tuple(codes), sentences, errors, feedback, notes))
+        result = QuestionResult(question, status, round(points, 6), tuple(parts),
+                                tuple(codes), sentences, errors, "",
+                                answers.notes.get(question.id, ()))
+        results.append(dataclasses.replace(result, feedback=_feedback(result, reveal)))
     return Report(answers.submission, assignment.title, tuple(results),
                   tuple(answers.capture.errors), answers.capture.runs, reveal)

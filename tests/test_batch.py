@@ -11,7 +11,9 @@ import pytest
 from click.testing import CliRunner
 
 from autograder.assignment import load_assignment
-from autograder.batch import Batch, discover, renames, summarise
+from autograder.batch import Batch
+from autograder.downloads import discover, renames
+from autograder.gradebook import summarise
 from autograder.cli import main
 from autograder.pipeline import grade
 from conftest import ADVERSARIAL, FIXTURES, SAMPLES

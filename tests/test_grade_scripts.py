@@ -78,7 +78,10 @@ def test_mistakes_come_with_their_sentence_and_details():
     assert "kq stands where ka belongs" in q2.feedback
     assert "[symbol-substitution] A symbol stands where another belongs" in q2.feedback
     q3 = question(graded("mistakes/structural.py"), "Q3")
-    assert "the factor is 2" in q3.feedback
+    assert "the factor is" not in q3.feedback  # it would give the expected entries away
+    assignment = dataclasses.replace(load_assignment(), limits=SHORT)
+    revealed = grade(FIXTURES / "mistakes" / "structural.py", assignment, reveal=True)
+    assert "the factor is 2" in question(revealed, "Q3").feedback
     typo = question(graded("mistakes/paper_typo.py"), "Q1")
     assert "(1,3) and (4,6) must be 0" in typo.feedback
 

@@ -1,0 +1,213 @@
+"""A TA's decisions about single questions, kept as data beside a batch: ``OUT/overrides.toml``.
+
+A needs-review verdict, a regrade request or a judgement call is decided by a person, once,
+and every later batch (``--force`` or not) applies the decision to the reports, the
+gradebook and the summary.  The file is plain TOML that a TA may edit by hand; ``graspgrade
+review`` appends to it.  Each decision is an ``[[override]]`` table::
+
+    [[override]]
+    submission = "doejohn_22222"       # the gradebook's submission (or student) column
+    question = "Q3"
+    verdict = "correct"                # optional when score is given
+    score = 20                         # optional: all the question's points for "correct"
+    comment = "sign convention accepted"
+    by = "ta"                          # who and when: filled in by `review`
+    at = "2026-12-13T14:02:00+00:00"
+    files = "9f2c…"                    # the submission's files when it was decided
+
+A decision holds only while the submission's files are the ones it was made on: ``review``
+records them (``files``), and an entry written by hand is pinned to the files the first
+batch after its last edit sees.  When a student's files change later, the decision is shown
+as stale and not applied, so that nobody's new work is graded by an old judgement.  The
+last entry for a submission's question wins.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from autograder.assignment import Assignment
+from autograder.storage import write_atomically
+
+FILE = "overrides.toml"
+VERDICTS = ("correct", "partial", "incorrect")
+KEYS = ("submission", "question", "verdict", "score", "comment", "by", "at", "files")
+MAX_TEXT = 2000  # characters of a comment (a decision is a sentence, not an essay)
+
+
+class OverrideError(ValueError):
+    """overrides.toml cannot be read, or one of its entries is not a valid decision."""
+
+
+@dataclass(frozen=True)
+class Override:
+    """One decision: the question's new verdict and points, and who decided it, when, why."""
+
+    submission: str
+    question: str
+    verdict: str
+    score: float
+    comment: str = ""
+    by: str = ""
+    at: str = ""
+    files: str = ""  # the submission's files hash it was made on ("" until pinned)
+
+    @property
+    def key(self) -> str:
+        """What a hand-made entry is pinned by: its decision, not who or when."""
+        text = json.dumps([self.submission, self.question, self.verdict, self.score,
+                           self.comment])
+        return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
+@dataclass(frozen=True)
+class Decision:
+    """An override as it stands for one graded submission."""
+
+    override: Override
+    stale: bool  # the submission's files changed since: shown, not applied
+
+
+# ----------------------------------------------------------------------------- reading
+
+def load_overrides(out: Path, assignment: Assignment) -> list[Override]:
+    """The decisions in ``out/overrides.toml`` (none when there is no file), validated."""
+    path = out / FILE
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        return []
+    except (OSError, UnicodeDecodeError) as exc:
+        raise OverrideError(f"cannot read {path}: {exc}") from None
+    return parse_overrides(text, assignment, str(path))
+
+
+def parse_overrides(text: str, assignment: Assignment, where: str = FILE) -> list[Override]:
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise OverrideError(f"{where} is not valid TOML: {exc}") from None
+    extra = sorted(set(data) - {"override"})
+    if extra:
+        raise OverrideError(f"{where}: only [[override]] tables belong here, not "
+                            f"{', '.join(extra)}")
+    tables = data.get("override", [])
+    if not isinstance(tables, list):
+        raise OverrideError(f"{where}: write each decision as an [[override]] table")
+    return [_override(t, i + 1, assignment, where) for i, t in enumerate(tables)]
+
+
+def _override(table: dict[str, Any], n: int, assignment: Assignment, where: str) -> Override:
+    here = f"{where}, override {n}"
+
+    def fail(why: str) -> OverrideError:
+        return OverrideError(f"{here}: {why}")
+
+    unknown = sorted(set(table) - set(KEYS))
+    if unknown:
+        raise fail(f"unknown key {', '.join(map(repr, unknown))} (it takes {', '.join(KEYS)})")
+    for key in KEYS:
+        if key in table and key != "score" and not isinstance(table[key], str):
+            raise fail(f"{key} must be a string, not {table[key]!r}")
+        if isinstance(table.get(key), str) and len(table[key]) > MAX_TEXT:
+            raise fail(f"{key} is longer than {MAX_TEXT} characters")
+    for key in ("submission", "question"):
+        if not table.get(key, "").strip():
+            raise fail(f"'{key}' is missing")
+    ids = [q.id for q in assignment.questions]
+    if table["question"] not in ids:
+        raise fail(f"question {table['question']!r} is not one of {', '.join(ids)}")
+    points = assignment.question(table["question"]).points
+    here = f"{where}, override {n} ({table['submission']}, {table['question']})"
+    verdict, score = table.get("verdict"), table.get("score")
+    if verdict is not None and verdict not in VERDICTS:
+        raise fail(f"verdict {verdict!r} is not one of {', '.join(VERDICTS)}")
+    if score is not None:
+        if isinstance(score, bool) or not isinstance(score, (int, float)) \
+                or not math.isfinite(score):
+            raise fail(f"score must be a number, not {score!r}")
+        if not 0 <= score <= points:
+            raise fail(f"score {score:g} is outside 0..{points:g}, the question's points")
+    if verdict is None and score is None:
+        raise fail("give a verdict, a score, or both")
+    if score is None:
+        if verdict == "partial":
+            raise fail("a partial verdict needs its score")
+        score = points if verdict == "correct" else 0.0
+    if verdict is None:
+        verdict = "correct" if score == points else "incorrect" if score == 0 else "partial"
+    return Override(table["submission"], table["question"], verdict, float(score),
+                    table.get("comment", ""), table.get("by", ""), table.get("at", ""),
+                    table.get("files", ""))
+
+
+# ----------------------------------------------------------------------------- writing
+
+def _toml_string(text: str) -> str:
+    """``text`` as a TOML basic string (control characters escaped, no lone surrogates)."""
+    out = []
+    for char in text.encode("utf-8", "replace").decode("utf-8"):
+        if char in '"\\':
+            out.append("\\" + char)
+        elif char in "\b\t\n\f\r":
+            out.append({"\b": "\\b", "\t": "\\t", "\n": "\\n", "\f": "\\f", "\r": "\\r"}[char])
+        elif ord(char) < 0x20 or ord(char) == 0x7F:
+            out.append(f"\\u{ord(char):04x}")
+        else:
+            out.append(char)
+    return '"' + "".join(out) + '"'
+
+
+def override_toml(override: Override) -> str:
+    """One ``[[override]]`` table, as ``review`` appends it."""
+    lines = ["[[override]]"]
+    for key in KEYS:
+        value = getattr(override, key)
+        if key == "score":
+            lines.append(f"score = {value:g}")
+        elif value:
+            lines.append(f"{key} = {_toml_string(value)}")
+    return "\n".join(lines) + "\n"
+
+
+def append_override(out: Path, override: Override, assignment: Assignment) -> None:
+    """Add ``override`` at the end of ``out/overrides.toml``, keeping what is there (a TA's
+    own comments too); the whole file is checked before it replaces the old one."""
+    path = out / FILE
+    try:
+        before = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        before = ("# Decisions by course staff; `graspgrade review` adds to this file and every "
+                  "`graspgrade batch` applies it.\n")
+    text = before + ("" if before.endswith("\n") or not before else "\n") + "\n" + \
+        override_toml(override)
+    parse_overrides(text, assignment, str(path))
+    write_atomically(path, text)
+
+
+# ----------------------------------------------------------------------------- deciding
+
+def decisions(overrides: list[Override], names: tuple[str, ...], files: str,
+              pins: dict[str, str]) -> dict[str, Decision]:
+    """The decisions for the submission known by ``names`` (its id and its students'
+    column), whose files hash to ``files``, per question; ``pins`` maps an unpinned
+    entry's key to the files it was first seen with, and gains the new ones."""
+    found: dict[str, Decision] = {}
+    for override in overrides:
+        if override.submission not in names:
+            continue
+        made_on = override.files or pins.setdefault(override.key, files)
+        found[override.question] = Decision(override, stale=made_on != files)
+    return found
+
+
+def unmatched(overrides: list[Override], names: set[str]) -> list[Override]:
+    """Overrides naming no submission of the batch (a typo, or a student not in the folder)."""
+    return [o for o in overrides if o.submission not in names]
+
