@@ -52,7 +52,8 @@ class Row:
     students: list[dict[str, str]] = field(default_factory=list)  # name and ids, each
     late: bool = False
     penalty: float | None = 0.0  # points taken for lateness (None: a person must decide)
-    notices: list[str] = field(default_factory=list)  # lateness, versions, stale overrides
+    notices: list[str] = field(default_factory=list)  # lateness, versions
+    files: str = ""  # the hash of the files graded (what a TA's decision is made on)
 
 
 def files_hash(entry: Entry) -> str:
@@ -140,7 +141,7 @@ def _row_of(report, job: Job, late: bool, penalty: float | None) -> Row:
     return Row(entry.name, entry.student, report.score, report.max_score, status, questions,
                [f"{e.file}: {e.kind}" for e in report.errors], job.digest,
                students=[{"name": s.name, **s.ids} for s in entry.students], late=late,
-               penalty=penalty, notices=list(report.notices))
+               penalty=penalty, notices=list(report.notices), files=job.files)
 
 
 def grade_entry(job: Job, out: Path, assignment_path: str | None, fork_server, results,

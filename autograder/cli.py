@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import os
 import sys
@@ -53,6 +54,18 @@ def friendly(command):
             ) from None
 
     return wrapper
+
+
+@contextlib.contextmanager
+def _overrides_checked():
+    """A mistake in overrides.toml (or a decision that would make one) is the TA's to fix:
+    one line saying where, not an internal error."""
+    from autograder.overrides import OverrideError
+
+    try:
+        yield
+    except OverrideError as exc:
+        raise click.ClickException(str(exc)) from None
 
 
 SUBMISSION = click.argument("path", type=click.Path(exists=True, path_type=Path))
@@ -192,8 +205,9 @@ def batch(folder: Path, out: Path, jobs: int | None, force: bool,
 
     assignment = _load(assignment_path)
     _note_unconfined(confinement_gaps(assignment.limits))
-    runner = Batch(folder, out, assignment, jobs=jobs or default_jobs(), force=force,
-                   assignment_path=assignment_path)
+    with _overrides_checked():
+        runner = Batch(folder, out, assignment, jobs=jobs or default_jobs(), force=force,
+                       assignment_path=assignment_path)
     with batch_progress() as show:
         entries, progress, interrupted = runner.run(show)
     graded = progress.done - progress.skipped
@@ -204,6 +218,81 @@ def batch(folder: Path, out: Path, jobs: int | None, force: bool,
         click.echo("interrupted: the gradebook holds every finished submission; run the same "
                    "command again to grade the rest", err=True)
         raise SystemExit(130)
+
+
+@main.command()
+@click.argument("out", type=click.Path(exists=True, file_okay=False, path_type=Path))
+@click.option("--submission", default=None,
+              help="Only this submission (the gradebook's submission or student column).")
+@click.option("--question", "questions", multiple=True,
+              help="Review this question of --submission whatever its verdict (a regrade "
+                   "request); repeatable.")
+@click.option("--verdict", type=click.Choice(["correct", "partial", "incorrect"]), default=None,
+              help="Record this decision without asking (needs --submission and --question).")
+@click.option("--score", type=float, default=None,
+              help="The points for the decision (default: all for correct, none for "
+                   "incorrect).")
+@click.option("--comment", default="", help="Why, in a sentence the student will read.")
+@click.option("--by", default=None, help="Who decided (default: your login name).")
+@click.option("--no-regrade", is_flag=True,
+              help="Only record the decisions; the next batch applies them.")
+@friendly
+def review(out: Path, submission: str | None, questions: tuple[str, ...], verdict: str | None,
+           score: float | None, comment: str, by: str | None, no_regrade: bool) -> None:
+    """Decide what the grader left to a person, or a regrade request (for TAs).
+
+    Walks every needs-review question of the batch in OUT (or of --submission; with
+    --question, the questions named), shows the student's answer with the report's
+    evidence, and asks for a verdict, points and a comment.  Each decision is added to
+    OUT/overrides.toml (which you may also edit by hand) with who and when, and the
+    submissions decided are graded again, so their reports, the gradebook and the summary
+    say "decided by ...".  Every later batch, --force or not, applies them; a decision whose
+    submission's files have changed since is flagged stale and not applied.
+    """
+    from autograder.review import ReviewError, ask_in_terminal, batch_origin, items, walk
+
+    try:
+        origin = batch_origin(out)
+        assignment = _load(Path(origin["assignment"]) if origin.get("assignment") else None)
+        found = items(out, submission, questions)
+    except ReviewError as exc:
+        raise click.ClickException(str(exc)) from None
+    if verdict is not None or score is not None:
+        if not (submission and questions):
+            raise click.UsageError("--verdict and --score record a decision about one "
+                                   "question: give --submission and --question too")
+        answers = lambda item: (verdict, score, comment)  # noqa: E731
+    else:
+        if not found:
+            click.echo("Nothing to review: no question needs review" +
+                       (f" in {printable(submission)}." if submission else "."))
+            return
+        click.echo(f"{len(found)} to review; [q] stops, keeping what is decided.")
+        answers = functools.partial(ask_in_terminal, color=_colour())
+    with _overrides_checked():
+        decided = walk(out, found, assignment, answers, by)
+    from autograder.overrides import FILE
+
+    click.echo(f"{len(decided)} decision(s) recorded in {printable(str(out / FILE))}")
+    if not decided or no_regrade:
+        return
+    folder = Path(origin["folder"])
+    if not folder.is_dir():
+        click.echo(f"The batch's folder {printable(str(folder))} is gone: run `graspgrade "
+                   f"batch FOLDER --out {printable(str(out))}` to apply them.", err=True)
+        return
+    from autograder.batch import Batch
+    from autograder.console import batch_progress
+    from autograder.pipeline import default_jobs
+
+    with _overrides_checked():
+        runner = Batch(folder, out, assignment, jobs=default_jobs(),
+                       assignment_path=Path(origin["assignment"]) if origin.get("assignment")
+                       else None)
+    with batch_progress() as show:
+        _, progress, _ = runner.run(show)
+    click.echo(f"applied: {progress.done - progress.skipped} submission(s) graded again -> "
+               f"{printable(str(out / 'gradebook.csv'))}")
 
 
 @main.command()

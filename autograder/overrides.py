@@ -100,11 +100,14 @@ def parse_overrides(text: str, assignment: Assignment, where: str = FILE) -> lis
     tables = data.get("override", [])
     if not isinstance(tables, list):
         raise OverrideError(f"{where}: write each decision as an [[override]] table")
-    return [_override(t, i + 1, assignment, where) for i, t in enumerate(tables)]
+    return [override_from(t, assignment, f"{where}, override {i + 1}")
+            for i, t in enumerate(tables)]
 
 
-def _override(table: dict[str, Any], n: int, assignment: Assignment, where: str) -> Override:
-    here = f"{where}, override {n}"
+def override_from(table: dict[str, Any], assignment: Assignment, here: str) -> Override:
+    """The decision an ``[[override]]`` table (as a dict) describes, checked: an omitted
+    score is all the points for correct and none for incorrect; an omitted verdict follows
+    from the score."""
 
     def fail(why: str) -> OverrideError:
         return OverrideError(f"{here}: {why}")
@@ -124,7 +127,7 @@ def _override(table: dict[str, Any], n: int, assignment: Assignment, where: str)
     if table["question"] not in ids:
         raise fail(f"question {table['question']!r} is not one of {', '.join(ids)}")
     points = assignment.question(table["question"]).points
-    here = f"{where}, override {n} ({table['submission']}, {table['question']})"
+    here = f"{here} ({table['submission']}, {table['question']})"
     verdict, score = table.get("verdict"), table.get("score")
     if verdict is not None and verdict not in VERDICTS:
         raise fail(f"verdict {verdict!r} is not one of {', '.join(VERDICTS)}")
