@@ -68,6 +68,7 @@ def main() -> None:
     Students:     graspgrade check my_work/        hints before you hand in
     TAs:          graspgrade grade submission.zip  one report (text, md, html or json)
                   graspgrade batch FOLDER --out DIR  a whole class: gradebook, reports, summary
+                  graspgrade export DIR --to canvas  grades for Canvas, Gradescope or a sheet
                   graspgrade gradescope --package autograder.zip   for Gradescope
     Instructors:  graspgrade handout --out DIR     starter files and handout (--solutions)
                   graspgrade reference             the answers, computed from first principles
@@ -204,6 +205,58 @@ def batch(folder: Path, out: Path, jobs: int | None, force: bool,
         click.echo("interrupted: the gradebook holds every finished submission; run the same "
                    "command again to grade the rest", err=True)
         raise SystemExit(130)
+
+
+@main.command()
+@click.argument("folder", metavar="OUT", type=click.Path(file_okay=False, path_type=Path))
+@click.option("--to", "target", type=click.Choice(["canvas", "gradescope", "csv"]),
+              required=True, help="The file to make (see above).")
+@click.option("--out", "dest", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Write it to FILE instead of printing it.")
+@click.option("--roster", type=click.Path(exists=True, dir_okay=False, path_type=Path),
+              default=None, help="canvas: a Canvas gradebook export; gradescope: a Gradescope "
+                                 "roster download. Fills in names, ids and sections.")
+@click.option("--column", default=None,
+              help='canvas: the assignment\'s column, "Name (id)" as in a Canvas gradebook '
+                   "export (default: a new assignment named after this one).")
+@friendly
+def export(folder: Path, target: str, dest: Path | None, roster: Path | None,
+           column: str | None) -> None:
+    """Export the grades of `batch --out OUT` for an LMS (for TAs).
+
+    Reads OUT/grades.json (final totals: overrides and late penalties applied).
+
+    \b
+    --to canvas      Canvas's gradebook import CSV, matched by Canvas user id.
+                     In Canvas: Grades > Import, choose the file, check the preview.
+    --to gradescope  one row per student (Name, SID, Email, Score), keyed by email or SID.
+                     In Gradescope: upload it as the assignment's scores, with its Email
+                     (or SID) column as the student's identifier.
+    --to csv         every submission with its ids, total, penalty, per-question scores,
+                     overrides and warnings, for a spreadsheet or a hand-made import.
+
+    Rows that cannot be matched to a student, two submissions claiming one student, and
+    grades still needing review are left out, each said on stderr, as are roster students
+    with no submission (left blank, so their LMS grade stays as it is).
+    """
+    from autograder.export import ExportError, export_grades, load_grades
+    from autograder.storage import write_atomically
+
+    if column is not None and target != "canvas":
+        raise click.UsageError("--column is for --to canvas")
+    if roster is not None and target == "csv":
+        raise click.UsageError("--roster is for --to canvas or --to gradescope")
+    try:
+        result = export_grades(load_grades(folder), target, column=column, roster=roster)
+    except ExportError as exc:
+        raise click.ClickException(printable(str(exc))) from None
+    for note in result.notes:
+        click.echo(f"note: {printable(note)}", err=True)
+    if dest is None:
+        click.echo(result.text, nl=False)
+    else:
+        write_atomically(dest, result.text)
+        click.echo(f"{target}: {result.students} students -> {dest}")
 
 
 @main.command()
