@@ -459,9 +459,10 @@ def canvas_csv(book: Gradebook, column: str | None = None,
     notes: list[str] = []
     title = column or book.assignment or "graspgrade"
     if column is None:
-        notes.append(f"no --column: Canvas will create a new assignment {title!r}, worth "
-                     f"{book.max_score:g} points; give --column \"Name (id)\" (the assignment's "
-                     "header in a Canvas gradebook export) to fill an existing one")
+        notes.append(f"no --column: Canvas will create a new assignment {title!r} (or take "
+                     f"the one of exactly that name), worth {book.max_score:g} points; give "
+                     "--column \"Name (id)\" (the assignment's header in a Canvas gradebook "
+                     "export) to fill an existing one")
     elif not CANVAS_ASSIGNMENT.search(column):
         notes.append(f"--column {column!r} has no assignment id (\"Name (12345)\"): Canvas will "
                      "match an assignment by that exact name, or create a new one")
