@@ -172,7 +172,7 @@ def _canvas_entry(key: str, paths: list[Path]) -> Entry:
             older = [canvas_original(p) for p in group[:-1]]
             aside += older
             notices.append(f"{len(group)} versions of {base}: graded the newest, "
-                           f"{canvas_original(group[-1])}; set aside {', '.join(older)}")
+                           f"{canvas_original(group[-1])}, and set aside {', '.join(older)}")
     late = any(CANVAS.match(p.name)["late"] for p in kept)
     return Entry(key, (Student(first["login"], canvas=first["uid"]),), tuple(sorted(kept)),
                  late=late, set_aside=tuple(aside), notices=tuple(notices))

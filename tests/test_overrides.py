@@ -1,0 +1,252 @@
+"""A TA's decisions as data (OUT/overrides.toml): read strictly, written safely, kept by
+every batch, flagged when the files they were made on change; and `graspgrade review`."""
+
+import csv
+import io
+import json
+import shutil
+
+import pytest
+from click.testing import CliRunner
+
+from autograder.cli import main
+from autograder.overrides import (Override, OverrideError, append_override, decisions,
+                                  parse_overrides)
+from conftest import FIXTURES, SAMPLES
+
+COURSE = FIXTURES / "course"
+
+
+def toml(**entry):
+    lines = ["[[override]]"] + [f"{k} = {json.dumps(v)}" for k, v in entry.items()]
+    return "\n".join(lines) + "\n"
+
+
+def test_an_omitted_score_or_verdict_follows_from_the_other(assignment):
+    correct, partial, nothing = parse_overrides(
+        toml(submission="a", question="Q3", verdict="correct")
+        + toml(submission="a", question="Q1", score=7.5)
+        + toml(submission="a", question="Q2", score=0), assignment)
+    assert (correct.verdict, correct.score) == ("correct", 20)
+    assert (partial.verdict, partial.score) == ("partial", 7.5)
+    assert (nothing.verdict, nothing.score) == ("incorrect", 0)
+
+
+@pytest.mark.parametrize("entry, complaint", [
+    ({"submission": "a", "question": "Q3", "partail": 0.5, "verdict": "correct"},
+     "unknown key 'partail'"),
+    ({"submission": "a", "question": "Q9", "verdict": "correct"}, "not one of Q1, Q2"),
+    ({"submission": "a", "question": "Q3", "verdict": "right"}, "'right' is not one of"),
+    ({"submission": "a", "question": "Q3", "score": 25}, "outside 0..20"),
+    ({"submission": "a", "question": "Q3", "verdict": "partial"}, "needs its score"),
+    ({"submission": "a", "question": "Q3"}, "give a verdict, a score, or both"),
+    ({"question": "Q3", "verdict": "correct"}, "'submission' is missing"),
+    ({"submission": "a", "question": "Q3", "score": "20"}, "must be a number"),
+    ({"submission": "a", "question": "Q3", "verdict": "correct", "comment": 3},
+     "comment must be a string"),
+])
+def test_a_wrong_entry_is_refused_with_where_and_why(assignment, entry, complaint):
+    with pytest.raises(OverrideError, match=complaint) as info:
+        parse_overrides(toml(submission="ok", question="Q1", verdict="correct") + toml(**entry),
+                        assignment, "OUT/overrides.toml")
+    assert "OUT/overrides.toml, override 2" in str(info.value)
+
+
+def test_a_file_that_is_not_toml_or_holds_other_tables_is_refused(assignment):
+    with pytest.raises(OverrideError, match="not valid TOML"):
+        parse_overrides("[[override]\n", assignment)
+    with pytest.raises(OverrideError, match="only \\[\\[override\\]\\] tables"):
+        parse_overrides("[gradebook]\nx = 1\n", assignment)
+
+
+def test_a_hostile_comment_survives_the_file_unchanged(tmp_path, assignment):
+    comment = 'quote " backslash \\ newline\n tab\t bell\x07 del\x7f ünï ☃ 𝔁 """'
+    made = Override("doe (1)", "Q3", "correct", 20.0, comment, "ta", "2026-12-13T12:00:00",
+                    "abc")
+    (tmp_path / "overrides.toml").write_text("# my own notes\n[[override]]\n"
+                                             'submission = "x"\nquestion = "Q1"\n'
+                                             'score = 1', encoding="utf-8")
+    append_override(tmp_path, made, assignment)
+    text = (tmp_path / "overrides.toml").read_text(encoding="utf-8")
+    assert text.startswith("# my own notes\n")  # the TA's own text is kept
+    assert parse_overrides(text, assignment)[-1] == made
+
+
+def test_a_hand_written_decision_is_pinned_to_the_files_it_first_meets(assignment):
+    [entry] = parse_overrides(toml(submission="a", question="Q3", verdict="correct"),
+                              assignment)
+    pins = {}
+    assert not decisions([entry], ("a",), "files-1", pins)["Q3"].stale
+    assert not decisions([entry], ("a",), "files-1", pins)["Q3"].stale
+    assert decisions([entry], ("a",), "files-2", pins)["Q3"].stale
+    edited = parse_overrides(toml(submission="a", question="Q3", score=10), assignment)
+    assert not decisions(edited, ("a",), "files-2", pins)["Q3"].stale  # a new decision
+
+
+# ----------------------------------------------------------------------------- with a batch
+
+def rows(out):
+    text = (out / "gradebook.csv").read_text(encoding="utf-8")
+    return {r["submission"]: r for r in csv.DictReader(io.StringIO(text))}
+
+
+def invoke(*args, input=None, code=0):
+    result = CliRunner().invoke(main, [str(a) for a in args], input=input)
+    assert result.exit_code == code, result.output
+    return result
+
+
+@pytest.fixture(scope="module")
+def graded(tmp_path_factory):
+    """A small class, graded once: pat only prints the critical radius (needs review), and
+    doejohn handed Kb_left-finger.py in twice on Canvas: one finger only, then (late) Q1
+    right."""
+    root = tmp_path_factory.mktemp("class")
+    folder = root / "downloads"
+    folder.mkdir()
+    shutil.copytree(COURSE / "radius_printed", folder / "pat")
+    shutil.copy(FIXTURES / "mistakes" / "one_finger.py",
+                folder / "doejohn_23456_1001_Kb_left-finger.py")
+    shutil.copy(COURSE / "q1_only" / "Kb_left-finger.py",
+                folder / "doejohn_late_23456_1002_Kb_left-finger-1.py")
+    shutil.copy(SAMPLES / "dave_paper_notation.py", folder / "dave.py")
+    out = root / "out"
+    invoke("batch", folder, "--out", out, "--jobs", "2")
+    return folder, out
+
+
+def copy_of(graded, tmp_path):
+    folder, out = graded
+    shutil.copytree(folder, tmp_path / "downloads")
+    shutil.copytree(out, tmp_path / "out")
+    state = json.loads((tmp_path / "out" / "state" / "batch.json").read_text())
+    state["folder"] = str(tmp_path / "downloads")
+    (tmp_path / "out" / "state" / "batch.json").write_text(json.dumps(state))
+    return tmp_path / "downloads", tmp_path / "out"
+
+
+def test_the_newest_version_is_graded_and_the_late_flag_kept(graded):
+    folder, out = graded
+    doe = rows(out)["doejohn_23456"]
+    assert doe["Q1 verdict"] == "correct" and doe["total"] == "20"  # not the one-finger one
+    assert doe["late"] == "yes"
+    assert "2 versions of Kb_left-finger.py: graded the newest, Kb_left-finger-1.py" \
+        in doe["notes"]
+    report = json.loads((out / "reports" / "doejohn_23456.json").read_text(encoding="utf-8"))
+    assert report["notices"] == doe["notes"].split("; ")
+    assert report["notices"][1] == "Late (marked late by Canvas): no late policy, no points taken"
+    assert rows(out)["dave"]["late"] == ""
+
+
+def test_a_decision_made_with_review_survives_batch_and_force(graded, tmp_path):
+    folder, out = copy_of(graded, tmp_path)
+    assert rows(out)["pat"]["Q4r verdict"] == "needs-review"
+    result = invoke("review", out, "--by", "tara", input="c\nprinted value accepted\n")
+    assert "pat · Q4r" in result.output and "critical radius: r = w" in result.output
+    assert "1 decision(s) recorded" in result.output
+    for rerun in ((), ("--force",)):
+        invoke("batch", folder, "--out", out, *rerun)
+        pat = rows(out)["pat"]
+        assert pat["Q4r verdict"] == "correct" and pat["Q4r score"] == "10"
+        assert "Q4r: overridden by tara" in pat["notes"] and "graded needs-review (0)" \
+            in pat["notes"]
+        report = json.loads((out / "reports" / "pat.json").read_text(encoding="utf-8"))
+        q4r = next(q for q in report["questions"] if q["id"] == "Q4r")
+        assert q4r["verdict"] == "correct" and q4r["score"] == 10
+        assert q4r["override"]["by"] == "tara" and not q4r["override"]["stale"]
+        assert q4r["override"]["graded"] == {"verdict": "needs-review", "score": 0.0}
+        assert "Decided by tara" in q4r["feedback"]
+        summary = (out / "summary.md").read_text(encoding="utf-8")
+        assert "printed value accepted" in summary.split("## Decided by course staff")[1]
+        assert "Decided by tara" in (out / "feedback" / "pat.md").read_text(encoding="utf-8")
+
+
+def test_a_decision_on_files_that_changed_is_stale_and_not_applied(graded, tmp_path):
+    folder, out = copy_of(graded, tmp_path)
+    invoke("review", out, "--submission", "pat", "--question", "Q4r", "--verdict", "correct",
+           "--no-regrade")
+    invoke("batch", folder, "--out", out)
+    assert rows(out)["pat"]["Q4r verdict"] == "correct"
+    with (folder / "pat" / "Kj_left-finger.py").open("a", encoding="utf-8") as script:
+        script.write("\n# edited after the decision\n")
+    invoke("batch", folder, "--out", out)
+    pat = rows(out)["pat"]
+    assert pat["Q4r verdict"] == "needs-review"
+    assert "was made on other files and is not applied" in pat["notes"]
+    report = json.loads((out / "reports" / "pat.json").read_text(encoding="utf-8"))
+    assert next(q for q in report["questions"] if q["id"] == "Q4r")["override"]["stale"]
+    assert "not applied" in (out / "summary.md").read_text(encoding="utf-8")
+
+
+def test_a_regrade_request_overrides_any_question_and_a_typo_is_reported(graded, tmp_path):
+    folder, out = copy_of(graded, tmp_path)
+    (out / "overrides.toml").write_text(
+        toml(submission="dave", question="Q1", score=15, comment="half the sign convention")
+        + toml(submission="daev", question="Q1", verdict="correct"), encoding="utf-8")
+    invoke("batch", folder, "--out", out)
+    dave = rows(out)["dave"]
+    assert dave["Q1 score"] == "15" and dave["Q1 verdict"] == "partial"
+    assert float(dave["total"]) == 95
+    summary = (out / "summary.md").read_text(encoding="utf-8")
+    assert "name no submission of this batch, not applied: daev, Q1" in summary
+
+
+def test_a_broken_overrides_file_stops_the_batch_with_one_line(graded, tmp_path):
+    folder, out = copy_of(graded, tmp_path)
+    before = (out / "gradebook.csv").read_text(encoding="utf-8")
+    (out / "overrides.toml").write_text(toml(submission="dave", question="Q1", score=99),
+                                        encoding="utf-8")
+    result = invoke("batch", folder, "--out", out, code=1)
+    assert "override 1 (dave, Q1): score 99 is outside 0..20" in result.output
+    assert "Traceback" not in result.output and "internal error" not in result.output
+    assert (out / "gradebook.csv").read_text(encoding="utf-8") == before
+
+
+def test_review_stops_on_quit_and_keeps_what_was_decided(graded, tmp_path):
+    folder, out = copy_of(graded, tmp_path)
+    result = invoke("review", out, "--submission", "dave", "--question", "Q1",
+                    "--question", "Q2", "--no-regrade", input="p\n12\nclose enough\nq\n")
+    assert "1 decision(s) recorded" in result.output
+    [kept] = parse_overrides((out / "overrides.toml").read_text(encoding="utf-8"),
+                             __import__("autograder.assignment").assignment.load_assignment())
+    assert (kept.submission, kept.question, kept.verdict, kept.score, kept.comment) == (
+        "dave", "Q1", "partial", 12, "close enough")
+    assert kept.files == json.loads((out / "state" / "dave.json").read_text())["files"]
+
+
+@pytest.mark.parametrize("args, complaint", [
+    (("--question", "Q1"), "--question needs --submission"),
+    (("--submission", "nobody"), "no submission 'nobody'"),
+    (("--submission", "dave", "--question", "Q7"), "no question Q7"),
+    (("--submission", "dave", "--verdict", "correct"), "give --submission and --question"),
+    (("--submission", "dave", "--question", "Q1", "--score", "50"), "outside 0..20"),
+])
+def test_review_refuses_what_it_cannot_do_with_the_reason(graded, tmp_path, args, complaint):
+    folder, out = copy_of(graded, tmp_path)
+    result = invoke("review", out, *args, code=2 if "--verdict" in args else 1)
+    assert complaint in result.output and "Traceback" not in result.output
+
+
+def test_review_of_a_folder_that_is_no_batch_says_so(tmp_path):
+    result = invoke("review", tmp_path, code=1)
+    assert "holds no batch output" in result.output
+
+
+def test_feedback_copies_hold_no_expected_value(graded):
+    _, out = graded
+    for name in ("doejohn_23456", "dave", "pat"):
+        staff = (out / "reports" / f"{name}.md").read_text(encoding="utf-8")
+        student = (out / "feedback" / f"{name}.md").read_text(encoding="utf-8")
+        html = (out / "feedback" / f"{name}.html").read_text(encoding="utf-8")
+        assert student.replace("Not the expected answer", "").lower().count("expected") == 0
+        assert "Expected" not in html.replace("Not the expected answer", "")
+        assert "the factor is" not in student
+    assert "Expected" in (out / "reports" / "pat.md").read_text(encoding="utf-8")
+
+
+def test_export_takes_the_batch_grades_with_the_canvas_id(graded):
+    _, out = graded
+    result = invoke("export", out, "--to", "canvas", "--column", "Week 3 (12345)")
+    lines = result.stdout.splitlines()
+    assert lines[0] == "Student,ID,SIS User ID,SIS Login ID,Section,Week 3 (12345)"
+    assert "doejohn,23456,,,,20" in lines
