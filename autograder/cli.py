@@ -81,6 +81,7 @@ def main() -> None:
     Students:     graspgrade check my_work/        hints before you hand in
     TAs:          graspgrade grade submission.zip  one report (text, md, html or json)
                   graspgrade batch FOLDER --out DIR  a whole class: gradebook, reports, summary
+                  graspgrade review DIR            decide needs-review items, regrade requests
                   graspgrade export DIR --to canvas  grades for Canvas, Gradescope or a sheet
                   graspgrade gradescope --package autograder.zip   for Gradescope
     Instructors:  graspgrade handout --out DIR     starter files and handout (--solutions)
@@ -194,10 +195,15 @@ def batch(folder: Path, out: Path, jobs: int | None, force: bool,
     """Grade every submission in FOLDER (for TAs).
 
     Each entry of FOLDER is one submission (file, folder or .zip); Canvas exports
-    (name_12345_67890_file.py) are grouped per student, and Gradescope exports
-    (submission_NNN/ with submission_metadata.yml) keep the students' names.  Writes
-    OUT/gradebook.csv, OUT/summary.html and .md, and OUT/reports/<submission>.html|.md|.json.
-    A rerun grades only what changed; Ctrl-C stops within seconds and keeps every finished row.
+    (name_[late_]12345_67890_file.py) are grouped per student, keeping the late flag and
+    grading only the newest of a file handed in again (file-1.py, file-2.py), and Gradescope
+    exports (submission_NNN/ with submission_metadata.yml) keep the students' names and ids.
+    Writes OUT/gradebook.csv and grades.json, OUT/summary.html and .md, the staff's
+    OUT/reports/<submission>.html|.md|.json (and .notebook.html, the notebook as it ran), and
+    the students' OUT/feedback/<submission>.html|.md, without expected answers.  The
+    decisions in OUT/overrides.toml (see `graspgrade review`) are applied to all of them, and
+    the assignment's [late] policy to the totals.  A rerun grades only what changed (files or
+    decisions); Ctrl-C stops within seconds and keeps every finished row.
     """
     from autograder.batch import Batch
     from autograder.console import batch_progress

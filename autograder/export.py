@@ -366,7 +366,8 @@ def _decided(book: Gradebook, notes: list[str]) -> list[GradeRow]:
     waiting = [r.submission for r in book.rows if r.undecided]
     if waiting:
         notes.append(f"left out {_count(len(waiting), 'submission')} still needing review: "
-                     f"{', '.join(waiting)}; export again once a TA has decided them")
+                     f"{', '.join(waiting)}; decide them with `graspgrade review OUT`, "
+                     "then export again")
     return [r for r in book.rows if not r.undecided]
 
 
