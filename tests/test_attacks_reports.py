@@ -45,6 +45,7 @@ MATHML_TAGS = {"math", "mrow", "mi", "mn", "mo", "mtext", "mspace", "mfrac", "ms
                "mroot", "msup", "msub", "msubsup", "mover", "munder", "mtable", "mtr", "mtd",
                "mfenced", "mstyle"}
 ATTRIBUTES = {"lang", "charset", "name", "content", "http-equiv", "href", "class", "id",
+              "stretchy", "fence", "symmetric", "separator",
               "style", "xmlns", "display", "mathvariant", "open", "close", "separators",
               "width", "height", "role", "aria-label", "x", "y", "x1", "y1", "x2", "y2",
               "fill", "stroke", "text-anchor"}
