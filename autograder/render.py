@@ -36,6 +36,13 @@ STYLES = {"correct": "32", "partial": "33", "incorrect": "31", "missing": "35", 
           "needs-review": "36", "dim": "2", "bold": "1"}
 """ANSI colours of the terminal report, by verdict or emphasis."""
 
+VERDICT_COLOURS = {"correct": "#1a7f37", "partial": "#9a6700", "incorrect": "#cf222e",
+                   "missing": "#8250df", "error": "#bc4c00", "needs-review": "#0969da"}
+"""The colour of each verdict in every HTML page (the report's badges, the class summary's
+bars and cells): white text is readable on each.  ``error`` (a file that failed to run) is
+orange, apart from ``incorrect`` (an answer judged wrong): the two ask different things of a
+TA, and they sit side by side in the summary's bars."""
+
 FORMATS = {"text": "report/report.txt.j2", "md": "report/report.md.j2",
            "html": "report/report.html.j2"}
 SUFFIXES = {"html": "html", "md": "md", "json": "json", "txt": "text"}
@@ -218,6 +225,7 @@ def environment() -> jinja2.Environment:
     )
     env.filters.update(pretty=_pretty, latex=_latex, mathml=_mathml, short=_short,
                        paint=_paint, fenced=_fenced)
+    env.globals["verdict_colours"] = VERDICT_COLOURS
     env.tests["math"] = lambda value: isinstance(value, (sp.Basic, sp.MatrixBase))
     return env
 

@@ -1,4 +1,4 @@
-"""The HTML report's maths reads like a textbook.
+"""The HTML pages' maths reads like a textbook, and each verdict has one colour in every page.
 
 The Chromium test lays a real report out and measures it; it is skipped where no
 ``chromium`` is on PATH.
@@ -16,8 +16,11 @@ import pytest
 import sympy as sp
 
 from autograder.assignment import load_assignment
+from autograder.batch import Row, summarise
 from autograder.pipeline import grade
-from autograder.render import _mathml, _xml, render_report
+from autograder.render import VERDICT_COLOURS, _mathml, _xml, render, render_report
+from autograder.run import RunError
+from autograder.score import Report
 from conftest import FIXTURES
 
 MINUS = "\N{MINUS SIGN}"
@@ -81,6 +84,29 @@ def test_a_hostile_symbol_name_is_still_escaped_in_a_matrix_with_minus_signs():
 
 
 ASSIGNMENT = load_assignment()
+
+
+def report_colours(page: str) -> dict[str, str]:
+    style = page[page.index("<style>"):page.index("</style>")]
+    return dict(re.findall(r"\.([a-z-]+) \{ background: (#[0-9a-f]{6}); \}", style))
+
+
+def test_both_templates_use_the_one_palette_and_error_is_not_incorrect():
+    error = RunError("broken.py", "syntax", "invalid syntax")
+    report = render_report(Report("broken", "Week 3", (), (error,), (), False), "html")
+    assert report_colours(report) == VERDICT_COLOURS
+    assert '<span class="badge error">syntax</span>' in report
+    row = Row("broken", "Student", 0.0, 100.0, "error",
+              {q.id: {"score": 0.0, "verdict": "error", "mistakes": []}
+               for q in ASSIGNMENT.questions}, ["broken.py: invalid syntax"])
+    summary = render("batch/summary.html.j2", **summarise([row], ASSIGNMENT))
+    cells = set(re.findall(r'<td style="color: (#[0-9a-f]{6})">error</td>', summary))
+    assert cells == {VERDICT_COLOURS["error"]}
+    legend = dict((v, c) for c, v in re.findall(r'<i style="background: (#[0-9a-f]{6})"></i>'
+                                                 r"([a-z-]+)</span>", summary))
+    assert legend == VERDICT_COLOURS
+    assert VERDICT_COLOURS["error"] != VERDICT_COLOURS["incorrect"]
+
 
 LAYOUT = """<script>
 addEventListener("load", () => {
