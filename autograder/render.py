@@ -96,6 +96,39 @@ def _fenced(text: str, info: str = "") -> Rendered:
     return Rendered(markdown_fenced(str(text), info))
 
 
+MINUS = "\N{MINUS SIGN}"
+TABLE_LIMIT = 30
+"""Rows, and columns, of a table-kind value shown in an HTML table; the rest is left off."""
+
+
+def _cells(value: Any) -> dict[str, Any] | None:
+    """A table-kind value (a matrix, or a list of equally long lists) as an HTML table's
+    rows of text, or None when it is no such table.
+
+    A first row of strings over rows that are not all strings is the table's header.  A
+    number's minus is a true minus; a string is shown as the student wrote it.  At most
+    ``TABLE_LIMIT`` rows and columns are kept, and ``cut`` says whether any was left off."""
+    rows = value.tolist() if isinstance(value, sp.MatrixBase) else value
+    if not (isinstance(rows, (list, tuple)) and rows
+            and all(isinstance(r, (list, tuple)) and r for r in rows)
+            and len({len(r) for r in rows}) == 1):
+        return None
+    header = None
+    if len(rows) > 1 and all(isinstance(c, str) for c in rows[0]) and not all(
+            isinstance(c, str) for r in rows[1:] for c in r):
+        header, rows = rows[0], rows[1:]
+    cut = len(rows) > TABLE_LIMIT or len(rows[0]) > TABLE_LIMIT
+    return {"header": None if header is None else [_cell(c) for c in header[:TABLE_LIMIT]],
+            "rows": [[_cell(c) for c in r[:TABLE_LIMIT]] for r in rows[:TABLE_LIMIT]],
+            "cut": cut}
+
+
+def _cell(value: Any) -> str:
+    text = _short(value, 40)
+    number = isinstance(value, (int, float, sp.Number)) and not isinstance(value, bool)
+    return MINUS + text[1:] if number and text.startswith("-") else text
+
+
 def _mathml(value: Any) -> Markup:
     """Presentation MathML of ``value``, built so that no symbol name can make markup.
 
@@ -118,7 +151,6 @@ def _mathml(value: Any) -> Markup:
                   "</math>")
 
 
-MINUS = "\N{MINUS SIGN}"
 OPENING, CLOSING = set("([{|\u2016\u27e8\u230a\u2308"), set(")]}|\u2016\u27e9\u230b\u2309")
 FENCE = {"fence": "true", "stretchy": "true", "symmetric": "true"}
 """A bracket that grows to the height of what it encloses, centred on the maths axis."""
@@ -224,7 +256,7 @@ def environment() -> jinja2.Environment:
         finalize=_finalize,
     )
     env.filters.update(pretty=_pretty, latex=_latex, mathml=_mathml, short=_short,
-                       paint=_paint, fenced=_fenced)
+                       paint=_paint, fenced=_fenced, cells=_cells)
     env.globals["verdict_colours"] = VERDICT_COLOURS
     env.tests["math"] = lambda value: isinstance(value, (sp.Basic, sp.MatrixBase))
     return env

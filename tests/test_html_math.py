@@ -1,4 +1,5 @@
-"""The HTML pages' maths reads like a textbook, and each verdict has one colour in every page.
+"""The HTML pages' maths reads like a textbook, their tables are tables, and each verdict has
+one colour in every page.
 
 The Chromium test lays a real report out and measures it; it is skipped where no
 ``chromium`` is on PATH.
@@ -18,7 +19,7 @@ import sympy as sp
 from autograder.assignment import load_assignment
 from autograder.batch import Row, summarise
 from autograder.pipeline import grade
-from autograder.render import VERDICT_COLOURS, _mathml, _xml, render, render_report
+from autograder.render import VERDICT_COLOURS, _mathml, _xml, environment, render, render_report
 from autograder.run import RunError
 from autograder.score import Report
 from conftest import FIXTURES
@@ -83,7 +84,42 @@ def test_a_hostile_symbol_name_is_still_escaped_in_a_matrix_with_minus_signs():
     assert elements(root, "mo")[0].get("stretchy") == "true"
 
 
+def shown(value, kind: str) -> str:
+    template = environment().from_string(
+        '{% from "report/value.html.j2" import shown %}{{ shown(value, kind) }}')
+    return template.render(value=value, kind=kind)
+
+
+def test_a_table_answer_with_a_header_renders_as_a_table_with_escaped_cells():
+    out = shown([["fingers", "<b>2x2</b>", "3x3"], [2, 5, -2], [3, HOSTILE, 10]], "table")
+    table = ElementTree.fromstring(out.strip())
+    assert local(table) == "table" and table.get("class") == "cells"
+    assert [c.tag for c in table[0]] == ["th", "th", "th"]
+    assert [c.text for c in table[0]] == ["fingers", "<b>2x2</b>", "3x3"]
+    assert [[c.text for c in row] for row in table[1:]] == [["2", "5", f"{MINUS}2"],
+                                                            ["3", HOSTILE, "10"]]
+    assert "<b>" not in out and "<script>" not in out
+    assert shown([[1, 2], [3]], "table").startswith("<code>")  # ragged: not a table
+    assert "<math" in shown(sp.Matrix([[1, 2]]), "matrix")  # other kinds: maths as before
+
+
 ASSIGNMENT = load_assignment()
+
+
+def test_the_q5_table_answer_and_its_expected_value_are_tables_in_the_report(tmp_path):
+    script = tmp_path / "wrong_table.py"
+    script.write_text("c_table = [[4 * k - n * n for n in range(2, 7)] for k in range(2, 6)]\n")
+    page = render_report(grade(script, ASSIGNMENT, reveal=True), "html")
+    section = page[page.index('<section id="Q5">'):]
+    section = section[:section.index("</section>")]
+    tables = re.findall(r'<table class="cells">.*?</table>', section, re.S)
+    assert len(tables) == 2  # the answer and the revealed expected value
+    answer, expected = ([[html.unescape(c) for c in re.findall(r"<td>(.*?)</td>", row)]
+                         for row in re.findall(r"<tr>(.*?)</tr>", t, re.S)] for t in tables)
+    assert answer[0] == ["4", f"{MINUS}1", f"{MINUS}8", f"{MINUS}17", f"{MINUS}28"]
+    assert expected[0] == ["5", "2", f"{MINUS}2", f"{MINUS}7", f"{MINUS}13"]
+    assert len(answer) == len(expected) == 4
+    assert "[[" not in section
 
 
 def report_colours(page: str) -> dict[str, str]:
