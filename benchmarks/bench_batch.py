@@ -64,7 +64,8 @@ def main() -> None:
     copies = args.copies
     nbconvert = Path(sys.executable).parent / "jupyter-nbconvert"
     if not nbconvert.exists():
-        sys.exit("needs nbconvert for the bare notebook runs: pip install '.[bench]'")
+        sys.exit("needs jupyter-nbconvert beside this python for the bare notebook runs "
+                 "(nbconvert comes with graspgrade: pip install -e .)")
     graspgrade = [sys.executable, "-m", "autograder.cli"]
     subprocess.run([*graspgrade, "reference", "--format", "json"], stdout=subprocess.DEVNULL,
                    check=True)  # warm reference cache, as after the first use

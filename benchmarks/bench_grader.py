@@ -12,7 +12,7 @@ Prints:
 - confinement: `graspgrade grade` confined against the same with the namespaces refused
   (needs root and capsh);
 - notebook: `graspgrade grade` of one notebook against `jupyter nbconvert --to notebook
-  --execute` of the same notebook (needs the bench extra: pip install '.[bench]').
+  --execute` of the same notebook (nbconvert is one of graspgrade's dependencies).
 """
 
 from __future__ import annotations
@@ -154,7 +154,7 @@ def bench_confinement(rounds: int) -> None:
 
 def bench_notebook(rounds: int) -> None:
     if shutil.which("jupyter-nbconvert", path=str(Path(sys.executable).parent)) is None:
-        print("notebook          skipped: nbconvert is not installed (pip install '.[bench]')")
+        print("notebook          skipped: jupyter-nbconvert is not beside this python")
         return
     notebook = Path(__file__).resolve().parent.parent / "tests" / "fixtures" / "notebooks" / \
         "sections_reuse_names.ipynb"
