@@ -3,6 +3,7 @@
 import atexit
 import os
 import shutil
+import subprocess
 import tempfile
 from pathlib import Path
 
@@ -16,6 +17,22 @@ atexit.register(shutil.rmtree, os.environ["GRASPGRADE_CACHE"], ignore_errors=Tru
 FIXTURES = Path(__file__).parent / "fixtures"
 ADVERSARIAL = Path(__file__).parent / "adversarial"
 SAMPLES = Path(__file__).parent.parent / "assignment" / "week3" / "samples"
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+"""Headless Chromium, where the machine has it: tests that open pages in it skip without."""
+
+
+def chromium_dom(page: Path, profile: Path) -> str:
+    """The DOM of the HTML file ``page`` once headless Chromium has loaded it (scripts the
+    page may run have run), with a fresh browser profile in the folder ``profile``."""
+    result = subprocess.run(
+        [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu",
+         "--disable-background-networking", f"--user-data-dir={profile}",
+         "--virtual-time-budget=2000", "--dump-dom", page.as_uri()],
+        capture_output=True, text=True, timeout=120)
+    assert "<html" in result.stdout, result.stderr[-2000:]
+    return result.stdout
+
 
 # The fixtures are student submissions, some hostile: they are run in the sandbox by the
 # tests, never imported by pytest's doctest collection.

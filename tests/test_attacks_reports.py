@@ -11,7 +11,6 @@ import io
 import json
 import re
 import shutil
-import subprocess
 import xml.etree.ElementTree as ElementTree
 from functools import lru_cache
 from html.parser import HTMLParser
@@ -27,7 +26,7 @@ from autograder.gradescope import results_json
 from autograder.pipeline import grade
 from autograder.render import STYLES, render_report
 from autograder.safetext import FORMULA_START, UNSAFE, csv_cell, printable
-from conftest import ADVERSARIAL, FIXTURES
+from conftest import ADVERSARIAL, CHROMIUM, FIXTURES, chromium_dom
 
 ASSIGNMENT = load_assignment()
 XSS = "symbol_named_img_onerror.py"
@@ -268,19 +267,11 @@ def test_printable_is_idempotent_and_keeps_tabs_newlines_and_letters():
 
 # ----------------------------------------------------------------------------- a browser
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-
-
 @pytest.mark.skipif(not CHROMIUM, reason="no headless Chromium on this machine")
 def test_chromium_runs_no_student_script_in_the_report(tmp_path):
     """The payloads set document.title when they run; Chromium's DOM after load says."""
     page = tmp_path / "report.html"
     page.write_text(render_report(graded(XSS), "html"), encoding="utf-8")
-    result = subprocess.run(
-        [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu",
-         "--disable-background-networking", f"--user-data-dir={tmp_path / 'profile'}",
-         "--virtual-time-budget=2000", "--dump-dom", page.as_uri()],
-        capture_output=True, text=True, timeout=120)
-    assert "<title>" in result.stdout, result.stderr[-2000:]
-    assert "pwned" not in re.search(r"<title>(.*?)</title>", result.stdout, re.S).group(1)
-    assert "<img src" not in result.stdout and "<script>document" not in result.stdout
+    dom = chromium_dom(page, tmp_path / "profile")
+    assert "pwned" not in re.search(r"<title>(.*?)</title>", dom, re.S).group(1)
+    assert "<img src" not in dom and "<script>document" not in dom

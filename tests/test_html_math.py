@@ -8,8 +8,6 @@ The Chromium test lays a real report out and measures it; it is skipped where no
 import html
 import json
 import re
-import shutil
-import subprocess
 import xml.etree.ElementTree as ElementTree
 from xml.dom.minidom import parseString
 
@@ -22,7 +20,7 @@ from autograder.pipeline import grade
 from autograder.render import VERDICT_COLOURS, _mathml, _xml, environment, render, render_report
 from autograder.run import RunError
 from autograder.score import Report
-from conftest import FIXTURES
+from conftest import CHROMIUM, FIXTURES, chromium_dom
 
 MINUS = "\N{MINUS SIGN}"
 HOSTILE = "<script>alert(1)</script>&\""
@@ -159,15 +157,13 @@ addEventListener("load", () => {
 copy without the CSP carries this."""
 
 
-@pytest.mark.skipif(shutil.which("chromium") is None, reason="needs chromium on PATH")
+@pytest.mark.skipif(not CHROMIUM, reason="no headless Chromium on this machine")
 def test_in_chromium_the_brackets_span_all_six_rows_and_the_rows_are_even(tmp_path):
     page = render_report(grade(FIXTURES / "mistakes" / "one_finger.py", ASSIGNMENT,
                                reveal=True), "html")
     page = re.sub(r'<meta http-equiv="Content-Security-Policy"[^>]*>', "", page)
     (tmp_path / "report.html").write_text(page.replace("</body>", LAYOUT + "</body>"))
-    dom = subprocess.run(["chromium", "--headless", "--no-sandbox", "--disable-gpu",
-                          "--dump-dom", (tmp_path / "report.html").as_uri()],
-                         capture_output=True, text=True, timeout=120).stdout
+    dom = chromium_dom(tmp_path / "report.html", tmp_path / "profile")
     found = json.loads(html.unescape(re.search(r'data-layout="([^"]*)"', dom).group(1)))
     six = [m for m in found if len(m["rows"]) == 6]
     assert six, found

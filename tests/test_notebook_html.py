@@ -13,7 +13,7 @@ from autograder import notebook_html as module
 from autograder.assignment import load_assignment
 from autograder.notebook_html import MAX_TEXT_CHARS, notebook_html
 from autograder.pipeline import grade
-from conftest import FIXTURES
+from conftest import CHROMIUM, FIXTURES, chromium_dom
 
 PNG = base64.b64encode(b"\x89PNG\r\n\x1a\n" + bytes(40)).decode()
 SVG = ('<svg xmlns="http://www.w3.org/2000/svg" onload="alert(\'svg\')"><script>alert("svg")'
@@ -183,3 +183,18 @@ def test_past_the_page_limit_the_outputs_are_replaced_by_a_note(monkeypatch):
     text = Page(notebook_html(nbformat.writes(notebook), "dave")).all_text
     assert "line 1 " in text and "line 9 " not in text
     assert "more outputs not shown: the page already holds 5,000 characters" in text
+
+
+@pytest.mark.skipif(not CHROMIUM, reason="no headless Chromium on this machine")
+def test_chromium_runs_nothing_of_the_notebook(tmp_path):
+    """Payloads that would retitle the page if any ran, in markdown and in an HTML output."""
+    payload = "document.title='pwned'"
+    notebook = new_notebook(cells=[
+        new_markdown_cell(f'<img src=x onerror="{payload}"><script>{payload}</script>'),
+        new_code_cell("...", execution_count=1, outputs=[
+            new_output("display_data", data={"text/html": f"<svg onload=\"{payload}\"/>"}),
+            new_output("display_data", data={"application/javascript": payload})])])
+    page = tmp_path / "notebook.html"
+    page.write_text(notebook_html(nbformat.writes(notebook), "erin"), encoding="utf-8")
+    dom = chromium_dom(page, tmp_path / "profile")
+    assert "erin — executed notebook" in dom and "pwned" not in dom
