@@ -36,6 +36,13 @@ STYLES = {"correct": "32", "partial": "33", "incorrect": "31", "missing": "35", 
           "needs-review": "36", "dim": "2", "bold": "1"}
 """ANSI colours of the terminal report, by verdict or emphasis."""
 
+VERDICT_COLOURS = {"correct": "#1a7f37", "partial": "#9a6700", "incorrect": "#cf222e",
+                   "missing": "#8250df", "error": "#bc4c00", "needs-review": "#0969da"}
+"""The colour of each verdict in every HTML page (the report's badges, the class summary's
+bars and cells): white text is readable on each.  ``error`` (a file that failed to run) is
+orange, apart from ``incorrect`` (an answer judged wrong): the two ask different things of a
+TA, and they sit side by side in the summary's bars."""
+
 FORMATS = {"text": "report/report.txt.j2", "md": "report/report.md.j2",
            "html": "report/report.html.j2"}
 SUFFIXES = {"html": "html", "md": "md", "json": "json", "txt": "text"}
@@ -89,13 +96,53 @@ def _fenced(text: str, info: str = "") -> Rendered:
     return Rendered(markdown_fenced(str(text), info))
 
 
+MINUS = "\N{MINUS SIGN}"
+TABLE_LIMIT = 30
+"""Rows, and columns, of a table-kind value shown in an HTML table; the rest is left off."""
+
+
+def _cells(value: Any) -> dict[str, Any] | None:
+    """A table-kind value (a matrix, or a list of equally long lists) as an HTML table's
+    rows of text, or None when it is no such table.
+
+    A first row of strings over rows that are not all strings is the table's header.  A
+    number's minus is a true minus; a string is shown as the student wrote it.  At most
+    ``TABLE_LIMIT`` rows and columns are kept, and ``cut`` says whether any was left off."""
+    rows = value.tolist() if isinstance(value, sp.MatrixBase) else value
+    if not (isinstance(rows, (list, tuple)) and rows
+            and all(isinstance(r, (list, tuple)) and r for r in rows)
+            and len({len(r) for r in rows}) == 1):
+        return None
+    header = None
+    if len(rows) > 1 and all(isinstance(c, str) for c in rows[0]) and not all(
+            isinstance(c, str) for r in rows[1:] for c in r):
+        header, rows = rows[0], rows[1:]
+    cut = len(rows) > TABLE_LIMIT or len(rows[0]) > TABLE_LIMIT
+    return {"header": None if header is None else [_cell(c) for c in header[:TABLE_LIMIT]],
+            "rows": [[_cell(c) for c in r[:TABLE_LIMIT]] for r in rows[:TABLE_LIMIT]],
+            "cut": cut}
+
+
+def _cell(value: Any) -> str:
+    text = _short(value, 40)
+    number = isinstance(value, (int, float, sp.Number)) and not isinstance(value, bool)
+    return MINUS + text[1:] if number and text.startswith("-") else text
+
+
 def _mathml(value: Any) -> Markup:
     """Presentation MathML of ``value``, built so that no symbol name can make markup.
 
     sympy's printer writes text nodes unescaped (so that its own entities, such as
     ``&InvisibleTimes;``, survive).  So every symbol is renamed to its escaped name first,
     which puts all text of the tree in one escaped form, and the tree is written out here:
-    each text node unescaped and escaped again, each attribute value escaped."""
+    each text node unescaped and escaped again, each attribute value escaped.
+
+    Written out, it is made to read like a textbook in a MathML Core browser: a minus
+    operator is a true minus (U+2212, also for a negative number, which becomes an operator
+    and its magnitude), brackets around a matrix stretch over all its rows, and sympy's
+    older ``<mfenced>``, which MathML Core lacks, becomes the same brackets.  Only the
+    printer's own ``<mo>`` and ``<mn>`` change: a symbol's name is an ``<mi>``, never one.
+    """
     expr = sp.sympify(value)
     escaped = expr.xreplace({s: sp.Symbol(html.escape(printable(s.name), quote=False))
                              for s in expr.atoms(sp.Symbol)})
@@ -104,13 +151,79 @@ def _mathml(value: Any) -> Markup:
                   "</math>")
 
 
+OPENING, CLOSING = set("([{|\u2016\u27e8\u230a\u2308"), set(")]}|\u2016\u27e9\u230b\u2309")
+FENCE = {"fence": "true", "stretchy": "true", "symmetric": "true"}
+"""A bracket that grows to the height of what it encloses, centred on the maths axis."""
+
+
 def _xml(node: Any) -> str:
     if node.nodeType == node.TEXT_NODE:
-        return html.escape(html.unescape(node.data), quote=False)
-    attributes = "".join(f' {name}="{html.escape(value)}"'
-                         for name, value in node.attributes.items())
-    inside = "".join(_xml(child) for child in node.childNodes)
-    return f"<{node.tagName}{attributes}>{inside}</{node.tagName}>"
+        return _escaped(html.unescape(node.data))
+    tag, children = node.tagName, node.childNodes
+    if tag == "mfenced":
+        return _fenced_row(node)
+    if tag == "mo" and _plain(node) == "-":
+        return _element("mo", _attributes(node), MINUS)
+    if tag == "mn" and _plain(node).startswith("-"):
+        magnitude = _element("mn", _attributes(node), _escaped(_plain(node)[1:]))
+        return f"<mrow><mo>{MINUS}</mo>{magnitude}</mrow>"
+    inside = [_xml(child) for child in children]
+    if tag == "mrow" and _bracketed(children):
+        inside[0], inside[-1] = (_operator(_plain(c), _attributes(c) | FENCE)
+                                 for c in (children[0], children[-1]))
+    return _element(tag, _attributes(node), "".join(inside))
+
+
+def _escaped(text: str) -> str:
+    return html.escape(text, quote=False)
+
+
+def _attributes(node: Any) -> dict[str, str]:
+    return dict(node.attributes.items())
+
+
+def _element(tag: str, attributes: dict[str, str], inside: str) -> str:
+    written = "".join(f' {name}="{html.escape(value)}"' for name, value in attributes.items())
+    return f"<{tag}{written}>{inside}</{tag}>"
+
+
+def _operator(text: str, attributes: dict[str, str]) -> str:
+    return _element("mo", attributes, _escaped(text))
+
+
+def _plain(node: Any) -> str:
+    """The text directly inside an element, unescaped."""
+    return "".join(html.unescape(c.data) for c in node.childNodes if c.nodeType == c.TEXT_NODE)
+
+
+def _is(node: Any, tag: str) -> bool:
+    return node.nodeType == node.ELEMENT_NODE and node.tagName == tag
+
+
+def _bracketed(children: list[Any]) -> bool:
+    """A row that opens with a bracket and closes with one, around a table (a matrix)."""
+    return (len(children) >= 3 and _is(children[0], "mo") and _is(children[-1], "mo")
+            and _plain(children[0]) in OPENING and _plain(children[-1]) in CLOSING
+            and any(_is(c, "mtable") for c in children[1:-1]))
+
+
+def _fenced_row(node: Any) -> str:
+    """``<mfenced open close separators>`` as MathML Core writes it: a row of operators."""
+    def given(name: str, default: str) -> str:
+        return node.getAttribute(name) if node.hasAttribute(name) else default
+
+    opening, closing = given("open", "("), given("close", ")")
+    separators = "".join(given("separators", ",").split())
+    items = [_xml(c) for c in node.childNodes if c.nodeType == c.ELEMENT_NODE]
+    parts = [_operator(opening, FENCE)] if opening else []
+    for i, item in enumerate(items):
+        if i and separators:
+            parts.append(_operator(separators[min(i - 1, len(separators) - 1)],
+                                   {"separator": "true"}))
+        parts.append(item)
+    if closing:
+        parts.append(_operator(closing, FENCE))
+    return _element("mrow", {}, "".join(parts))
 
 
 def _bytecode_cache() -> jinja2.BytecodeCache | None:
@@ -143,7 +256,8 @@ def environment() -> jinja2.Environment:
         finalize=_finalize,
     )
     env.filters.update(pretty=_pretty, latex=_latex, mathml=_mathml, short=_short,
-                       paint=_paint, fenced=_fenced)
+                       paint=_paint, fenced=_fenced, cells=_cells)
+    env.globals["verdict_colours"] = VERDICT_COLOURS
     env.tests["math"] = lambda value: isinstance(value, (sp.Basic, sp.MatrixBase))
     return env
 
