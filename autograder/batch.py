@@ -125,6 +125,29 @@ def lateness(entry: Entry, assignment: Assignment) -> tuple[bool, float | None, 
 
 # ----------------------------------------------------------------------------- one worker
 
+def _notebook_pages(report, folder: Path) -> tuple[tuple[str, str], ...]:
+    """Write each notebook of ``report`` as it ran (``<submission>.notebook.html``, then
+    ``.notebook2.html``...) into ``folder``, in place of an earlier run's pages; returns
+    (what, link) for the report."""
+    from autograder.notebook_html import notebook_html
+
+    def page(n: int) -> str:
+        return f"{report.submission}.notebook{n if n > 1 else ''}.html"
+
+    n = 1
+    while (folder / page(n)).exists():
+        (folder / page(n)).unlink()
+        n += 1
+    pages = []
+    for run in report.runs:
+        if run.executed is not None:
+            name = page(len(pages) + 1)
+            write_atomically(folder / name, notebook_html(run.executed,
+                                                          f"{report.submission}: {run.file}"))
+            pages.append((f"The notebook {run.file} as it ran", name))
+    return tuple(pages)
+
+
 def _row_of(report, job: Job, late: bool, penalty: float | None) -> Row:
     from autograder.score import override_json
 
@@ -168,7 +191,8 @@ def grade_entry(job: Job, out: Path, assignment_path: str | None, fork_server, r
     report = replace(report, submission=entry.name,
                      notices=tuple(entry.notices) + ((why,) if why else ())
                      ).decided(job.decisions)
-    write_reports(report, out / "reports", ("html", "md", "json"))
+    pages = _notebook_pages(report, out / "reports")
+    write_reports(replace(report, pages=pages), out / "reports", ("html", "md", "json"))
     write_reports(report.student_view(), out / "feedback", ("html", "md"))
     results.send(asdict(_row_of(report, job, late, penalty)))
 

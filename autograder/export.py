@@ -1,8 +1,8 @@
 """Grade exports an LMS imports as they are, made from a batch's ``grades.json``.
 
 ``graspgrade batch FOLDER --out OUT`` leaves ``OUT/grades.json``: the class's final grades
-(TA overrides and late penalties applied), one row per submission, each with what is known
-of its student (a Canvas user id, a student id, an email).  This module reads that file and
+(TA overrides and late penalties applied), one row per student of each submission, with
+what is known of the student (a Canvas user id, a student id, an email).  This module reads that file and
 nothing else, and writes one of three CSV files from it:
 
 - ``canvas``: Canvas's gradebook import file.  The header is ``Student, ID, SIS User ID, SIS
@@ -14,10 +14,10 @@ nothing else, and writes one of three CSV files from it:
   assignment's points, and for an existing assignment it would change them.
 - ``gradescope``: one row per student, ``Name, SID, Email, Score``: keyed by email where it
   is known, else by student id, the two identifiers Gradescope's roster and exports use.
-- ``csv``: a per-submission sheet for spreadsheets.  Unlike the batch's ``gradebook.csv``
-  (its own view of the grading: raw scores and verdicts) it is the final gradebook with
-  every identifier known of the student, the raw total, the late penalty, which questions a
-  TA overrode and the batch's warnings, for any LMS or registrar import done by hand.
+- ``csv``: a per-student sheet for spreadsheets.  Unlike the batch's ``gradebook.csv`` (one
+  row per submission, as graded) it has a row for each student of a group and every
+  identifier known of them, the raw total beside the late penalty, and which questions a TA
+  overrode, for any LMS or registrar import done by hand.
 
 A roster (a Canvas gradebook export, or a Gradescope roster download) fills in what
 grades.json does not know: Canvas's names, SIS ids and sections, or a Gradescope email or
