@@ -6,6 +6,7 @@ import io
 import json
 import shutil
 
+import nbformat
 import pytest
 from click.testing import CliRunner
 
@@ -110,6 +111,10 @@ def graded(tmp_path_factory):
     shutil.copy(COURSE / "q1_only" / "Kb_left-finger.py",
                 folder / "doejohn_late_23456_1002_Kb_left-finger-1.py")
     shutil.copy(SAMPLES / "dave_paper_notation.py", folder / "dave.py")
+    notebook = nbformat.v4.new_notebook(cells=[
+        nbformat.v4.new_markdown_cell("## Q4r"),
+        nbformat.v4.new_code_cell("print('my radius is ready: 4242')\nr_crit = 7")])
+    nbformat.write(notebook, folder / "nora.ipynb")
     out = root / "out"
     invoke("batch", folder, "--out", out, "--jobs", "2")
     return folder, out
@@ -250,3 +255,13 @@ def test_export_takes_the_batch_grades_with_the_canvas_id(graded):
     lines = result.stdout.splitlines()
     assert lines[0] == "Student,ID,SIS User ID,SIS Login ID,Section,Week 3 (12345)"
     assert "doejohn,23456,,,,20" in lines
+
+
+def test_a_notebook_hand_in_is_shown_as_it_ran_beside_its_report(graded):
+    _, out = graded
+    page = (out / "reports" / "nora.notebook.html").read_text(encoding="utf-8")
+    assert "my radius is ready: 4242" in page and "Content-Security-Policy" in page
+    assert 'href="nora.notebook.html"' in (out / "reports" / "nora.html").read_text(
+        encoding="utf-8")
+    assert "notebook" not in (out / "feedback" / "nora.html").read_text(encoding="utf-8")
+    assert not (out / "reports" / "dave.notebook.html").exists()
