@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import re
 from collections import Counter
+from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
 from datetime import datetime
 from pathlib import Path
@@ -27,6 +28,8 @@ from pathlib import Path
 CANVAS = re.compile(r"^(?P<login>[a-z0-9]+)_(?P<late>late_)?(?P<uid>\d+)_(?P<fid>\d+)_"
                     r"(?P<file>.+)$", re.I)
 GRADESCOPE_FOLDER = re.compile(r"^submission_\d+$")
+RESERVED = re.compile(r"\.notebook\d*$")
+"""Ids that would take the name of another submission's page (``<id>.notebook.html``)."""
 VERSION = re.compile(r"^(?P<base>.+?)-(?P<n>\d+)(?P<suffix>\.[^.]*)?$")
 
 
@@ -50,7 +53,8 @@ class Entry:
     """One submission of a batch: its name (the submission's id: its state row, reports and
     gradebook row), its students, the paths it is made of, and the name it would have had
     if another entry had not had it too.  ``set_aside`` are older versions of its files that
-    are not graded; ``submitted`` is the upload time, when the download says it."""
+    are not graded; ``submitted`` is the upload time, when the download says it and it can
+    be read (``uploaded`` is its text, for a download that should say it)."""
 
     name: str
     students: tuple[Student, ...]
@@ -58,6 +62,7 @@ class Entry:
     renamed_from: str = ""
     late: bool = False
     submitted: datetime | None = None
+    uploaded: str | None = None  # the upload time as the download writes it (Gradescope)
     set_aside: tuple[str, ...] = ()
     notices: tuple[str, ...] = field(default=())  # sentences for the report and gradebook
 
@@ -94,33 +99,60 @@ def _unquote(text: str) -> str:
     return text
 
 
+def _scalars(text: str) -> Iterator[tuple[int, bool, str, str]]:
+    """The ``:key: value`` lines of a Gradescope YAML file as (indent, list item, key,
+    value), with a value written over several lines read whole: a block (``|-``, ``>``),
+    whose lines are the value whatever they look like, or a quoted string left open.  A
+    name holding newlines is written as a block, so its lines never read as keys."""
+    lines = text.splitlines()
+    i = 0
+    while i < len(lines):
+        pair = re.match(r"^(\s*)(-\s*)?:([a-z_]+):[ \t]*(.*?)\s*$", lines[i])
+        i += 1
+        if not pair:
+            continue
+        column = len(pair.group(1)) + len(pair.group(2) or "")
+        value = pair.group(4)
+        if re.fullmatch(r"[|>][+-]?\d?", value):
+            block = []
+            while i < len(lines) and (not lines[i].strip() or
+                                      len(lines[i]) - len(lines[i].lstrip()) > column):
+                block.append(lines[i].strip())
+                i += 1
+            value = ("\n" if value[0] == "|" else " ").join(block).strip()
+        elif value[:1] in ("'", '"'):
+            while not _closed(value) and i < len(lines):
+                value += " " + lines[i].strip()
+                i += 1
+        yield len(pair.group(1)), bool(pair.group(2)), pair.group(3), _unquote(value)
+
+
+def _closed(quoted: str) -> bool:
+    return len(quoted) >= 2 and quoted[-1] == quoted[0]
+
+
 def gradescope_metadata(text: str) -> dict[str, _Upload]:
     """Submission folder ("" for a folder's own file) -> its submitters and upload time,
     read from a Gradescope ``submission_metadata.yml`` (only the keys used here: each
     submitter's name, sid and email, and the submission's own created_at)."""
     uploads: dict[str, _Upload] = {}
-    current, submitters = "", None  # submitters: the indent of the open `:submitters:` list
-    for line in text.splitlines():
-        folder = re.match(r"^(submission_\d+):\s*$", line)
-        if folder:
-            current, submitters = folder.group(1), None
-            continue
-        pair = re.match(r"^(\s*)(-\s*)?:([a-z_]+):\s*(.*?)\s*$", line)
-        if not pair:
-            continue
-        indent, item, key, value = (len(pair.group(1)), pair.group(2), pair.group(3),
-                                    _unquote(pair.group(4)))
-        upload = uploads.setdefault(current, _Upload())
-        if submitters is not None and indent <= submitters and not item:
-            submitters = None
-        if key == "submitters":
-            submitters = indent
-        elif submitters is not None and key in ("name", "sid", "email"):
-            if item or not upload.students:
-                upload.students.append({})
-            upload.students[-1][key] = value
-        elif key == "created_at" and submitters is None and not item and indent <= 2:
-            upload.created = value
+    chunks = re.split(r"^(submission_\d+):[ \t]*$", text, flags=re.M)
+    for folder, body in zip([""] + chunks[1::2], chunks[0::2]):
+        upload = _Upload()
+        submitters = None  # the indent of the open `:submitters:` list
+        for indent, item, key, value in _scalars(body):
+            if submitters is not None and indent <= submitters and not item:
+                submitters = None
+            if key == "submitters":
+                submitters = indent
+            elif submitters is not None and key in ("name", "sid", "email"):
+                if item or not upload.students:
+                    upload.students.append({})
+                upload.students[-1][key] = value
+            elif key == "created_at" and submitters is None and not item and indent <= 2:
+                upload.created = value
+        if folder or upload.students or upload.created:
+            uploads[folder] = upload
     return uploads
 
 
@@ -143,30 +175,33 @@ def _gradescope_entry(path: Path, top: dict[str, _Upload]) -> Entry:
     students = tuple(Student(s.get("name", "") or path.name, sid=s.get("sid", ""),
                              email=s.get("email", "")) for s in upload.students)
     return Entry(path.name, students or (Student(path.name),), (path,),
-                 submitted=_when(upload.created))
+                 submitted=_when(upload.created), uploaded=upload.created)
 
 
 # ----------------------------------------------------------------------------- Canvas
 
-def _version(path: Path) -> tuple[str, int, int]:
+def _version(path: Path, originals: set[str]) -> tuple[str, int, int]:
     """A Canvas file's original name without its resubmission suffix, that suffix (0 for
-    none) and Canvas's file id: the newest version has the largest (suffix, id)."""
+    none) and Canvas's file id: the newest version has the largest (suffix, id).  A name
+    ending in ``-N`` is a version only when the name without it was handed in too, so
+    ``hw-2.py`` is a file of its own, and ``hw-2-1.py`` its second version."""
     match = CANVAS.match(path.name)
     original, fid = (match["file"], int(match["fid"])) if match else (path.name, 0)
     version = VERSION.match(original)
-    if version:
+    if version and version["base"] + (version["suffix"] or "") in originals:
         return version["base"] + (version["suffix"] or ""), int(version["n"]), fid
     return original, 0, fid
 
 
 def _canvas_entry(key: str, paths: list[Path]) -> Entry:
     first = CANVAS.match(paths[0].name)
+    originals = {canvas_original(p) for p in paths}
     versions: dict[str, list[Path]] = {}
     for path in paths:
-        versions.setdefault(_version(path)[0], []).append(path)
+        versions.setdefault(_version(path, originals)[0], []).append(path)
     kept, aside, notices = [], [], []
     for base, group in sorted(versions.items()):
-        group.sort(key=lambda p: _version(p)[1:])
+        group.sort(key=lambda p: _version(p, originals)[1:])
         kept.append(group[-1])
         if len(group) > 1:
             older = [canvas_original(p) for p in group[:-1]]
@@ -212,7 +247,8 @@ def _unique(entries: list[Entry]) -> list[Entry]:
     A file whose name (without its extension) another entry has too is named by its whole
     file name instead: ``carl/`` stays ``carl``, ``carl.py`` becomes ``carl.py``.  Should a
     name still be shared (a folder named like a Canvas student, ``carl.py`` beside
-    ``carl.py.zip``), the later ones in file-name order get ``~2``, ``~3``...
+    ``carl.py.zip``), the later ones in file-name order get ``~2``, ``~3``...; so does a
+    name ending like a notebook's page (``x.notebook``).
     """
     shared = Counter(e.name for e in entries)
     whole = [replace(e, name=e.paths[0].name, renamed_from=e.name)
@@ -223,7 +259,7 @@ def _unique(entries: list[Entry]) -> list[Entry]:
     unique = []
     for entry in sorted(whole, key=lambda e: (e.name, [p.name for p in e.paths])):
         name, n = entry.name, 1
-        while name in taken or (name != entry.name and name in names):
+        while name in taken or (name != entry.name and name in names) or RESERVED.search(name):
             n += 1
             name = f"{entry.name}~{n}"
         taken.add(name)

@@ -173,7 +173,11 @@ def _too_deep(name: str, folders: int) -> RunError | None:
 
 
 def _copy_files(source: Path, dest: Path, problems: list[RunError]) -> None:
-    """Copy the regular files under ``source``; symlinks and oversized trees are refused."""
+    """Copy the regular files under ``source``; symlinks and oversized trees are refused.
+
+    A .zip in the folder (an LMS's download of a zipped hand-in, put in a folder with the
+    student's other files) is unpacked into a folder of its name, with a zip's own checks;
+    zips inside it are not."""
     total = count = 0
     for dirpath, dirnames, filenames in os.walk(source, followlinks=False):
         rel_dir = Path(dirpath).relative_to(source)
@@ -198,7 +202,10 @@ def _copy_files(source: Path, dest: Path, problems: list[RunError]) -> None:
                                          "were left out"))
                 return
             (dest / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copyfile(src, dest / rel)
+            if src.suffix.lower() == ".zip":
+                _extract_zip(src, dest / rel.with_suffix(""), problems)
+            else:
+                shutil.copyfile(src, dest / rel)
 
 
 def _extract_zip(archive: Path, dest: Path, problems: list[RunError]) -> None:
