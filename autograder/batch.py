@@ -20,6 +20,7 @@ import shutil
 import signal
 import tempfile
 import time
+from collections import Counter
 from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -28,7 +29,7 @@ from autograder import __version__
 from autograder.assignment import Assignment
 from autograder.downloads import Entry, canvas_original, discover, renames
 from autograder.gradebook import gradebook_csv, grades_json, summarise
-from autograder.overrides import Decision, Override, decisions, load_overrides, unmatched
+from autograder.overrides import Decision, Override, decisions, load_overrides, owners
 from autograder.storage import scratch_folder, write_atomically
 
 PINS = "overrides-pinned.json"  # in state/: the files each hand-written decision was made on
@@ -82,14 +83,24 @@ class Job:
     digest: str
 
 
-def job_for(entry: Entry, grader_key: str, overrides: list[Override],
+def job_for(entry: Entry, files: str, overrides: list[Override], grader_key: str,
             pins: dict[str, str]) -> Job:
-    files = files_hash(entry)
-    found = decisions(overrides, (entry.name, entry.student), files, pins)
+    """The job for ``entry``, whose files hash to ``files``, with the decisions about it."""
+    found = decisions(overrides, files, pins)
     digest = hashlib.sha256(json.dumps(
-        [__version__, grader_key, files, [entry.late, str(entry.submitted), entry.notices],
+        [__version__, grader_key, files, [asdict(s) for s in entry.students],
+         [entry.late, entry.uploaded, entry.notices],
          {q: [asdict(d.override), d.stale] for q, d in sorted(found.items())}]).encode())
     return Job(entry, files, found, digest.hexdigest())
+
+
+def decision_names(entries: list[Entry]) -> dict[str, tuple[str, ...]]:
+    """What a decision may call each entry: its id, the id it had before another entry took
+    it, and its students as the gradebook shows them when that is an LMS's (with an id)
+    and no other entry's too."""
+    students = Counter(e.student for e in entries if any(s.ids for s in e.students))
+    return {e.name: (e.name,) + ((e.renamed_from,) if e.renamed_from else ())
+            + ((e.student,) if students[e.student] == 1 else ()) for e in entries}
 
 
 def lay_out(entry: Entry, into: Path) -> Path:
@@ -99,7 +110,8 @@ def lay_out(entry: Entry, into: Path) -> Path:
     folder = into / entry.name
     folder.mkdir(parents=True)
     for path in entry.paths:
-        shutil.copyfile(path, folder / canvas_original(path))
+        original = canvas_original(path)
+        shutil.copyfile(path, folder / (original if original not in (".", "..") else path.name))
     return folder
 
 
@@ -107,6 +119,10 @@ def lateness(entry: Entry, assignment: Assignment) -> tuple[bool, float | None, 
     """Whether ``entry`` is late, the points the late policy takes (None when a person must
     decide), and the sentence that says so ("" for work on time)."""
     policy = assignment.late
+    if policy.due and entry.uploaded is not None and entry.submitted is None:
+        shown = f"{entry.uploaded!r}" if entry.uploaded else "not given"
+        return entry.late, None, (f"The upload time ({shown}) cannot be read, so whether it "
+                                  "is late is not known: decide by hand")
     late = entry.late or bool(policy.due and entry.submitted and entry.submitted > policy.due)
     if not late:
         return False, 0.0, ""
@@ -222,20 +238,34 @@ class Batch:
         self.jobs, self.force = max(1, jobs), force
         self.assignment_path = str(assignment_path) if assignment_path else None
         self.state = out / "state"
+        self.kept = self.state / "rows"  # one file per submission: no id can name the others
         self.overrides = load_overrides(out, assignment)
+        self.unmatched: list[Override] = []  # decisions naming no submission of the folder
 
     # rows kept between runs ------------------------------------------------------------
     def _stored(self, name: str) -> Row | None:
         try:
-            return Row(**json.loads((self.state / f"{name}.json").read_text(encoding="utf-8")))
+            return Row(**json.loads((self.kept / f"{name}.json").read_text(encoding="utf-8")))
         except (OSError, ValueError, TypeError):
             return None
 
     def _store(self, row: Row) -> None:
-        write_atomically(self.state / f"{row.submission}.json", json.dumps(asdict(row)))
+        write_atomically(self.kept / f"{row.submission}.json", json.dumps(asdict(row)))
 
     def rows(self, entries: list[Entry]) -> list[Row]:
         return [r for r in (self._stored(e.name) for e in entries) if r is not None]
+
+    def _forget_feedback(self, entries: list[Entry]) -> None:
+        """Take the student copies of submissions no longer in the folder out of
+        ``feedback/``, which is handed back as it is."""
+        wanted = {f"{e.name}.{suffix}" for e in entries for suffix in ("html", "md")}
+        try:
+            copies = list((self.out / "feedback").iterdir())
+        except OSError:
+            return
+        for copy in copies:
+            if copy.name not in wanted and copy.suffix in (".html", ".md"):
+                copy.unlink(missing_ok=True)
 
     def _pins(self) -> dict[str, str]:
         try:
@@ -258,9 +288,14 @@ class Batch:
             {"folder": str(self.folder.resolve()), "assignment": self.assignment_path}))
         progress = Progress(len(entries), renamed=renames(entries))
         pins = self._pins()
+        files = {e.name: files_hash(e) for e in entries}
+        names = decision_names(entries)
+        owned, self.unmatched = owners(
+            self.overrides, {e.name: (names[e.name], files[e.name]) for e in entries}, pins)
+        self._forget_feedback(entries)
         todo = []
         for entry in entries:
-            job = job_for(entry, key, self.overrides, pins)
+            job = job_for(entry, files[entry.name], owned[entry.name], key, pins)
             stored = self._stored(entry.name)
             if not self.force and stored and stored.complete and stored.hash == job.digest \
                     and (self.out / "reports" / f"{entry.name}.json").exists():
@@ -352,11 +387,9 @@ class Batch:
     def write_outputs(self, entries: list[Entry]) -> None:
         """gradebook.csv, grades.json and the summary, from the rows kept so far."""
         rows = self.rows(entries)
-        names = {e.name for e in entries} | {e.student for e in entries}
         write_atomically(self.out / "gradebook.csv", gradebook_csv(rows, self.assignment))
         write_atomically(self.out / "grades.json", grades_json(rows, self.assignment))
-        summary = summarise(rows, self.assignment, renames(entries),
-                            unmatched(self.overrides, names))
+        summary = summarise(rows, self.assignment, renames(entries), self.unmatched)
         from autograder.render import render
 
         for suffix in ("html", "md"):

@@ -36,14 +36,17 @@ def _load(assignment_path: Path | None):
 
 def friendly(command):
     """Turn any unexpected failure into one line instead of a traceback (GRASPGRADE_DEBUG=1
-    shows the traceback)."""
+    shows the traceback), and make every error's message printable."""
 
     @functools.wraps(command)
     def wrapper(*args, **kwargs):
         _quiet_libraries()
         try:
             return command(*args, **kwargs)
-        except (click.ClickException, click.exceptions.Exit, click.Abort, KeyboardInterrupt):
+        except click.ClickException as exc:  # it may quote a student's name or file
+            exc.message = printable(exc.message)
+            raise
+        except (click.exceptions.Exit, click.Abort, KeyboardInterrupt):
             raise
         except Exception as exc:
             if os.environ.get("GRASPGRADE_DEBUG"):

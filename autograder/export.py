@@ -95,12 +95,13 @@ class GradeRow:
     penalty: float
     questions: dict[str, QuestionScore] = field(default_factory=dict)
     warnings: tuple[str, ...] = ()
+    pending: tuple[str, ...] = ()  # what else a person must decide (a late penalty...)
 
     @property
     def undecided(self) -> bool:
         """Its total is provisional: a question still needs review (or the row says so and
-        gives no questions to tell which)."""
-        if any(q.undecided for q in self.questions.values()):
+        gives no questions to tell which), or something else waits for a person."""
+        if any(q.undecided for q in self.questions.values()) or self.pending:
             return True
         return self.status == "needs-review" and not self.questions
 
@@ -187,6 +188,7 @@ def _row(raw: Any, index: int, max_score: float) -> GradeRow:
         penalty=_get(raw, "penalty", float, where, 0.0),
         questions=_questions(raw, where),
         warnings=tuple(str(w) for w in warnings),
+        pending=tuple(str(w) for w in _get(raw, "pending", list, where, [])),
     )
 
 
@@ -363,11 +365,13 @@ def _one_line(text: str) -> str:
 def _decided(book: Gradebook, notes: list[str]) -> list[GradeRow]:
     """The rows whose grade is final; the rest are left out with a note, so that no
     provisional grade reaches students (a blank LMS cell keeps whatever is there)."""
-    waiting = [r.submission for r in book.rows if r.undecided]
+    waiting = {r.submission: "; ".join(r.pending) or "needs review"
+               for r in book.rows if r.undecided}
     if waiting:
-        notes.append(f"left out {_count(len(waiting), 'submission')} still needing review: "
-                     f"{', '.join(waiting)}; decide them with `graspgrade review OUT`, "
-                     "then export again")
+        notes.append(f"left out {_count(len(waiting), 'submission')} still needing a "
+                     "person: " + ", ".join(f"{s} ({why})" for s, why in waiting.items())
+                     + "; decide review items with `graspgrade review OUT` (a late penalty "
+                     "with the assignment's [late] policy), then export again")
     return [r for r in book.rows if not r.undecided]
 
 

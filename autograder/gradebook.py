@@ -78,7 +78,9 @@ def gradebook_csv(rows: list["Row"], assignment: Assignment) -> str:
 
 def grades_json(rows: list["Row"], assignment: Assignment) -> str:
     """The gradebook for other programs (``graspgrade export`` reads it): one row per
-    student, so a group submission gives each of its students a row."""
+    student, so a group submission gives each of its students a row.  ``pending`` names
+    what a person must still decide besides needs-review questions (a late penalty the
+    policy cannot work out, a decision gone stale): until then the total is provisional."""
     out = []
     for row in sorted(rows, key=lambda r: r.submission):
         questions = {qid: {"score": float(q["score"]), "verdict": q["verdict"],
@@ -86,6 +88,9 @@ def grades_json(rows: list["Row"], assignment: Assignment) -> str:
                            "overridden": bool(q.get("override"))
                            and not q["override"].get("stale")}
                      for qid, q in row.questions.items()}
+        pending = [f"a stale decision on {qid}" for qid, q in row.questions.items()
+                   if (q.get("override") or {}).get("stale")]
+        pending += [] if row.penalty is not None else ["the late penalty"]
         for student in row.students or [{"name": row.student}]:
             out.append({
                 "submission": row.submission, "student": row.student,
@@ -94,6 +99,7 @@ def grades_json(rows: list["Row"], assignment: Assignment) -> str:
                 "total": final_total(row), "raw_total": float(row.total),
                 "max": float(row.max), "status": row.status, "late": row.late,
                 "penalty": row.penalty or 0.0, "questions": questions, "warnings": notes(row),
+                "pending": pending,
             })
     return json.dumps({"format": GRADES_FORMAT, "assignment": assignment.title,
                        "max_score": assignment.max_score,

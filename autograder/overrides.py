@@ -107,7 +107,7 @@ def parse_overrides(text: str, assignment: Assignment, where: str = FILE) -> lis
 def override_from(table: dict[str, Any], assignment: Assignment, here: str) -> Override:
     """The decision an ``[[override]]`` table (as a dict) describes, checked: an omitted
     score is all the points for correct and none for incorrect; an omitted verdict follows
-    from the score."""
+    from the score; and the two agree (partial is strictly between none and all)."""
 
     def fail(why: str) -> OverrideError:
         return OverrideError(f"{here}: {why}")
@@ -145,6 +145,11 @@ def override_from(table: dict[str, Any], assignment: Assignment, here: str) -> O
         score = points if verdict == "correct" else 0.0
     if verdict is None:
         verdict = "correct" if score == points else "incorrect" if score == 0 else "partial"
+    agrees = {"correct": score == points, "incorrect": score == 0,
+              "partial": 0 < score < points}[verdict]
+    if not agrees:
+        raise fail(f"a {verdict} verdict with {score:g} of {points:g} points contradicts "
+                   "itself: give the verdict or the score alone, or ones that agree")
     return Override(table["submission"], table["question"], verdict, float(score),
                     table.get("comment", ""), table.get("by", ""), table.get("at", ""),
                     table.get("files", ""))
@@ -196,21 +201,35 @@ def append_override(out: Path, override: Override, assignment: Assignment) -> No
 
 # ----------------------------------------------------------------------------- deciding
 
-def decisions(overrides: list[Override], names: tuple[str, ...], files: str,
-              pins: dict[str, str]) -> dict[str, Decision]:
-    """The decisions for the submission known by ``names`` (its id and its students'
-    column), whose files hash to ``files``, per question; ``pins`` maps an unpinned
-    entry's key to the files it was first seen with, and gains the new ones."""
+def owners(overrides: list[Override], submissions: dict[str, tuple[tuple[str, ...], str]],
+           pins: dict[str, str]) -> tuple[dict[str, list[Override]], list[Override]]:
+    """Which submission each decision is about, and the decisions about none.
+
+    ``submissions`` maps each id to the names a decision may call it by (its id, the id it
+    had before a new entry took it, its LMS student) and its files' hash.  Of the
+    submissions a decision names, it belongs to the one with the files it was made on (so a
+    decision follows a submission that was renamed), else to the one it names by id."""
+    owned: dict[str, list[Override]] = {sid: [] for sid in submissions}
+    lost = []
+    for override in overrides:
+        named = [sid for sid, (names, _) in submissions.items() if override.submission in names]
+        made_on = override.files or pins.get(override.key)
+        pick = ([sid for sid in named if made_on and submissions[sid][1] == made_on]
+                or [sid for sid in named if sid == override.submission] or named)
+        if pick:
+            owned[pick[0]].append(override)
+        else:
+            lost.append(override)
+    return owned, lost
+
+
+def decisions(overrides: list[Override], files: str, pins: dict[str, str]
+              ) -> dict[str, Decision]:
+    """The decisions about one submission, whose files hash to ``files``, per question
+    (the last entry for a question wins); ``pins`` maps a hand-written entry's key to the
+    files it was first seen with, and gains the new ones."""
     found: dict[str, Decision] = {}
     for override in overrides:
-        if override.submission not in names:
-            continue
         made_on = override.files or pins.setdefault(override.key, files)
         found[override.question] = Decision(override, stale=made_on != files)
     return found
-
-
-def unmatched(overrides: list[Override], names: set[str]) -> list[Override]:
-    """Overrides naming no submission of the batch (a typo, or a student not in the folder)."""
-    return [o for o in overrides if o.submission not in names]
-

@@ -64,7 +64,7 @@ def items(out: Path, submission: str | None = None, questions: tuple[str, ...] =
     if questions and submission is None:
         raise ReviewError("--question needs --submission: name whose question to review")
     found = []
-    states = sorted((out / "state").glob("*.json"))
+    states = sorted((out / "state" / "rows").glob("*.json"))
     rows = []
     for path in states:
         try:
@@ -80,20 +80,54 @@ def items(out: Path, submission: str | None = None, questions: tuple[str, ...] =
                               "submission column names them)")
     for row in rows:
         report_json = out / "reports" / f"{row['submission']}.json"
-        try:
-            report = json.loads(report_json.read_text(encoding="utf-8"))
-        except (OSError, ValueError):
-            continue
-        known = {q["id"] for q in report["questions"]}
-        unknown = sorted(set(questions) - known)
+        report = _questions(report_json)
+        if report is None:
+            if submission is None:
+                continue
+            raise ReviewError(f"the report of {row['submission']} ({report_json}) is missing "
+                              "or damaged: run the batch again (with --force if damaged)")
+        known = [q["id"] for q in report]
+        unknown = sorted(set(questions) - set(known))
         if unknown:
             raise ReviewError(f"no question {', '.join(unknown)} (questions: "
-                              f"{', '.join(sorted(known))})")
-        for q in report["questions"]:
+                              f"{', '.join(known)})")
+        for q in report:
             if q["id"] in questions or (q["verdict"] == "needs-review" and not questions):
-                found.append(Item(row["submission"], row.get("student", ""),
-                                  row.get("files", ""), q, report_json.with_suffix(".html")))
+                found.append(Item(row["submission"], str(row.get("student", "")),
+                                  str(row.get("files", "")), q,
+                                  report_json.with_suffix(".html")))
     return found
+
+
+def _questions(path: Path) -> list[dict] | None:
+    """The questions of a report's JSON, each with every field the review shows (absent
+    ones empty), or None when the file is missing or not such a report."""
+    try:
+        report = json.loads(path.read_text(encoding="utf-8"))
+        questions = report["questions"]
+        shown = []
+        for q in questions:
+            if not (isinstance(q["id"], str) and isinstance(q["verdict"], str)):
+                return None
+            source = q.get("source") if isinstance(q.get("source"), dict) else {}
+            step = q.get("first_wrong_step") if isinstance(q.get("first_wrong_step"),
+                                                           dict) else None
+            override = q.get("override") if isinstance(q.get("override"), dict) else None
+            shown.append({
+                "id": q["id"], "verdict": q["verdict"], "title": str(q.get("title", "")),
+                "score": float(q.get("score", 0)), "max_score": float(q["max_score"]),
+                "feedback": str(q.get("feedback", "")), "answer": str(q.get("answer") or ""),
+                "expected": str(q.get("expected") or ""),
+                "source": {k: source.get(k) for k in ("file", "name", "cell")},
+                "first_wrong_step": step and {"name": str(step.get("name", "")),
+                                              "got": list(step.get("got") or []),
+                                              "expected": list(step.get("expected") or [])},
+                "override": override and {"stale": bool(override.get("stale")),
+                                          "graded": override.get("graded") or {}},
+            })
+        return shown
+    except (OSError, ValueError, TypeError, KeyError, AttributeError):
+        return None
 
 
 def decision(item: Item, assignment: Assignment, verdict: str | None, score: float | None,

@@ -194,7 +194,8 @@ def test_a_gradescope_name_cannot_add_a_submitter_who_takes_the_real_ids():
     students = uploads["submission_7"].students
     assert len(students) == 1, students
     assert students[0].get("email") == "mal@uni.edu"
-    assert "victim@uni.edu" not in json.dumps(students)
+    assert students[0].get("sid") == "77"  # the victim's ids are only text of the name
+    assert students[0]["name"].startswith("x\n- :name: Victim")
 
 
 @pytest.mark.parametrize("text", [

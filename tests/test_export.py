@@ -181,7 +181,8 @@ def test_submissions_still_needing_review_are_left_out_until_decided(tmp_path):
                   questions={"Q1": question(20.0), "Q2": question(70.0, "needs-review", True)})
     result = export(tmp_path, gradebook(waiting, decided), "--to", "canvas", "--column", "W (1)")
     assert [r[1] for r in table(result.stdout)[1:]] == ["99999"]
-    assert "left out 1 submission still needing review: wait_88888" in result.stderr
+    assert "left out 1 submission still needing a person: wait_88888 (needs review)" \
+        in result.stderr
 
 
 # ----------------------------------------------------------------------------- Gradescope

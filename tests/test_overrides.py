@@ -11,7 +11,7 @@ import pytest
 from click.testing import CliRunner
 
 from autograder.cli import main
-from autograder.overrides import (Override, OverrideError, append_override, decisions,
+from autograder.overrides import (Override, OverrideError, append_override, decisions, owners,
                                   parse_overrides)
 from conftest import FIXTURES, SAMPLES
 
@@ -77,11 +77,24 @@ def test_a_hand_written_decision_is_pinned_to_the_files_it_first_meets(assignmen
     [entry] = parse_overrides(toml(submission="a", question="Q3", verdict="correct"),
                               assignment)
     pins = {}
-    assert not decisions([entry], ("a",), "files-1", pins)["Q3"].stale
-    assert not decisions([entry], ("a",), "files-1", pins)["Q3"].stale
-    assert decisions([entry], ("a",), "files-2", pins)["Q3"].stale
+    assert not decisions([entry], "files-1", pins)["Q3"].stale
+    assert not decisions([entry], "files-1", pins)["Q3"].stale
+    assert decisions([entry], "files-2", pins)["Q3"].stale
     edited = parse_overrides(toml(submission="a", question="Q3", score=10), assignment)
-    assert not decisions(edited, ("a",), "files-2", pins)["Q3"].stale  # a new decision
+    assert not decisions(edited, "files-2", pins)["Q3"].stale  # a new decision
+
+
+def test_a_decision_follows_the_files_it_was_made_on_to_a_renamed_submission(assignment):
+    made, typo = parse_overrides(
+        toml(submission="carl", question="Q2", verdict="correct", files="F")
+        + toml(submission="karl", question="Q2", verdict="correct"), assignment)
+    # carl.py was "carl" until the folder carl/ came: the decision is about carl.py's files
+    owned, lost = owners([made, typo], {"carl": (("carl",), "G"),
+                                        "carl.py": (("carl.py", "carl"), "F")}, {})
+    assert owned == {"carl": [], "carl.py": [made]} and lost == [typo]
+    owned, _ = owners([made], {"carl": (("carl",), "G"), "carl.py": (("carl.py", "carl"), "H")},
+                      {})
+    assert owned["carl"] == [made]  # neither has its files: the one it names by id, stale
 
 
 # ----------------------------------------------------------------------------- with a batch
@@ -216,7 +229,7 @@ def test_review_stops_on_quit_and_keeps_what_was_decided(graded, tmp_path):
                              __import__("autograder.assignment").assignment.load_assignment())
     assert (kept.submission, kept.question, kept.verdict, kept.score, kept.comment) == (
         "dave", "Q1", "partial", 12, "close enough")
-    assert kept.files == json.loads((out / "state" / "dave.json").read_text())["files"]
+    assert kept.files == json.loads((out / "state" / "rows" / "dave.json").read_text())["files"]
 
 
 @pytest.mark.parametrize("args, complaint", [
