@@ -51,3 +51,39 @@ def expected(assignment):
     from autograder.expected import load_expected
 
     return load_expected(assignment)
+
+
+# ----------------------------------------------------------------------------- a TA's batch
+
+def graspgrade(*args, input=None, code=0, color=False):
+    """Run the command line with ``args`` (made strings); assert its exit code."""
+    from click.testing import CliRunner
+
+    from autograder.cli import main
+
+    result = CliRunner().invoke(main, [str(a) for a in args], input=input, color=color)
+    assert result.exit_code == code, result.output
+    return result
+
+
+def gradebook_rows(out):
+    """OUT/gradebook.csv as {submission: row}."""
+    import csv
+    import io
+
+    text = (out / "gradebook.csv").read_text(encoding="utf-8")
+    return {r["submission"]: r for r in csv.DictReader(io.StringIO(text))}
+
+
+def copy_of_batch(folder, out, into):
+    """A private copy of a graded class (its folder and OUT) under ``into``, the batch's
+    memory of its folder pointing at the copy: for tests that change either."""
+    import json
+
+    shutil.copytree(folder, into / "downloads")
+    shutil.copytree(out, into / "out")
+    origin = into / "out" / "state" / "batch.json"
+    state = json.loads(origin.read_text(encoding="utf-8"))
+    state["folder"] = str(into / "downloads")
+    origin.write_text(json.dumps(state), encoding="utf-8")
+    return into / "downloads", into / "out"

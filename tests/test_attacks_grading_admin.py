@@ -19,7 +19,7 @@ from autograder.assignment import load_assignment
 from autograder.cli import main
 from autograder.downloads import discover, gradescope_metadata
 from autograder.overrides import OverrideError, parse_overrides
-from conftest import FIXTURES, SAMPLES
+from conftest import FIXTURES, SAMPLES, copy_of_batch, gradebook_rows, graspgrade
 
 COURSE = FIXTURES / "course"
 ADMIN = FIXTURES / "admin"
@@ -29,31 +29,14 @@ ONE_FINGER = FIXTURES / "mistakes" / "one_finger.py"  # Q1 wrong: 0 points
 LATE_POLICY = "\n[late]\ndue = 2026-10-02T23:59:00-07:00\nper_day = 0.10\nmax = 0.30\n"
 
 
-def invoke(*args, input=None, code=0, color=False):
-    result = CliRunner().invoke(main, [str(a) for a in args], input=input, color=color)
-    assert result.exit_code == code, result.output
-    return result
 
 
-def rows(out):
-    text = (out / "gradebook.csv").read_text(encoding="utf-8")
-    return {r["submission"]: r for r in csv.DictReader(io.StringIO(text))}
 
 
 def grades(out):
     return json.loads((out / "grades.json").read_text(encoding="utf-8"))["rows"]
 
 
-def copy_of(graded, tmp_path):
-    """A private copy of a graded class (folder and OUT), its batch.json pointing at it."""
-    folder, out = graded[:2]
-    shutil.copytree(folder, tmp_path / "downloads")
-    shutil.copytree(out, tmp_path / "out")
-    origin = tmp_path / "out" / "state" / "batch.json"
-    state = json.loads(origin.read_text())
-    state["folder"] = str(tmp_path / "downloads")
-    origin.write_text(json.dumps(state))
-    return tmp_path / "downloads", tmp_path / "out"
 
 
 def gradescope_folder(folder, name, source=Q1_ONLY):
@@ -130,7 +113,7 @@ def klass(tmp_path_factory):
     assignment.write_text((SAMPLES.parent / "assignment.toml").read_text(encoding="utf-8")
                           + LATE_POLICY, encoding="utf-8")
     out = root / "out"
-    invoke("batch", folder, "--out", out, "--jobs", "4", "--assignment", assignment)
+    graspgrade("batch", folder, "--out", out, "--jobs", "4", "--assignment", assignment)
     return folder, out, assignment
 
 
@@ -138,7 +121,7 @@ def klass(tmp_path_factory):
 
 def test_a_canvas_zip_hand_in_is_graded_like_the_same_zip_handed_in_directly(klass):
     _, out, _ = klass
-    book = rows(out)
+    book = gradebook_rows(out)
     assert book["plainzip"]["total"] == "90"
     assert book["zed_5"]["status"] != "error", book["zed_5"]["notes"]
     assert book["zed_5"]["total"] == book["plainzip"]["total"]
@@ -226,7 +209,7 @@ def test_a_group_submission_gives_each_member_a_row_with_their_ids(klass):
 
 def test_a_penalty_larger_than_the_score_leaves_zero_not_a_negative_total(klass):
     _, out, _ = klass
-    ivy = rows(out)["submission_3"]
+    ivy = gradebook_rows(out)["submission_3"]
     assert ivy["late"] == "yes" and ivy["penalty"] == "30" and ivy["total"] == "0"
     [row] = [r for r in grades(out) if r["submission"] == "submission_3"]
     assert (row["total"], row["raw_total"], row["penalty"]) == (0.0, 20.0, 30.0)
@@ -234,7 +217,7 @@ def test_a_penalty_larger_than_the_score_leaves_zero_not_a_negative_total(klass)
 
 def test_an_upload_in_another_time_zone_before_the_due_time_is_on_time(klass):
     _, out, _ = klass
-    jo = rows(out)["submission_4"]  # 06:30 UTC on the 3rd is 23:30 on the 2nd at -07:00
+    jo = gradebook_rows(out)["submission_4"]  # 06:30 UTC on the 3rd is 23:30 on the 2nd at -07:00
     assert jo["late"] == "" and jo["total"] == "20"
 
 
@@ -242,14 +225,14 @@ def test_an_unreadable_gradescope_upload_time_is_not_taken_for_on_time(klass):
     """A per-day policy and a created_at the grader cannot read: the penalty is a person's
     call (like a Canvas late flag), not silently zero."""
     _, out, _ = klass
-    gina = rows(out)["submission_1"]  # 2026-10-05 12:00 PDT: three days late
+    gina = gradebook_rows(out)["submission_1"]  # 2026-10-05 12:00 PDT: three days late
     assert gina["late"] == "yes" or "decide by hand" in gina["notes"], gina
 
 
 def test_a_late_penalty_left_to_decide_by_hand_does_not_reach_the_lms_as_full_credit(klass):
     _, out, _ = klass
-    assert "late penalty to decide by hand" in rows(out)["bob_3"]["notes"]
-    result = invoke("export", out, "--to", "canvas", "--column", "Week 3 (1)")
+    assert "late penalty to decide by hand" in gradebook_rows(out)["bob_3"]["notes"]
+    result = graspgrade("export", out, "--to", "canvas", "--column", "Week 3 (1)")
     exported = {r["ID"]: r for r in csv.DictReader(io.StringIO(result.stdout))}
     assert "3" not in exported or "bob_3" in result.stderr, (exported.get("3"), result.stderr)
 
@@ -276,12 +259,12 @@ def test_feedback_holds_no_expected_value_for_a_scaled_answer_or_a_first_wrong_s
 
 def test_every_export_agrees_with_the_gradebook_totals(klass):
     _, out, _ = klass
-    book = rows(out)
-    sheet = invoke("export", out, "--to", "csv").stdout
+    book = gradebook_rows(out)
+    sheet = graspgrade("export", out, "--to", "csv").stdout
     for row in csv.DictReader(io.StringIO(sheet)):
         assert float(row["total"]) == float(book[row["submission"]]["total"]), row
         assert float(row["penalty"]) == float(book[row["submission"]]["penalty"]), row
-    gs = invoke("export", out, "--to", "gradescope").stdout
+    gs = graspgrade("export", out, "--to", "gradescope").stdout
     by_email = {r["Email"]: float(r["Score"]) for r in csv.DictReader(io.StringIO(gs))}
     assert by_email["ivy@uni.edu"] == 0 and by_email["kim@uni.edu"] == 20
     assert by_email["lee@uni.edu"] == 20
@@ -290,8 +273,8 @@ def test_every_export_agrees_with_the_gradebook_totals(klass):
 # ----------------------------------------------------------------------------- review
 
 def test_review_shows_no_escape_codes_from_the_students_printed_output(klass, tmp_path):
-    _, out = copy_of(klass, tmp_path)
-    result = invoke("review", out, "--submission", "ansi", "--no-regrade", input="q\n",
+    _, out = copy_of_batch(*klass[:2], tmp_path)
+    result = graspgrade("review", out, "--submission", "ansi", "--no-regrade", input="q\n",
                     color=True)
     assert "ansi · Q4r" in result.output and "critical radius" in result.output
     for raw in ("\x1b]0;", "\x07", "\x1b[2J", "\u202e"):
@@ -299,16 +282,16 @@ def test_review_shows_no_escape_codes_from_the_students_printed_output(klass, tm
 
 
 def test_review_by_and_comment_with_controls_stay_inert_everywhere(klass, tmp_path):
-    folder, out = copy_of(klass, tmp_path)
+    folder, out = copy_of_batch(*klass[:2], tmp_path)
     by = "ta\x1b[31m\nred"
     comment = '=HYPERLINK("http://x")\n<script>alert(1)</script> [x](javascript:alert(1)) \u202e'
-    result = invoke("review", out, "--submission", "pat", "--question", "Q4r", "--verdict",
+    result = graspgrade("review", out, "--submission", "pat", "--question", "Q4r", "--verdict",
                     "correct", "--by", by, "--comment", comment)
     assert "1 submission(s) graded again" in result.output  # only the decided one
     [made] = parse_overrides((out / "overrides.toml").read_text(encoding="utf-8"),
                              load_assignment(klass[2]))
     assert (made.by, made.comment) == (by, comment)
-    pat = rows(out)["pat"]
+    pat = gradebook_rows(out)["pat"]
     assert pat["Q4r verdict"] == "correct" and "\x1b" not in pat["notes"]
     assert "\u202e" not in pat["notes"]
     html = (out / "summary.html").read_text(encoding="utf-8")
@@ -329,7 +312,7 @@ def test_review_by_and_comment_with_controls_stay_inert_everywhere(klass, tmp_pa
 ])
 def test_review_of_a_damaged_report_says_so_instead_of_an_internal_error(klass, tmp_path,
                                                                          tampered):
-    _, out = copy_of(klass, tmp_path)
+    _, out = copy_of_batch(*klass[:2], tmp_path)
     (out / "reports" / "pat.json").write_text(tampered, encoding="utf-8")
     result = CliRunner().invoke(main, ["review", str(out), "--submission", "pat"], input="q\n")
     assert "internal error" not in result.output and "Traceback" not in result.output, \
@@ -337,7 +320,7 @@ def test_review_of_a_damaged_report_says_so_instead_of_an_internal_error(klass, 
 
 
 def test_review_of_a_submission_whose_report_is_missing_says_so(klass, tmp_path):
-    _, out = copy_of(klass, tmp_path)
+    _, out = copy_of_batch(*klass[:2], tmp_path)
     (out / "reports" / "pat.json").unlink()
     result = CliRunner().invoke(main, ["review", str(out), "--submission", "pat", "--question",
                                        "Q4r", "--verdict", "correct", "--no-regrade"])
@@ -346,10 +329,10 @@ def test_review_of_a_submission_whose_report_is_missing_says_so(klass, tmp_path)
 
 def test_a_hand_edit_that_breaks_overrides_between_review_and_regrade_is_one_line(klass,
                                                                                   tmp_path):
-    _, out = copy_of(klass, tmp_path)
+    _, out = copy_of_batch(*klass[:2], tmp_path)
     (out / "overrides.toml").write_text('[[override]]\nsubmission = "pat"\nquestion = "Q4r"\n'
                                         "score = 11\n", encoding="utf-8")
-    result = invoke("review", out, "--submission", "carl", "--question", "Q2", "--verdict",
+    result = graspgrade("review", out, "--submission", "carl", "--question", "Q2", "--verdict",
                     "correct", code=1)
     assert "score 11 is outside 0..10" in result.output
     assert "internal error" not in result.output and "Traceback" not in result.output
@@ -363,10 +346,10 @@ def test_a_decision_whose_verdict_contradicts_its_score_is_refused(assignment):
 
 
 def test_an_override_error_prints_no_escape_codes_from_a_submission_name(klass, tmp_path):
-    folder, out = copy_of(klass, tmp_path)
+    folder, out = copy_of_batch(*klass[:2], tmp_path)
     (out / "overrides.toml").write_text('[[override]]\nsubmission = "\\u001b[2Jx\\u202e"\n'
                                         'question = "Q1"\nscore = 99\n', encoding="utf-8")
-    result = invoke("batch", folder, "--out", out, "--assignment", klass[2], code=1,
+    result = graspgrade("batch", folder, "--out", out, "--assignment", klass[2], code=1,
                     color=True)
     assert "score 99" in result.output
     assert "\x1b[2J" not in result.output and "\u202e" not in result.output
@@ -394,16 +377,16 @@ def small_class(tmp_path, files):
         else:
             shutil.copy(source, folder / name)
     out = tmp_path / "out"
-    invoke("batch", folder, "--out", out, "--jobs", "2")
+    graspgrade("batch", folder, "--out", out, "--jobs", "2")
     return folder, out
 
 
 def test_a_file_named_batch_py_does_not_break_review_of_the_class(tmp_path):
     folder, out = small_class(tmp_path, {"pat": COURSE / "radius_printed",
                                          "batch.py": ONE_FINGER})
-    assert rows(out)["batch"]["Q1 verdict"] == "incorrect"
+    assert gradebook_rows(out)["batch"]["Q1 verdict"] == "incorrect"
     problems = []
-    rerun = invoke("batch", folder, "--out", out)
+    rerun = graspgrade("batch", folder, "--out", out)
     if "0 graded now" not in rerun.output:
         problems.append(f"a rerun with nothing new grades again: {rerun.output.strip()}")
     result = CliRunner().invoke(main, ["review", str(out), "--submission", "pat",
@@ -418,16 +401,16 @@ def test_a_file_named_overrides_pinned_py_does_not_unpin_hand_written_decisions(
     folder, out = small_class(tmp_path, {"carl.py": Q1_ONLY})
     (out / "overrides.toml").write_text('[[override]]\nsubmission = "carl"\nquestion = "Q2"\n'
                                         'verdict = "correct"\n', encoding="utf-8")
-    invoke("batch", folder, "--out", out)
-    assert rows(out)["carl"]["Q2 verdict"] == "correct"  # pinned to these files
+    graspgrade("batch", folder, "--out", out)
+    assert gradebook_rows(out)["carl"]["Q2 verdict"] == "correct"  # pinned to these files
     with (folder / "carl.py").open("a", encoding="utf-8") as script:
         script.write("\n# changed after the decision\n")
     shutil.copy(ONE_FINGER, folder / "overrides-pinned.py")
-    invoke("batch", folder, "--out", out)
-    assert rows(out)["carl"]["Q2 verdict"] == "missing"  # stale
-    assert "overrides-pinned" in rows(out)
-    invoke("batch", folder, "--out", out)  # nothing changed
-    book = rows(out)
+    graspgrade("batch", folder, "--out", out)
+    assert gradebook_rows(out)["carl"]["Q2 verdict"] == "missing"  # stale
+    assert "overrides-pinned" in gradebook_rows(out)
+    graspgrade("batch", folder, "--out", out)  # nothing changed
+    book = gradebook_rows(out)
     problems = []
     if "overrides-pinned" not in book:
         problems.append("the submission overrides-pinned vanished from the gradebook")
@@ -438,12 +421,12 @@ def test_a_file_named_overrides_pinned_py_does_not_unpin_hand_written_decisions(
 
 def test_a_decision_is_not_shown_on_another_students_entry_that_takes_its_id(tmp_path):
     folder, out = small_class(tmp_path, {"carl.py": Q1_ONLY})
-    invoke("review", out, "--submission", "carl", "--question", "Q2", "--verdict", "correct",
+    graspgrade("review", out, "--submission", "carl", "--question", "Q2", "--verdict", "correct",
            "--comment", "accepted", "--by", "tara")
-    assert rows(out)["carl"]["Q2 verdict"] == "correct"
+    assert gradebook_rows(out)["carl"]["Q2 verdict"] == "correct"
     shutil.copytree(COURSE / "q1_only", folder / "carl")  # another student's folder "carl"
-    invoke("batch", folder, "--out", out)
-    book = rows(out)
+    graspgrade("batch", folder, "--out", out)
+    book = gradebook_rows(out)
     assert set(book) == {"carl", "carl.py"}
     # carl.py is the same file the decision was made on; the folder is someone else's
     assert book["carl.py"]["Q2 verdict"] == "correct", book["carl.py"]["notes"]
@@ -458,18 +441,18 @@ def test_changed_gradescope_names_and_emails_reach_grades_json_on_a_rerun(tmp_pa
     meta.write_text("submission_1:\n  :submitters:\n  - :name: J\n    :sid: '1'\n",
                     encoding="utf-8")
     out = tmp_path / "out"
-    invoke("batch", folder, "--out", out)
+    graspgrade("batch", folder, "--out", out)
     meta.write_text("submission_1:\n  :submitters:\n  - :name: Jane Doe\n    :sid: '1'\n"
                     "    :email: jane@uni.edu\n", encoding="utf-8")
-    invoke("batch", folder, "--out", out)
+    graspgrade("batch", folder, "--out", out)
     [row] = grades(out)
     assert row["name"] == "Jane Doe" and row["ids"].get("email") == "jane@uni.edu", row
 
 
 def test_a_submission_taken_out_of_the_folder_leaves_no_feedback_to_hand_back(klass, tmp_path):
-    folder, out = copy_of(klass, tmp_path)
+    folder, out = copy_of_batch(*klass[:2], tmp_path)
     (folder / "carl.py").unlink()
-    invoke("batch", folder, "--out", out, "--assignment", klass[2])
-    assert "carl" not in rows(out)
+    graspgrade("batch", folder, "--out", out, "--assignment", klass[2])
+    assert "carl" not in gradebook_rows(out)
     left = sorted(p.name for p in (out / "feedback").glob("carl.*"))
     assert not left, left  # feedback/ is handed back as it is

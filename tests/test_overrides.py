@@ -1,19 +1,15 @@
 """A TA's decisions as data (OUT/overrides.toml): read strictly, written safely, kept by
 every batch, flagged when the files they were made on change; and `graspgrade review`."""
 
-import csv
-import io
 import json
 import shutil
 
 import nbformat
 import pytest
-from click.testing import CliRunner
 
-from autograder.cli import main
 from autograder.overrides import (Override, OverrideError, append_override, decisions, owners,
                                   parse_overrides)
-from conftest import FIXTURES, SAMPLES
+from conftest import FIXTURES, SAMPLES, copy_of_batch, gradebook_rows, graspgrade
 
 COURSE = FIXTURES / "course"
 
@@ -99,15 +95,8 @@ def test_a_decision_follows_the_files_it_was_made_on_to_a_renamed_submission(ass
 
 # ----------------------------------------------------------------------------- with a batch
 
-def rows(out):
-    text = (out / "gradebook.csv").read_text(encoding="utf-8")
-    return {r["submission"]: r for r in csv.DictReader(io.StringIO(text))}
 
 
-def invoke(*args, input=None, code=0):
-    result = CliRunner().invoke(main, [str(a) for a in args], input=input)
-    assert result.exit_code == code, result.output
-    return result
 
 
 @pytest.fixture(scope="module")
@@ -129,23 +118,15 @@ def graded(tmp_path_factory):
         nbformat.v4.new_code_cell("print('my radius is ready: 4242')\nr_crit = 7")])
     nbformat.write(notebook, folder / "nora.ipynb")
     out = root / "out"
-    invoke("batch", folder, "--out", out, "--jobs", "2")
+    graspgrade("batch", folder, "--out", out, "--jobs", "2")
     return folder, out
 
 
-def copy_of(graded, tmp_path):
-    folder, out = graded
-    shutil.copytree(folder, tmp_path / "downloads")
-    shutil.copytree(out, tmp_path / "out")
-    state = json.loads((tmp_path / "out" / "state" / "batch.json").read_text())
-    state["folder"] = str(tmp_path / "downloads")
-    (tmp_path / "out" / "state" / "batch.json").write_text(json.dumps(state))
-    return tmp_path / "downloads", tmp_path / "out"
 
 
 def test_the_newest_version_is_graded_and_the_late_flag_kept(graded):
     folder, out = graded
-    doe = rows(out)["doejohn_23456"]
+    doe = gradebook_rows(out)["doejohn_23456"]
     assert doe["Q1 verdict"] == "correct" and doe["total"] == "20"  # not the one-finger one
     assert doe["late"] == "yes"
     assert "2 versions of Kb_left-finger.py: graded the newest, Kb_left-finger-1.py" \
@@ -153,18 +134,18 @@ def test_the_newest_version_is_graded_and_the_late_flag_kept(graded):
     report = json.loads((out / "reports" / "doejohn_23456.json").read_text(encoding="utf-8"))
     assert report["notices"] == doe["notes"].split("; ")
     assert report["notices"][1] == "Late (marked late by Canvas): no late policy, no points taken"
-    assert rows(out)["dave"]["late"] == ""
+    assert gradebook_rows(out)["dave"]["late"] == ""
 
 
 def test_a_decision_made_with_review_survives_batch_and_force(graded, tmp_path):
-    folder, out = copy_of(graded, tmp_path)
-    assert rows(out)["pat"]["Q4r verdict"] == "needs-review"
-    result = invoke("review", out, "--by", "tara", input="c\nprinted value accepted\n")
+    folder, out = copy_of_batch(*graded, tmp_path)
+    assert gradebook_rows(out)["pat"]["Q4r verdict"] == "needs-review"
+    result = graspgrade("review", out, "--by", "tara", input="c\nprinted value accepted\n")
     assert "pat · Q4r" in result.output and "critical radius: r = w" in result.output
     assert "1 decision(s) recorded" in result.output
     for rerun in ((), ("--force",)):
-        invoke("batch", folder, "--out", out, *rerun)
-        pat = rows(out)["pat"]
+        graspgrade("batch", folder, "--out", out, *rerun)
+        pat = gradebook_rows(out)["pat"]
         assert pat["Q4r verdict"] == "correct" and pat["Q4r score"] == "10"
         assert "Q4r: overridden by tara" in pat["notes"] and "graded needs-review (0)" \
             in pat["notes"]
@@ -180,15 +161,15 @@ def test_a_decision_made_with_review_survives_batch_and_force(graded, tmp_path):
 
 
 def test_a_decision_on_files_that_changed_is_stale_and_not_applied(graded, tmp_path):
-    folder, out = copy_of(graded, tmp_path)
-    invoke("review", out, "--submission", "pat", "--question", "Q4r", "--verdict", "correct",
+    folder, out = copy_of_batch(*graded, tmp_path)
+    graspgrade("review", out, "--submission", "pat", "--question", "Q4r", "--verdict", "correct",
            "--no-regrade")
-    invoke("batch", folder, "--out", out)
-    assert rows(out)["pat"]["Q4r verdict"] == "correct"
+    graspgrade("batch", folder, "--out", out)
+    assert gradebook_rows(out)["pat"]["Q4r verdict"] == "correct"
     with (folder / "pat" / "Kj_left-finger.py").open("a", encoding="utf-8") as script:
         script.write("\n# edited after the decision\n")
-    invoke("batch", folder, "--out", out)
-    pat = rows(out)["pat"]
+    graspgrade("batch", folder, "--out", out)
+    pat = gradebook_rows(out)["pat"]
     assert pat["Q4r verdict"] == "needs-review"
     assert "was made on other files and is not applied" in pat["notes"]
     report = json.loads((out / "reports" / "pat.json").read_text(encoding="utf-8"))
@@ -197,12 +178,12 @@ def test_a_decision_on_files_that_changed_is_stale_and_not_applied(graded, tmp_p
 
 
 def test_a_regrade_request_overrides_any_question_and_a_typo_is_reported(graded, tmp_path):
-    folder, out = copy_of(graded, tmp_path)
+    folder, out = copy_of_batch(*graded, tmp_path)
     (out / "overrides.toml").write_text(
         toml(submission="dave", question="Q1", score=15, comment="half the sign convention")
         + toml(submission="daev", question="Q1", verdict="correct"), encoding="utf-8")
-    invoke("batch", folder, "--out", out)
-    dave = rows(out)["dave"]
+    graspgrade("batch", folder, "--out", out)
+    dave = gradebook_rows(out)["dave"]
     assert dave["Q1 score"] == "15" and dave["Q1 verdict"] == "partial"
     assert float(dave["total"]) == 95
     summary = (out / "summary.md").read_text(encoding="utf-8")
@@ -210,19 +191,19 @@ def test_a_regrade_request_overrides_any_question_and_a_typo_is_reported(graded,
 
 
 def test_a_broken_overrides_file_stops_the_batch_with_one_line(graded, tmp_path):
-    folder, out = copy_of(graded, tmp_path)
+    folder, out = copy_of_batch(*graded, tmp_path)
     before = (out / "gradebook.csv").read_text(encoding="utf-8")
     (out / "overrides.toml").write_text(toml(submission="dave", question="Q1", score=99),
                                         encoding="utf-8")
-    result = invoke("batch", folder, "--out", out, code=1)
+    result = graspgrade("batch", folder, "--out", out, code=1)
     assert "override 1 (dave, Q1): score 99 is outside 0..20" in result.output
     assert "Traceback" not in result.output and "internal error" not in result.output
     assert (out / "gradebook.csv").read_text(encoding="utf-8") == before
 
 
 def test_review_stops_on_quit_and_keeps_what_was_decided(graded, tmp_path):
-    folder, out = copy_of(graded, tmp_path)
-    result = invoke("review", out, "--submission", "dave", "--question", "Q1",
+    folder, out = copy_of_batch(*graded, tmp_path)
+    result = graspgrade("review", out, "--submission", "dave", "--question", "Q1",
                     "--question", "Q2", "--no-regrade", input="p\n12\nclose enough\nq\n")
     assert "1 decision(s) recorded" in result.output
     [kept] = parse_overrides((out / "overrides.toml").read_text(encoding="utf-8"),
@@ -240,20 +221,19 @@ def test_review_stops_on_quit_and_keeps_what_was_decided(graded, tmp_path):
     (("--submission", "dave", "--question", "Q1", "--score", "50"), "outside 0..20"),
 ])
 def test_review_refuses_what_it_cannot_do_with_the_reason(graded, tmp_path, args, complaint):
-    folder, out = copy_of(graded, tmp_path)
-    result = invoke("review", out, *args, code=2 if "--verdict" in args else 1)
+    folder, out = copy_of_batch(*graded, tmp_path)
+    result = graspgrade("review", out, *args, code=2 if "--verdict" in args else 1)
     assert complaint in result.output and "Traceback" not in result.output
 
 
 def test_review_of_a_folder_that_is_no_batch_says_so(tmp_path):
-    result = invoke("review", tmp_path, code=1)
+    result = graspgrade("review", tmp_path, code=1)
     assert "holds no batch output" in result.output
 
 
 def test_feedback_copies_hold_no_expected_value(graded):
     _, out = graded
     for name in ("doejohn_23456", "dave", "pat"):
-        staff = (out / "reports" / f"{name}.md").read_text(encoding="utf-8")
         student = (out / "feedback" / f"{name}.md").read_text(encoding="utf-8")
         html = (out / "feedback" / f"{name}.html").read_text(encoding="utf-8")
         assert student.replace("Not the expected answer", "").lower().count("expected") == 0
@@ -264,7 +244,7 @@ def test_feedback_copies_hold_no_expected_value(graded):
 
 def test_export_takes_the_batch_grades_with_the_canvas_id(graded):
     _, out = graded
-    result = invoke("export", out, "--to", "canvas", "--column", "Week 3 (12345)")
+    result = graspgrade("export", out, "--to", "canvas", "--column", "Week 3 (12345)")
     lines = result.stdout.splitlines()
     assert lines[0] == "Student,ID,SIS User ID,SIS Login ID,Section,Week 3 (12345)"
     assert "doejohn,23456,,,,20" in lines
