@@ -34,12 +34,13 @@ from autograder.storage import scratch_folder, write_atomically
 
 PINS = "overrides-pinned.json"  # in state/: the files each hand-written decision was made on
 ORIGIN = "batch.json"  # in state/: the folder and assignment of the last run, for `review`
+ROWS = "rows"  # in state/: one file per submission, so that no id can name the files above
 WORKER_GRACE_S = 120.0
 
 
 @dataclass
 class Row:
-    """One graded submission, as kept between runs (``state/<submission>.json``)."""
+    """One graded submission, as kept between runs (``state/rows/<submission>.json``)."""
 
     submission: str
     student: str
@@ -238,7 +239,7 @@ class Batch:
         self.jobs, self.force = max(1, jobs), force
         self.assignment_path = str(assignment_path) if assignment_path else None
         self.state = out / "state"
-        self.kept = self.state / "rows"  # one file per submission: no id can name the others
+        self.kept = self.state / ROWS
         self.overrides = load_overrides(out, assignment)
         self.unmatched: list[Override] = []  # decisions naming no submission of the folder
 

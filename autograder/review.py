@@ -17,6 +17,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from autograder.assignment import Assignment
+from autograder.batch import ORIGIN, ROWS
 from autograder.overrides import Override, append_override, override_from
 
 ANSWER_WIDTH = 600  # characters of an answer's LaTeX shown in the terminal
@@ -48,7 +49,7 @@ class Item:
 def batch_origin(out: Path) -> dict:
     """The folder and assignment the last ``batch --out OUT`` graded, as it recorded them."""
     try:
-        origin = json.loads((out / "state" / "batch.json").read_text(encoding="utf-8"))
+        origin = json.loads((out / "state" / ORIGIN).read_text(encoding="utf-8"))
     except (OSError, ValueError):
         raise ReviewError(f"{out} holds no batch output (no state/batch.json): run "
                           f"`graspgrade batch FOLDER --out {out}` first") from None
@@ -64,7 +65,7 @@ def items(out: Path, submission: str | None = None, questions: tuple[str, ...] =
     if questions and submission is None:
         raise ReviewError("--question needs --submission: name whose question to review")
     found = []
-    states = sorted((out / "state" / "rows").glob("*.json"))
+    states = sorted((out / "state" / ROWS).glob("*.json"))
     rows = []
     for path in states:
         try:
