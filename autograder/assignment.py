@@ -7,7 +7,7 @@ import tomllib
 from dataclasses import dataclass, field
 from datetime import datetime
 from importlib import resources
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 from typing import Any
 
 KINDS = ("matrix", "radius", "table", "integer")
@@ -137,6 +137,19 @@ class Assignment:
 
 def _step_names(questions: tuple[Question, ...]) -> dict[str, Step]:
     return {n: s for q in questions if q.chain for s in q.chain.steps for n in s.names}
+
+
+def file_questions(file: str, assignment: Assignment) -> frozenset[str]:
+    """The questions a file's name points at: those with the longest matching hint
+    (``Kb_soft.py`` → Q2, since "soft" is longer than "kb"; ``Kj_rolling.py`` → Q4, Q4r)."""
+    stem = PurePosixPath(file).stem.lower()
+    found: dict[str, int] = {}
+    for question in assignment.questions:
+        lengths = [len(h) for h in question.file_hints if h in stem]
+        if lengths:
+            found[question.id] = max(lengths)
+    longest = max(found.values(), default=0)
+    return frozenset(q for q, n in found.items() if n == longest)
 
 
 def default_assignment_path() -> Path:

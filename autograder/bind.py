@@ -25,11 +25,10 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
-from pathlib import PurePosixPath
 
 import sympy as sp
 
-from autograder.assignment import Assignment, Part, Question
+from autograder.assignment import Assignment, Part, Question, file_questions
 from autograder.judge import EXPECTED_WORDS, Judgements, Verdict, coerce, shape_words
 from autograder.run import Capture, Value
 from autograder.steps import agreement
@@ -70,19 +69,6 @@ class Answers:
 
 def _squash(name: str) -> str:
     return re.sub(r"[_\W]", "", name).lower()
-
-
-def file_questions(file: str, assignment: Assignment) -> frozenset[str]:
-    """The questions a file's name points at: those with the longest matching hint
-    (``Kb_soft.py`` → Q2, since "soft" is longer than "kb"; ``Kj_rolling.py`` → Q4, Q4r)."""
-    stem = PurePosixPath(file).stem.lower()
-    found: dict[str, int] = {}
-    for question in assignment.questions:
-        lengths = [len(h) for h in question.file_hints if h in stem]
-        if lengths:
-            found[question.id] = max(lengths)
-    longest = max(found.values(), default=0)
-    return frozenset(q for q, n in found.items() if n == longest)
 
 
 def _name_rank(part: Part, name: str) -> int | None:

@@ -14,8 +14,8 @@ from typing import Any
 
 import sympy as sp
 
-from autograder.assignment import Assignment, Part, Question
-from autograder.bind import GUESS_LIMIT, Answer, Answers, Source, file_questions, unusable
+from autograder.assignment import Assignment, Part, Question, file_questions
+from autograder.bind import GUESS_LIMIT, Answer, Answers, Source, unusable
 from autograder.expected import Expected
 from autograder.budget import oversized
 from autograder.judge import Judgements, Verdict, coerce, oriented

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from autograder.assignment import Part, Question, Step
+from autograder.assignment import Assignment, Part, Question, Step, file_questions
 from autograder.judge import (Judgements, StepCheck, Verdict, coerce, few_entries,
                               zeros_missed)
 from autograder.run import Value
@@ -42,16 +42,21 @@ class Trace:
     cut: str | None = None  # why the search stopped before it was done
 
 
-def _candidates(answer: Value, values: list[Value]) -> list[Value]:
-    """The values the answer's computation may have left: its own file first; in a notebook,
-    what stood before the answer's cell (the latest value of each name up to it)."""
+def _candidates(question: Question, answer: Value, values: list[Value],
+                assignment: Assignment) -> list[Value]:
+    """The values the answer's computation may have left: its own file first (in a notebook,
+    what stood before the answer's cell: the latest value of each name up to it), then
+    files that point at no other question (a helper computing the Jacobians for all): a file
+    meant for another question computes that question's steps, not this one's."""
     own, other = [], []
     for value in values:
         if value.file == answer.file:
             if answer.cell is None or (value.cell or 0) <= answer.cell:
                 own.append(value)
         else:
-            other.append(value)
+            meant = file_questions(value.file, assignment)
+            if not meant or question.id in meant:
+                other.append(value)
     latest: dict[tuple[str, str], Value] = {}
     for value in own + other:
         latest[(value.file, value.name)] = value
@@ -74,9 +79,13 @@ def trace(question: Question, part: Part, answer: Value | None, verdict: Verdict
     if answer.cell is None and any(v.file == answer.file and v.name == answer.name
                                    for v in values[position + 1:]):
         return None  # a value a script later overwrote: which steps stood then is not known
-    pool = _read_variables(question, part, _candidates(answer, values), table)
+    pool = _read_variables(question, part,
+                           _candidates(question, answer, values, table.assignment), table)
     taken = set(answered)
-    found = _by_name(question, part, pool, taken, table)
+    own = [v for v in pool if v.file == answer.file]
+    found = _by_name(question, part, own, taken, table)
+    for step_id, finding in _by_name(question, part, pool[len(own):], taken, table).items():
+        found.setdefault(step_id, finding)  # the answer's own file first, whatever the name
     if verdict.status == "incorrect":
         _by_value(question, part, pool, taken, found, table)
     ordered = tuple(found[s.id] for s in chain.steps if s.id in found)
@@ -136,10 +145,14 @@ def _by_name(question: Question, part: Part, pool: list[Value], taken: set[tuple
         for name in step.names:
             value = next((v for v in pool if v.name == name), None)
             result = table.step(value.value, step, question, part) if value else None
-            if result is not None:
+            if result is None:
+                continue
+            if step.id not in found or found[step.id].check.shape_problem:
                 found[step.id] = StepFinding(step, value, result, "name")
-                taken.add((value.file, value.name))
-                break
+            if not result.shape_problem:
+                break  # else another of its names may hold it: Q1's H beside Q2's H_soft
+    for finding in found.values():
+        taken.add((finding.value.file, finding.value.name))
     return found
 
 

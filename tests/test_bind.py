@@ -2,7 +2,8 @@
 
 import sympy as sp
 
-from autograder.bind import bind as bind_with_table, file_questions, unusable
+from autograder.assignment import file_questions
+from autograder.bind import bind as bind_with_table, unusable
 from autograder.judge import Judgements
 from autograder.run import Capture, FileRun, Refusal, Value
 

@@ -10,7 +10,7 @@ from functools import lru_cache
 import pytest
 
 from autograder.pipeline import grade
-from conftest import FIXTURES
+from conftest import FIXTURES, SAMPLES
 
 COURSE = FIXTURES / "course"
 
@@ -125,6 +125,22 @@ def test_a_wrong_step_that_leaves_the_answer_right_costs_nothing_but_is_said():
     assert (q1["verdict"], q1["score"]) == ("correct", 20)
     assert "Your Jq2 (the right finger's Jacobian) differs at (1,3), but that does not " \
            "change Q1's answer" in q1["feedback"]
+
+
+# Kb_soft.py computes Q2 with its own 4x6 H4, beside the course's Kb script and its 3x6
+# Hmat: a step is looked for in the answer's own file first, and never in a file meant for
+# another question, so Q1's H is not taken for a wrong H of Q2.
+def test_a_step_of_another_questions_file_is_not_blamed():
+    q2 = graded("soft_file_own_h")["Q2"]
+    assert q2["verdict"] == "correct" and "does not change" not in q2["feedback"]
+
+
+def test_a_step_is_taken_by_the_name_that_fits_its_shape():
+    from autograder.assignment import load_assignment
+
+    report = grade(SAMPLES / "alice", load_assignment()).to_json()
+    assert all(q["verdict"] == "correct" and "does not change" not in q["feedback"]
+               for q in report["questions"])  # H is Q1's; Q2's is H_soft
 
 
 # The (3,2) slip changes Kb but not Kj: Q3 and Q4 stay right, and say so.
