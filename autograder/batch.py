@@ -29,7 +29,8 @@ from autograder import __version__
 from autograder.assignment import Assignment
 from autograder.downloads import Entry, canvas_original, discover, renames
 from autograder.gradebook import gradebook_csv, grades_json, summarise
-from autograder.overrides import Decision, Override, decisions, load_overrides, owners
+from autograder.overrides import (LATE, Decision, Override, decisions, load_overrides,
+                                  owners)
 from autograder.storage import scratch_folder, write_atomically
 
 PINS = "overrides-pinned.json"  # in state/: the files each hand-written decision was made on
@@ -56,6 +57,7 @@ class Row:
     penalty: float | None = 0.0  # points taken for lateness (None: a person must decide)
     notices: list[str] = field(default_factory=list)  # lateness, versions
     files: str = ""  # the hash of the files graded (what a TA's decision is made on)
+    stale: list[str] = field(default_factory=list)  # what stale decisions were about
 
 
 def files_hash(entry: Entry) -> str:
@@ -116,9 +118,34 @@ def lay_out(entry: Entry, into: Path) -> Path:
     return folder
 
 
-def lateness(entry: Entry, assignment: Assignment) -> tuple[bool, float | None, str]:
-    """Whether ``entry`` is late, the points the late policy takes (None when a person must
-    decide), and the sentence that says so ("" for work on time)."""
+@dataclass(frozen=True)
+class Lateness:
+    """Whether a submission is late, the points taken for it (None when a person must
+    decide), the sentence that says so ("" for work on time), and what only staff read."""
+
+    late: bool
+    penalty: float | None
+    notice: str
+    staff_note: str = ""
+
+
+def lateness(entry: Entry, assignment: Assignment, decision: Decision | None = None
+             ) -> Lateness:
+    """How late ``entry`` is by a person's ``decision``, else by the late policy."""
+    late, points, why = _policy_lateness(entry, assignment)
+    if decision is None:
+        return Lateness(late, points, why)
+    o = decision.override
+    if decision.stale:
+        who = " ".join(x for x in (o.by or "course staff", o.at[:10]) if x)
+        return Lateness(late, points, why, f"a late-penalty decision by {who} "
+                        f"({o.penalty:g} points) was made on other files and is not applied: "
+                        "review it again")
+    return Lateness(True, o.penalty, f"Late: course staff decided to take {o.penalty:g} "
+                    "points" + (f" ({o.comment})" if o.comment else ""))
+
+
+def _policy_lateness(entry: Entry, assignment: Assignment) -> tuple[bool, float | None, str]:
     policy = assignment.late
     if policy.due and entry.uploaded is not None and entry.submitted is None:
         shown = f"{entry.uploaded!r}" if entry.uploaded else "not given"
@@ -138,6 +165,19 @@ def lateness(entry: Entry, assignment: Assignment) -> tuple[bool, float | None, 
         return True, points, f"Late ({why}): the late policy takes {points:g} points"
     return True, 0.0, f"Late ({why}): " + ("the late policy takes no points" if policy.due or
                                            policy.flagged else "no late policy, no points taken")
+
+
+def last_run(out: Path) -> dict | None:
+    """The folder and assignment (None for the bundled one) the last ``batch --out OUT``
+    graded, as it recorded them; None when OUT holds no batch's record."""
+    try:
+        origin = json.loads((out / "state" / ORIGIN).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if not (isinstance(origin, dict) and isinstance(origin.get("folder"), str)
+            and isinstance(origin.get("assignment"), (str, type(None)))):
+        return None
+    return origin
 
 
 # ----------------------------------------------------------------------------- one worker
@@ -165,7 +205,7 @@ def _notebook_pages(report, folder: Path) -> tuple[tuple[str, str], ...]:
     return tuple(pages)
 
 
-def _row_of(report, job: Job, late: bool, penalty: float | None) -> Row:
+def _row_of(report, job: Job, late: Lateness) -> Row:
     from autograder.score import override_json
 
     verdicts = [q.verdict for q in report.questions]
@@ -180,8 +220,11 @@ def _row_of(report, job: Job, late: bool, penalty: float | None) -> Row:
     entry = job.entry
     return Row(entry.name, entry.student, report.score, report.max_score, status, questions,
                [f"{e.file}: {e.kind}" for e in report.errors], job.digest,
-               students=[{"name": s.name, **s.ids} for s in entry.students], late=late,
-               penalty=penalty, notices=list(report.notices), files=job.files)
+               students=[{"name": s.name, **s.ids} for s in entry.students], late=late.late,
+               penalty=late.penalty, notices=list(report.notices)
+               + ([late.staff_note] if late.staff_note else []), files=job.files,
+               stale=[q.question.id for q in report.questions if q.override and
+                      q.override.stale] + (["late penalty"] if late.staff_note else []))
 
 
 def grade_entry(job: Job, out: Path, assignment_path: str | None, fork_server, results,
@@ -204,14 +247,14 @@ def grade_entry(job: Job, out: Path, assignment_path: str | None, fork_server, r
     with scratch_folder("graspgrade-batch-") as scratch:
         report = grade(lay_out(entry, Path(scratch)), assignment, reveal=True,
                        expected=load_expected(assignment), jobs=1, fork_server=fork_server)
-    late, penalty, why = lateness(entry, assignment)
+    late = lateness(entry, assignment, job.decisions.get(LATE))
     report = replace(report, submission=entry.name,
-                     notices=tuple(entry.notices) + ((why,) if why else ())
+                     notices=tuple(entry.notices) + ((late.notice,) if late.notice else ())
                      ).decided(job.decisions)
     pages = _notebook_pages(report, out / "reports")
     write_reports(replace(report, pages=pages), out / "reports", ("html", "md", "json"))
     write_reports(report.student_view(), out / "feedback", ("html", "md"))
-    results.send(asdict(_row_of(report, job, late, penalty)))
+    results.send(asdict(_row_of(report, job, late)))
 
 
 # ----------------------------------------------------------------------------- the batch
@@ -237,7 +280,7 @@ class Batch:
                  force: bool = False, assignment_path: Path | None = None) -> None:
         self.folder, self.out, self.assignment = folder, out, assignment
         self.jobs, self.force = max(1, jobs), force
-        self.assignment_path = str(assignment_path) if assignment_path else None
+        self.assignment_path = str(Path(assignment_path).resolve()) if assignment_path else None
         self.state = out / "state"
         self.kept = self.state / ROWS
         self.overrides = load_overrides(out, assignment)

@@ -154,6 +154,18 @@ def grade(path: Path, fmt: str, out: Path | None, reveal: bool | None, executed:
     _note_unconfined(gaps.result())
 
 
+def _note_waiting(out: Path, rows, unmatched) -> None:
+    """Tell the TA, on stderr, what the batch leaves to a person: review items, stale
+    decisions, late penalties to decide, decisions that name no submission."""
+    from autograder.gradebook import waiting
+
+    for line in waiting(rows, unmatched):
+        click.echo(f"note: {printable(line)}", err=True)
+    if rows and waiting(rows, ()):
+        click.echo(f"note: decide them with `graspgrade review {printable(str(out))}`",
+                   err=True)
+
+
 def _note_unconfined(gaps: tuple[str, ...]) -> None:
     """Tell the TA, on stderr, which protections the sandbox could not apply here (found by
     the grader's probe, never reported by student code; printable characters only)."""
@@ -208,11 +220,24 @@ def batch(folder: Path, out: Path, jobs: int | None, force: bool,
     the assignment's [late] policy to the totals.  A rerun grades only what changed (files or
     decisions); Ctrl-C stops within seconds and keeps every finished row.
     """
-    from autograder.batch import Batch
+    from autograder.batch import Batch, last_run
     from autograder.console import batch_progress
     from autograder.pipeline import default_jobs
     from autograder.run import confinement_gaps
 
+    before = last_run(out)
+    if assignment_path is None and before and before["assignment"]:
+        assignment_path = Path(before["assignment"])
+        if not assignment_path.is_file():
+            raise click.ClickException(
+                f"{out} was graded against {assignment_path}, which is gone: give "
+                "--assignment (the bundled week 3 is assignment/week3/assignment.toml)")
+        click.echo(f"note: grading against {assignment_path}, as the last batch into {out} "
+                   "did (--assignment to change)", err=True)
+    elif before and assignment_path and before["assignment"] != str(assignment_path.resolve()):
+        click.echo(f"note: {out} was graded against "
+                   f"{before['assignment'] or 'the bundled assignment'} last time; now "
+                   f"against {assignment_path}", err=True)
     assignment = _load(assignment_path)
     _note_unconfined(confinement_gaps(assignment.limits))
     with _overrides_checked():
@@ -221,9 +246,11 @@ def batch(folder: Path, out: Path, jobs: int | None, force: bool,
     with batch_progress() as show:
         entries, progress, interrupted = runner.run(show)
     graded = progress.done - progress.skipped
-    failed = sum(row.status == "error" for row in runner.rows(entries))
+    rows = runner.rows(entries)
+    failed = sum(row.status == "error" for row in rows)
     click.echo(f"{len(entries)} submissions: {graded} graded now, {progress.skipped} unchanged, "
                f"{failed} with errors -> {out / 'gradebook.csv'}, {out / 'summary.html'}")
+    _note_waiting(out, rows, runner.unmatched)
     if interrupted:
         click.echo("interrupted: the gradebook holds every finished submission; run the same "
                    "command again to grade the rest", err=True)
@@ -242,45 +269,59 @@ def batch(folder: Path, out: Path, jobs: int | None, force: bool,
 @click.option("--score", type=float, default=None,
               help="The points for the decision (default: all for correct, none for "
                    "incorrect).")
+@click.option("--penalty", type=float, default=None,
+              help="Record the late penalty of --submission, in points, without asking.")
 @click.option("--comment", default="", help="Why, in a sentence the student will read.")
-@click.option("--by", default=None, help="Who decided (default: your login name).")
+@click.option("--by", default=None, help="Who decided (default: your login name; students "
+                                         "see 'course staff').")
 @click.option("--no-regrade", is_flag=True,
               help="Only record the decisions; the next batch applies them.")
 @friendly
 def review(out: Path, submission: str | None, questions: tuple[str, ...], verdict: str | None,
-           score: float | None, comment: str, by: str | None, no_regrade: bool) -> None:
+           score: float | None, penalty: float | None, comment: str, by: str | None,
+           no_regrade: bool) -> None:
     """Decide what the grader left to a person, or a regrade request (for TAs).
 
-    Walks every needs-review question of the batch in OUT (or of --submission; with
-    --question, the questions named), shows the student's answer with the report's
-    evidence, and asks for a verdict, points and a comment.  Each decision is added to
-    OUT/overrides.toml (which you may also edit by hand) with who and when, and the
-    submissions decided are graded again, so their reports, the gradebook and the summary
-    say "decided by ...".  Every later batch, --force or not, applies them; a decision whose
-    submission's files have changed since is flagged stale and not applied.
+    Walks what waits for a person in the batch in OUT (or in --submission): needs-review
+    questions, decisions gone stale because the files changed, and late penalties the late
+    policy cannot work out; with --question, the questions named, whatever their verdict.
+    It shows each with the report's evidence and asks for a verdict and points (or the
+    points to take for lateness) and a comment.  Each decision is added to OUT/overrides.toml
+    (which you may also edit by hand) with who and when, and the submissions decided are
+    graded again, so their reports, the gradebook and the summary say "decided by ...".
+    Every later batch, --force or not, applies them; a decision whose submission's files
+    have changed since is flagged stale and not applied.
     """
     from autograder.review import ReviewError, ask_in_terminal, batch_origin, items, walk
 
+    flags = verdict is not None or score is not None
+    if flags and not (submission and questions):
+        raise click.UsageError("--verdict and --score record a decision about one question: "
+                               "give --submission and --question too")
+    if penalty is not None and (not submission or questions or flags):
+        raise click.UsageError("--penalty records the late penalty of one submission: give "
+                               "--submission, and no --question, --verdict or --score")
     try:
         origin = batch_origin(out)
-        assignment = _load(Path(origin["assignment"]) if origin.get("assignment") else None)
-        found = items(out, submission, questions)
+        assignment = _load(Path(origin["assignment"]) if origin["assignment"] else None)
+        found = items(out, submission, questions, late=penalty is not None)
     except ReviewError as exc:
         raise click.ClickException(str(exc)) from None
-    if verdict is not None or score is not None:
-        if not (submission and questions):
-            raise click.UsageError("--verdict and --score record a decision about one "
-                                   "question: give --submission and --question too")
-        answers = lambda item: (verdict, score, comment)  # noqa: E731
+    if penalty is not None:
+        answers = lambda item: {"penalty": penalty, "comment": comment}  # noqa: E731
+    elif flags:
+        answers = lambda item: {"verdict": verdict, "score": score,  # noqa: E731
+                                "comment": comment}
     else:
         if not found:
-            click.echo("Nothing to review: no question needs review" +
+            click.echo("Nothing to review: nothing waits for a person" +
                        (f" in {printable(submission)}." if submission else "."))
             return
         click.echo(f"{len(found)} to review; [q] stops, keeping what is decided.")
-        answers = functools.partial(ask_in_terminal, color=_colour())
+        answers = functools.partial(ask_in_terminal, color=_colour(),
+                                    max_score=assignment.max_score)
     with _overrides_checked():
-        decided = walk(out, found, assignment, answers, by)
+        decided = walk(out, found, assignment, answers, by, click.echo)
     from autograder.overrides import FILE
 
     click.echo(f"{len(decided)} decision(s) recorded in {printable(str(out / FILE))}")
@@ -297,7 +338,7 @@ def review(out: Path, submission: str | None, questions: tuple[str, ...], verdic
 
     with _overrides_checked():
         runner = Batch(folder, out, assignment, jobs=default_jobs(),
-                       assignment_path=Path(origin["assignment"]) if origin.get("assignment")
+                       assignment_path=Path(origin["assignment"]) if origin["assignment"]
                        else None)
     with batch_progress() as show:
         _, progress, _ = runner.run(show)

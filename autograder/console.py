@@ -10,6 +10,7 @@ from contextlib import contextmanager
 from collections.abc import Callable, Iterator
 
 from autograder.batch import Progress, Row
+from autograder.gradebook import final_total
 from autograder.safetext import printable
 
 
@@ -23,11 +24,13 @@ def batch_progress(interactive: bool | None = None) -> Iterator[Callable[[Progre
             if row is None:
                 for note in progress.renamed:
                     print(f"note: {printable(note)}", file=sys.stderr)
-                print(f"{progress.total} submissions, {progress.skipped} unchanged since the "
-                      "last run", file=sys.stderr, flush=True)
+                print(f"{progress.total} submissions" + (
+                    f", {progress.skipped} unchanged since the last run" if progress.skipped
+                    else ""), file=sys.stderr, flush=True)
             else:
                 print(f"[{progress.done}/{progress.total}] {printable(row.submission)}: "
-                      f"{row.total:g}/{row.max:g} ({row.status})", file=sys.stderr, flush=True)
+                      f"{final_total(row):g}/{row.max:g} ({row.status})", file=sys.stderr,
+                      flush=True)
         yield plain
         return
 

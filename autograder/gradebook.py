@@ -58,6 +58,20 @@ def notes(row: "Row") -> list[str]:
         [] if row.penalty is not None else ["late penalty to decide by hand"])
 
 
+def waiting(rows: list["Row"], unmatched: Iterable[Override]) -> list[str]:
+    """One sentence for each kind of thing the batch leaves to a person."""
+    review = [r.submission for r in rows if r.status == "needs-review"]
+    stale = [f"{r.submission} {what}" for r in rows for what in r.stale]
+    late = [r.submission for r in rows if r.penalty is None]
+    lost = [f"{o.submission} ({o.about})" for o in unmatched]
+    said = [(review, "need review"), (stale, "decisions are stale (the files changed since)"),
+            (late, "late penalties to decide"),
+            (lost, "decisions in overrides.toml name no submission of this batch")]
+    return [f"{len(names)} {why}: {', '.join(names[:10])}" + (", ..." if len(names) > 10
+                                                              else "")
+            for names, why in said if names]
+
+
 def gradebook_csv(rows: list["Row"], assignment: Assignment) -> str:
     """One line per submission: totals (after the late penalty), a score and a verdict per
     question, status, lateness and notes."""
@@ -88,8 +102,7 @@ def grades_json(rows: list["Row"], assignment: Assignment) -> str:
                            "overridden": bool(q.get("override"))
                            and not q["override"].get("stale")}
                      for qid, q in row.questions.items()}
-        pending = [f"a stale decision on {qid}" for qid, q in row.questions.items()
-                   if (q.get("override") or {}).get("stale")]
+        pending = [f"a stale decision on {what}" for what in row.stale]
         pending += [] if row.penalty is not None else ["the late penalty"]
         for student in row.students or [{"name": row.student}]:
             out.append({

@@ -15,6 +15,9 @@ review`` appends to it.  Each decision is an ``[[override]]`` table::
     at = "2026-12-13T14:02:00+00:00"
     files = "9f2c…"                    # the submission's files when it was decided
 
+A late penalty the policy cannot work out (a Canvas late flag, with a penalty per day) is
+decided the same way, with ``penalty`` (points taken from the total) and no question.
+
 A decision holds only while the submission's files are the ones it was made on: ``review``
 records them (``files``), and an entry written by hand is pinned to the files the first
 batch after its last edit sees.  When a student's files change later, the decision is shown
@@ -37,7 +40,11 @@ from autograder.storage import write_atomically
 
 FILE = "overrides.toml"
 VERDICTS = ("correct", "partial", "incorrect")
-KEYS = ("submission", "question", "verdict", "score", "comment", "by", "at", "files")
+KEYS = ("submission", "question", "verdict", "score", "penalty", "comment", "by", "at",
+        "files")
+NUMBERS = ("score", "penalty")
+LATE = "[late]"
+"""The key of a submission's late-penalty decision among its question ids."""
 MAX_TEXT = 2000  # characters of a comment (a decision is a sentence, not an essay)
 
 
@@ -50,20 +57,26 @@ class Override:
     """One decision: the question's new verdict and points, and who decided it, when, why."""
 
     submission: str
-    question: str
+    question: str  # "" for a late-penalty decision
     verdict: str
     score: float
     comment: str = ""
     by: str = ""
     at: str = ""
     files: str = ""  # the submission's files hash it was made on ("" until pinned)
+    penalty: float | None = None  # a late-penalty decision: the points taken
 
     @property
     def key(self) -> str:
         """What a hand-made entry is pinned by: its decision, not who or when."""
         text = json.dumps([self.submission, self.question, self.verdict, self.score,
-                           self.comment])
+                           self.comment, self.penalty])
         return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+    @property
+    def about(self) -> str:
+        """The question it decides, or :data:`LATE`."""
+        return self.question or LATE
 
 
 @dataclass(frozen=True)
@@ -116,13 +129,21 @@ def override_from(table: dict[str, Any], assignment: Assignment, here: str) -> O
     if unknown:
         raise fail(f"unknown key {', '.join(map(repr, unknown))} (it takes {', '.join(KEYS)})")
     for key in KEYS:
-        if key in table and key != "score" and not isinstance(table[key], str):
+        if key in table and key not in NUMBERS and not isinstance(table[key], str):
             raise fail(f"{key} must be a string, not {table[key]!r}")
         if isinstance(table.get(key), str) and len(table[key]) > MAX_TEXT:
             raise fail(f"{key} is longer than {MAX_TEXT} characters")
-    for key in ("submission", "question"):
-        if not table.get(key, "").strip():
-            raise fail(f"'{key}' is missing")
+        value = table.get(key)
+        if key in NUMBERS and value is not None and (
+                isinstance(value, bool) or not isinstance(value, (int, float))
+                or not math.isfinite(value)):
+            raise fail(f"{key} must be a number, not {value!r}")
+    if not table.get("submission", "").strip():
+        raise fail("'submission' is missing")
+    if "penalty" in table:
+        return _penalty(table, assignment, fail)
+    if not table.get("question", "").strip():
+        raise fail("'question' is missing (or 'penalty', for a late penalty)")
     ids = [q.id for q in assignment.questions]
     if table["question"] not in ids:
         raise fail(f"question {table['question']!r} is not one of {', '.join(ids)}")
@@ -132,9 +153,6 @@ def override_from(table: dict[str, Any], assignment: Assignment, here: str) -> O
     if verdict is not None and verdict not in VERDICTS:
         raise fail(f"verdict {verdict!r} is not one of {', '.join(VERDICTS)}")
     if score is not None:
-        if isinstance(score, bool) or not isinstance(score, (int, float)) \
-                or not math.isfinite(score):
-            raise fail(f"score must be a number, not {score!r}")
         if not 0 <= score <= points:
             raise fail(f"score {score:g} is outside 0..{points:g}, the question's points")
     if verdict is None and score is None:
@@ -148,14 +166,30 @@ def override_from(table: dict[str, Any], assignment: Assignment, here: str) -> O
     agrees = {"correct": score == points, "incorrect": score == 0,
               "partial": 0 < score < points}[verdict]
     if not agrees:
-        raise fail(f"a {verdict} verdict with {score:g} of {points:g} points contradicts "
-                   "itself: give the verdict or the score alone, or ones that agree")
+        raise fail(f"{'an' if verdict[0] in 'aeiou' else 'a'} {verdict} verdict with "
+                   f"{score:g} of {points:g} points contradicts itself: give the verdict or "
+                   "the score alone, or ones that agree")
     return Override(table["submission"], table["question"], verdict, float(score),
                     table.get("comment", ""), table.get("by", ""), table.get("at", ""),
                     table.get("files", ""))
 
 
 # ----------------------------------------------------------------------------- writing
+
+def _penalty(table: dict[str, Any], assignment: Assignment, fail) -> Override:
+    """A late-penalty decision: the points taken from the submission's total."""
+    extra = sorted({"question", "verdict", "score"} & set(table))
+    if extra:
+        raise fail(f"a late-penalty decision ('penalty') takes no {', '.join(extra)}: "
+                   "decide a question in an entry of its own")
+    penalty = table["penalty"]
+    if not 0 <= penalty <= assignment.max_score:
+        raise fail(f"penalty {penalty:g} is outside 0..{assignment.max_score:g}, the "
+                   "assignment's points")
+    return Override(table["submission"], "", "", 0.0, table.get("comment", ""),
+                    table.get("by", ""), table.get("at", ""), table.get("files", ""),
+                    float(penalty))
+
 
 def _toml_string(text: str) -> str:
     """``text`` as a TOML basic string (control characters escaped, no lone surrogates)."""
@@ -177,8 +211,9 @@ def override_toml(override: Override) -> str:
     lines = ["[[override]]"]
     for key in KEYS:
         value = getattr(override, key)
-        if key == "score":
-            lines.append(f"score = {value:g}")
+        if key in NUMBERS:
+            if (key == "penalty") == (override.penalty is not None):
+                lines.append(f"{key} = {value:g}")
         elif value:
             lines.append(f"{key} = {_toml_string(value)}")
     return "\n".join(lines) + "\n"
@@ -231,5 +266,5 @@ def decisions(overrides: list[Override], files: str, pins: dict[str, str]
     found: dict[str, Decision] = {}
     for override in overrides:
         made_on = override.files or pins.setdefault(override.key, files)
-        found[override.question] = Decision(override, stale=made_on != files)
+        found[override.about] = Decision(override, stale=made_on != files)
     return found

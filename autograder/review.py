@@ -1,7 +1,9 @@
 """`graspgrade review`: a TA decides needs-review items and regrade requests of a batch.
 
-The items come from the batch's own reports (``OUT/reports/<submission>.json``): every
-question whose verdict is needs-review, or the questions a TA names for one submission.
+The items come from the batch's own records (``OUT/reports/<submission>.json`` and its
+saved rows): every question whose verdict is needs-review or whose decision went stale, every
+late penalty the late policy could not work out, or the questions a TA names for one
+submission.
 Each decision is appended to ``OUT/overrides.toml`` with who made it, when, and the files it
 was made on; then the submissions decided are graded again (the batch remembers its folder),
 so report, gradebook and summary all show the decision.
@@ -9,6 +11,8 @@ so report, gradebook and summary all show the decision.
 
 from __future__ import annotations
 
+import difflib
+import functools
 import getpass
 import json
 from collections.abc import Callable
@@ -17,10 +21,10 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from autograder.assignment import Assignment
-from autograder.batch import ORIGIN, ROWS
+from autograder.batch import ORIGIN, ROWS, last_run
 from autograder.overrides import Override, append_override, override_from
 
-ANSWER_WIDTH = 600  # characters of an answer's LaTeX shown in the terminal
+ANSWER_WIDTH = 300  # characters of an answer's LaTeX shown in the terminal
 
 
 class ReviewError(ValueError):
@@ -33,52 +37,44 @@ class StopReview(Exception):
 
 @dataclass(frozen=True)
 class Item:
-    """One question of one submission to decide, with the report's evidence."""
+    """One thing of one submission to decide, with the report's evidence: a question (from
+    the report's JSON), or its late penalty (``question`` None)."""
 
     submission: str
     student: str
     files: str  # the submission's files hash, recorded with the decision
-    question: dict  # the question of the report's JSON
+    question: dict | None
     report: Path  # the full HTML report, for a closer look
+    notices: tuple[str, ...] = ()  # what the batch said of the submission (its lateness)
 
     @property
-    def qid(self) -> str:
-        return self.question["id"]
+    def what(self) -> str:
+        return self.question["id"] if self.question else "late penalty"
 
 
 def batch_origin(out: Path) -> dict:
     """The folder and assignment the last ``batch --out OUT`` graded, as it recorded them."""
-    try:
-        origin = json.loads((out / "state" / ORIGIN).read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        raise ReviewError(f"{out} holds no batch output (no state/batch.json): run "
-                          f"`graspgrade batch FOLDER --out {out}` first") from None
-    if not isinstance(origin, dict) or not isinstance(origin.get("folder"), str):
-        raise ReviewError(f"{out}/state/batch.json is damaged: run the batch again")
+    origin = last_run(out)
+    if origin is None:
+        raise ReviewError(f"{out} holds no batch output (no readable state/{ORIGIN}): run "
+                          f"`graspgrade batch FOLDER --out {out}` first")
     return origin
 
 
-def items(out: Path, submission: str | None = None, questions: tuple[str, ...] = ()
-          ) -> list[Item]:
-    """The needs-review questions of every submission (or of ``submission``), and the
-    ``questions`` named for ``submission`` whatever their verdict."""
+def items(out: Path, submission: str | None = None, questions: tuple[str, ...] = (), *,
+          late: bool = False) -> list[Item]:
+    """What waits for a person in every submission (or in ``submission``): needs-review
+    questions, stale decisions, late penalties to decide; or the ``questions`` named for
+    ``submission`` whatever their verdict; or (``late``) its late penalty, whatever it is."""
     if questions and submission is None:
         raise ReviewError("--question needs --submission: name whose question to review")
-    found = []
-    states = sorted((out / "state" / ROWS).glob("*.json"))
-    rows = []
-    for path in states:
-        try:
-            row = json.loads(path.read_text(encoding="utf-8"))
-        except (OSError, ValueError):
-            continue
-        if isinstance(row, dict) and "submission" in row and "questions" in row:
-            rows.append(row)
+    rows = _rows(out)
     if submission is not None:
         rows = [r for r in rows if submission in (r["submission"], r.get("student"))]
         if not rows:
-            raise ReviewError(f"no submission {submission!r} in {out} (the gradebook's "
-                              "submission column names them)")
+            raise ReviewError(f"no submission {submission!r} in {out}{_close(submission, out)}"
+                              " (the gradebook's submission column names them)")
+    found = []
     for row in rows:
         report_json = out / "reports" / f"{row['submission']}.json"
         report = _questions(report_json)
@@ -87,17 +83,56 @@ def items(out: Path, submission: str | None = None, questions: tuple[str, ...] =
                 continue
             raise ReviewError(f"the report of {row['submission']} ({report_json}) is missing "
                               "or damaged: run the batch again (with --force if damaged)")
-        known = [q["id"] for q in report]
-        unknown = sorted(set(questions) - set(known))
-        if unknown:
-            raise ReviewError(f"no question {', '.join(unknown)} (questions: "
-                              f"{', '.join(known)})")
+        named = _named(questions, [q["id"] for q in report])
+        here = functools.partial(Item, row["submission"], str(row.get("student", "")),
+                                 str(row.get("files", "")), report=report_json.with_suffix(
+                                     ".html"), notices=tuple(map(str, row.get("notices", []))))
+        if late:
+            found.append(here(None))
+            continue
         for q in report:
-            if q["id"] in questions or (q["verdict"] == "needs-review" and not questions):
-                found.append(Item(row["submission"], str(row.get("student", "")),
-                                  str(row.get("files", "")), q,
-                                  report_json.with_suffix(".html")))
+            stale = bool(q["override"] and q["override"]["stale"])
+            if q["id"] in named or (not questions and (q["verdict"] == "needs-review" or stale)):
+                found.append(here(q))
+        if not questions and "penalty" in row and row["penalty"] is None:
+            found.append(here(None))
     return found
+
+
+def _rows(out: Path) -> list[dict]:
+    """The batch's saved rows of the submissions now in its gradebook."""
+    try:
+        current = {r["submission"] for r in json.loads(
+            (out / "grades.json").read_text(encoding="utf-8"))["rows"]}
+    except (OSError, ValueError, TypeError, KeyError):
+        current = None
+    rows = []
+    for path in sorted((out / "state" / ROWS).glob("*.json")):
+        try:
+            row = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            continue
+        if isinstance(row, dict) and isinstance(row.get("submission"), str) \
+                and (current is None or row["submission"] in current):
+            rows.append(row)
+    return rows
+
+
+def _close(submission: str, out: Path) -> str:
+    """", did you mean ...?" for a submission named almost as one of the batch's."""
+    known = [r["submission"] for r in _rows(out)]
+    near = [k for k in known if k.startswith(submission)] or \
+        difflib.get_close_matches(submission, known, n=3)
+    return f"; did you mean {' or '.join(near[:3])}?" if near else ""
+
+
+def _named(questions: tuple[str, ...], known: list[str]) -> set[str]:
+    """The question ids ``questions`` name, in any case."""
+    by_case = {k.lower(): k for k in known}
+    unknown = [q for q in questions if q.lower() not in by_case]
+    if unknown:
+        raise ReviewError(f"no question {', '.join(unknown)} (questions: {', '.join(known)})")
+    return {by_case[q.lower()] for q in questions}
 
 
 def _questions(path: Path) -> list[dict] | None:
@@ -131,14 +166,15 @@ def _questions(path: Path) -> list[dict] | None:
         return None
 
 
-def decision(item: Item, assignment: Assignment, verdict: str | None, score: float | None,
-             comment: str, by: str | None) -> Override:
-    """The override that records a decision about ``item``, checked as overrides.toml's
-    entries are, with who made it, when, and on which files."""
-    table = {"submission": item.submission, "question": item.qid, "comment": comment,
-             "by": by or _who(), "at": datetime.now(timezone.utc).isoformat("T", "seconds"),
-             "files": item.files}
-    table.update({k: v for k, v in (("verdict", verdict), ("score", score)) if v is not None})
+def decision(item: Item, assignment: Assignment, decided: dict, by: str | None) -> Override:
+    """The override that records ``decided`` (verdict, score, penalty, comment: as an
+    overrides.toml entry has them) about ``item``, checked as the file's entries are, with
+    who made it, when, and on which files."""
+    table = {"submission": item.submission, "by": by or _who(),
+             "at": datetime.now(timezone.utc).isoformat("T", "seconds"), "files": item.files}
+    if item.question is not None:
+        table["question"] = item.question["id"]
+    table.update({k: v for k, v in decided.items() if v is not None})
     return override_from(table, assignment, "the decision")
 
 
@@ -149,41 +185,58 @@ def _who() -> str:
         return "ta"
 
 
-Ask = Callable[[Item], tuple[str | None, float | None, str] | None]
-"""Asks the TA about an item: (verdict, score, comment), None to skip; raises
+Ask = Callable[[Item], dict | None]
+"""Asks the TA about an item: the decision's fields, None to skip; raises
 :class:`StopReview` to stop."""
 
 
-def walk(out: Path, found: list[Item], assignment: Assignment, ask: Ask, by: str | None
-         ) -> list[Override]:
+def walk(out: Path, found: list[Item], assignment: Assignment, ask: Ask, by: str | None,
+         tell: Callable[[str], None] = lambda line: None) -> list[Override]:
     """Ask about each item in turn and record each decision at once (so stopping midway
-    keeps what was decided)."""
+    keeps what was decided); ``tell`` hears what was recorded."""
     made = []
     for item in found:
         try:
-            answer = ask(item)
+            decided = ask(item)
         except StopReview:
             break
-        if answer is None:
+        if decided is None:
             continue
-        verdict, score, comment = answer
-        override = decision(item, assignment, verdict, score, comment, by)
+        override = decision(item, assignment, decided, by)
         append_override(out, override, assignment)
         made.append(override)
+        tell(f"  recorded: {item.submission} {item.what}: " + (
+            f"{override.penalty:g} points taken" if override.penalty is not None
+            else f"{override.verdict}, {override.score:g} points"))
     return made
 
 
-def ask_in_terminal(item: Item, *, color: bool) -> tuple[str, float | None, str] | None:
-    """Show ``item`` and ask for a decision: correct, partial (with its points), incorrect,
-    skip, or quit (which stops the walk, keeping what was decided)."""
+def ask_in_terminal(item: Item, *, color: bool, max_score: float) -> dict | None:
+    """Show ``item`` and ask for a decision: for a question correct, partial (with its
+    points), incorrect; for a late penalty the points to take; or skip, or quit (which
+    stops the walk, keeping what was decided)."""
     import click
 
     from autograder.render import render
 
     click.echo(render("review/item.txt.j2", item=item, width=ANSWER_WIDTH, color=color),
                nl=False)
-    points = item.question["max_score"]
     try:
+        if item.question is None:
+            while True:
+                answer = click.prompt(f"  points to take for lateness (0-{max_score:g}), "
+                                      "[s]kip, [q]uit").strip().lower()
+                if answer in ("s", "q"):
+                    if answer == "q":
+                        raise StopReview
+                    return None
+                try:
+                    if 0 <= float(answer) <= max_score:
+                        return {"penalty": float(answer), "comment": _comment()}
+                except ValueError:
+                    pass
+                click.echo(f"  a number from 0 to {max_score:g}, s or q")
+        points = item.question["max_score"]
         choice = click.prompt("  decide: [c]orrect, [p]artial, [i]ncorrect, [s]kip, [q]uit",
                               type=click.Choice(["c", "p", "i", "s", "q"]), show_choices=False)
         if choice == "q":
@@ -193,9 +246,14 @@ def ask_in_terminal(item: Item, *, color: bool) -> tuple[str, float | None, str]
         score = None
         if choice == "p":
             score = click.prompt(f"  points (0-{points:g})", type=click.FloatRange(0, points))
-        comment = click.prompt("  comment for the student (Enter for none)", default="",
-                               show_default=False)
+        verdict = {"c": "correct", "p": "partial", "i": "incorrect"}[choice]
+        return {"verdict": verdict, "score": score, "comment": _comment()}
     except click.Abort:  # Ctrl-C or the end of input
         raise StopReview from None
-    verdict = {"c": "correct", "p": "partial", "i": "incorrect"}[choice]
-    return verdict, score, comment
+
+
+def _comment() -> str:
+    import click
+
+    return click.prompt("  comment for the student (Enter for none)", default="",
+                        show_default=False)

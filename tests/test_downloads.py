@@ -7,9 +7,10 @@ from datetime import datetime, timedelta, timezone
 import pytest
 
 from autograder.assignment import AssignmentError, LatePolicy, load_assignment
-from autograder.batch import Row, lateness
+from autograder.batch import Lateness, Row, lateness
 from autograder.downloads import Entry, Student, discover
 from autograder.gradebook import summarise
+from autograder.overrides import Decision, Override
 from autograder.storage import write_atomically
 from conftest import SAMPLES
 
@@ -83,19 +84,31 @@ def with_policy(**policy):
 
 def test_the_late_policy_takes_points_per_started_day_up_to_its_cap():
     policy = with_policy(due=DUE, per_day=0.1, cap=0.25)
-    assert lateness(entry(submitted=DUE - timedelta(minutes=1)), policy) == (False, 0.0, "")
-    late, points, why = lateness(entry(submitted=DUE + timedelta(hours=1)), policy)
-    assert late and points == 10 and "the late policy takes 10 points" in why
-    assert lateness(entry(submitted=DUE + timedelta(days=1, seconds=1)), policy)[1] == 20
-    assert lateness(entry(submitted=DUE + timedelta(days=9)), policy)[1] == 25
+    assert lateness(entry(submitted=DUE - timedelta(minutes=1)), policy) == Lateness(
+        False, 0.0, "")
+    late = lateness(entry(submitted=DUE + timedelta(hours=1)), policy)
+    assert late.late and late.penalty == 10 and "the late policy takes 10 points" in late.notice
+    assert lateness(entry(submitted=DUE + timedelta(days=1, seconds=1)), policy).penalty == 20
+    assert lateness(entry(submitted=DUE + timedelta(days=9)), policy).penalty == 25
 
 
 def test_a_canvas_late_flag_takes_the_flagged_penalty_or_asks_a_person():
-    assert lateness(entry(late=True), with_policy(flagged=0.05))[1] == 5
-    late, points, why = lateness(entry(late=True), with_policy(due=DUE, per_day=0.1))
-    assert late and points is None and "decide by hand" in why
-    assert lateness(entry(late=True), with_policy()) == (
+    assert lateness(entry(late=True), with_policy(flagged=0.05)).penalty == 5
+    late = lateness(entry(late=True), with_policy(due=DUE, per_day=0.1))
+    assert late.late and late.penalty is None and "decide by hand" in late.notice
+    assert lateness(entry(late=True), with_policy()) == Lateness(
         True, 0.0, "Late (marked late by Canvas): no late policy, no points taken")
+
+
+def test_a_person_decides_a_late_penalty_while_the_files_stay_the_same():
+    made = Override("e", "", "", 0.0, "two days, agreed", "tara", "2026-12-13", "F", 15.0)
+    policy = with_policy(due=DUE, per_day=0.1)
+    late = lateness(entry(late=True), policy, Decision(made, stale=False))
+    assert late == Lateness(True, 15.0, "Late: course staff decided to take 15 points "
+                                        "(two days, agreed)")
+    stale = lateness(entry(late=True), policy, Decision(made, stale=True))
+    assert stale.penalty is None and "decide by hand" in stale.notice
+    assert "not applied" in stale.staff_note and "tara" in stale.staff_note
 
 
 @pytest.mark.parametrize("table, complaint", [

@@ -7,6 +7,7 @@ import shutil
 import nbformat
 import pytest
 
+from autograder.assignment import load_assignment
 from autograder.overrides import (Override, OverrideError, append_override, decisions, owners,
                                   parse_overrides)
 from conftest import FIXTURES, SAMPLES, copy_of_batch, gradebook_rows, graspgrade
@@ -157,7 +158,9 @@ def test_a_decision_made_with_review_survives_batch_and_force(graded, tmp_path):
         assert "Decided by tara" in q4r["feedback"]
         summary = (out / "summary.md").read_text(encoding="utf-8")
         assert "printed value accepted" in summary.split("## Decided by course staff")[1]
-        assert "Decided by tara" in (out / "feedback" / "pat.md").read_text(encoding="utf-8")
+        student = (out / "feedback" / "pat.md").read_text(encoding="utf-8")
+        assert "Decided by course staff" in student and "printed value accepted" in student
+        assert "tara" not in student and "grader's verdict" not in student  # staff's
 
 
 def test_a_decision_on_files_that_changed_is_stale_and_not_applied(graded, tmp_path):
@@ -207,7 +210,7 @@ def test_review_stops_on_quit_and_keeps_what_was_decided(graded, tmp_path):
                     "--question", "Q2", "--no-regrade", input="p\n12\nclose enough\nq\n")
     assert "1 decision(s) recorded" in result.output
     [kept] = parse_overrides((out / "overrides.toml").read_text(encoding="utf-8"),
-                             __import__("autograder.assignment").assignment.load_assignment())
+                             load_assignment())
     assert (kept.submission, kept.question, kept.verdict, kept.score, kept.comment) == (
         "dave", "Q1", "partial", 12, "close enough")
     assert kept.files == json.loads((out / "state" / "rows" / "dave.json").read_text())["files"]
@@ -258,3 +261,77 @@ def test_a_notebook_hand_in_is_shown_as_it_ran_beside_its_report(graded):
         encoding="utf-8")
     assert "notebook" not in (out / "feedback" / "nora.html").read_text(encoding="utf-8")
     assert not (out / "reports" / "dave.notebook.html").exists()
+
+
+# ----------------------------------------------------------------------------- late work
+
+@pytest.fixture(scope="module")
+def late_class(tmp_path_factory):
+    """Bob's Canvas file is marked late, and the assignment takes 10% a day: with no upload
+    time, his penalty is a person's to decide."""
+    root = tmp_path_factory.mktemp("late")
+    folder = root / "downloads"
+    folder.mkdir()
+    shutil.copy(COURSE / "q1_only" / "Kb_left-finger.py",
+                folder / "bob_late_3_30_Kb_left-finger.py")
+    shutil.copy(SAMPLES / "dave_paper_notation.py", folder / "dave.py")
+    assignment = root / "assignment.toml"
+    assignment.write_text((SAMPLES.parent / "assignment.toml").read_text(encoding="utf-8")
+                          + "\n[late]\ndue = 2026-10-02T23:59:00-07:00\nper_day = 0.1\n",
+                          encoding="utf-8")
+    out = root / "out"
+    result = graspgrade("batch", folder, "--out", out, "--assignment", assignment)
+    return folder, out, result
+
+
+def test_a_late_penalty_to_decide_is_said_at_the_end_of_the_batch(late_class):
+    _, out, result = late_class
+    assert "note: 1 late penalties to decide: bob_3" in result.stderr
+    assert f"decide them with `graspgrade review {out}`" in result.stderr
+    assert gradebook_rows(out)["bob_3"]["notes"].endswith("late penalty to decide by hand")
+
+
+def test_a_late_penalty_is_decided_in_review_and_reaches_the_gradebook(late_class, tmp_path):
+    folder, out = copy_of_batch(*late_class[:2], tmp_path)
+    walked = graspgrade("review", out, input="x\n15\ntwo days late\n")
+    assert "bob_3 · late penalty" in walked.output and "marked late by Canvas" in walked.output
+    assert "a number from 0 to 100" in walked.output  # "x" was asked again
+    assert "recorded: bob_3 late penalty: 15 points taken" in walked.output
+    bob = gradebook_rows(out)["bob_3"]
+    assert (bob["penalty"], bob["total"]) == ("15", "5")  # 20 for Q1, less 15
+    assert "course staff decided to take 15 points (two days late)" in bob["notes"]
+    canvas = graspgrade("export", out, "--to", "canvas", "--column", "W (1)").stdout
+    assert "bob,3,,,,5" in canvas.splitlines()
+    assert "Nothing to review" in graspgrade("review", out).output
+
+
+def test_a_penalty_is_recorded_with_flags_and_checked(late_class, tmp_path):
+    folder, out = copy_of_batch(*late_class[:2], tmp_path)
+    refused = graspgrade("review", out, "--submission", "bob_3", "--penalty", "150", code=1)
+    assert "penalty 150 is outside 0..100" in refused.output
+    graspgrade("review", out, "--submission", "bob_3", "--penalty", "10", "--no-regrade")
+    policy = load_assignment(late_class[1].parent / "assignment.toml")
+    [made] = parse_overrides((out / "overrides.toml").read_text(encoding="utf-8"), policy)
+    assert (made.submission, made.question, made.penalty) == ("bob_3", "", 10)
+
+
+def test_a_rerun_without_assignment_keeps_the_one_the_folder_was_graded_with(late_class,
+                                                                           tmp_path):
+    folder, out = copy_of_batch(*late_class[:2], tmp_path)
+    rerun = graspgrade("batch", folder, "--out", out)
+    assert "as the last batch into" in rerun.stderr and "assignment.toml" in rerun.stderr
+    assert "0 graded now" in rerun.output  # nothing changed: the same assignment
+    assert "late penalty to decide by hand" in gradebook_rows(out)["bob_3"]["notes"]
+
+
+def test_review_walks_stale_decisions_and_finds_submissions_by_a_near_name(graded, tmp_path):
+    folder, out = copy_of_batch(*graded, tmp_path)
+    graspgrade("review", out, "--submission", "dave", "--question", "q1", "--score", "10")
+    with (folder / "dave.py").open("a", encoding="utf-8") as script:
+        script.write("\n# edited after the decision\n")
+    rerun = graspgrade("batch", folder, "--out", out)
+    assert "1 decisions are stale (the files changed since): dave Q1" in rerun.stderr
+    walked = graspgrade("review", out, "--submission", "dave", input="s\n")
+    assert "dave · Q1" in walked.output
+    near = graspgrade("review", out, "--submission", "doejohn", code=1)
+    assert "did you mean doejohn_23456?" in near.output
