@@ -202,16 +202,20 @@ def _copy_files(source: Path, dest: Path, problems: list[RunError]) -> None:
                                          "were left out"))
                 return
             (dest / rel).parent.mkdir(parents=True, exist_ok=True)
-            if src.suffix.lower() == ".zip":
-                _extract_zip(src, dest / rel.with_suffix(""), problems)
+            if src.suffix.lower() == ".zip":  # what it unpacks to counts, not its own size
+                total += _extract_zip(src, dest / rel.with_suffix(""), problems,
+                                      MAX_SUBMISSION_BYTES - total) - src.stat().st_size
             else:
                 shutil.copyfile(src, dest / rel)
 
 
-def _extract_zip(archive: Path, dest: Path, problems: list[RunError]) -> None:
+def _extract_zip(archive: Path, dest: Path, problems: list[RunError],
+                 budget: int = MAX_SUBMISSION_BYTES) -> int:
+    """Unpack ``archive`` into ``dest``, at most ``budget`` bytes; returns the bytes
+    unpacked."""
+    total = 0
     try:
         with zipfile.ZipFile(archive) as zf:
-            total = 0
             members = zf.infolist()
             if len(members) > MAX_SUBMISSION_FILES:
                 raise zipfile.BadZipFile(f"it holds {len(members)} entries")
@@ -230,14 +234,16 @@ def _extract_zip(archive: Path, dest: Path, problems: list[RunError]) -> None:
                     problems.append(deep)
                     continue
                 total += info.file_size
-                if total > MAX_SUBMISSION_BYTES:
-                    raise zipfile.BadZipFile("it unpacks to more than 64 MB")
+                if total > budget:
+                    raise zipfile.BadZipFile(f"it unpacks to more than {budget >> 20} MB, "
+                                             "the space left for the submission")
                 target = dest.joinpath(*parts)
                 target.parent.mkdir(parents=True, exist_ok=True)
                 with zf.open(info) as src, open(target, "wb") as out:
                     shutil.copyfileobj(src, out, 1 << 20)
     except (zipfile.BadZipFile, OSError, EOFError, NotImplementedError) as exc:
         problems.append(RunError(archive.name, "unreadable", f"not a readable zip file: {exc}"))
+    return total
 
 
 def _screen(root: Path, rel: str) -> RunError | None:

@@ -295,3 +295,25 @@ def test_a_bad_entry_in_graspgrade_hide_is_skipped_and_named_every_other_layer_k
     result = CliRunner().invoke(main, ["grade", str(ADVERSARIAL / "forges_confinement_note.py")])
     assert f"hiding {fifo} (listed in GRASPGRADE_HIDE" in result.stderr
     assert "nothing to worry about" not in result.stderr
+
+
+def test_zips_in_a_folder_share_one_space_budget(tmp_path):
+    """A zip handed in among other files is unpacked (a Canvas download of a zipped hand-in
+    is one), and what all of them unpack to counts against the one submission's space."""
+    import zipfile
+
+    folder = tmp_path / "carl"
+    folder.mkdir()
+    for n in range(3):
+        with zipfile.ZipFile(folder / f"part{n}.zip", "w", zipfile.ZIP_DEFLATED) as zf:
+            zf.writestr(f"filler{n}.bin", b"\0" * (30 << 20))
+            zf.writestr(f"q{n}.py", "x = 1\n")
+    submission = collect(folder)
+    try:
+        unpacked = sum(p.stat().st_size for p in submission.root.rglob("*") if p.is_file())
+        assert unpacked <= autograder.run.MAX_SUBMISSION_BYTES
+        assert "part0/q0.py" in submission.files and "part1/q1.py" in submission.files
+        assert [e.kind for e in submission.problems] == ["unreadable"]
+        assert "the space left for the submission" in submission.problems[0].message
+    finally:
+        submission.close()
