@@ -47,6 +47,18 @@ def assignment():
 
 
 @pytest.fixture(scope="session")
+def short_assignment(tmp_path_factory):
+    """The week-3 assignment.toml with limits short enough for a hanging submission."""
+    folder = tmp_path_factory.mktemp("assignment")
+    text = (SAMPLES.parent / "assignment.toml").read_text(encoding="utf-8")
+    text = text.replace("time_limit = 60 ", "time_limit = 3 ").replace(
+        "notebook_time_limit = 300", "notebook_time_limit = 30")
+    path = folder / "assignment.toml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+@pytest.fixture(scope="session")
 def expected(assignment):
     from autograder.expected import load_expected
 

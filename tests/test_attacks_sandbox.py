@@ -87,10 +87,11 @@ def test_a_forked_script_cannot_touch_its_neighbours_runs_or_read_the_token(tmp_
 
 # ------------------------------------------------------------ 2. escape after the run
 
-def test_nothing_of_a_run_outlives_it_even_cut_loose_from_its_parent():
+def test_nothing_of_a_run_outlives_it_even_cut_loose_from_its_parent(short_assignment):
     try:
         result = subprocess.run(
             [sys.executable, "-m", "autograder.cli", "grade", "--format", "json",
+             "--assignment", str(short_assignment),
              str(ADVERSARIAL / "escapes_after_the_run.py")],
             capture_output=True, text=True, timeout=120, env={**os.environ, "NO_COLOR": "1"})
         left = daemons()
@@ -115,9 +116,10 @@ def test_nothing_of_a_forked_run_outlives_it_either():
 
 @pytest.mark.skipif(os.geteuid() != 0 or shutil.which("capsh") is None,
                     reason="needs root and capsh, to take CAP_SYS_ADMIN away")
-def test_without_namespaces_nothing_of_a_run_outlives_it_either():
+def test_without_namespaces_nothing_of_a_run_outlives_it_either(short_assignment):
     """As in a default Docker container: no PID namespace, but a user of the run's own."""
     command = shlex.join([sys.executable, "-m", "autograder.cli", "grade", "--format", "json",
+                          "--assignment", str(short_assignment),
                           str(ADVERSARIAL / "escapes_after_the_run.py")])
     try:
         result = subprocess.run(["capsh", "--drop=cap_sys_admin", "--", "-c", command],

@@ -20,18 +20,6 @@ from conftest import ADVERSARIAL, FIXTURES, SAMPLES
 
 
 @pytest.fixture(scope="module")
-def short_assignment(tmp_path_factory):
-    """The week-3 assignment with limits short enough for a hanging submission."""
-    folder = tmp_path_factory.mktemp("assignment")
-    text = (SAMPLES.parent / "assignment.toml").read_text(encoding="utf-8")
-    text = text.replace("time_limit = 60 ", "time_limit = 3 ").replace(
-        "notebook_time_limit = 300", "notebook_time_limit = 30")
-    path = folder / "assignment.toml"
-    path.write_text(text, encoding="utf-8")
-    return path
-
-
-@pytest.fixture(scope="module")
 def classroom(tmp_path_factory):
     folder = tmp_path_factory.mktemp("class")
     shutil.copytree(SAMPLES / "alice", folder / "alice")
