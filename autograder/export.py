@@ -2,8 +2,8 @@
 
 ``graspgrade batch FOLDER --out OUT`` leaves ``OUT/grades.json``: the class's final grades
 (TA overrides and late penalties applied), one row per student of each submission, with
-what is known of the student (a Canvas user id, a student id, an email).  This module reads that file and
-nothing else, and writes one of three CSV files from it:
+what is known of the student (a Canvas user id, a student id, an email).  This module reads
+that file and nothing else, and writes one of three CSV files from it:
 
 - ``canvas``: Canvas's gradebook import file.  The header is ``Student, ID, SIS User ID, SIS
   Login ID, Section`` and one assignment column; Canvas matches each row to a student by
