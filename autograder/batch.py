@@ -127,6 +127,7 @@ class Lateness:
     penalty: float | None
     notice: str
     staff_note: str = ""
+    stale: bool = False  # a person's decision about it, made on other files
 
 
 def lateness(entry: Entry, assignment: Assignment, decision: Decision | None = None
@@ -136,13 +137,15 @@ def lateness(entry: Entry, assignment: Assignment, decision: Decision | None = N
     if decision is None:
         return Lateness(late, points, why)
     o = decision.override
+    who = " ".join(x for x in (o.by or "course staff", o.at[:10]) if x)
     if decision.stale:
-        who = " ".join(x for x in (o.by or "course staff", o.at[:10]) if x)
         return Lateness(late, points, why, f"a late-penalty decision by {who} "
                         f"({o.penalty:g} points) was made on other files and is not applied: "
-                        "review it again")
+                        "review it again", stale=True)
     return Lateness(True, o.penalty, f"Late: course staff decided to take {o.penalty:g} "
-                    "points" + (f" ({o.comment})" if o.comment else ""))
+                    "points" + (f" ({o.comment})" if o.comment else ""),
+                    f"the late penalty was decided by {who}, in place of the policy's "
+                    + ("none" if points is None else f"{points:g}"))
 
 
 def _policy_lateness(entry: Entry, assignment: Assignment) -> tuple[bool, float | None, str]:
@@ -224,7 +227,7 @@ def _row_of(report, job: Job, late: Lateness) -> Row:
                penalty=late.penalty, notices=list(report.notices)
                + ([late.staff_note] if late.staff_note else []), files=job.files,
                stale=[q.question.id for q in report.questions if q.override and
-                      q.override.stale] + (["late penalty"] if late.staff_note else []))
+                      q.override.stale] + (["late penalty"] if late.stale else []))
 
 
 def grade_entry(job: Job, out: Path, assignment_path: str | None, fork_server, results,

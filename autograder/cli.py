@@ -12,7 +12,7 @@ from pathlib import Path
 import click
 
 from autograder import __version__
-from autograder.safetext import printable
+from autograder.safetext import one_line, printable
 
 ASSIGNMENT_OPTION = click.option(
     "--assignment", "assignment_path", type=click.Path(exists=True, dir_okay=False,
@@ -160,7 +160,7 @@ def _note_waiting(out: Path, rows, unmatched) -> None:
     from autograder.gradebook import waiting
 
     for line in waiting(rows, unmatched):
-        click.echo(f"note: {printable(line)}", err=True)
+        click.echo(f"note: {one_line(line)}", err=True)
     if rows and waiting(rows, ()):
         click.echo(f"note: decide them with `graspgrade review {printable(str(out))}`",
                    err=True)
@@ -220,12 +220,16 @@ def batch(folder: Path, out: Path, jobs: int | None, force: bool,
     the assignment's [late] policy to the totals.  A rerun grades only what changed (files or
     decisions); Ctrl-C stops within seconds and keeps every finished row.
     """
-    from autograder.batch import Batch, last_run
+    from autograder.batch import ORIGIN, Batch, last_run
     from autograder.console import batch_progress
     from autograder.pipeline import default_jobs
     from autograder.run import confinement_gaps
 
     before = last_run(out)
+    if before is None and (out / "state" / ORIGIN).exists() and assignment_path is None:
+        raise click.ClickException(
+            f"{out / 'state' / ORIGIN} (which assignment {out} was graded with) is damaged: "
+            "give --assignment, the one it was graded with")
     if assignment_path is None and before and before["assignment"]:
         assignment_path = Path(before["assignment"])
         if not assignment_path.is_file():
@@ -320,13 +324,18 @@ def review(out: Path, submission: str | None, questions: tuple[str, ...], verdic
         click.echo(f"{len(found)} to review; [q] stops, keeping what is decided.")
         answers = functools.partial(ask_in_terminal, color=_colour(),
                                     max_score=assignment.max_score)
-    with _overrides_checked():
-        decided = walk(out, found, assignment, answers, by, click.echo)
+    decided, stopped = walk(out, found, assignment, answers, by, click.echo)
     from autograder.overrides import FILE
 
     click.echo(f"{len(decided)} decision(s) recorded in {printable(str(out / FILE))}")
-    if not decided or no_regrade:
-        return
+    if decided and not no_regrade:
+        _regrade(out, origin, assignment)
+    if stopped is not None:
+        raise click.ClickException(str(stopped))
+
+
+def _regrade(out: Path, origin: dict, assignment) -> None:
+    """Grade again what the decisions just recorded change, in the batch's own folder."""
     folder = Path(origin["folder"])
     if not folder.is_dir():
         click.echo(f"The batch's folder {printable(str(folder))} is gone: run `graspgrade "

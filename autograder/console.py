@@ -11,7 +11,7 @@ from collections.abc import Callable, Iterator
 
 from autograder.batch import Progress, Row
 from autograder.gradebook import final_total
-from autograder.safetext import printable
+from autograder.safetext import one_line
 
 
 @contextmanager
@@ -23,12 +23,12 @@ def batch_progress(interactive: bool | None = None) -> Iterator[Callable[[Progre
         def plain(progress: Progress, row: Row | None) -> None:
             if row is None:
                 for note in progress.renamed:
-                    print(f"note: {printable(note)}", file=sys.stderr)
+                    print(f"note: {one_line(note)}", file=sys.stderr)
                 print(f"{progress.total} submissions" + (
                     f", {progress.skipped} unchanged since the last run" if progress.skipped
                     else ""), file=sys.stderr, flush=True)
             else:
-                print(f"[{progress.done}/{progress.total}] {printable(row.submission)}: "
+                print(f"[{progress.done}/{progress.total}] {one_line(row.submission)}: "
                       f"{final_total(row):g}/{row.max:g} ({row.status})", file=sys.stderr,
                       flush=True)
         yield plain
@@ -48,8 +48,8 @@ def batch_progress(interactive: bool | None = None) -> Iterator[Callable[[Progre
                        failed=progress.failed)
             if row is None:
                 for note in progress.renamed:
-                    bar.console.print(Text(f"note: {printable(note)}"))
+                    bar.console.print(Text(f"note: {one_line(note)}"))
             elif row.status == "error":
-                bar.console.print(Text.assemble((printable(row.submission), "red"),
-                                                f": {printable('; '.join(row.errors))}"))
+                bar.console.print(Text.assemble((one_line(row.submission), "red"),
+                                                f": {one_line('; '.join(row.errors))}"))
         yield live

@@ -32,6 +32,7 @@ import json
 import math
 import tomllib
 from dataclasses import dataclass
+from datetime import datetime
 from pathlib import Path
 from typing import Any
 
@@ -140,6 +141,12 @@ def override_from(table: dict[str, Any], assignment: Assignment, here: str) -> O
             raise fail(f"{key} must be a number, not {value!r}")
     if not table.get("submission", "").strip():
         raise fail("'submission' is missing")
+    if table.get("at"):
+        try:
+            datetime.fromisoformat(table["at"])
+        except ValueError:
+            raise fail(f"at {table['at']!r} is not a date and time, such as "
+                       "2026-12-13T14:02:00+00:00") from None
     if "penalty" in table:
         return _penalty(table, assignment, fail)
     if not table.get("question", "").strip():

@@ -26,7 +26,8 @@ import sympy as sp
 from markupsafe import Markup
 from sympy.printing.mathml import MathMLPresentationPrinter
 
-from autograder.safetext import markdown_fenced, markdown_inline, printable, printable_data
+from autograder.safetext import (markdown_fenced, markdown_inline, one_line, printable,
+                                printable_data)
 from autograder.storage import cache_dir, write_atomically
 
 if TYPE_CHECKING:
@@ -256,7 +257,8 @@ def environment() -> jinja2.Environment:
         finalize=_finalize,
     )
     env.filters.update(pretty=_pretty, latex=_latex, mathml=_mathml, short=_short,
-                       paint=_paint, fenced=_fenced, cells=_cells)
+                       paint=_paint, fenced=_fenced,
+                       one_line=lambda value: one_line(str(value)), cells=_cells)
     env.globals["verdict_colours"] = VERDICT_COLOURS
     env.tests["math"] = lambda value: isinstance(value, (sp.Basic, sp.MatrixBase))
     return env

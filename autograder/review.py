@@ -15,6 +15,7 @@ import difflib
 import functools
 import getpass
 import json
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from datetime import datetime, timezone
@@ -22,7 +23,9 @@ from pathlib import Path
 
 from autograder.assignment import Assignment
 from autograder.batch import ORIGIN, ROWS, last_run
-from autograder.overrides import Override, append_override, override_from
+from autograder.safetext import one_line
+from autograder.overrides import (MAX_TEXT, Override, OverrideError, append_override,
+                                  override_from)
 
 ANSWER_WIDTH = 300  # characters of an answer's LaTeX shown in the terminal
 
@@ -94,7 +97,8 @@ def items(out: Path, submission: str | None = None, questions: tuple[str, ...] =
             stale = bool(q["override"] and q["override"]["stale"])
             if q["id"] in named or (not questions and (q["verdict"] == "needs-review" or stale)):
                 found.append(here(q))
-        if not questions and "penalty" in row and row["penalty"] is None:
+        if not questions and ("penalty" in row and row["penalty"] is None
+                              or "late penalty" in row.get("stale", [])):
             found.append(here(None))
     return found
 
@@ -123,7 +127,7 @@ def _close(submission: str, out: Path) -> str:
     known = [r["submission"] for r in _rows(out)]
     near = [k for k in known if k.startswith(submission)] or \
         difflib.get_close_matches(submission, known, n=3)
-    return f"; did you mean {' or '.join(near[:3])}?" if near else ""
+    return f"; did you mean {' or '.join(map(one_line, near[:3]))}?" if near else ""
 
 
 def _named(questions: tuple[str, ...], known: list[str]) -> set[str]:
@@ -191,10 +195,13 @@ Ask = Callable[[Item], dict | None]
 
 
 def walk(out: Path, found: list[Item], assignment: Assignment, ask: Ask, by: str | None,
-         tell: Callable[[str], None] = lambda line: None) -> list[Override]:
+         tell: Callable[[str], None] = lambda line: None
+         ) -> tuple[list[Override], OverrideError | None]:
     """Ask about each item in turn and record each decision at once (so stopping midway
-    keeps what was decided); ``tell`` hears what was recorded."""
-    made = []
+    keeps what was decided); ``tell`` hears what was recorded.  Returns the decisions
+    recorded, and the error that stopped the walk (a decision that is not valid, or an
+    overrides.toml broken meanwhile), if one did."""
+    made: list[Override] = []
     for item in found:
         try:
             decided = ask(item)
@@ -202,13 +209,16 @@ def walk(out: Path, found: list[Item], assignment: Assignment, ask: Ask, by: str
             break
         if decided is None:
             continue
-        override = decision(item, assignment, decided, by)
-        append_override(out, override, assignment)
+        try:
+            override = decision(item, assignment, decided, by)
+            append_override(out, override, assignment)
+        except OverrideError as exc:
+            return made, exc
         made.append(override)
-        tell(f"  recorded: {item.submission} {item.what}: " + (
+        tell(f"  recorded: {one_line(item.submission)} {item.what}: " + (
             f"{override.penalty:g} points taken" if override.penalty is not None
             else f"{override.verdict}, {override.score:g} points"))
-    return made
+    return made, None
 
 
 def ask_in_terminal(item: Item, *, color: bool, max_score: float) -> dict | None:
@@ -243,17 +253,36 @@ def ask_in_terminal(item: Item, *, color: bool, max_score: float) -> dict | None
             raise StopReview
         if choice == "s":
             return None
-        score = None
-        if choice == "p":
-            score = click.prompt(f"  points (0-{points:g})", type=click.FloatRange(0, points))
+        score = _points(f"  points (strictly between 0 and {points:g})", 0, points,
+                        strictly=True) if choice == "p" else None
         verdict = {"c": "correct", "p": "partial", "i": "incorrect"}[choice]
         return {"verdict": verdict, "score": score, "comment": _comment()}
     except click.Abort:  # Ctrl-C or the end of input
         raise StopReview from None
 
 
+def _points(prompt: str, low: float, high: float, *, strictly: bool = False) -> float:
+    """A number in ``low..high`` (exclusive when ``strictly``), asked until one is given."""
+    import click
+
+    while True:
+        answer = click.prompt(prompt)
+        try:
+            value = float(answer)
+        except ValueError:
+            value = math.nan
+        inside = low < value < high if strictly else low <= value <= high
+        if inside:  # (never for nan)
+            return value
+        click.echo(f"  a number {'strictly ' if strictly else ''}between {low:g} and {high:g}")
+
+
 def _comment() -> str:
     import click
 
-    return click.prompt("  comment for the student (Enter for none)", default="",
-                        show_default=False)
+    while True:
+        comment = click.prompt("  comment for the student (Enter for none)", default="",
+                               show_default=False)
+        if len(comment) <= MAX_TEXT:
+            return comment
+        click.echo(f"  at most {MAX_TEXT} characters, please (that was {len(comment)})")

@@ -176,8 +176,9 @@ def _copy_files(source: Path, dest: Path, problems: list[RunError]) -> None:
     """Copy the regular files under ``source``; symlinks and oversized trees are refused.
 
     A .zip in the folder (an LMS's download of a zipped hand-in, put in a folder with the
-    student's other files) is unpacked into a folder of its name, with a zip's own checks;
-    zips inside it are not."""
+    student's other files) is unpacked into a folder of its whole name (``hw.zip/``, which
+    no folder beside it can have), with a zip's own checks and what is left of the
+    submission's size and file count; zips inside it are not."""
     total = count = 0
     for dirpath, dirnames, filenames in os.walk(source, followlinks=False):
         rel_dir = Path(dirpath).relative_to(source)
@@ -202,23 +203,28 @@ def _copy_files(source: Path, dest: Path, problems: list[RunError]) -> None:
                                          "were left out"))
                 return
             (dest / rel).parent.mkdir(parents=True, exist_ok=True)
-            if src.suffix.lower() == ".zip":  # what it unpacks to counts, not its own size
-                total += _extract_zip(src, dest / rel.with_suffix(""), problems,
-                                      MAX_SUBMISSION_BYTES - total) - src.stat().st_size
+            if src.suffix.lower() == ".zip":  # what it unpacks to counts, not the zip
+                size, files = _extract_zip(src, dest / rel, problems,
+                                           MAX_SUBMISSION_BYTES - total,
+                                           MAX_SUBMISSION_FILES - count)
+                total += size - src.stat().st_size
+                count += files - 1
             else:
                 shutil.copyfile(src, dest / rel)
 
 
 def _extract_zip(archive: Path, dest: Path, problems: list[RunError],
-                 budget: int = MAX_SUBMISSION_BYTES) -> int:
-    """Unpack ``archive`` into ``dest``, at most ``budget`` bytes; returns the bytes
-    unpacked."""
-    total = 0
+                 budget: int = MAX_SUBMISSION_BYTES, room: int = MAX_SUBMISSION_FILES
+                 ) -> tuple[int, int]:
+    """Unpack ``archive`` into ``dest``, at most ``budget`` bytes and ``room`` entries;
+    returns the bytes and the files unpacked."""
+    total = written = 0
     try:
         with zipfile.ZipFile(archive) as zf:
             members = zf.infolist()
-            if len(members) > MAX_SUBMISSION_FILES:
-                raise zipfile.BadZipFile(f"it holds {len(members)} entries")
+            if len(members) > room:
+                raise zipfile.BadZipFile(f"it holds {len(members)} entries, more than the "
+                                         f"{room} left for the submission")
             for info in members:
                 parts = _safe_parts(info.filename)
                 if info.is_dir():
@@ -241,9 +247,10 @@ def _extract_zip(archive: Path, dest: Path, problems: list[RunError],
                 target.parent.mkdir(parents=True, exist_ok=True)
                 with zf.open(info) as src, open(target, "wb") as out:
                     shutil.copyfileobj(src, out, 1 << 20)
+                written += 1
     except (zipfile.BadZipFile, OSError, EOFError, NotImplementedError) as exc:
         problems.append(RunError(archive.name, "unreadable", f"not a readable zip file: {exc}"))
-    return total
+    return total, written
 
 
 def _screen(root: Path, rel: str) -> RunError | None:

@@ -41,6 +41,12 @@ def printable(text: str) -> str:
     return UNSAFE.sub(_visible, text.replace("\r\n", "\n"))
 
 
+def one_line(text: str) -> str:
+    """:func:`printable` ``text`` on one line: a newline shows as ``\\n``, so that a
+    student's name cannot start a line of its own in a terminal or a log."""
+    return printable(text).replace("\n", "\\n")
+
+
 def printable_data(value: Any) -> Any:
     """:func:`printable` applied to every string (keys too) of a JSON-like value."""
     if isinstance(value, str):

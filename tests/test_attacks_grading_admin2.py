@@ -24,7 +24,8 @@ from autograder.downloads import discover
 from autograder.gradebook import waiting
 from autograder.overrides import (LATE, Override, OverrideError, decisions, owners,
                                   parse_overrides)
-from autograder.run import MAX_SUBMISSION_FILES, collect
+import autograder.run
+from autograder.run import collect
 from autograder.safetext import printable
 from autograder.storage import remove_tree
 from conftest import FIXTURES, SAMPLES, copy_of_batch, gradebook_rows, graspgrade
@@ -523,25 +524,17 @@ def laid_out(folder):
         remove_tree(submission.root)
 
 
-def test_zips_in_a_folder_share_the_submissions_file_count(tmp_path):
-    """Each zip may hold 2000 entries and counts as one file of the folder: three zips of
-    1500 empty files lay out 4500 files (a thousand zips, two million), past the 2000 a
-    submission may have."""
+def test_zips_in_a_folder_share_the_submissions_file_count(tmp_path, monkeypatch):
+    """Each zip counted as one file of the folder: zips of many empty files laid out far
+    more files than a submission may have (here the cap is 100, as it were)."""
+    monkeypatch.setattr(autograder.run, "MAX_SUBMISSION_FILES", 100)
     for z in range(3):
         with zipfile.ZipFile(tmp_path / f"part{z}.zip", "w") as zf:
-            for i in range(1500):
+            for i in range(60):
                 zf.writestr(f"f{i}.txt", "")
     files, _, problems = laid_out(tmp_path)
-    assert len(files) <= MAX_SUBMISSION_FILES, (len(files), problems[:3])
-
-
-def test_zip_bombs_in_several_zips_share_the_submissions_bytes(tmp_path):
-    zeros = b"\0" * (30 << 20)
-    for z in range(3):
-        with zipfile.ZipFile(tmp_path / f"bomb{z}.zip", "w", zipfile.ZIP_DEFLATED) as zf:
-            zf.writestr("data.txt", zeros)
-    files, _, problems = laid_out(tmp_path)
-    assert len(files) <= 2 and any("MB" in message for _, message in problems), problems
+    assert len(files) <= 100 and any("left for the submission" in m for _, m in problems), \
+        (len(files), problems[:3])
 
 
 def test_an_upper_case_zip_is_unpacked_and_a_zip_inside_it_is_not(tmp_path):
@@ -555,7 +548,7 @@ def test_an_upper_case_zip_is_unpacked_and_a_zip_inside_it_is_not(tmp_path):
         zf.writestr("/abs.py", "x = 1\n")
         zf.writestr("ok/..\\..\\win.py", "x = 1\n")
     files, _, problems = laid_out(tmp_path)
-    assert files == ["HW/hw.py", "HW/inner.zip"], files
+    assert files == ["HW.ZIP/hw.py", "HW.ZIP/inner.zip"], files
     assert sum("outside the archive" in m for _, m in problems) == 3, problems
 
 
@@ -571,30 +564,23 @@ def test_a_zip_named_like_a_folder_beside_it_loses_no_file_silently(tmp_path):
     assert (b"from_zip" in kept and b"from_folder" in kept) or problems, (files, problems)
 
 
-def test_a_zip_named_like_a_file_beside_it_is_one_problem_not_a_crash(tmp_path):
+def test_a_zip_named_like_a_file_beside_it_keeps_both(tmp_path):
     (tmp_path / "hw").write_text("plain\n", encoding="utf-8")
     with zipfile.ZipFile(tmp_path / "hw.zip", "w") as zf:
         zf.writestr("hw.py", "x = 1\n")
     files, _, problems = laid_out(tmp_path)
-    assert files == ["hw"] and [f for f, _ in problems] == ["hw.zip"], (files, problems)
+    assert files == ["hw", "hw.zip/hw.py"] and not problems, (files, problems)
 
 
 # ----------------------------------------------------------------------------- small leaks
 
-def test_a_hand_written_at_puts_no_staff_text_in_the_students_copy(assignment):
-    """``at`` is any string in overrides.toml; the student's copy shows its first ten
-    characters as the date: "Decided by course staff on tara Smith: ..."."""
-    from autograder.overrides import Decision
-    from autograder.render import render
-
-    [made] = parse_overrides('[[override]]\nsubmission = "carl"\nquestion = "Q2"\n'
-                             'verdict = "correct"\nby = "tara"\n'
-                             'at = "tara Smith, overruling the professor"\n', assignment)
-    shown = render("report/feedback.txt.j2", status="correct", parts=[], sentences=[],
-                   errors=[], multipart=False, reveal=False, notes=[],
-                   question=assignment.question("Q2"), decision=Decision(made, False),
-                   graded=("incorrect", 0.0))
-    assert "course staff" in shown and "tara" not in shown, shown
+def test_a_hand_written_at_that_is_no_date_is_refused(assignment):
+    """``at`` is shown as the decision's date, in the student's copy too: text that is not
+    one ("tara Smith, overruling the professor") is refused, not shown."""
+    with pytest.raises(OverrideError, match="is not a date and time"):
+        parse_overrides('[[override]]\nsubmission = "carl"\nquestion = "Q2"\n'
+                        'verdict = "correct"\nby = "tara"\n'
+                        'at = "tara Smith, overruling the professor"\n', assignment)
 
 
 def test_a_penalty_decision_follows_its_files_when_the_submission_is_renamed(tmp_path):

@@ -104,8 +104,10 @@ def test_a_person_decides_a_late_penalty_while_the_files_stay_the_same():
     made = Override("e", "", "", 0.0, "two days, agreed", "tara", "2026-12-13", "F", 15.0)
     policy = with_policy(due=DUE, per_day=0.1)
     late = lateness(entry(late=True), policy, Decision(made, stale=False))
-    assert late == Lateness(True, 15.0, "Late: course staff decided to take 15 points "
-                                        "(two days, agreed)")
+    assert (late.late, late.penalty, late.notice) == (
+        True, 15.0, "Late: course staff decided to take 15 points (two days, agreed)")
+    assert late.staff_note == ("the late penalty was decided by tara 2026-12-13, in place of "
+                               "the policy's none")
     stale = lateness(entry(late=True), policy, Decision(made, stale=True))
     assert stale.penalty is None and "decide by hand" in stale.notice
     assert "not applied" in stale.staff_note and "tara" in stale.staff_note
