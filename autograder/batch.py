@@ -378,7 +378,8 @@ class Batch:
         context = multiprocessing.get_context("forkserver")
         context.set_forkserver_preload(["autograder.pipeline", "autograder.bind",
                                         "autograder.score", "autograder.render",
-                                        "autograder.expected", "autograder.notebooks"])
+                                        "autograder.expected", "autograder.notebooks",
+                                        "autograder.notebook_html", "nbconvert"])
         limit = self.assignment.limits
         budget = WORKER_GRACE_S + max(limit.time_s, limit.notebook_s) * 4
         waiting = list(todo)
