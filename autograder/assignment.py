@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import difflib
 import math
 import tomllib
 from dataclasses import dataclass, field
@@ -157,6 +158,32 @@ def default_assignment_path() -> Path:
     return Path(str(resources.files("assignment") / "week3" / "assignment.toml"))
 
 
+TOP = ("assignment", "aliases", "mistakes", "chain", "question", "late")
+META = ("id", "title", "time_limit", "notebook_time_limit", "memory_limit_mb",
+        "output_limit_kb", "reveal")
+CHAIN = ("id", "instances", "end", "step")
+STEP = ("id", "what", "names", "per_instance", "transpose", "defines")
+QUESTION = ("id", "title", "points", "reference", "kind", "names", "name", "file_hints",
+            "specialisations", "partial", "chain", "step_suffix", "output_hints", "unknown",
+            "part")
+PART = ("name", "title", "points", "reference", "kind", "names")
+"""The keys each table of an assignment.toml takes; any other is refused, so that a
+misspelt one (``partail``) cannot be ignored in silence."""
+
+
+def _known(table: Any, keys: tuple[str, ...], where: str) -> dict[str, Any]:
+    """``table``, if it is a table whose keys are all among ``keys``."""
+    if not isinstance(table, dict):
+        raise AssignmentError(f"{where} must be a table, not {table!r}")
+    for key in table:
+        if key not in keys:
+            near = difflib.get_close_matches(key, keys, n=1)
+            hint = f"; did you mean '{near[0]}'?" if near else ""
+            raise AssignmentError(f"{where}: unknown key '{key}'{hint} (it takes "
+                                  f"{', '.join(keys)})")
+    return table
+
+
 def _need(table: dict[str, Any], key: str, kind: type | tuple[type, ...], where: str) -> Any:
     if key not in table:
         raise AssignmentError(f"{where}: missing '{key}'")
@@ -211,12 +238,13 @@ def _specialisations(items: list[str], where: str) -> tuple[tuple[str, str], ...
 def _chain(table: dict[str, Any], where: str) -> Chain:
     """A ``[[chain]]`` table: its instances, and steps whose names and sentence may hold
     ``{instance}`` and ``{n}`` (1-based), expanded once per instance."""
-    chain_id = _need(table, "id", str, where)
+    chain_id = _need(_known(table, CHAIN, where), "id", str, where)
     where = f"chain {chain_id}"
     instances = _names(table, "instances", where) or ("",)
     steps = []
     for i, raw in enumerate(table.get("step", [])):
         here = f"{where} step {i + 1}"
+        _known(raw, STEP, here)
         key = _need(raw, "id", str, here)
         what = _need(raw, "what", str, here)
         names = _names(raw, "names", here)
@@ -249,14 +277,15 @@ def _suffixed(chain: Chain, suffix: str) -> Chain:
 def _question(table: dict[str, Any], index: int, mistakes: dict[str, str],
               chains: dict[str, Chain]) -> Question:
     where = f"question {index + 1}"
-    qid = _need(table, "id", str, where)
+    qid = _need(_known(table, QUESTION, where), "id", str, where)
     where = f"question {qid}"
     points = float(_need(table, "points", (int, float), where))
     raw_parts = table.get("part")
     if raw_parts is None:
         parts = (_part(table, points, where),)
     else:
-        parts = tuple(_part(p, 0, f"{where} part {i + 1}") for i, p in enumerate(raw_parts))
+        parts = tuple(_part(_known(p, PART, f"{where} part {i + 1}"), 0,
+                            f"{where} part {i + 1}") for i, p in enumerate(raw_parts))
         total = sum(p.points for p in parts)
         if abs(total - points) > 1e-9:
             raise AssignmentError(f"{where}: its parts' points add up to {total}, not {points}")
@@ -321,7 +350,8 @@ def load_assignment(path: Path | None = None) -> Assignment:
         raise AssignmentError(f"cannot read {path}: {exc}") from None
     except tomllib.TOMLDecodeError as exc:
         raise AssignmentError(f"{path} is not valid TOML: {exc}") from None
-    meta = data.get("assignment", {})
+    _known(data, TOP, str(path))
+    meta = _known(data.get("assignment", {}), META, f"{path}: [assignment]")
     mistakes = data.get("mistakes", {})
     if not all(isinstance(v, str) for v in mistakes.values()):
         raise AssignmentError(f"{path}: every [mistakes] entry must be a sentence")

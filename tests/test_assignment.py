@@ -44,6 +44,15 @@ def test_bundled_assignment_has_the_six_questions(assignment):
     (GOOD_QUESTION + 'partial = { typo = 0.5 }\n', "unknown mistake code 'typo'"),
     (GOOD_QUESTION + 'specialisations = ["link"]\n', "must look like 'symbol=value'"),
     ('[aliases]\nw = ["r"]\n' + GOOD_QUESTION, "must include 'w' itself"),
+    (GOOD_QUESTION + 'partail = { scaled = 0.5 }\n',
+     "question 1: unknown key 'partail'; did you mean 'partial'\\?"),
+    (GOOD_QUESTION + 'tolerance = 0.01\n', "question 1: unknown key 'tolerance' \\(it takes"),
+    ('[assignment]\ntime_limt = 3\n' + GOOD_QUESTION,
+     "\\[assignment\\]: unknown key 'time_limt'; did you mean 'time_limit'"),
+    ('[[questions]]\nid = "Q1"\n' + GOOD_QUESTION, "unknown key 'questions'; did you mean"),
+    (GOOD_QUESTION + 'chain = "c"\n[[chain]]\nid = "c"\n[[chain.step]]\nid = "J"\n'
+     'what = "J"\nnames = ["J"]\ntranspsoe = true\n',
+     "chain c step 1: unknown key 'transpsoe'; did you mean 'transpose'"),
 ])
 def test_broken_assignment_files_are_refused_with_the_reason(tmp_path, text, message):
     with pytest.raises(AssignmentError, match=message):
