@@ -11,6 +11,8 @@ from importlib import resources
 from pathlib import Path, PurePosixPath
 from typing import Any
 
+from autograder.references import ReferenceProblem, locate
+
 KINDS = ("matrix", "radius", "table", "integer")
 
 
@@ -205,13 +207,17 @@ def _names(table: dict[str, Any], key: str, where: str) -> tuple[str, ...]:
     return tuple(values)
 
 
-def _part(table: dict[str, Any], default_points: float, where: str) -> Part:
+def _part(table: dict[str, Any], default_points: float, where: str, folder: Path) -> Part:
     kind = table.get("kind", "matrix")
     if kind not in KINDS:
         raise AssignmentError(f"{where}: kind {kind!r} is not one of {', '.join(KINDS)}")
     reference = _need(table, "reference", str, where)
     if ":" not in reference:
         raise AssignmentError(f"{where}: reference {reference!r} must look like 'module:function'")
+    try:
+        locate(reference, folder)
+    except ReferenceProblem as exc:
+        raise AssignmentError(f"{where}: reference {reference!r}: {exc}") from None
     names = _names(table, "names", where)
     if not names:
         raise AssignmentError(f"{where}: 'names' must list at least one answer name")
@@ -275,17 +281,17 @@ def _suffixed(chain: Chain, suffix: str) -> Chain:
 
 
 def _question(table: dict[str, Any], index: int, mistakes: dict[str, str],
-              chains: dict[str, Chain]) -> Question:
+              chains: dict[str, Chain], folder: Path) -> Question:
     where = f"question {index + 1}"
     qid = _need(_known(table, QUESTION, where), "id", str, where)
     where = f"question {qid}"
     points = float(_need(table, "points", (int, float), where))
     raw_parts = table.get("part")
     if raw_parts is None:
-        parts = (_part(table, points, where),)
+        parts = (_part(table, points, where, folder),)
     else:
         parts = tuple(_part(_known(p, PART, f"{where} part {i + 1}"), 0,
-                            f"{where} part {i + 1}") for i, p in enumerate(raw_parts))
+                            f"{where} part {i + 1}", folder) for i, p in enumerate(raw_parts))
         total = sum(p.points for p in parts)
         if abs(total - points) > 1e-9:
             raise AssignmentError(f"{where}: its parts' points add up to {total}, not {points}")
@@ -364,7 +370,8 @@ def load_assignment(path: Path | None = None) -> Assignment:
         raise AssignmentError(f"{path}: no [[question]] tables")
     chains = {c.id: c for c in (_chain(t, f"chain {i + 1}")
                                 for i, t in enumerate(data.get("chain", [])))}
-    questions = tuple(_question(q, i, mistakes, chains) for i, q in enumerate(raw_questions))
+    questions = tuple(_question(q, i, mistakes, chains, Path(path).parent)
+                      for i, q in enumerate(raw_questions))
     ids = [q.id for q in questions]
     if len(set(ids)) != len(ids):
         raise AssignmentError(f"{path}: question ids repeat: {ids}")

@@ -41,11 +41,15 @@ def friendly(command):
     @functools.wraps(command)
     def wrapper(*args, **kwargs):
         _quiet_libraries()
+        from autograder.assignment import AssignmentError
+
         try:
             return command(*args, **kwargs)
         except click.ClickException as exc:  # it may quote a student's name or file
             exc.message = printable(exc.message)
             raise
+        except AssignmentError as exc:  # (a reference that fails only when it is computed)
+            raise click.ClickException(printable(str(exc))) from None
         except (click.exceptions.Exit, click.Abort, KeyboardInterrupt):
             raise
         except Exception as exc:

@@ -5,14 +5,14 @@ mistake (and each pair of them) switched on, and again per finger, and every res
 differs from the right answer is kept with the codes that produced it.  A wrong student answer
 equal to a catalog entry is named by that entry's codes.
 
-The cache is keyed by the package version and a hash of the reference sources, this module,
-the codec and the assignment file, so it is recomputed only when one of them changes.
+The cache is keyed by the package version and a hash of the reference modules' sources,
+this module, the codec and the assignment file, so it is recomputed only when one of them
+changes.
 """
 
 from __future__ import annotations
 
 import hashlib
-import importlib
 import inspect
 import json
 from dataclasses import dataclass, fields, replace
@@ -23,9 +23,9 @@ from typing import Any
 
 import sympy as sp
 
-import reference
 from autograder import __version__, codec
-from autograder.assignment import Assignment, Part
+from autograder.assignment import Assignment, AssignmentError, Part
+from autograder.references import ReferenceProblem, locate, resolve
 from autograder.storage import cache_dir, write_atomically
 
 
@@ -39,11 +39,6 @@ class CatalogEntry:
 
 def part_key(qid: str, part: str) -> str:
     return f"{qid}/{part}"
-
-
-def _resolve(dotted: str) -> Any:
-    module, _, name = dotted.partition(":")
-    return getattr(importlib.import_module(module), name)
 
 
 def _value(result: Any) -> Any:
@@ -72,11 +67,15 @@ def reference_steps(result: Any) -> dict[str, list[Any]]:
     return {key: list(values) for key, values in steps().items()} if callable(steps) else {}
 
 
-def generate(part: Part) -> tuple[Any, list[CatalogEntry], dict[str, str], dict[str, list]]:
-    """The right answer of ``part``, its catalog, the mistakes under which it fails, and the
-    intermediates of the right computation."""
-    compute = _resolve(part.reference)
-    result = compute()
+def generate(part: Part, folder: Path
+             ) -> tuple[Any, list[CatalogEntry], dict[str, str], dict[str, list]]:
+    """The right answer of ``part`` (whose assignment.toml is in ``folder``), its catalog,
+    the mistakes under which it fails, and the intermediates of the right computation."""
+    compute = resolve(part.reference, folder)
+    try:
+        result = compute()
+    except Exception as exc:  # the instructor's function: say how it failed
+        raise ReferenceProblem(f"computing it failed ({type(exc).__name__}: {exc})") from None
     right = _value(result)
     steps = reference_steps(result)
     catalog: list[CatalogEntry] = []
@@ -154,11 +153,14 @@ class Expected:
 
 
 def cache_key(assignment: Assignment) -> str:
+    """A hash of everything the answers follow from: this module, the codec, the toml, and
+    every source file of the modules its references are in."""
     digest = hashlib.sha256(__version__.encode())
-    sources = sorted(Path(reference.__file__).parent.glob("*.py"))
-    sources += [Path(__file__), Path(codec.__file__), assignment.source]
-    for path in sources:
-        digest.update(path.name.encode())
+    folder = assignment.source.parent
+    homes = {path for q in assignment.questions for part in q.parts
+             for path in locate(part.reference, folder).home}
+    for path in [Path(__file__), Path(codec.__file__), assignment.source, *sorted(homes)]:
+        digest.update(str(path).encode() + b"\0")
         digest.update(path.read_bytes())
     return digest.hexdigest()[:20]
 
@@ -168,7 +170,13 @@ def build_cache(assignment: Assignment) -> dict:
     answers, catalogs, failures, steps = {}, {}, {}, {}
     for question in assignment.questions:
         for part in question.parts:
-            right, catalog, failed, intermediates = generate(part)
+            try:
+                right, catalog, failed, intermediates = generate(part, assignment.source.parent)
+            except ReferenceProblem as exc:
+                where = f"question {question.id}" + (
+                    f" part {part.name}" if len(question.parts) > 1 else "")
+                raise AssignmentError(f"{assignment.source}: {where}: reference "
+                                      f"{part.reference!r}: {exc}") from None
             key = part_key(question.id, part.name)
             answers[key] = codec.encode(right)
             catalogs[key] = [{"codes": list(e.codes), "tree": codec.encode(e.value)}

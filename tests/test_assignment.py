@@ -65,7 +65,7 @@ def test_parts_must_add_up_to_the_question_points(tmp_path):
   [[question.part]]
   name = "a"
   points = 4
-  reference = "m:f"
+  reference = "reference.example2:q1_direct_stiffness"
   names = ["a"]
 '''
     with pytest.raises(AssignmentError, match="add up to 4.0, not 10.0"):
