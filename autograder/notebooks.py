@@ -40,7 +40,8 @@ if TYPE_CHECKING:
 KERNEL_CHILD = Path(__file__).with_name("kernel_child.py")
 KERNEL_NAME = "graspgrade-sandbox"
 ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")
-LABEL = re.compile(r"^\s*(?:#{1,6}\s*|\*\*)?\s*(?:question\s*|q)(\d+)\s*(r?)\b", re.I | re.M)
+HEADING = re.compile(r"^\s*(?:#{1,6}\s*|\*\*)?\s*(\S.*)$", re.M)
+"""A markdown line's text after a heading's #s or a bold mark: where a question is named."""
 MAX_MESSAGE_BYTES = 4 << 20  # one frame of a kernel message (a plot is well under)
 QUEUED_MESSAGES = 16  # per channel, before the kernel's side has to drop them
 MAX_VALUES = 20_000  # values per notebook (each cell's payload: as for a script)
@@ -49,18 +50,31 @@ ERROR_KINDS = {"KeyboardInterrupt": "timeout", "MemoryError": "memory",
                "IndentationError": "syntax", "TabError": "syntax"}
 
 
+def _label(qid: str) -> re.Pattern:
+    """How a markdown line starts that names question ``qid``: its id, in any case, as a
+    word of its own (``Q4r)``, ``a1:``); an id of a letter and a number may also be written
+    with the word for it and any leading zeros (``Question 2``, ``q02``)."""
+    parts = re.fullmatch(r"([A-Za-z])0*(\d+)(\D*)", qid)
+    if parts is None:
+        return re.compile(re.escape(qid) + r"(?![\w])", re.I)
+    letter, number, rest = parts.groups()
+    word = {"q": "question", "e": "exercise", "p": "problem"}.get(letter.lower())
+    spelt = f"(?:{re.escape(letter)}|{word}\\s*)" if word else re.escape(letter)
+    return re.compile(rf"{spelt}0*{number}\s*{re.escape(rest)}(?![\w])", re.I)
+
+
 def cell_sections(cells: list[Any], questions: set[str]) -> list[str | None]:
-    """The question section of every cell (None before the first question is named)."""
+    """The question section of every cell (None before the first question is named): a
+    cell tagged with a question's id, else the question the last markdown heading named."""
+    labels = [(q, _label(q)) for q in sorted(questions, key=len, reverse=True)]
     found, current = [], None
     for cell in cells:
         tags = {str(t).upper() for t in cell.get("metadata", {}).get("tags", [])}
         tagged = next((q for q in questions if q.upper() in tags), None)
         if cell.get("cell_type") == "markdown":
-            for number, suffix in LABEL.findall(str(cell.get("source", ""))):
-                qid = f"Q{int(number)}{suffix.lower()}"
-                if qid in questions:
-                    current = qid
-                    break
+            named = (q for line in HEADING.findall(str(cell.get("source", "")))
+                     for q, label in labels if label.match(line))
+            current = next(named, current)
         found.append(tagged or current)
     return found
 

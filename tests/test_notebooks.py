@@ -106,3 +106,18 @@ def test_grade_can_write_the_executed_notebook(tmp_path):
     assert nbformat.read(written, as_version=4).cells[3].outputs
     report = json.loads(result.stdout)
     assert report["questions"][0]["source"]["cell"] == 4  # counted from 1, as shown
+
+
+def test_sections_are_named_by_the_assignments_own_question_ids():
+    cells = [nbformat.v4.new_markdown_cell("## M: the wrench map"),
+             nbformat.v4.new_code_cell("a"),
+             nbformat.v4.new_markdown_cell("### Exercise 1"),
+             nbformat.v4.new_code_cell("b"),
+             nbformat.v4.new_markdown_cell("**ex** the extra one"),
+             nbformat.v4.new_code_cell("c"),
+             nbformat.v4.new_markdown_cell("## Mass (a word that starts like M)"),
+             nbformat.v4.new_code_cell("d"),
+             nbformat.v4.new_markdown_cell("e01, again"),
+             nbformat.v4.new_code_cell("e")]
+    assert cell_sections(cells, {"M", "E1", "Ex"}) == ["M", "M", "E1", "E1", "Ex", "Ex",
+                                                       "Ex", "Ex", "E1", "E1"]
