@@ -160,7 +160,7 @@ def cache_key(assignment: Assignment) -> str:
     homes = {path for q in assignment.questions for part in q.parts
              for path in locate(part.reference, folder).home}
     for path in [Path(__file__), Path(codec.__file__), assignment.source, *sorted(homes)]:
-        digest.update(str(path).encode() + b"\0")
+        digest.update(path.name.encode() + b"\0")  # (not where: a rerun from elsewhere)
         digest.update(path.read_bytes())
     return digest.hexdigest()[:20]
 
