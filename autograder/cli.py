@@ -388,8 +388,9 @@ def export(folder: Path, target: str, dest: Path | None, roster: Path | None,
                      overrides and warnings, for a spreadsheet or a hand-made import.
 
     Rows that cannot be matched to a student, two submissions claiming one student, and
-    grades still needing review are left out, each said on stderr, as are roster students
-    with no submission (left blank, so their LMS grade stays as it is).
+    grades still waiting for a person (needing review, a decision gone stale, a late penalty
+    to decide: see `graspgrade review`) are left out, each said on stderr, as are roster
+    students with no submission (left blank, so their LMS grade stays as it is).
     """
     from autograder.export import ExportError, export_grades, load_grades
     from autograder.storage import write_atomically
