@@ -30,7 +30,7 @@ from autograder.assignment import Assignment
 from autograder.downloads import Entry, canvas_original, discover, renames
 from autograder.gradebook import gradebook_csv, grades_json, summarise
 from autograder.overrides import (LATE, Decision, Override, decisions, load_overrides,
-                                  owners)
+                                  owners, signed)
 from autograder.storage import scratch_folder, write_atomically
 
 PINS = "overrides-pinned.json"  # in state/: the files each hand-written decision was made on
@@ -106,6 +106,11 @@ def decision_names(entries: list[Entry]) -> dict[str, tuple[str, ...]]:
             + ((e.student,) if students[e.student] == 1 else ()) for e in entries}
 
 
+def _students(entry: Entry) -> list[dict[str, str]]:
+    """The entry's students as a row keeps them: each one's name and ids."""
+    return [{"name": s.name, **s.ids} for s in entry.students]
+
+
 def lay_out(entry: Entry, into: Path) -> Path:
     """The path to grade for ``entry``: itself, or a folder of a Canvas student's files."""
     if not entry.canvas:
@@ -137,7 +142,7 @@ def lateness(entry: Entry, assignment: Assignment, decision: Decision | None = N
     if decision is None:
         return Lateness(late, points, why)
     o = decision.override
-    who = " ".join(x for x in (o.by or "course staff", o.at[:10]) if x)
+    who = signed(o.by, o.at)
     if decision.stale:
         return Lateness(late, points, why, f"a late-penalty decision by {who} "
                         f"({o.penalty:g} points) was made on other files and is not applied: "
@@ -170,9 +175,21 @@ def _policy_lateness(entry: Entry, assignment: Assignment) -> tuple[bool, float 
                                            policy.flagged else "no late policy, no points taken")
 
 
-def last_run(out: Path) -> dict | None:
-    """The folder and assignment (None for the bundled one) the last ``batch --out OUT``
-    graded, as it recorded them; None when OUT holds no batch's record."""
+@dataclass(frozen=True)
+class LastRun:
+    """What the last ``batch --out OUT`` graded: its folder, and its assignment (None for
+    the bundled one)."""
+
+    folder: Path
+    assignment: Path | None
+
+
+class BatchError(ValueError):
+    """OUT's record of its last batch cannot be followed; the message says what to give."""
+
+
+def last_run(out: Path) -> LastRun | None:
+    """What the last batch into ``out`` recorded; None when OUT holds no readable record."""
     try:
         origin = json.loads((out / "state" / ORIGIN).read_text(encoding="utf-8"))
     except (OSError, ValueError):
@@ -180,7 +197,33 @@ def last_run(out: Path) -> dict | None:
     if not (isinstance(origin, dict) and isinstance(origin.get("folder"), str)
             and isinstance(origin.get("assignment"), (str, type(None)))):
         return None
-    return origin
+    return LastRun(Path(origin["folder"]),
+                   Path(origin["assignment"]) if origin["assignment"] else None)
+
+
+def assignment_for(out: Path, given: Path | None) -> tuple[Path | None, str]:
+    """The assignment a batch into ``out`` grades against (``given``, else the one the
+    folder was graded with last time), and a note for the TA about that choice ("" when
+    there is nothing to say)."""
+    before = last_run(out)
+    if before is None:
+        if given is None and (out / "state" / ORIGIN).exists():
+            raise BatchError(f"{out / 'state' / ORIGIN} (which assignment {out} was graded "
+                             "with) is damaged: give --assignment, the one it was graded with")
+        return given, ""
+    if given is None:
+        if before.assignment is None:
+            return None, ""
+        if not before.assignment.is_file():
+            raise BatchError(f"{out} was graded against {before.assignment}, which is gone: "
+                             "give --assignment (the bundled week 3 is "
+                             "assignment/week3/assignment.toml)")
+        return before.assignment, (f"grading against {before.assignment}, as the last batch "
+                                   f"into {out} did (--assignment to change)")
+    if before.assignment != given.resolve():
+        last = before.assignment or "the bundled assignment"
+        return given, f"{out} was graded against {last} last time; now against {given}"
+    return given, ""
 
 
 # ----------------------------------------------------------------------------- one worker
@@ -223,7 +266,7 @@ def _row_of(report, job: Job, late: Lateness) -> Row:
     entry = job.entry
     return Row(entry.name, entry.student, report.score, report.max_score, status, questions,
                [f"{e.file}: {e.kind}" for e in report.errors], job.digest,
-               students=[{"name": s.name, **s.ids} for s in entry.students], late=late.late,
+               students=_students(entry), late=late.late,
                penalty=late.penalty, notices=list(report.notices)
                + ([late.staff_note] if late.staff_note else []), files=job.files,
                stale=[q.question.id for q in report.questions if q.override and
@@ -429,7 +472,7 @@ class Batch:
         return Row(entry.name, entry.student, 0.0, self.assignment.max_score, "error",
                    {q.id: {"score": 0.0, "verdict": "error", "mistakes": []}
                     for q in self.assignment.questions}, [f"grading {why}"], job.digest,
-                   complete=False, students=[{"name": s.name, **s.ids} for s in entry.students])
+                   complete=False, students=_students(entry))
 
     # outputs ---------------------------------------------------------------------------
     def write_outputs(self, entries: list[Entry]) -> None:

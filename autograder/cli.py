@@ -224,28 +224,17 @@ def batch(folder: Path, out: Path, jobs: int | None, force: bool,
     the assignment's [late] policy to the totals.  A rerun grades only what changed (files or
     decisions); Ctrl-C stops within seconds and keeps every finished row.
     """
-    from autograder.batch import ORIGIN, Batch, last_run
+    from autograder.batch import Batch, BatchError, assignment_for
     from autograder.console import batch_progress
     from autograder.pipeline import default_jobs
     from autograder.run import confinement_gaps
 
-    before = last_run(out)
-    if before is None and (out / "state" / ORIGIN).exists() and assignment_path is None:
-        raise click.ClickException(
-            f"{out / 'state' / ORIGIN} (which assignment {out} was graded with) is damaged: "
-            "give --assignment, the one it was graded with")
-    if assignment_path is None and before and before["assignment"]:
-        assignment_path = Path(before["assignment"])
-        if not assignment_path.is_file():
-            raise click.ClickException(
-                f"{out} was graded against {assignment_path}, which is gone: give "
-                "--assignment (the bundled week 3 is assignment/week3/assignment.toml)")
-        click.echo(f"note: grading against {assignment_path}, as the last batch into {out} "
-                   "did (--assignment to change)", err=True)
-    elif before and assignment_path and before["assignment"] != str(assignment_path.resolve()):
-        click.echo(f"note: {out} was graded against "
-                   f"{before['assignment'] or 'the bundled assignment'} last time; now "
-                   f"against {assignment_path}", err=True)
+    try:
+        assignment_path, note = assignment_for(out, assignment_path)
+    except BatchError as exc:
+        raise click.ClickException(str(exc)) from None
+    if note:
+        click.echo(f"note: {note}", err=True)
     assignment = _load(assignment_path)
     _note_unconfined(confinement_gaps(assignment.limits))
     with _overrides_checked():
@@ -311,7 +300,7 @@ def review(out: Path, submission: str | None, questions: tuple[str, ...], verdic
                                "--submission, and no --question, --verdict or --score")
     try:
         origin = batch_origin(out)
-        assignment = _load(Path(origin["assignment"]) if origin["assignment"] else None)
+        assignment = _load(origin.assignment)
         found = items(out, submission, questions, late=penalty is not None)
     except ReviewError as exc:
         raise click.ClickException(str(exc)) from None
@@ -338,9 +327,10 @@ def review(out: Path, submission: str | None, questions: tuple[str, ...], verdic
         raise click.ClickException(str(stopped))
 
 
-def _regrade(out: Path, origin: dict, assignment) -> None:
-    """Grade again what the decisions just recorded change, in the batch's own folder."""
-    folder = Path(origin["folder"])
+def _regrade(out: Path, origin, assignment) -> None:
+    """Grade again what the decisions just recorded change, in the batch's own folder
+    (``origin``: the batch's :class:`~autograder.batch.LastRun`)."""
+    folder = origin.folder
     if not folder.is_dir():
         click.echo(f"The batch's folder {printable(str(folder))} is gone: run `graspgrade "
                    f"batch FOLDER --out {printable(str(out))}` to apply them.", err=True)
@@ -351,8 +341,7 @@ def _regrade(out: Path, origin: dict, assignment) -> None:
 
     with _overrides_checked():
         runner = Batch(folder, out, assignment, jobs=default_jobs(),
-                       assignment_path=Path(origin["assignment"]) if origin["assignment"]
-                       else None)
+                       assignment_path=origin.assignment)
     with batch_progress() as show:
         _, progress, _ = runner.run(show)
     click.echo(f"applied: {progress.done - progress.skipped} submission(s) graded again -> "

@@ -64,7 +64,7 @@ class Entry:
     submitted: datetime | None = None
     uploaded: str | None = None  # the upload time as the download writes it (Gradescope)
     set_aside: tuple[str, ...] = ()
-    notices: tuple[str, ...] = field(default=())  # sentences for the report and gradebook
+    notices: tuple[str, ...] = ()  # sentences for the report and gradebook
 
     @property
     def student(self) -> str:
@@ -185,11 +185,11 @@ def _version(path: Path, originals: set[str]) -> tuple[str, int, int]:
     none) and Canvas's file id: the newest version has the largest (suffix, id).  A name
     ending in ``-N`` is a version only when the name without it was handed in too, so
     ``hw-2.py`` is a file of its own, and ``hw-2-1.py`` its second version."""
-    match = CANVAS.match(path.name)
-    original, fid = (match["file"], int(match["fid"])) if match else (path.name, 0)
+    original, fid = canvas_original(path), int(CANVAS.match(path.name)["fid"])
     version = VERSION.match(original)
-    if version and version["base"] + (version["suffix"] or "") in originals:
-        return version["base"] + (version["suffix"] or ""), int(version["n"]), fid
+    base = version and version["base"] + (version["suffix"] or "")
+    if base in originals:
+        return base, int(version["n"]), fid
     return original, 0, fid
 
 

@@ -157,8 +157,8 @@ def cache_key(assignment: Assignment) -> str:
     every source file of the modules its references are in."""
     digest = hashlib.sha256(__version__.encode())
     folder = assignment.source.parent
-    homes = {path for q in assignment.questions for part in q.parts
-             for path in locate(part.reference, folder).home}
+    references = {part.reference for q in assignment.questions for part in q.parts}
+    homes = {path for spec in references for path in locate(spec, folder).home}
     for path in [Path(__file__), Path(codec.__file__), assignment.source, *sorted(homes)]:
         digest.update(path.name.encode() + b"\0")  # (not where: a rerun from elsewhere)
         digest.update(path.read_bytes())

@@ -14,7 +14,7 @@ from collections.abc import Iterable
 from typing import TYPE_CHECKING
 
 from autograder.assignment import Assignment
-from autograder.overrides import Override
+from autograder.overrides import Override, signed
 from autograder.safetext import csv_text
 
 if TYPE_CHECKING:
@@ -37,8 +37,7 @@ def decision_notes(row: "Row") -> list[str]:
         decided = q.get("override")
         if not decided:
             continue
-        who = " ".join(x for x in (decided.get("by") or "course staff",
-                                   decided.get("at", "")[:10]) if x)
+        who = signed(decided.get("by") or "", decided.get("at") or "")
         why = f": {decided['comment']}" if decided.get("comment") else ""
         if decided.get("stale"):
             notes.append(f"{qid}: the decision by {who} ({decided['verdict']}, "
@@ -104,16 +103,15 @@ def grades_json(rows: list["Row"], assignment: Assignment) -> str:
                      for qid, q in row.questions.items()}
         pending = [f"a stale decision on {what}" for what in row.stale]
         pending += [] if row.penalty is not None else ["the late penalty"]
+        shared = {"submission": row.submission, "student": row.student,
+                  "total": final_total(row), "raw_total": float(row.total),
+                  "max": float(row.max), "status": row.status, "late": row.late,
+                  "penalty": row.penalty or 0.0, "questions": questions,
+                  "warnings": notes(row), "pending": pending}
         for student in row.students or [{"name": row.student}]:
-            out.append({
-                "submission": row.submission, "student": row.student,
+            out.append(shared | {
                 "name": student.get("name", ""),
-                "ids": {k: v for k, v in student.items() if k != "name" and v},
-                "total": final_total(row), "raw_total": float(row.total),
-                "max": float(row.max), "status": row.status, "late": row.late,
-                "penalty": row.penalty or 0.0, "questions": questions, "warnings": notes(row),
-                "pending": pending,
-            })
+                "ids": {k: v for k, v in student.items() if k != "name" and v}})
     return json.dumps({"format": GRADES_FORMAT, "assignment": assignment.title,
                        "max_score": assignment.max_score,
                        "questions": [{"id": q.id, "title": q.title, "points": q.points}
@@ -153,7 +151,7 @@ def summarise(rows: list["Row"], assignment: Assignment, renamed: Iterable[str] 
         "per_question": per_question, "verdicts": VERDICT_ORDER, "mistakes": common,
         "review": [r for r in ordered if r.status == "needs-review"],
         "errors": [r for r in ordered if r.status == "error"],
-        "decided": [(r, decision_notes(r)) for r in ordered if decision_notes(r)],
+        "decided": [(r, lines) for r in ordered if (lines := decision_notes(r))],
         "notices": [(r, list(r.notices)) for r in ordered if r.notices],
         "unmatched": [f"{o.submission}, {o.question}" for o in unmatched],
         "renamed": list(renamed),

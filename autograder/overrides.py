@@ -80,6 +80,11 @@ class Override:
         return self.question or LATE
 
 
+def signed(by: str, at: str) -> str:
+    """Who made a decision and on which day, for staff: "tara 2026-12-13"."""
+    return " ".join(x for x in (by or "course staff", at[:10]) if x)
+
+
 @dataclass(frozen=True)
 class Decision:
     """An override as it stands for one graded submission."""

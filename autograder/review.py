@@ -22,7 +22,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from autograder.assignment import Assignment
-from autograder.batch import ORIGIN, ROWS, last_run
+from autograder.batch import ORIGIN, ROWS, LastRun, last_run
 from autograder.safetext import one_line
 from autograder.overrides import (MAX_TEXT, Override, OverrideError, append_override,
                                   override_from)
@@ -55,7 +55,7 @@ class Item:
         return self.question["id"] if self.question else "late penalty"
 
 
-def batch_origin(out: Path) -> dict:
+def batch_origin(out: Path) -> LastRun:
     """The folder and assignment the last ``batch --out OUT`` graded, as it recorded them."""
     origin = last_run(out)
     if origin is None:
@@ -233,19 +233,11 @@ def ask_in_terminal(item: Item, *, color: bool, max_score: float) -> dict | None
                nl=False)
     try:
         if item.question is None:
-            while True:
-                answer = click.prompt(f"  points to take for lateness (0-{max_score:g}), "
-                                      "[s]kip, [q]uit").strip().lower()
-                if answer in ("s", "q"):
-                    if answer == "q":
-                        raise StopReview
-                    return None
-                try:
-                    if 0 <= float(answer) <= max_score:
-                        return {"penalty": float(answer), "comment": _comment()}
-                except ValueError:
-                    pass
-                click.echo(f"  a number from 0 to {max_score:g}, s or q")
+            penalty = _points(f"  points to take for lateness (0-{max_score:g}), [s]kip, "
+                              "[q]uit", 0, max_score, words=("s", "q"))
+            if penalty == "q":
+                raise StopReview
+            return None if penalty == "s" else {"penalty": penalty, "comment": _comment()}
         points = item.question["max_score"]
         choice = click.prompt("  decide: [c]orrect, [p]artial, [i]ncorrect, [s]kip, [q]uit",
                               type=click.Choice(["c", "p", "i", "s", "q"]), show_choices=False)
@@ -261,12 +253,16 @@ def ask_in_terminal(item: Item, *, color: bool, max_score: float) -> dict | None
         raise StopReview from None
 
 
-def _points(prompt: str, low: float, high: float, *, strictly: bool = False) -> float:
-    """A number in ``low..high`` (exclusive when ``strictly``), asked until one is given."""
+def _points(prompt: str, low: float, high: float, *, strictly: bool = False,
+            words: tuple[str, ...] = ()) -> float | str:
+    """A number in ``low..high`` (exclusive when ``strictly``), or one of ``words``, asked
+    until one is given."""
     import click
 
     while True:
-        answer = click.prompt(prompt)
+        answer = click.prompt(prompt).strip().lower()
+        if answer in words:
+            return answer
         try:
             value = float(answer)
         except ValueError:
@@ -274,7 +270,9 @@ def _points(prompt: str, low: float, high: float, *, strictly: bool = False) -> 
         inside = low < value < high if strictly else low <= value <= high
         if inside:  # (never for nan)
             return value
-        click.echo(f"  a number {'strictly ' if strictly else ''}between {low:g} and {high:g}")
+        alternatives = f", {', '.join(words[:-1])} or {words[-1]}" if words else ""
+        click.echo(f"  a number strictly between {low:g} and {high:g}" if strictly else
+                   f"  a number from {low:g} to {high:g}{alternatives}")
 
 
 def _comment() -> str:

@@ -104,16 +104,14 @@ class Report:
         questions = []
         for q in self.questions:
             decision = decisions.get(q.question.id)
-            if decision is None:
-                questions.append(q)
-            elif decision.stale:
-                questions.append(dataclasses.replace(q, override=decision))
-            else:
-                questions.append(dataclasses.replace(
-                    q, override=decision, graded=(q.verdict, q.score),
-                    verdict=decision.override.verdict, score=decision.override.score))
-        return dataclasses.replace(self, questions=tuple(
-            dataclasses.replace(q, feedback=_feedback(q, self.reveal)) for q in questions))
+            if decision is not None:
+                q = dataclasses.replace(q, override=decision) if decision.stale else \
+                    dataclasses.replace(q, override=decision, graded=(q.verdict, q.score),
+                                        verdict=decision.override.verdict,
+                                        score=decision.override.score)
+                q = dataclasses.replace(q, feedback=_feedback(q, self.reveal))
+            questions.append(q)
+        return dataclasses.replace(self, questions=tuple(questions))
 
 
 def _latex(values: list[Any]) -> str | None:
