@@ -1,10 +1,15 @@
 """Assignments as data, one folder each: an assignment.toml (questions, points, answer names,
 aliases, mistakes), handout/ masters and samples/.  ``graspgrade`` grades against DEFAULT
-unless told otherwise."""
+unless told otherwise.
+
+In the student kit this package holds one assignment, DEFAULT, whose folder has the sealed
+key (``key.json``) in place of its reference, handout and samples.
+"""
 
 from pathlib import Path
 
 DEFAULT = "week3"
+KEY = "key.json"
 
 
 def bundled() -> dict[str, Path]:
@@ -12,3 +17,9 @@ def bundled() -> dict[str, Path]:
     root = Path(__file__).parent
     return {folder.name: folder / "assignment.toml" for folder in sorted(root.iterdir())
             if (folder / "assignment.toml").is_file()}
+
+
+def sealed_key() -> Path | None:
+    """The student kit's sealed key; None in the full graspgrade."""
+    path = Path(__file__).parent / DEFAULT / KEY
+    return path if path.is_file() else None

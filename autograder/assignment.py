@@ -260,13 +260,15 @@ def _names(table: dict[str, Any], key: str, where: str) -> tuple[str, ...]:
     return tuple(values)
 
 
-def _function(table: dict[str, Any], key: str, where: str, folder: Path) -> str:
-    """A ``module:function`` field, checked to name a module that can be found."""
+def _function(table: dict[str, Any], key: str, where: str, folder: Path | None) -> str:
+    """A ``module:function`` field, checked to name a module that can be found in ``folder``
+    (None: the sealed kit, which carries no reference modules)."""
     spec = _need(table, key, str, where)
     if ":" not in spec:
         raise AssignmentError(f"{where}: {key} {spec!r} must look like 'module:function'")
     try:
-        locate(spec, folder)
+        if folder is not None:
+            locate(spec, folder)
     except ReferenceProblem as exc:
         raise AssignmentError(f"{where}: {key} {spec!r}: {exc}") from None
     return spec
@@ -283,7 +285,8 @@ def _points(table: dict[str, Any], where: str, default: float | None = None) -> 
     return float(value)
 
 
-def _part(table: dict[str, Any], default_points: float, where: str, folder: Path) -> Part:
+def _part(table: dict[str, Any], default_points: float, where: str,
+          folder: Path | None) -> Part:
     kind = table.get("kind", "matrix")
     if not isinstance(kind, str):
         raise AssignmentError(f"{where}: 'kind' must be a name, one of {', '.join(KINDS)}")
@@ -411,7 +414,7 @@ def _suffixed(chain: Chain, suffix: str) -> Chain:
 
 
 def _question(table: dict[str, Any], index: int, mistakes: dict[str, Mistake],
-              chains: dict[str, Chain], folder: Path) -> Question:
+              chains: dict[str, Chain], folder: Path | None) -> Question:
     where = f"question {index + 1}"
     qid = _need(_known(table, QUESTION, where), "id", str, where)
     where = f"question {qid}"
@@ -495,8 +498,10 @@ def _limit(meta: dict[str, Any], key: str, default: float, most: float, path: Pa
     return float(value)
 
 
-def load_assignment(path: Path | None = None) -> Assignment:
-    """Read ``path`` (the bundled week 3 by default), raising :class:`AssignmentError`."""
+def load_assignment(path: Path | None = None, *, sealed: bool = False) -> Assignment:
+    """Read ``path`` (the bundled default assignment when None), raising
+    :class:`AssignmentError`.  A ``sealed`` assignment (the student kit's) has no reference
+    modules beside it, so its ``reference`` and ``checker`` fields are not looked up."""
     path = path or default_assignment_path()
     try:
         data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
@@ -522,7 +527,7 @@ def load_assignment(path: Path | None = None) -> Assignment:
         raise AssignmentError(f"{path}: no [[question]] tables")
     chains = {c.id: c for c in (_chain(t, f"chain {i + 1}")
                                 for i, t in enumerate(data.get("chain", [])))}
-    questions = tuple(_question(q, i, mistakes, chains, Path(path).parent)
+    questions = tuple(_question(q, i, mistakes, chains, None if sealed else Path(path).parent)
                       for i, q in enumerate(raw_questions))
     ids = [q.id for q in questions]
     if len(set(ids)) != len(ids):

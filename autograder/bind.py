@@ -25,15 +25,18 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import sympy as sp
 
 from autograder.assignment import Assignment, Part, Question, file_questions
-from autograder.expected import Expected
 from autograder.judge import Judgements, Verdict
 from autograder.kinds import coerce, kind_of, shape_words
 from autograder.sandbox import Capture, Value
 from autograder.steps import agreement
+
+if TYPE_CHECKING:
+    from autograder.expected import Expected
 
 GUESS_LIMIT = 3
 """Unnamed variants of one answer (itself, negated, scaled, transposed, a few entries off)

@@ -45,7 +45,7 @@ def _load(assignment_path: Path | None):
     from autograder.assignment import AssignmentError, load_assignment
 
     try:
-        return load_assignment(assignment_path)
+        return load_assignment(assignment_path, sealed=_kit())
     except AssignmentError as exc:
         raise click.ClickException(str(exc)) from None
 
@@ -94,6 +94,13 @@ def _overrides_checked():
 SUBMISSION = click.argument("path", type=click.Path(exists=True, path_type=Path))
 
 
+def _kit() -> bool:
+    """Whether this is the student kit, which offers ``check`` alone."""
+    from assignment import sealed_key
+
+    return sealed_key() is not None
+
+
 class _Commands(click.Group):
     """The built-in commands, and any an installed package adds: an entry point in the
     ``graspgrade.commands`` group naming a click command (an assignment's own tools)."""
@@ -104,9 +111,13 @@ class _Commands(click.Group):
         return {e.name: e for e in entry_points(group="graspgrade.commands")}
 
     def list_commands(self, ctx: click.Context) -> list[str]:
+        if _kit():
+            return ["check"]
         return sorted({*super().list_commands(ctx), *self._plugins()})
 
     def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
+        if _kit() and name != "check":
+            return None
         found = super().get_command(ctx, name)
         if found is None and name in self._plugins():
             found = self._plugins()[name].load()
@@ -230,9 +241,16 @@ def check(path: Path, assignment_path: Path | None) -> None:
     Edit the course's scripts in place, or split or paste them as you like: the
     intermediates (Kb1, Kb2, Jq2 ...) are read as steps, never as answers.
     """
+    from assignment import sealed_key
+
     from autograder.pipeline import grade as run_pipeline
 
-    report = run_pipeline(path, _load(assignment_path), reveal=False)
+    key = sealed_key()
+    if key is not None:
+        from autograder.sealed import SealedKey
+
+        key = SealedKey.load(key)
+    report = run_pipeline(path, _load(assignment_path), reveal=False, key=key)
     from autograder.render import render_report  # after the run: it imports sympy
 
     click.echo(render_report(report, "text", color=_colour(), self_check=True), nl=False)
@@ -520,6 +538,31 @@ def demo(out: Path, assignment_path: Path | None) -> None:
         click.echo(run_demo(out, _load(assignment_path), color=_colour()), nl=False)
     except DemoError as exc:
         raise click.ClickException(str(exc)) from None
+
+
+@main.command()
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="The folder to write the kit's wheel into.")
+@ASSIGNMENT_OPTION
+@friendly
+def kit(out: Path, assignment_path: Path | None) -> None:
+    """Build the student kit: one wheel with `graspgrade check` and a sealed key (for
+    instructors).
+
+    Students install it with the one pip line this prints (the handout says it too) and run
+    `graspgrade check` before they hand in, with the same verdicts, mistakes and first wrong
+    steps as the full grader.  The kit holds no reference, sample, solution or answer: only
+    salted hashes of the answers' values at a few points, which can confirm an answer but
+    not print one (see 'The student kit' in the README).
+    """
+    from autograder.kit import build_kit
+
+    assignment = _load(assignment_path)
+    _expected(assignment)  # (its warnings)
+    path = build_kit(out, assignment)
+    size = path.stat().st_size
+    click.echo(f"student kit -> {printable(str(path))} ({size / 1024:.0f} KB)")
+    click.echo(f"students install it with:  pip install {printable(path.name)}")
 
 
 def _colour() -> bool:

@@ -181,6 +181,11 @@ class Expected:
             self._steps[slot] = codec.decode(trees[index]) if index < len(trees) else None
         return self._steps[slot]
 
+    def step_counts(self, qid: str, part: str) -> dict[str, int]:
+        """How many values the reference keeps of each of ``part``'s steps, by step key."""
+        return {key: len(trees) for key, trees in self._step_trees.get(part_key(qid, part),
+                                                                        {}).items()}
+
     def answer(self, qid: str, part: str) -> Any:
         return self.answers[part_key(qid, part)]
 

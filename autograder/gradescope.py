@@ -14,8 +14,6 @@ folder (the toml, reference modules beside it, handout masters; not its samples)
 
 from __future__ import annotations
 
-import base64
-import hashlib
 import importlib
 import importlib.metadata
 import io
@@ -23,7 +21,7 @@ import json
 import zipfile
 from pathlib import Path
 
-from autograder import __version__
+from autograder import __version__, wheel
 from autograder.assignment import Assignment
 from autograder.render import render
 from autograder.safetext import printable_data
@@ -104,23 +102,9 @@ def _wheel_files() -> dict[str, bytes]:
 def build_wheel() -> tuple[str, bytes]:
     """A py3-none-any wheel of the installed graspgrade: its files, metadata and entry point."""
     dist = importlib.metadata.distribution("graspgrade")
-    info = f"graspgrade-{__version__}.dist-info"
-    files = _wheel_files()
-    files[f"{info}/METADATA"] = (dist.read_text("METADATA") or "").encode()
-    files[f"{info}/WHEEL"] = (b"Wheel-Version: 1.0\nGenerator: graspgrade\n"
-                              b"Root-Is-Purelib: true\nTag: py3-none-any\n")
-    files[f"{info}/entry_points.txt"] = (dist.read_text("entry_points.txt") or "").encode()
-    record = []
-    for name, data in files.items():
-        digest = base64.urlsafe_b64encode(hashlib.sha256(data).digest()).rstrip(b"=").decode()
-        record.append(f"{name},sha256={digest},{len(data)}")
-    record.append(f"{info}/RECORD,,")
-    files[f"{info}/RECORD"] = ("\n".join(record) + "\n").encode()
-    buffer = io.BytesIO()
-    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as wheel:
-        for name, data in files.items():
-            wheel.writestr(name, data)
-    return f"graspgrade-{__version__}-py3-none-any.whl", buffer.getvalue()
+    return wheel.wheel_name("graspgrade", __version__), wheel.build(
+        "graspgrade", __version__, _wheel_files(), dist.read_text("METADATA") or "",
+        dist.read_text("entry_points.txt") or "")
 
 
 PACKED_FOLDER = "assignment"
@@ -159,8 +143,5 @@ def build_package(out: Path, assignment: Assignment) -> list[str]:
             entry.external_attr = (0o755 if not name.endswith(".whl") else 0o644) << 16
             entry.compress_type = zipfile.ZIP_DEFLATED
             package.writestr(entry, data)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.tmp")
-    tmp.write_bytes(buffer.getvalue())
-    tmp.replace(out)
+    write_atomically(out, buffer.getvalue())
     return list(members)

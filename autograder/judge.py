@@ -22,16 +22,18 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from itertools import product
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import sympy as sp
 
 from autograder.assignment import Assignment, Part, Question, Step
 from autograder.budget import Deadline, OverBudget, oversized
 from autograder.codec import CodecError, parse_text
-from autograder.expected import Expected
 from autograder.kinds import (EntryDiff, Outcome, as_compared, as_matrix, coerce, kind_of,
                               shape_words)
+
+if TYPE_CHECKING:
+    from autograder.expected import Expected
 
 POINTS = 3
 SIMPLIFY_BUDGET_S = 2.0  # one entry's proof
@@ -214,19 +216,43 @@ def _specialised(value: str) -> sp.Expr:
     return sp.Symbol(value) if value.isidentifier() else sp.Rational(value)
 
 
+def specialised(value: sp.MatrixBase, rules: tuple[tuple[str, str], ...],
+                applied: tuple[int, ...]) -> sp.MatrixBase:
+    """``value`` with the specialisations ``rules[k]`` for each ``k`` in ``applied``, in turn."""
+    for k in applied:
+        name, replacement = rules[k]
+        value = value.xreplace({sp.Symbol(name): _specialised(replacement)})
+    return value
+
+
+def specialisation(rules: tuple[tuple[str, str], ...],
+                   got_symbols: Callable[[tuple[int, ...]], set[str]],
+                   want_symbols: Callable[[tuple[int, ...]], set[str]]) -> tuple[int, ...]:
+    """Which accepted specialisations ``s = v`` apply, by index: each in turn, unless both
+    sides keep ``s`` general (or neither has it).  ``*_symbols(applied)`` are the names in
+    each side with the rules ``applied`` so far."""
+    applied: tuple[int, ...] = ()
+    for k, (name, _) in enumerate(rules):
+        if (name in got_symbols(applied)) != (name in want_symbols(applied)):
+            applied += (k,)
+    return applied
+
+
+def rule_notes(rules: tuple[tuple[str, str], ...], applied: tuple[int, ...]) -> list[str]:
+    return [f"{rules[k][0]} = {rules[k][1]}" for k in applied]
+
+
+def names(value: sp.MatrixBase) -> set[str]:
+    return {s.name for s in value.free_symbols}
+
+
 def specialise(got: sp.MatrixBase, want: sp.MatrixBase,
                rules: tuple[tuple[str, str], ...]) -> tuple[sp.MatrixBase, sp.MatrixBase, list]:
     """Apply each accepted specialisation ``s = v`` unless both sides keep ``s`` general."""
-    applied = []
-    for name, value in rules:
-        symbol = sp.Symbol(name)
-        in_got, in_want = symbol in got.free_symbols, symbol in want.free_symbols
-        if in_got and in_want or not (in_got or in_want):
-            continue
-        replacement = _specialised(value)
-        got, want = got.xreplace({symbol: replacement}), want.xreplace({symbol: replacement})
-        applied.append(f"{name} = {value}")
-    return got, want, applied
+    applied = specialisation(rules, lambda a: names(specialised(got, rules, a)),
+                             lambda a: names(specialised(want, rules, a)))
+    return (specialised(got, rules, applied), specialised(want, rules, applied),
+            rule_notes(rules, applied))
 
 
 # --------------------------------------------------------------------------- judging
@@ -260,28 +286,36 @@ def places(part: Part, cells: Any) -> str:
     return ", ".join(n for n in named if n)
 
 
+def screen(value: Any, question: Question, part: Part, assignment: Assignment,
+           want: Any) -> tuple[Verdict | None, Any]:
+    """What is decided before any comparison with the answer ``want`` (which only its shape
+    and kind are read of): a value too large to judge, or not of the part's kind or shape, is
+    a verdict; any other is returned in the kind's form."""
+    value = oriented(value, part, assignment)
+    too_big = oversized(value)
+    if too_big:
+        return Verdict(question.id, part.name, "needs-review",
+                       notes=(f"the answer is too large to judge safely: {too_big}",)), None
+    kind = kind_of(part)
+    got = coerce(part, value)
+    found = shape_words(value) if got is None else kind.shape(got, want)
+    if found:
+        return Verdict(question.id, part.name, "incorrect",
+                       shape_problem=f"expected {kind.wanted(want, part)}, found {found}"), None
+    return None, got
+
+
 def accept(value: Any, question: Question, part: Part, assignment: Assignment,
            expected: Expected, *, seed: int = 0, literal: bool = False) -> Verdict | None:
     """The verdict on ``value`` when it needs no diagnosis: correct, undecided, or of the wrong
     shape or kind.  None means it is a wrong answer of the right shape (see :func:`diagnose`).
     ``literal`` reads every symbol as itself (no aliases).
     """
-    value = oriented(value, part, assignment)
-    too_big = oversized(value)
-    if too_big:
-        return Verdict(question.id, part.name, "needs-review",
-                       notes=(f"the answer is too large to judge safely: {too_big}",))
-    kind = kind_of(part)
     want_raw = expected.answer(question.id, part.name)
-    got_raw = coerce(part, value)
-    if got_raw is None:
-        return Verdict(question.id, part.name, "incorrect",
-                       shape_problem=f"expected {kind.wanted(want_raw, part)}, "
-                                     f"found {shape_words(value)}")
-    shape = kind.shape(got_raw, want_raw)
-    if shape:
-        return Verdict(question.id, part.name, "incorrect",
-                       shape_problem=f"expected {kind.wanted(want_raw, part)}, found {shape}")
+    refused, got_raw = screen(value, question, part, assignment, want_raw)
+    if refused:
+        return refused
+    kind = kind_of(part)
     if not kind.symbolic:
         return _judge_by_kind(got_raw, want_raw, question, part, assignment, expected)
     want = as_compared(want_raw)
@@ -595,20 +629,50 @@ class Judgements:
         if slot not in self._accepted:
             self._accepted[slot] = self.within(
                 question.id,
-                lambda: accept(value, question, part, self.assignment, self.expected),
+                lambda: self._accept(value, question, part),
                 lambda why: self._over(question, part, why))
         return self._accepted[slot]
+
+    # What follows compares with the reference; the sealed kit's table overrides exactly these.
+    def _accept(self, value: Any, question: Question, part: Part, *,
+                literal: bool = False) -> Verdict | None:
+        return accept(value, question, part, self.assignment, self.expected, literal=literal)
+
+    def _differences(self, value: Any, question: Question, part: Part) -> tuple[EntryDiff, ...]:
+        return _entry_diff(as_compared(coerce(part, value)),
+                           as_compared(self.expected.answer(question.id, part.name)), part)
+
+    def _diagnose(self, value: Any, question: Question, part: Part) -> Verdict:
+        return _diagnose_value(value, question, part, self.assignment, self.expected)
+
+    def _near(self, value: Any, question: Question, part: Part) -> bool:
+        got, want, _ = specialise(rationalise(as_compared(coerce(part, value))),
+                                  as_compared(self.expected.answer(question.id, part.name)),
+                                  question.specialisations)
+        if any(compare(got, w, prove=False).equal for w in (-want, want.T)):
+            return True
+        if _constant_factor(got, want) is not None:
+            return True
+        return len(compare(got, want, prove=False).differing) <= few_entries(want)
+
+    def _check_step(self, value: Any, want: Any, step: Step, question: Question,
+                    part: Part) -> StepCheck | None:
+        return check_step(value, want, question, self.assignment, self.expected,
+                          transpose=step.transpose)
+
+    def answer_names(self, question: Question, part: Part) -> set[str]:
+        """The names of the symbols in ``part``'s answer."""
+        return names(as_compared(self.expected.answer(question.id, part.name)))
 
     def literally(self, value: Any, question: Question, part: Part) -> Verdict:
         """The verdict with every symbol read as itself, when the hand-in gives no ground for
         reading a scalar answer's symbols otherwise."""
         def literal() -> Verdict:
-            found = accept(value, question, part, self.assignment, self.expected, literal=True)
+            found = self._accept(value, question, part, literal=True)
             if found is not None:
                 return found
-            return Verdict(question.id, part.name, "incorrect", diff=_entry_diff(
-                as_compared(coerce(part, value)),
-                as_compared(self.expected.answer(question.id, part.name)), part))
+            return Verdict(question.id, part.name, "incorrect",
+                           diff=self._differences(value, question, part))
 
         return self.within(question.id, literal, lambda why: self._over(question, part, why))
 
@@ -621,7 +685,7 @@ class Judgements:
         if slot not in self._full:
             self._full[slot] = self.accepted(key, value, question, part) or self.within(
                 question.id,
-                lambda: _diagnose_value(value, question, part, self.assignment, self.expected),
+                lambda: self._diagnose(value, question, part),
                 lambda why: self._over(question, part, why))
         return self._full[slot]
 
@@ -630,34 +694,23 @@ class Judgements:
         of its nonzero entries (what a hand-in guessing at the answer offers)."""
         if self.correct(key, value, question, part):
             return True
-        got, want, _ = specialise(rationalise(as_compared(coerce(part, value))),
-                                  as_compared(self.expected.answer(question.id, part.name)),
-                                  question.specialisations)
-
-        def near() -> bool:
-            if any(compare(got, w, prove=False).equal for w in (-want, want.T)):
-                return True
-            if _constant_factor(got, want) is not None:
-                return True
-            return len(compare(got, want, prove=False).differing) <= few_entries(want)
-
-        return self.within(question.id, near, lambda why: False)
+        return self.within(question.id, lambda: self._near(value, question, part),
+                           lambda why: False)
 
     def step(self, value: Any, step: Step, question: Question, part: Part) -> StepCheck | None:
         """:func:`check_step` of a student's value (by identity) against ``step``, once."""
         slot = (id(value), question.id, part.name, step.id)
         if slot not in self._steps:
             want = self.expected.step(question.id, part.name, step.key, step.index)
-            self._steps[slot] = None if want is None or oversized(value) else check_step(
-                value, want, question, self.assignment, self.expected, transpose=step.transpose)
+            self._steps[slot] = None if want is None or oversized(value) else \
+                self._check_step(value, want, step, question, part)
         return self._steps[slot]
 
     def foreign(self, value: Any, question: Question, part: Part) -> bool:
         """Whether ``value`` keeps a symbol that no reading maps onto the answer's own (the
         general ``Jbtran(rx, ry, rz, θx, θy, θz)`` a script starts from).  Such a value is
         right only if the symbol cancels, so it is no candidate for an answer by content."""
-        want = self.expected.answer(question.id, part.name)
-        own = {s.name for s in want.free_symbols} | {n for n, _ in question.specialisations}
+        own = self.answer_names(question, part) | {n for n, _ in question.specialisations}
         readable = own | {n for ref in own for n in self.assignment.aliases.get(ref, ())}
         got = coerce(part, value)
         return any(s.name not in readable for s in getattr(got, "free_symbols", ()))

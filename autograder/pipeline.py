@@ -17,6 +17,8 @@ from autograder.sandbox import ForkServerAddress, capture, collect, start_runs
 
 if TYPE_CHECKING:
     from autograder.expected import Expected
+    from autograder.judge import Judgements
+    from autograder.sealed import SealedKey
     from autograder.score import Report
 
 
@@ -27,10 +29,12 @@ def default_jobs() -> int:
 
 def grade(path: Path, assignment: Assignment, *, reveal: bool = False,
           expected: "Expected | None" = None, jobs: int | None = None,
-          fork_server: ForkServerAddress | None = None) -> "Report":
+          fork_server: ForkServerAddress | None = None,
+          key: "SealedKey | None" = None) -> "Report":
     """Grade the submission at ``path`` (a .py, an .ipynb, a folder or a .zip).
 
-    ``fork_server`` (batches) forks the scripts' processes from a prepared server.
+    ``fork_server`` (batches) forks the scripts' processes from a prepared server.  With a
+    sealed ``key`` (the student kit) the answers are compared by hash, never revealed.
     """
     jobs = jobs or default_jobs()
     submission = collect(path)
@@ -40,15 +44,24 @@ def grade(path: Path, assignment: Assignment, *, reveal: bool = False,
                                  {q.id for q in assignment.questions}, fork_server)
             # while the children run: the stages that need sympy, and the reference cache
             from autograder.bind import bind
-            from autograder.expected import load_expected
-            from autograder.judge import Judgements
             from autograder.score import judge_all, score
 
-            expected = expected or load_expected(assignment)
+            table = _judgements(assignment, expected, key)
             captured = capture(submission, futures)
     finally:
         submission.close()
-    table = Judgements(assignment, expected)
     answers = bind(captured, assignment, table)
     return score(answers, judge_all(answers, assignment, table), assignment, table,
-                 reveal=reveal)
+                 reveal=reveal and key is None)
+
+
+def _judgements(assignment: Assignment, expected: "Expected | None",
+                key: "SealedKey | None") -> "Judgements":
+    if key is not None:
+        from autograder.sealed import SealedJudgements
+
+        return SealedJudgements(assignment, key)
+    from autograder.expected import load_expected
+    from autograder.judge import Judgements
+
+    return Judgements(assignment, expected or load_expected(assignment))

@@ -10,13 +10,12 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import sympy as sp
 
 from autograder.assignment import Assignment, Part, Question, file_questions
 from autograder.bind import GUESS_LIMIT, Answer, Answers, Source, unusable
-from autograder.expected import Expected
 from autograder.budget import oversized, printed
 from autograder.judge import Judgements, Verdict, oriented
 from autograder.kinds import coerce, kind_of
@@ -24,6 +23,9 @@ from autograder.overrides import Decision
 from autograder.render import render
 from autograder.sandbox import FileRun, RunError
 from autograder.steps import StepFinding, Trace, trace
+
+if TYPE_CHECKING:
+    from autograder.expected import Expected
 
 SINGULAR_WORDS = ("invertible", "singular", "det == 0")
 

@@ -1,0 +1,80 @@
+"""The student kit: ``graspgrade check`` for students, with a sealed key and no answers.
+
+``graspgrade kit --out DIR`` writes one wheel.  It holds what ``check`` runs -- the sandbox,
+binding, the judge, the student's report and its templates -- and the assignment's toml
+with its sealed key (:mod:`autograder.seal`) beside it.  It holds no reference module, no
+sample, no master, no answer cache and none of the modules that compute or print answers;
+:data:`MODULES` lists what it does hold, and the tests install it alone to prove it is enough.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from importlib import import_module
+from pathlib import Path
+
+from autograder import __version__, wheel
+from autograder.assignment import Assignment
+from autograder.expected import load_expected
+from autograder.seal import build_key
+from autograder.storage import write_atomically
+
+MODULES = ("__init__", "assignment", "bind", "budget", "cli", "codec", "judge", "kinds",
+           "overrides", "pipeline", "references", "render", "safetext", "score", "sealed",
+           "steps", "storage")
+"""The grader's own modules the kit carries (with the whole of ``autograder.sandbox``)."""
+TEMPLATES = ("report",)
+REQUIRES = ("sympy>=1.12", "click>=8.1", "jinja2>=3.1", "nbformat>=5.9", "nbclient>=0.9",
+            "ipykernel>=6.25")
+"""What the kit needs installed: the notebooks' kernel, but no HTML, Markdown or progress."""
+
+
+def distribution(assignment: Assignment) -> str:
+    return "graspgrade-kit-" + re.sub(r"[^A-Za-z0-9]+", "-", assignment.id).strip("-").lower()
+
+
+def kit_files(assignment: Assignment, key: dict) -> dict[str, bytes]:
+    """Every file of the kit, by its path in site-packages."""
+    files: dict[str, bytes] = {}
+    grader = Path(import_module("autograder").__file__).parent
+    for name in MODULES:
+        files[f"autograder/{name}.py"] = (grader / f"{name}.py").read_bytes()
+    for path in sorted((grader / "sandbox").glob("*.py")):
+        files[f"autograder/sandbox/{path.name}"] = path.read_bytes()
+    templates = Path(import_module("templates").__file__).parent
+    files["templates/__init__.py"] = (templates / "__init__.py").read_bytes()
+    for folder in TEMPLATES:
+        for path in sorted((templates / folder).glob("*.j2")):
+            files[f"templates/{folder}/{path.name}"] = path.read_bytes()
+    data = import_module("assignment")
+    source = Path(data.__file__).read_text(encoding="utf-8")
+    default = f"DEFAULT = {json.dumps(data.DEFAULT)}"
+    if default not in source:
+        raise RuntimeError(f"assignment/__init__.py no longer says {default!r}")
+    files["assignment/__init__.py"] = source.replace(
+        default, f"DEFAULT = {json.dumps(assignment.id)}").encode()
+    folder = f"assignment/{assignment.id}"
+    files[f"{folder}/assignment.toml"] = assignment.source.read_bytes()
+    files[f"{folder}/{data.KEY}"] = json.dumps(key, separators=(",", ":")).encode()
+    return files
+
+
+def _metadata(assignment: Assignment) -> str:
+    lines = ["Metadata-Version: 2.1", f"Name: {distribution(assignment)}",
+             f"Version: {__version__}",
+             f"Summary: graspgrade check for {json.dumps(assignment.title or assignment.id)}"
+             " (the student kit: a self-check that carries no answers)",
+             "Requires-Python: >=3.11", *(f"Requires-Dist: {r}" for r in REQUIRES)]
+    return "\n".join(lines) + "\n"
+
+
+def build_kit(out: Path, assignment: Assignment) -> Path:
+    """Write the kit's wheel for ``assignment`` into the folder ``out``; returns its path."""
+    key = build_key(assignment, load_expected(assignment))
+    data = wheel.build(distribution(assignment), __version__, kit_files(assignment, key),
+                       _metadata(assignment),
+                       "[console_scripts]\ngraspgrade = autograder.cli:entry\n")
+    path = out / wheel.wheel_name(distribution(assignment), __version__)
+    write_atomically(path, data)
+    return path
