@@ -94,6 +94,16 @@ def _overrides_checked():
 SUBMISSION = click.argument("path", type=click.Path(exists=True, path_type=Path))
 
 
+KIT_HELP = """The student kit: check your work before you hand it in.
+
+\b
+    graspgrade check my_work/
+
+PATH is a .py file, a notebook (.ipynb), a folder of them, or a .zip.  The kit carries no
+answers, only a sealed key that can confirm one: it gives the verdicts, mistakes and first
+wrong steps the course's grader gives, and never an expected value."""
+
+
 def _kit() -> bool:
     """Whether this is the student kit, which offers ``check`` alone."""
     from assignment import sealed_key
@@ -109,6 +119,13 @@ class _Commands(click.Group):
         from importlib.metadata import entry_points
 
         return {e.name: e for e in entry_points(group="graspgrade.commands")}
+
+    def format_help_text(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        if not _kit():
+            return super().format_help_text(ctx, formatter)
+        formatter.write_paragraph()
+        with formatter.indentation():
+            formatter.write_text(KIT_HELP)
 
     def list_commands(self, ctx: click.Context) -> list[str]:
         if _kit():

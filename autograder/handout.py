@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from autograder.assignment import Assignment
+from autograder.kit import build_kit, kit_wheel
 from autograder.render import render
 from autograder.storage import write_atomically
 
@@ -173,7 +174,7 @@ def write_handout(spec: HandoutSpec, assignment: Assignment, dest: Path) -> None
     if missing:
         raise HandoutError(f"handout.toml has no text for {', '.join(missing)}")
     markdown = render("handout/handout.md.j2", assignment=assignment, notebook=spec.notebook,
-                      questions=assignment.questions, texts=spec.texts,
+                      questions=assignment.questions, texts=spec.texts, kit=kit_wheel(assignment),
                       introduction=spec.introduction, files=spec.files)
     (dest / "handout.md").write_text(markdown, encoding="utf-8")
     body = MarkdownIt("commonmark").enable("table").render(markdown)
@@ -219,7 +220,8 @@ def self_test(built: Path, spec: HandoutSpec, assignment: Assignment) -> list[st
 
 def generate(out: Path, assignment: Assignment, *, solutions: bool = False,
              masters: Path | None = None) -> list[Path]:
-    """Build, self-test, and only then write the handout into ``out``; returns the files."""
+    """Build, self-test, and only then write the handout into ``out``, with the student kit
+    beside it; returns the files."""
     spec = load_spec(masters or default_masters(assignment))
     with tempfile.TemporaryDirectory(prefix="graspgrade-handout-") as scratch:
         built = Path(scratch)
@@ -230,7 +232,7 @@ def generate(out: Path, assignment: Assignment, *, solutions: bool = False,
         if problems:
             raise HandoutError("the handout failed its self-test, nothing was written:\n  - "
                                + "\n  - ".join(problems))
-        written = []
+        written = [build_kit(out, assignment)]
         sources = [(built / "starter", out)]
         if solutions:
             sources.append((built / "solution", out / "solutions"))

@@ -16,8 +16,6 @@ from pathlib import Path
 
 from autograder import __version__, wheel
 from autograder.assignment import Assignment
-from autograder.expected import load_expected
-from autograder.seal import build_key
 from autograder.storage import write_atomically
 
 MODULES = ("__init__", "assignment", "bind", "budget", "cli", "codec", "judge", "kinds",
@@ -32,6 +30,11 @@ REQUIRES = ("sympy>=1.12", "click>=8.1", "jinja2>=3.1", "nbformat>=5.9", "nbclie
 
 def distribution(assignment: Assignment) -> str:
     return "graspgrade-kit-" + re.sub(r"[^A-Za-z0-9]+", "-", assignment.id).strip("-").lower()
+
+
+def kit_wheel(assignment: Assignment) -> str:
+    """The file name of ``assignment``'s kit, as students install it."""
+    return wheel.wheel_name(distribution(assignment), __version__)
 
 
 def kit_files(assignment: Assignment, key: dict) -> dict[str, bytes]:
@@ -71,10 +74,13 @@ def _metadata(assignment: Assignment) -> str:
 
 def build_kit(out: Path, assignment: Assignment) -> Path:
     """Write the kit's wheel for ``assignment`` into the folder ``out``; returns its path."""
+    from autograder.expected import load_expected
+    from autograder.seal import build_key
+
     key = build_key(assignment, load_expected(assignment))
     data = wheel.build(distribution(assignment), __version__, kit_files(assignment, key),
                        _metadata(assignment),
                        "[console_scripts]\ngraspgrade = autograder.cli:entry\n")
-    path = out / wheel.wheel_name(distribution(assignment), __version__)
+    path = out / kit_wheel(assignment)
     write_atomically(path, data)
     return path

@@ -18,6 +18,7 @@ from autograder.sandbox import ForkServerAddress, capture, collect, start_runs
 if TYPE_CHECKING:
     from autograder.expected import Expected
     from autograder.judge import Judgements
+    from autograder.sandbox import Capture
     from autograder.sealed import SealedKey
     from autograder.score import Report
 
@@ -43,16 +44,22 @@ def grade(path: Path, assignment: Assignment, *, reveal: bool = False,
             futures = start_runs(submission, assignment.limits, pool, jobs,
                                  {q.id for q in assignment.questions}, fork_server)
             # while the children run: the stages that need sympy, and the reference cache
-            from autograder.bind import bind
-            from autograder.score import judge_all, score
-
             table = _judgements(assignment, expected, key)
             captured = capture(submission, futures)
     finally:
         submission.close()
+    return judged(captured, assignment, table, reveal=reveal and key is None)
+
+
+def judged(captured: "Capture", assignment: Assignment, table: "Judgements", *,
+           reveal: bool = False) -> "Report":
+    """The stages after the run: bind, judge and score one capture against ``table``."""
+    from autograder.bind import bind
+    from autograder.score import judge_all, score
+
     answers = bind(captured, assignment, table)
     return score(answers, judge_all(answers, assignment, table), assignment, table,
-                 reveal=reveal and key is None)
+                 reveal=reveal)
 
 
 def _judgements(assignment: Assignment, expected: "Expected | None",

@@ -19,10 +19,10 @@ def handout(tmp_path_factory):
     return out
 
 
-def test_starters_solutions_notebooks_and_handout_are_written(handout):
+def test_starters_solutions_notebooks_handout_and_kit_are_written(handout):
     assert sorted(p.name for p in handout.iterdir()) == [
-        "Kb_left-finger.py", "Kj_left-finger.py", "handout.html", "handout.md", "solutions",
-        "week3.ipynb"]
+        "Kb_left-finger.py", "Kj_left-finger.py", "graspgrade_kit_week3-0.1.0-py3-none-any.whl",
+        "handout.html", "handout.md", "solutions", "week3.ipynb"]
     assert sorted(p.name for p in (handout / "solutions").iterdir()) == [
         "Kb_left-finger.py", "Kj_left-finger.py", "week3.ipynb"]
 
@@ -135,3 +135,9 @@ def test_percent_cells_split_code_and_markdown():
 def test_the_masters_spec_lists_existing_files(assignment):
     spec = load_spec(default_masters(assignment))
     assert spec.scripts == ("Kb_left-finger.py", "Kj_left-finger.py")
+
+
+def test_the_handout_says_how_students_install_the_kit(handout):
+    text = (handout / "handout.md").read_text(encoding="utf-8")
+    assert "pip install graspgrade_kit_week3-0.1.0-py3-none-any.whl" in text
+    assert "graspgrade check" in text

@@ -1,0 +1,311 @@
+"""The student kit: a sealed key that decides what the full grader decides, and holds no answer.
+
+Parity is checked on every fixture and bundled sample: each is run once, and its capture is
+judged by the full grader and by the sealed key; verdicts, scores, mistakes, diagnoses,
+differing entries and traced steps must agree.  The one designed difference: a *checked* part
+(judged by a reference function the kit cannot carry) is needs-review in the kit.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import multiprocessing
+import os
+import shutil
+import subprocess
+import sys
+import sysconfig
+import zipfile
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+from pathlib import Path
+
+import pytest
+import sympy as sp
+
+from autograder.assignment import find_assignment, load_assignment
+from autograder.expected import load_expected
+from autograder.judge import Judgements
+from autograder.kinds import as_compared, kind_of
+from autograder.pipeline import default_jobs, judged
+from autograder.sandbox import capture, collect, start_runs
+from autograder.seal import build_key
+from autograder.sealed import KIT_ONLY, SealedJudgements, SealedKey
+
+ROOT = Path(__file__).resolve().parents[1]
+FIXTURES = ROOT / "tests" / "fixtures"
+OWN_ASSIGNMENT = {"nonsymmetric"}  # a fixture folder that is an assignment, not a hand-in
+
+
+def hand_ins() -> list[tuple[str, Path]]:
+    found = [("week3", path) for group in sorted(FIXTURES.iterdir())
+             if group.is_dir() and group.name not in OWN_ASSIGNMENT
+             for path in sorted(group.iterdir())]
+    for name in ("week3", "week5"):
+        found += [(name, path) for path in sorted((ROOT / "assignment" / name / "samples")
+                                                  .iterdir())]
+    return found
+
+
+def _graders() -> dict[str, tuple]:
+    """Per assignment: the assignment (with short limits: parity needs no long waits), the
+    full grader's answers, and a sealed key built from them."""
+    found = {}
+    for name in ("week3", "week5"):
+        assignment = load_assignment(find_assignment(name))
+        assignment = dataclasses.replace(assignment, limits=dataclasses.replace(
+            assignment.limits, time_s=10, notebook_s=20))
+        expected = load_expected(assignment)
+        found[name] = (assignment, expected, SealedKey(build_key(assignment, expected)))
+    return found
+
+
+@pytest.fixture(scope="module")
+def graders() -> dict[str, tuple]:
+    return _graders()
+
+
+def run_once(path: Path, assignment) -> object:
+    submission = collect(path)
+    try:
+        with ThreadPoolExecutor(2) as pool:
+            futures = start_runs(submission, assignment.limits, pool, 2,
+                                 {q.id for q in assignment.questions}, None)
+            return capture(submission, futures)
+    finally:
+        submission.close()
+
+
+def summary(report) -> dict[str, tuple]:
+    """What the student is told about each question, but the wording: verdicts, points,
+    mistakes, details, readings, differing entries (the student's side) and the steps."""
+    found = {}
+    for q in report.questions:
+        parts = []
+        for p in q.parts:
+            v, t = p.verdict, p.trace
+            steps = None if t is None else (
+                t.first_wrong and (t.first_wrong.step.id, t.first_wrong.value.name,
+                                   t.first_wrong.check.entries,
+                                   tuple(map(str, t.first_wrong.check.got))),
+                t.chain_break, tuple(f.step.id for f in t.harmless), t.cut)
+            parts.append((v.status, v.credit, v.mistakes, v.details, v.notes, v.reading,
+                          tuple((d.row, d.col, str(d.got), d.place) for d in v.diff),
+                          v.shape_problem, steps))
+        found[q.question.id] = (q.verdict, q.score, q.mistakes, tuple(parts))
+    return found
+
+
+_WORKER: dict[str, tuple] = {}
+
+
+def _disagreements(item: tuple[str, Path]) -> tuple[str, dict]:
+    """In a worker process: one hand-in run once, judged by both; what they disagree on."""
+    if not _WORKER:
+        _WORKER.update(_graders())
+    name, path = item
+    assignment, expected, key = _WORKER[name]
+    captured = run_once(path, assignment)
+    full = summary(judged(captured, assignment, Judgements(assignment, expected)))
+    kit = summary(judged(captured, assignment, SealedJudgements(assignment, key)))
+    found = {}
+    for question in assignment.questions:
+        if any(p.checker for p in question.parts):  # the kit's one designed difference
+            if not all(part[0] == "needs-review" and KIT_ONLY in part[4]
+                       for part in kit[question.id][3] if part[0] != "missing"):
+                found[question.id] = ("a checked part the kit judged", kit[question.id])
+        elif kit[question.id] != full[question.id]:
+            found[question.id] = (full[question.id], kit[question.id])
+    return f"{name}: {path.relative_to(ROOT)}", found
+
+
+def test_the_kit_decides_as_the_full_grader_on_every_fixture_and_sample():
+    """Each hand-in is run once, and its capture judged by the full grader and by the key,
+    in as many worker processes as there are cores."""
+    context = multiprocessing.get_context(
+        "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
+    with ProcessPoolExecutor(default_jobs(), mp_context=context) as pool:
+        results = dict(pool.map(_disagreements, hand_ins()))
+    assert len(results) == len(hand_ins()) > 50
+    assert {k: v for k, v in results.items() if v} == {}
+
+
+# --------------------------------------------------------------------------- single values
+
+def _values(name: str, graders) -> list[tuple]:
+    """Wrong and right answers made from the reference's own, with what each should be."""
+    assignment, expected, _ = graders[name]
+    cases = []
+    for q in assignment.questions:
+        for part in q.parts:
+            answer = expected.answer(q.id, part.name)
+            if not kind_of(part).symbolic or not isinstance(answer, sp.MatrixBase):
+                continue
+            cases += [(q, part, answer.applyfunc(sp.expand)),
+                      (q, part, -answer), (q, part, 3 * answer), (q, part, answer / 2),
+                      (q, part, answer.T), (q, part, answer.applyfunc(lambda e: e * 1.0)),
+                      (q, part, answer.subs(sp.Symbol("ka"), sp.Symbol("kq")))]
+            off = answer.as_mutable()
+            off[0] = off[0] + 1
+            cases.append((q, part, off))
+    return cases
+
+
+@pytest.mark.parametrize("name", ["week3", "week5"])
+def test_the_kit_names_the_same_mistake_for_the_reference_answer_changed(name, graders):
+    """Expanded, negated, scaled (by 3 and by 1/2), transposed, floats, a symbol swapped
+    and one entry off, on every matrix answer: the kit's verdict is the full grader's."""
+    assignment, expected, key = graders[name]
+    full, kit = Judgements(assignment, expected), SealedJudgements(assignment, key)
+    for n, (q, part, value) in enumerate(_values(name, graders)):
+        want, got = full.verdict(n, value, q, part), kit.verdict(n, value, q, part)
+        assert (got.status, got.mistakes, got.details, got.credit) == \
+            (want.status, want.mistakes, want.details, want.credit), (q.id, part.name, value)
+        assert got.revealing == ()  # a scale factor is never known to the kit
+
+
+@pytest.mark.parametrize("given,verdict", [(60, "correct"), (59.41, "correct"),
+                                           (60.59, "correct"), (59.39, "incorrect"),
+                                           (60.61, "incorrect"), (-60, "incorrect"),
+                                           (6, "incorrect"), (0, "incorrect")])
+def test_a_number_is_judged_within_its_tolerance(given, verdict, graders):
+    """Week 5's radius is 60 within 1%: the grid of cells finds the edges of the band."""
+    assignment, expected, key = graders["week5"]
+    question = next(q for q in assignment.questions
+                    if any(p.kind == "number" for p in q.parts))
+    part = next(p for p in question.parts if p.kind == "number")
+    radius = expected.answer(question.id, part.name)
+    value = sp.Float(given) if isinstance(given, float) else sp.Integer(given)
+    value = value * radius / 60  # the bands above are for a radius of 60
+    full = Judgements(assignment, expected).verdict(0, value, question, part)
+    kit = SealedJudgements(assignment, key).verdict(0, value, question, part)
+    assert (kit.status, kit.mistakes) == (full.status, full.mistakes)
+    assert kit.status == verdict
+
+
+# --------------------------------------------------------------------------- the wheel
+
+@pytest.fixture(scope="module")
+def kit_wheel(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("kit")
+    done = subprocess.run([sys.executable, "-m", "autograder.cli", "kit", "--out", str(out)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert "pip install graspgrade_kit_week3-" in done.stdout
+    (wheel,) = out.glob("*.whl")
+    return wheel
+
+
+def _printed_forms(assignment, expected) -> set[str]:
+    """How each answer, step and catalogued mistake of ``assignment`` prints, entry by entry
+    (entries that are more than a lone symbol or a short number)."""
+    values = []
+    for q in assignment.questions:
+        for part in q.parts:
+            values.append(expected.answer(q.id, part.name))
+            values += [e.value for e in expected.catalog(q.id, part.name)]
+            for step, count in expected.step_counts(q.id, part.name).items():
+                values += [expected.step(q.id, part.name, step, i) for i in range(count)]
+    forms = set()
+    for value in values:
+        if not isinstance(value, sp.Basic) or isinstance(value, sp.logic.boolalg.Boolean):
+            continue
+        for entry in as_compared(value):
+            if entry.is_Atom and (entry.is_Symbol or len(str(entry)) < 4):
+                continue
+            forms |= {f for f in (str(entry), sp.latex(entry)) if len(f) >= 5}
+    return forms
+
+
+def test_the_kit_holds_no_answer(kit_wheel, graders):
+    assignment, expected, _ = graders["week3"]
+    with zipfile.ZipFile(kit_wheel) as wheel:
+        names = wheel.namelist()
+        texts = {n: wheel.read(n).decode("utf-8", "replace") for n in names}
+    assert not [n for n in names if n.startswith("reference/")]
+    assert not [n for n in names if "/samples/" in n or "/handout/" in n]
+    for module in ("expected", "seal", "kit", "listings", "handout", "demo", "gradescope"):
+        assert f"autograder/{module}.py" not in names
+    assert "assignment/week3/key.json" in names
+    forms = _printed_forms(assignment, expected)
+    assert len(forms) > 50
+    listing = subprocess.run([sys.executable, "-m", "autograder.cli", "reference", "--format",
+                              "json"],
+                             capture_output=True, text=True, timeout=300).stdout
+    assert [f for f in forms if f in listing]  # the forms are how answers really print
+    leaks = {(n, f) for n, text in texts.items() for f in forms if f in text}
+    assert not leaks
+
+
+# --------------------------------------------------------------------------- installed alone
+
+def _site_packages(python: Path) -> Path:
+    return Path(subprocess.run([str(python), "-c", "import sysconfig; "
+                                "print(sysconfig.get_paths()['purelib'])"],
+                               capture_output=True, text=True, check=True).stdout.strip())
+
+
+def _link_tree(source: Path, target: Path) -> None:
+    """Hard links where the file system allows (fast), copies elsewhere.  Not symbolic links:
+    the sandbox hides the grader's own folders from student code, and a link into them."""
+    def link(src: str, dst: str) -> None:
+        try:
+            os.link(src, dst)
+        except OSError:
+            shutil.copy2(src, dst)
+
+    if source.is_dir():
+        shutil.copytree(source, target, copy_function=link, symlinks=True)
+    else:
+        link(str(source), str(target))
+
+
+OWN = ("autograder", "reference", "assignment", "templates", "graspgrade", "__editable__",
+       "_graspgrade", "pip", "setuptools", "_distutils_hack", "pkg_resources")
+
+
+@pytest.fixture(scope="module")
+def installed_kit(kit_wheel, tmp_path_factory) -> Path:
+    """A fresh venv with the kit installed from its wheel and nothing of graspgrade's own:
+    its dependencies are linked from this venv (no network), the kit itself pip-installed."""
+    venv = tmp_path_factory.mktemp("kitvenv") / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=300)
+    bindir = venv / ("Scripts" if os.name == "nt" else "bin")
+    python = bindir / "python"
+    subprocess.run([str(python), "-m", "pip", "install", "-q", "--no-deps", "--no-index",
+                    str(kit_wheel)], check=True, timeout=300)
+    here, there = Path(sysconfig.get_paths()["purelib"]), _site_packages(python)
+    for entry in here.iterdir():
+        if not entry.name.startswith(OWN) and entry.suffix != ".pth" and \
+                not (there / entry.name).exists():
+            _link_tree(entry, there / entry.name)
+    return bindir
+
+
+def _kit_run(bindir: Path, *args: str) -> subprocess.CompletedProcess:
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+    return subprocess.run([str(bindir / "graspgrade"), *args], capture_output=True, text=True,
+                          timeout=300, env=env, cwd=bindir.parent)
+
+
+def test_the_installed_kit_has_no_reference_and_only_check(installed_kit):
+    python = str(installed_kit / "python")
+    for module in ("reference", "autograder.expected", "autograder.seal"):
+        done = subprocess.run([python, "-c", f"import {module}"], capture_output=True,
+                              text=True, cwd=installed_kit.parent)
+        assert "ModuleNotFoundError" in done.stderr, module
+    helped = _kit_run(installed_kit, "--help")
+    assert helped.returncode == 0 and "check" in helped.stdout
+    for command in ("reference", "grade", "handout", "demo", "kit"):
+        refused = _kit_run(installed_kit, command)
+        assert refused.returncode != 0 and "No such command" in refused.stderr, command
+
+
+@pytest.mark.parametrize("hand_in", ["course/jq2_sign_slip", "course/pasted_notebook",
+                                     "broken/syntax_error.py"])
+def test_the_installed_kit_checks_as_graspgrade_check(installed_kit, hand_in):
+    path = str(FIXTURES / hand_in)
+    kit = _kit_run(installed_kit, "check", path)
+    full = subprocess.run([sys.executable, "-m", "autograder.cli", "check", path],
+                          capture_output=True, text=True, timeout=300)
+    assert kit.returncode == 0, kit.stderr
+    assert kit.stdout == full.stdout
