@@ -262,12 +262,16 @@ def check(path: Path, assignment_path: Path | None) -> None:
 
     from autograder.pipeline import grade as run_pipeline
 
+    assignment = _load(assignment_path)
     key = sealed_key()
     if key is not None:
-        from autograder.sealed import SealedKey
+        from autograder.sealed import KeyDamaged, SealedKey
 
-        key = SealedKey.load(key)
-    report = run_pipeline(path, _load(assignment_path), reveal=False, key=key)
+        try:
+            key = SealedKey.load(key, assignment)
+        except KeyDamaged as exc:
+            raise click.ClickException(str(exc)) from None
+    report = run_pipeline(path, assignment, reveal=False, key=key)
     from autograder.render import render_report  # after the run: it imports sympy
 
     click.echo(render_report(report, "text", color=_colour(), self_check=True), nl=False)

@@ -228,6 +228,10 @@ class Sealed:
                    tuple(raw.get("codes", ())), tuple(raw.get("defines") or ()))
 
 
+class KeyDamaged(Exception):
+    """The kit's key is missing, corrupt or another assignment's."""
+
+
 class SealedKey:
     """The kit's sealed key, read from its JSON.  It stands where the full grader's
     :class:`autograder.expected.Expected` does: ``answer`` and ``step`` give stand-ins that
@@ -246,8 +250,18 @@ class SealedKey:
         self._read: dict[tuple, Any] = {}
 
     @classmethod
-    def load(cls, path: Path) -> "SealedKey":
-        return cls(json.loads(path.read_text(encoding="utf-8")))
+    def load(cls, path: Path, assignment: Assignment) -> "SealedKey":
+        """The key at ``path``, which must be ``assignment``'s and whole."""
+        try:
+            key = cls(json.loads(path.read_text(encoding="utf-8")))
+            parts = {f"{q.id}/{p.name}" for q in assignment.questions for p in q.parts}
+            if key.assignment_id != assignment.id or set(key.document["parts"]) != parts:
+                raise ValueError(f"it is not the key of {assignment.id!r} as its toml says")
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            raise KeyDamaged(f"the kit's sealed key {path.name} cannot be used ({exc}); "
+                             "install the kit again from the file your course gave you") \
+                from None
+        return key
 
     def part(self, qid: str, part: str) -> dict:
         return self.document["parts"][f"{qid}/{part}"]

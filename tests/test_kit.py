@@ -9,6 +9,7 @@ differing entries and traced steps must agree.  The one designed difference: a *
 from __future__ import annotations
 
 import dataclasses
+import json
 import multiprocessing
 import os
 import shutil
@@ -29,7 +30,7 @@ from autograder.kinds import as_compared, kind_of
 from autograder.pipeline import default_jobs, judged
 from autograder.sandbox import capture, collect, start_runs
 from autograder.seal import build_key
-from autograder.sealed import KIT_ONLY, SealedJudgements, SealedKey
+from autograder.sealed import KIT_ONLY, KeyDamaged, SealedJudgements, SealedKey
 
 ROOT = Path(__file__).resolve().parents[1]
 FIXTURES = ROOT / "tests" / "fixtures"
@@ -309,3 +310,30 @@ def test_the_installed_kit_checks_as_graspgrade_check(installed_kit, hand_in):
                           capture_output=True, text=True, timeout=300)
     assert kit.returncode == 0, kit.stderr
     assert kit.stdout == full.stdout
+
+
+def test_a_damaged_key_is_said_so_not_a_traceback(installed_kit):
+    python = str(installed_kit / "python")
+    found = subprocess.run([python, "-c", "from assignment import sealed_key; "
+                            "print(sealed_key())"], capture_output=True, text=True,
+                           cwd=installed_kit.parent, check=True).stdout.strip()
+    key = Path(found)
+    kept = key.read_bytes()
+    try:
+        for damage in (b"{not json", b'{"format": 99}', kept.replace(b'"Q1/', b'"Q9/')):
+            key.write_bytes(damage)
+            done = _kit_run(installed_kit, "check", str(FIXTURES / "broken/syntax_error.py"))
+            assert done.returncode == 1
+            assert "sealed key key.json cannot be used" in done.stderr
+            assert "install the kit again" in done.stderr and "Traceback" not in done.stderr
+    finally:
+        key.write_bytes(kept)
+
+
+def test_a_key_of_another_assignment_is_refused(graders, tmp_path):
+    week3, _, _ = graders["week3"]
+    _, _, week5_key = graders["week5"]
+    path = tmp_path / "key.json"
+    path.write_text(json.dumps(week5_key.document), encoding="utf-8")
+    with pytest.raises(KeyDamaged, match="not the key of 'week3'"):
+        SealedKey.load(path, week3)
