@@ -74,9 +74,8 @@ def canonical(value: Any) -> str:
         return "undefined"
     if value.is_Rational:
         return _digits(_decimal(value))
-    real, imaginary = value.as_real_imag()
-    text = _digits(_decimal(real))
-    return text if _digits(_decimal(imaginary)) == "0" else f"{text}{_digits(_decimal(imaginary))}i"
+    real, imaginary = (_digits(_decimal(p)) for p in value.as_real_imag())
+    return real if imaginary == "0" else f"{real}{imaginary}i"
 
 
 def near_rounding_edge(value: Any) -> bool:
