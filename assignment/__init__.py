@@ -9,6 +9,7 @@ key (``key.json``) in place of its reference, handout and samples.
 from pathlib import Path
 
 DEFAULT = "week3"
+KIT = False  # True in the student kit
 KEY = "key.json"
 
 
@@ -20,6 +21,6 @@ def bundled() -> dict[str, Path]:
 
 
 def sealed_key() -> Path | None:
-    """The student kit's sealed key; None in the full graspgrade."""
-    path = Path(__file__).parent / DEFAULT / KEY
-    return path if path.is_file() else None
+    """Where the student kit's sealed key is (whether or not it is still there); None in
+    the full graspgrade."""
+    return Path(__file__).parent / DEFAULT / KEY if KIT else None

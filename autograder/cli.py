@@ -132,6 +132,11 @@ class _Commands(click.Group):
             return ["check"]
         return sorted({*super().list_commands(ctx), *self._plugins()})
 
+    def resolve_command(self, ctx: click.Context, args: list[str]) -> tuple:
+        if _kit() and args and args[0] != "check" and not args[0].startswith("-"):
+            ctx.fail(f"No such command {args[0]!r}: the student kit has 'check' only.")
+        return super().resolve_command(ctx, args)
+
     def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
         if _kit() and name != "check":
             return None

@@ -328,13 +328,18 @@ def accept(value: Any, question: Question, part: Part, assignment: Assignment,
         return None
     result, reading, notes = found
     if result.equal is None:
-        where = places(part, result.undecided)
-        what = f"entries {where} agree" if where else "it agrees"
-        return Verdict(question.id, part.name, "needs-review",
-                       notes=(f"{what} at random points but could not be proved equal in "
-                              "time; a person will check them",))
+        return undecided(question, part, result.undecided)
     return Verdict(question.id, part.name, "correct", 1.0, notes=tuple(notes),
                    reading={k: v for k, v in reading.items() if k != v})
+
+
+def undecided(question: Question, part: Part, cells: Any) -> Verdict:
+    """The verdict on a value neither proved equal to the answer nor shown to differ."""
+    where = places(part, cells)
+    what = f"entries {where} agree" if where else "it agrees"
+    return Verdict(question.id, part.name, "needs-review",
+                   notes=(f"{what} at random points but could not be proved equal in time; "
+                          "a person will check them",))
 
 
 def zeros_missed(got: sp.MatrixBase, want: sp.MatrixBase, question: Question) -> int:

@@ -52,11 +52,13 @@ def kit_files(assignment: Assignment, key: dict) -> dict[str, bytes]:
             files[f"templates/{folder}/{path.name}"] = path.read_bytes()
     data = import_module("assignment")
     source = Path(data.__file__).read_text(encoding="utf-8")
-    default = f"DEFAULT = {json.dumps(data.DEFAULT)}"
-    if default not in source:
-        raise RuntimeError(f"assignment/__init__.py no longer says {default!r}")
-    files["assignment/__init__.py"] = source.replace(
-        default, f"DEFAULT = {json.dumps(assignment.id)}").encode()
+    for line, kit in ((f"DEFAULT = {json.dumps(data.DEFAULT)}\n",
+                       f"DEFAULT = {json.dumps(assignment.id)}\n"),
+                      ("KIT = False", "KIT = True")):
+        if line not in source:
+            raise RuntimeError(f"assignment/__init__.py no longer says {line.strip()!r}")
+        source = source.replace(line, kit, 1)
+    files["assignment/__init__.py"] = source.encode()
     folder = f"assignment/{assignment.id}"
     files[f"{folder}/assignment.toml"] = assignment.source.read_bytes()
     files[f"{folder}/{data.KEY}"] = json.dumps(key, separators=(",", ":")).encode()

@@ -63,8 +63,8 @@ def _part(seal: Seal, question: Question, part: Part, assignment: Assignment,
     sealed.update(
         scalar=not isinstance(answer, sp.MatrixBase), rules=[list(r) for r in rules],
         answer=_matrix(seal, context, as_compared(answer), rules, relations=relations),
-        catalog=[{**_matrix(seal, context, as_compared(e.value), rules, entries=False,
-                            whole=True), "codes": list(e.codes)} for e in catalog],
+        catalog=[{**_matrix(seal, context, as_compared(e.value), rules),
+                   "codes": list(e.codes)} for e in catalog],
         steps={key: [_matrix(seal, f"{context}/{key}/{i}",
                              as_compared(expected.step(question.id, part.name, key, i)), rules,
                              defines=key in defined)
@@ -81,26 +81,22 @@ def _shape(value: Any) -> tuple[int, int] | None:
 
 
 def _matrix(seal: Seal, context: str, value: sp.MatrixBase, rules: tuple[tuple[str, str], ...],
-            *, entries: bool = True, whole: bool = False, relations: set[str] = frozenset(),
-            defines: bool = False) -> dict:
-    """One matrix value sealed under each subset of ``rules``."""
+            *, relations: set[str] = frozenset(), defines: bool = False) -> dict:
+    """One matrix value sealed under each subset of ``rules``: its entries' hashes and
+    float cells, and what ``relations`` look up."""
     variants = {}
     for size in range(len(rules) + 1):
         for applied in combinations(range(len(rules)), size):
             v = specialised(value, rules, applied)
-            sealed: dict[str, Any] = {"symbols": sorted(names(v))}
-            if entries:
-                sealed["entries"] = [seal.entry(context, i, e) for i, e in enumerate(v)]
-                sealed["near"] = [[seal.near(context, i, k, seal.at(e, k)) for k in range(POINTS)]
-                                  for i, e in enumerate(v)]
-            if whole:
-                sealed["whole"] = seal.whole(context, v)
+            sealed: dict[str, Any] = {
+                "symbols": sorted(names(v)), **_hashes(seal, context, _evaluated(seal, v))}
             if relations:
                 sealed["constant"] = [i for i, e in enumerate(v) if not e.free_symbols]
             if "scaled" in relations:
                 first = next((i for i, e in enumerate(v) if e != 0), None)
-                hashes = None if first is None else seal.normalised(context, v, first)
-                sealed["scaled"] = [first, hashes] if hashes else None
+                ratios = None if first is None else seal.ratios(v, first)
+                sealed["scaled"] = None if ratios is None else [
+                    first, *_hashes(seal, f"scaled:{context}", ratios).values()]
             if "symbol-swap" in relations:
                 sealed["swaps"] = {
                     f"{old} {new}": seal.whole(context, v.xreplace(
@@ -111,6 +107,17 @@ def _matrix(seal: Seal, context: str, value: sp.MatrixBase, rules: tuple[tuple[s
     if defines and all(e.is_Symbol for e in value):
         found["defines"] = [e.name for e in value]
     return found
+
+
+def _evaluated(seal: Seal, value: sp.MatrixBase) -> list[list[Any]]:
+    return [seal.values(e) for e in value]
+
+
+def _hashes(seal: Seal, context: str, values: list[list[Any]]) -> dict[str, list]:
+    """Each entry's hash of its values at the points, and its float cell at each."""
+    return {"entries": [seal.hashed(context, i, found) for i, found in enumerate(values)],
+            "near": [[seal.near(context, i, k, v) for k, v in enumerate(found)]
+                     for i, found in enumerate(values)]}
 
 
 def _kind_value(seal: Seal, context: str, value: Any, part: Part) -> dict:

@@ -35,7 +35,7 @@ from autograder.assignment import Assignment, Part, Question, Step
 from autograder.judge import (POINTS, EntryDiff, Judgements, StepCheck, Verdict, _credit,
                               _has_float, _reading_note, _specialised, apply_reading, names,
                               rationalise, readings, rule_notes, screen, specialisation,
-                              specialised, zeros_missed)
+                              specialised, undecided, zeros_missed)
 from autograder.kinds import Outcome, as_compared, as_matrix, coerce, kind_of, shape_words
 
 FORMAT = 1
@@ -58,8 +58,10 @@ def _decimal(value: Any) -> Decimal:
     return Decimal(str(sp.Float(value, WORKING)))
 
 
-def _digits(value: Decimal) -> str:
-    if abs(value) < ZERO:
+def _digits(value: Decimal, exact: bool = False) -> str:
+    """``value`` to 30 significant digits; a value evaluated numerically (not ``exact``)
+    below 1e-40 is 0 (the noise of an evaluated 0)."""
+    if value == 0 or not exact and abs(value) < ZERO:
         return "0"
     with localcontext() as ctx:
         ctx.prec, ctx.rounding = DIGITS, ROUND_HALF_EVEN
@@ -73,7 +75,7 @@ def canonical(value: Any) -> str:
             or not value.is_number:
         return "undefined"
     if value.is_Rational:
-        return _digits(_decimal(value))
+        return _digits(_decimal(value), exact=True)
     real, imaginary = (_digits(_decimal(p)) for p in value.as_real_imag())
     return real if imaginary == "0" else f"{real}{imaginary}i"
 
@@ -108,9 +110,9 @@ class Seal:
         self.salt = salt
         self._values: dict[tuple[sp.Basic, int], Any] = {}
 
-    def digest(self, *parts: object) -> str:
+    def digest(self, *parts: object, size: int = 24) -> str:
         text = "\x1f".join(str(p) for p in (self.salt, *parts))
-        return hashlib.sha256(text.encode("utf-8", "surrogatepass")).hexdigest()[:24]
+        return hashlib.sha256(text.encode("utf-8", "surrogatepass")).hexdigest()[:size]
 
     def value_of(self, name: str, k: int) -> sp.Rational:
         """Symbol ``name``'s value at point ``k``: a rational between 0.5 and 10 (as the
@@ -133,9 +135,11 @@ class Seal:
             self._values[slot] = value
         return self._values[slot]
 
+    def values(self, entry: sp.Basic) -> list[Any]:
+        return [self.at(entry, k) for k in range(POINTS)]
+
     def entry(self, context: str, index: int, entry: sp.Basic) -> str:
-        return self.digest("entry", context, index,
-                           "|".join(canonical(self.at(entry, k)) for k in range(POINTS)))
+        return self.hashed(context, index, self.values(entry))
 
     def zero(self, context: str, index: int) -> str:
         return self.digest("entry", context, index, "|".join(["0"] * POINTS))
@@ -144,30 +148,34 @@ class Seal:
         rows = ["|".join(canonical(self.at(e, k)) for k in range(POINTS)) for e in value]
         return self.digest("whole", context, f"{value.rows}x{value.cols}", *rows)
 
-    def normalised(self, context: str, value: sp.MatrixBase, by: int) -> list[str] | None:
-        """Each entry's hash after dividing its values by entry ``by``'s at the first point
-        (None when that is 0 or undefined)."""
+    def ratios(self, value: sp.MatrixBase, by: int) -> list[list[Any]] | None:
+        """Each entry's values divided by entry ``by``'s at the first point (None when that
+        is 0 or undefined): what a value and any constant times it share."""
         unit = self.at(value[by], 0)
-        if canonical(unit) in ("0", "undefined"):
+        if unit == 0 or canonical(unit) == "undefined":
             return None
 
-        def ratio(entry: sp.Basic, k: int) -> str:
+        def ratio(entry: sp.Basic, k: int) -> Any:
             quotient = self.at(entry, k) / unit
-            return canonical(quotient if quotient.is_Rational else sp.N(quotient, WORKING))
+            return quotient if quotient.is_Rational else sp.N(quotient, WORKING)
 
-        return [self.digest("scaled", context, i, "|".join(ratio(e, k) for k in range(POINTS)))
-                for i, e in enumerate(value)]
+        return [[ratio(e, k) for k in range(POINTS)] for e in value]
+
+    def hashed(self, context: str, index: int, values: list[Any]) -> str:
+        """The hash of one entry's values at the points."""
+        return self.digest("entry", context, index, "|".join(canonical(v) for v in values))
 
     def near(self, context: str, index: int, k: int, value: Any, offset: int = 0) -> str | None:
         """The hash of the float cell (a relative 1e-12 wide) a nonzero value at point ``k``
         is in, ``offset`` cells on; None for 0 or a value that is not a real number."""
         number = sp.N(value, DIGITS)
-        if not number.is_real or not number.is_number or number == 0:
+        if not number.is_number or not number.is_real or number == 0:
             return None
         with mpmath.workdps(DIGITS):
             cell = int(mpmath.floor(mpmath.log(abs(mpmath.mpf(number))) /
                                     mpmath.log1p(FLOAT_CELL))) + offset
-        return self.digest("near", context, index, k, "+" if number > 0 else "-", cell)
+        return self.digest("near", context, index, k, "+" if number > 0 else "-", cell,
+                           size=12)
 
     def evaluated(self) -> list[Any]:
         """Every value evaluated so far (the builder checks none is near a rounding edge)."""
@@ -192,9 +200,8 @@ class Variant:
     symbols: frozenset[str]
     entries: tuple[str, ...] = ()
     near: tuple[tuple[str | None, ...], ...] = ()  # per entry, per point: its float cell
-    whole: str = ""
     constant: frozenset[int] = frozenset()  # entries that depend on no symbol
-    scaled: tuple[int, tuple[str, ...]] | None = None  # (the entry divided by, hashes)
+    scaled: tuple[int, tuple[str, ...], tuple] | None = None  # (divided by, hashes, cells)
     swaps: dict[str, str] | None = None  # "old new" -> whole hash, both the answer's symbols
 
     @classmethod
@@ -202,8 +209,9 @@ class Variant:
         scaled = raw.get("scaled")
         return cls(frozenset(raw["symbols"]), tuple(raw.get("entries", ())),
                    tuple(tuple(cells) for cells in raw.get("near", ())),
-                   raw.get("whole", ""), frozenset(raw.get("constant", ())),
-                   (scaled[0], tuple(scaled[1])) if scaled else None, raw.get("swaps"))
+                   frozenset(raw.get("constant", ())),
+                   (scaled[0], tuple(scaled[1]), tuple(tuple(c) for c in scaled[2]))
+                   if scaled else None, raw.get("swaps"))
 
 
 @dataclass(frozen=True)
@@ -252,11 +260,15 @@ class SealedKey:
     def load(cls, path: Path, assignment: Assignment) -> "SealedKey":
         """The key at ``path``, which must be ``assignment``'s and whole."""
         try:
-            key = cls(json.loads(path.read_text(encoding="utf-8")))
+            document = json.loads(path.read_text(encoding="utf-8"))
+            if not isinstance(document, dict):
+                raise ValueError("it is no JSON object")
+            key = cls(document)
             parts = {f"{q.id}/{p.name}" for q in assignment.questions for p in q.parts}
             if key.assignment_id != assignment.id or set(key.document["parts"]) != parts:
                 raise ValueError(f"it is not the key of {assignment.id!r} as its toml says")
-        except (OSError, ValueError, KeyError, TypeError) as exc:
+            key.check(assignment)
+        except (OSError, ValueError, KeyError, TypeError, AttributeError, IndexError) as exc:
             raise KeyDamaged(f"the kit's sealed key {path.name} cannot be used ({exc}); "
                              "install the kit again from the file your course gave you") \
                 from None
@@ -264,6 +276,28 @@ class SealedKey:
 
     def part(self, qid: str, part: str) -> dict:
         return self.document["parts"][f"{qid}/{part}"]
+
+    def check(self, assignment: Assignment) -> None:
+        """Raise ValueError unless every sealed value is whole: each variant holds a hash and
+        float cells for every entry (a truncated key would fail only midway through)."""
+        for question in assignment.questions:
+            for part in question.parts:
+                raw = self.part(question.id, part.name)
+                if "answer" not in raw:
+                    continue
+                sealed = [self.target(question.id, part.name),
+                          *self.catalog(question.id, part.name),
+                          *(self.step_target(question.id, part.name, key, i)
+                            for key, found in raw.get("steps", {}).items()
+                            for i in range(len(found)))]
+                subsets = len(raw["rules"])
+                for value in sealed:
+                    size = value.shape[0] * value.shape[1]
+                    if len(value.variants) != 2 ** subsets or any(
+                            len(v.entries) != size or len(v.near) != size
+                            or any(len(c) != POINTS for c in v.near)
+                            for v in value.variants.values()):
+                        raise ValueError(f"{value.context} is not whole")
 
     def _once(self, slot: tuple, read: Any) -> Any:
         if slot not in self._read:
@@ -342,36 +376,69 @@ class SealedJudgements(Judgements):
 
     # ----------------------------------------------------------------- comparing by hash
 
+    def _states(self, got: sp.MatrixBase, context: str, hashes: tuple[str, ...],
+                near: tuple, values: Any = None) -> Any:
+        """Per entry, as the full grader's comparison at points decides: "same", "differs",
+        or "undefined" (a pole or nan at a point).  With floats in ``got``, an entry within a
+        relative 1e-12 of the sealed one at every point (one float cell either way, so up
+        to 2e-12) is the same, and an entry that should be 0 must be within 1e-12 of the
+        largest.  ``values`` (per entry, per point) are compared instead of ``got``'s own."""
+        floats = bool(near) and _has_float(got)
+        values = values or [self.seal.values(e) for e in got]
+        sizes = None
+        for i, found in enumerate(values):
+            if self.seal.hashed(context, i, found) == hashes[i]:
+                yield "same"
+                continue
+            if any(canonical(v) == "undefined" for v in found):
+                yield "undefined"
+                continue
+            if floats:
+                if sizes is None:
+                    sizes = [max([abs(n) for n in (sp.N(v[k], DIGITS) for v in values)
+                                  if n.is_number] + [sp.Integer(1)]) for k in range(POINTS)]
+                if self._within_cells(context, i, found, near[i], sizes):
+                    yield "same"
+                    continue
+            yield "differs"
+
+    def _within_cells(self, context: str, index: int, found: list[Any], cells: tuple,
+                      sizes: list[Any]) -> bool:
+        for k, value in enumerate(found):
+            number = sp.N(value, DIGITS)
+            if not number.is_number or not number.is_real:
+                return False
+            if cells[k] is None:
+                if abs(number) > sizes[k] / 10**12:
+                    return False
+            elif cells[k] not in {self.seal.near(context, index, k, number, d)
+                                  for d in (-1, 0, 1)}:
+                return False
+        return True
+
+    def _agree(self, got: sp.MatrixBase, target: Sealed, variant: Variant
+               ) -> tuple[bool | None, tuple[tuple[int, int], ...]]:
+        """True, False, or None (undecided: no entry differs, some are undefined, as the
+        full grader's proof then fails), with the undefined entries."""
+        if got.shape != target.shape:
+            return False, ()
+        undefined = []
+        for i, state in enumerate(self._states(got, target.context, variant.entries,
+                                               variant.near)):
+            if state == "differs":
+                return False, ()
+            if state == "undefined":
+                undefined.append(divmod(i, got.cols))
+        return (None if undefined else True), tuple(undefined)
+
     def _matches(self, got: sp.MatrixBase, target: Sealed, variant: Variant) -> bool:
-        return got.shape == target.shape and all(
-            self.seal.entry(target.context, i, e) == variant.entries[i]
-            for i, e in enumerate(got))
+        return self._agree(got, target, variant)[0] is True
 
     def _differing(self, got: sp.MatrixBase, target: Sealed, variant: Variant
                    ) -> list[tuple[int, int]]:
-        return [divmod(i, got.cols) for i, e in enumerate(got)
-                if self.seal.entry(target.context, i, e) != variant.entries[i]]
-
-    def _within_float_tolerance(self, got: sp.MatrixBase, target: Sealed,
-                                variant: Variant) -> bool:
-        """Every entry within a relative 1e-12 of the value at every point (one float cell
-        either way, so up to 2e-12); an entry that is 0 within 1e-12 of the largest entry."""
-        if got.shape != target.shape or not variant.near:
-            return False
-        for k in range(POINTS):
-            values = [sp.N(self.seal.at(e, k), DIGITS) for e in got]
-            if not all(v.is_number and v.is_real for v in values):
-                return False
-            size = max([abs(v) for v in values] + [sp.Integer(1)])
-            for i, value in enumerate(values):
-                want = variant.near[i][k]
-                if want is None:
-                    if abs(value) > size / 10**12:
-                        return False
-                elif want not in {self.seal.near(target.context, i, k, value, d)
-                                  for d in (-1, 0, 1)}:
-                    return False
-        return True
+        return [divmod(i, got.cols) for i, state in enumerate(
+            self._states(got, target.context, variant.entries, variant.near))
+            if state == "differs"]
 
     def _specialise(self, got: sp.MatrixBase, target: Sealed, question: Question
                     ) -> tuple[sp.MatrixBase, Variant, list[str]]:
@@ -382,26 +449,31 @@ class SealedJudgements(Judgements):
                 rule_notes(rules, applied))
 
     def _equal(self, got: sp.MatrixBase, target: Sealed, question: Question, *,
-               literal: bool = False) -> tuple[dict[str, str], list[str]] | None:
-        """The first reading and specialisation under which ``got`` is ``target``."""
-        candidate = rationalise(got)
+               literal: bool = False) -> tuple[bool | None, tuple, dict[str, str], list[str]
+                                               ] | None:
+        """The first reading and specialisation under which ``got`` is ``target`` (True), or
+        failing that the first under which it is undecided (None), with the undefined
+        entries, the reading and the notes that say what was used."""
         student = names(got)
         known = set(self.key.symbols) | set(target.variant(()).symbols)
         options = [{n: n for n in student}] if literal else readings(
             student, known, self.assignment.aliases)
-        candidates = [(candidate, self._matches, "floats read as exact rationals (within "
-                                                  "1e-12)")]
+        candidates = [(rationalise(got), "floats read as exact rationals (within 1e-12)")]
         if _has_float(got):
-            candidates.append((got, self._within_float_tolerance,
-                               "floats equal the exact answer within a relative 1e-12"))
+            candidates.append((got, "floats equal the exact answer within a relative 1e-12"))
+        undecided = None
         for reading in options:
-            for value, same, float_note in candidates:
+            for value, float_note in candidates:
                 g, variant, applied = self._specialise(apply_reading(value, reading), target,
                                                        question)
-                if same(g, target, variant):
-                    notes = _reading_note(reading) + [f"accepted {a}" for a in applied]
-                    return reading, notes + ([float_note] if _has_float(got) else [])
-        return None
+                agreed, undefined = self._agree(g, target, variant)
+                notes = _reading_note(reading) + [f"accepted {a}" for a in applied]
+                notes += [float_note] if _has_float(got) else []
+                if agreed:
+                    return True, (), reading, notes
+                if agreed is None and undecided is None:
+                    undecided = None, undefined, reading, notes
+        return undecided
 
     def _primary(self, got: sp.MatrixBase, target: Sealed, question: Question
                  ) -> tuple[sp.MatrixBase, Variant, dict[str, str]]:
@@ -417,12 +489,14 @@ class SealedJudgements(Judgements):
         return g, variant, best
 
     def _is_scaled(self, got: sp.MatrixBase, target: Sealed, variant: Variant) -> bool:
-        """``got`` is a constant other than 1 and -1 times the value."""
+        """``got`` is a constant other than 1 and -1 times the value: its values divided by
+        one entry's are the value's divided by the same entry's."""
         if variant.scaled is None or got.shape != target.shape:
             return False
-        by, hashes = variant.scaled
-        found = self.seal.normalised(target.context, got, by)
-        return found is not None and tuple(found) == hashes and not (
+        by, hashes, near = variant.scaled
+        ratios = self.seal.ratios(got, by)
+        return ratios is not None and all(state == "same" for state in self._states(
+            got, f"scaled:{target.context}", hashes, near, ratios)) and not (
             self._matches(got, target, variant) or self._matches(-got, target, variant))
 
     def _nonzero(self, target: Sealed, variant: Variant) -> int:
@@ -446,7 +520,9 @@ class SealedJudgements(Judgements):
         found = self._equal(got, target, question, literal=literal)
         if found is None:
             return None
-        reading, notes = found
+        agreed, undefined, reading, notes = found
+        if agreed is None:
+            return undecided(question, part, undefined)
         return Verdict(question.id, part.name, "correct", 1.0, notes=tuple(notes),
                        reading={k: v for k, v in reading.items() if k != v})
 
@@ -472,11 +548,10 @@ class SealedJudgements(Judgements):
         def add(*found: str) -> None:
             codes.extend(c for c in found if c not in codes)
 
-        whole = self.seal.whole(target.context, g)
         for entry in self.key.catalog(question.id, part.name):
             applied = specialisation(rules, lambda a: names(specialised(g, rules, a)),
                                      lambda a, e=entry: set(e.variant(a).symbols))
-            if entry.shape == g.shape and entry.variant(applied).whole == whole:
+            if self._matches(g, entry, entry.variant(applied)):
                 add(*entry.codes)
         computed = list(codes)
         code = self.assignment.relation_code
@@ -543,8 +618,8 @@ class SealedJudgements(Judgements):
         for form, note in forms:
             if form.shape == target.shape:
                 found = self._equal(form, target, question)
-                if found is not None:
-                    return StepCheck(True, notes=tuple(note + found[1]))
+                if found is not None and found[0]:
+                    return StepCheck(True, notes=tuple(note + found[3]))
         same = [(form, note) for form, note in forms if form.shape == target.shape]
         if not same:
             rows, cols = target.shape
