@@ -161,10 +161,11 @@ class Assignment:
                 return q
         raise KeyError(qid)
 
-    def sentence(self, code: str) -> str:
-        """What a mistake code means, in the assignment's words."""
+    def sentence(self, code: str, noun: str = "answer") -> str:
+        """What a mistake code means, in the assignment's words, its ``{noun}`` the word
+        for the answer it is about (its kind's noun: "matrix", "expression", "value")."""
         mistake = self.mistakes.get(code)
-        return mistake.text if mistake else code
+        return mistake.text.format(noun=noun) if mistake else code
 
     def relation_code(self, relation: str) -> str | None:
         """The assignment's code for a structural relation, if it declares one."""
@@ -337,6 +338,12 @@ def _mistakes(table: Any, where: str) -> dict[str, Mistake]:
                                   "'relation', not a bare sentence")
         _known(raw, MISTAKE, here)
         text = _need(raw, "text", str, here)
+        try:
+            text.format(noun="answer")
+        except (KeyError, IndexError, ValueError) as exc:
+            raise AssignmentError(f"{here}: bad placeholder in 'text' ({exc}); use {{noun}} "
+                                  "for the answer's kind (\"matrix\", \"value\"...), and "
+                                  "{{ }} for a brace") from None
         switch, relation = raw.get("switch"), raw.get("relation")
         if relation is not None and not isinstance(relation, str):
             raise AssignmentError(f"{here}: 'relation' must be one name, one of "

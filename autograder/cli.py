@@ -219,9 +219,13 @@ def _note_unconfined(gaps: tuple[str, ...]) -> None:
 
 @main.command()
 @SUBMISSION
+@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
+              show_default=True,
+              help="json: the report's JSON as `grade --format json` writes it, without "
+                   "any expected answer.")
 @ASSIGNMENT_OPTION
 @friendly
-def check(path: Path, assignment_path: Path | None) -> None:
+def check(path: Path, fmt: str, assignment_path: Path | None) -> None:
     """Check your work before you hand it in (for students).
 
     Shows each question's verdict, where your answer was found, what mistake it looks like
@@ -233,9 +237,9 @@ def check(path: Path, assignment_path: Path | None) -> None:
     from autograder.pipeline import grade as run_pipeline
 
     report = run_pipeline(path, _load(assignment_path), reveal=False)
-    from autograder.render import render_report  # after the run: it imports sympy
+    from autograder.render import self_check_report  # after the run: it imports sympy
 
-    click.echo(render_report(report, "text", color=_colour(), self_check=True), nl=False)
+    click.echo(self_check_report(report, fmt, color=fmt == "text" and _colour()), nl=False)
 
 
 @main.command()

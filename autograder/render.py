@@ -271,13 +271,15 @@ def render(template: str, **context: Any) -> str:
 
 
 class RenderableReport(Protocol):
-    """What rendering asks of a graded report: the name of its submission, and its JSON
-    form; the report templates read the rest of it by name."""
+    """What rendering asks of a graded report: the name of its submission, its JSON form
+    and its student view; the report templates read the rest of it by name."""
 
     @property
     def submission(self) -> str: ...
 
     def to_json(self) -> dict: ...
+
+    def student_view(self) -> "RenderableReport": ...
 
 
 def render_report(report: RenderableReport, fmt: str, *, color: bool = False,
@@ -286,6 +288,20 @@ def render_report(report: RenderableReport, fmt: str, *, color: bool = False,
     if fmt == "json":
         return json.dumps(printable_data(report.to_json()), indent=2, ensure_ascii=False) + "\n"
     return render(FORMATS[fmt], report=report, color=color, self_check=self_check)
+
+
+SELF_CHECK_FORMATS = ("text", "json")
+
+
+def self_check_report(report: RenderableReport, fmt: str = "text", *,
+                      color: bool = False) -> str:
+    """What ``graspgrade check`` prints: the student view of ``report`` (see
+    :meth:`~autograder.score.Report.student_view`) as ``text`` or ``json``, whatever view
+    ``report`` was graded for.  The JSON is :meth:`Report.to_json` of the student view: the
+    keys of ``grade --format json`` without any ``expected``."""
+    if fmt not in SELF_CHECK_FORMATS:
+        raise ValueError(f"a self-check is {' or '.join(SELF_CHECK_FORMATS)}, not {fmt!r}")
+    return render_report(report.student_view(), fmt, color=color, self_check=True)
 
 
 def write_reports(report: RenderableReport, folder: Path, suffixes: tuple[str, ...]) -> None:

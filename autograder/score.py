@@ -9,6 +9,7 @@ is ``missing`` and says which names are looked for.
 from __future__ import annotations
 
 import dataclasses
+import re
 from dataclasses import dataclass
 from typing import Any
 
@@ -71,6 +72,7 @@ class Report:
     reveal: bool
     notices: tuple[str, ...] = ()  # about the submission as a whole: lateness, versions
     pages: tuple[tuple[str, str], ...] = ()  # (what, relative link) of pages beside it
+    student: bool = False  # the student view: no expected value is left in it (student_view)
 
     @property
     def score(self) -> float:
@@ -86,18 +88,25 @@ class Report:
             "submission": self.submission,
             "score": self.score,
             "max_score": self.max_score,
-            "questions": [_question_json(q, self.reveal) for q in self.questions],
-            "errors": [{"file": e.file, "kind": e.kind, "message": e.message}
-                       for e in self.errors],
+            "questions": [_question_json(q, self.reveal, self.student)
+                          for q in self.questions],
+            "errors": [{"file": e.file, "kind": e.kind, "message": e.message, "line": e.line,
+                        "cell": None if e.cell is None else e.cell + 1} for e in self.errors],
             "notices": list(self.notices),
         }
 
     def student_view(self) -> "Report":
-        """The report as a student may see it: no expected value, nor anything from which
-        one follows (a scale factor)."""
-        return dataclasses.replace(self, reveal=False, questions=tuple(
-            dataclasses.replace(q, feedback=_feedback(q, reveal=False))
-            for q in self.questions))
+        """The report as a student may see it, wherever a student looks (``check``, the
+        student kit, Gradescope's results.json, a batch's ``feedback/``): each verdict, where
+        the answer was found, the student's own entries where it differs, the mistakes and
+        the first wrong step with the student's entries there.
+
+        No expected value is left in it, nor anything from which one follows (a scale
+        factor, the reference's entries of a step): they are removed from the data, not
+        only hidden, so no template and no JSON field can show them.  Its JSON has no
+        ``expected`` keys at all."""
+        return dataclasses.replace(self, reveal=False, student=True, questions=tuple(
+            _student_question(q) for q in self.questions))
 
     def decided(self, decisions: dict[str, Decision]) -> "Report":
         """The report with a person's decisions: a question decided (and not stale) takes
@@ -122,9 +131,33 @@ def _latex(values: list[Any]) -> str | None:
     return printed(sp.latex, present[0] if len(present) == 1 else sp.Tuple(*present))
 
 
-def _question_json(q: QuestionResult, reveal: bool) -> dict:
+def _student_question(q: QuestionResult) -> QuestionResult:
+    """``q`` without the reference's values, with its feedback in the student's words."""
+    parts = tuple(dataclasses.replace(
+        p, expected=None, trace=p.trace and _student_trace(p.trace),
+        verdict=dataclasses.replace(p.verdict, revealing=(), diff=tuple(
+            dataclasses.replace(d, expected=None) for d in p.verdict.diff)))
+        for p in q.parts)
+    shown = dataclasses.replace(q, parts=parts)
+    return dataclasses.replace(shown, feedback=_feedback(shown, reveal=False))
+
+
+def _student_trace(found: Trace) -> Trace:
+    def own(step: StepFinding) -> StepFinding:
+        return dataclasses.replace(step, check=dataclasses.replace(step.check, expected=()))
+
+    return dataclasses.replace(found, first_wrong=found.first_wrong and own(found.first_wrong),
+                               harmless=tuple(own(s) for s in found.harmless))
+
+
+def _without_expected(shown: dict) -> dict:
+    """A JSON object of the student view: its ``expected`` key is left out, not null."""
+    return {k: v for k, v in shown.items() if k != "expected"}
+
+
+def _question_json(q: QuestionResult, reveal: bool, student: bool) -> dict:
     source = q.source
-    return {
+    shown = {
         "id": q.question.id,
         "title": q.question.title,
         "verdict": q.verdict,
@@ -138,10 +171,11 @@ def _question_json(q: QuestionResult, reveal: bool) -> dict:
         "feedback": q.feedback,
         "answer": _latex([p.answer.value for p in q.parts if p.answer]) or "",
         "expected": _latex([p.expected for p in q.parts]) if reveal else None,
-        "first_wrong_step": next((_step_json(p.trace.first_wrong, reveal) for p in q.parts
-                                  if p.trace and p.trace.first_wrong), None),
+        "first_wrong_step": next((_step_json(p.trace.first_wrong, reveal, student)
+                                  for p in q.parts if p.trace and p.trace.first_wrong), None),
         "override": override_json(q),
     }
+    return _without_expected(shown) if student else shown
 
 
 def override_json(q: QuestionResult) -> dict | None:
@@ -158,16 +192,18 @@ def _bounded(value: Any, width: int = 200) -> str:
     return text if len(text) <= width else text[:width - 1] + "…"
 
 
-def _step_json(found: StepFinding, reveal: bool) -> dict:
-    """A step in the report's JSON: entries 1-based, the reference's entries only revealed."""
+def _step_json(found: StepFinding, reveal: bool, student: bool) -> dict:
+    """A step in the report's JSON: entries 1-based, the reference's entries only revealed
+    (and no ``expected`` key in the student view)."""
     check = found.check
-    return {"step": found.step.id, "what": found.step.what, "name": found.value.name,
+    shown = {"step": found.step.id, "what": found.step.what, "name": found.value.name,
             "file": found.value.file,
             "cell": None if found.value.cell is None else found.value.cell + 1,
             "entries": [[i + 1, j + 1] for i, j in check.entries],
             "got": [_bounded(g) for g in check.got],
             "expected": [_bounded(e) for e in check.expected] if reveal else None,
             "problem": check.shape_problem}
+    return _without_expected(shown) if student else shown
 
 
 def judge_all(answers: Answers, assignment: Assignment, table: Judgements
@@ -285,10 +321,48 @@ def _summary(parts: list[PartResult], errors: tuple[RunError, ...]) -> str:
     return "incorrect"
 
 
+SCRIPT_SYNTAX = re.compile(r"(?P<message>.*) \(line (?P<line>\d+)(?:, column \d+)?\)")
+"""A script's syntax error as the sandbox words it: "invalid syntax (line 12, column 5)"."""
+CELL_LINE = re.compile(r"\s*Cell In\[\d+\], line (?P<line>\d+)")
+SYNTAX_NAME = re.compile(r"(?:SyntaxError|IndentationError|TabError): (?P<message>.*?)"
+                         r"(?: \([^()]*, line \d+\))?$")
+"""IPython's lines of a cell's syntax error: where in the cell it is, and the message (the
+temporary file its last line names is dropped)."""
+
+
+def brief(error: RunError) -> str:
+    """A failure as Python prints it, for beside a question: the file (and a notebook's
+    cell), the line, the kind and the message; a syntax error also its line of code, on a
+    line of its own."""
+    lines = [line for line in error.message.splitlines() if line.strip()]
+    line, text, code = error.line, lines[-1] if lines else "", None
+    if error.kind == "syntax" and lines:
+        line, text, code = _syntax(lines, line, text)
+    where = error.file if error.cell is None else f"{error.file}, cell {error.cell + 1}"
+    head = f"{where}{f', line {line}' if line else ''}: {error.kind}: {text}"
+    return head if code is None else f"{head}\n    {code.strip()}"
+
+
+def _syntax(lines: list[str], line: int | None, text: str) -> tuple[int | None, str, str | None]:
+    """A syntax error's line, message and line of code, from a script's wording or from
+    IPython's traceback of a cell."""
+    script = SCRIPT_SYNTAX.fullmatch(lines[0])
+    if script:
+        return line or int(script["line"]), script["message"], (lines[1:] or [None])[0]
+    code = None
+    for i, each in enumerate(lines):
+        at = CELL_LINE.fullmatch(each)
+        if at:
+            line, code = int(at["line"]), (lines[i + 1:] or [None])[0]
+    named = next((m for m in map(SYNTAX_NAME.search, lines) if m), None)
+    return line, named["message"] if named else text, code
+
+
 def _feedback(q: QuestionResult, reveal: bool) -> str:
-    """One question's feedback sentences (the JSON's "feedback", Gradescope's output)."""
+    """One question's feedback sentences (the JSON's "feedback")."""
     return render("report/feedback.txt.j2", status=q.verdict, parts=q.parts,
-                  sentences=q.sentences, errors=q.errors, multipart=len(q.parts) > 1,
+                  sentences=q.sentences, errors=[brief(e) for e in q.errors],
+                  multipart=len(q.parts) > 1,
                   reveal=reveal, notes=q.notes, question=q.question, decision=q.override,
                   graded=q.graded).strip()
 
@@ -305,13 +379,14 @@ def score(answers: Answers, verdicts: dict[tuple[str, str], Verdict], assignment
         own = [verdicts[(question.id, part.name)] for part in question.parts]
         errors = _related_errors(question, own, answers, assignment)
         parts = []
-        codes: list[str] = []
+        codes: dict[str, str] = {}  # each mistake code: the noun of the part it is about
         for part, verdict in zip(question.parts, own):
             if verdict.status in ("missing", "incorrect") and not verdict.mistakes:
                 hints = _failure_hints(part, errors, expected, question.id)
                 if hints:
                     verdict = dataclasses.replace(verdict, mistakes=hints)
-            codes += [c for c in verdict.mistakes if c not in codes]
+            for code in verdict.mistakes:
+                codes.setdefault(code, kind_of(part).noun)
             answer = answers.get(question.id, part.name)
             found = table.within(question.id, lambda: trace(
                 question, part, answer and values[answer.key], verdict, values, answered,
@@ -326,7 +401,7 @@ def score(answers: Answers, verdicts: dict[tuple[str, str], Verdict], assignment
                                              expected)
                                     if verdict.status == "missing" else (), found))
         points = sum(p.part.points * p.verdict.credit for p in parts)
-        sentences = tuple((c, assignment.sentence(c)) for c in codes)
+        sentences = tuple((c, assignment.sentence(c, noun)) for c, noun in codes.items())
         status = _summary(parts, errors)
         result = QuestionResult(question, status, round(points, 6), tuple(parts),
                                 tuple(codes), sentences, errors, "",
