@@ -27,6 +27,11 @@ without the reference computing it (a mistake may also, or instead, name a switc
 reference functions)."""
 
 
+NEEDS_REVIEW_POINTS = ("zero", "full")
+"""What Gradescope's results.json gives a question that waits for a person, until one
+grades it: none of its points, or all of them."""
+
+
 class AssignmentError(ValueError):
     """The assignment file is unreadable or describes something the grader cannot grade."""
 
@@ -148,6 +153,7 @@ class Assignment:
     questions: tuple[Question, ...]
     source: Path
     late: LatePolicy = LatePolicy()
+    needs_review_points: str = "zero"  # one of NEEDS_REVIEW_POINTS
 
     @property
     def step_names(self) -> dict[str, Step]:
@@ -215,7 +221,7 @@ def find_assignment(spec: str) -> Path:
 
 TOP = ("assignment", "aliases", "mistakes", "chain", "question", "late")
 META = ("id", "title", "time_limit", "notebook_time_limit", "memory_limit_mb",
-        "output_limit_kb", "reveal")
+        "output_limit_kb", "reveal", "needs_review_points")
 CHAIN = ("id", "instances", "end", "step")
 STEP = ("id", "what", "names", "per_instance", "transpose", "defines")
 PART = ("name", "title", "points", "reference", "kind", "names", "unknown", "tolerance",
@@ -551,6 +557,12 @@ def load_assignment(path: Path | None = None) -> Assignment:
     if not isinstance(reveal, bool):
         raise AssignmentError(f"{path}: [assignment] reveal must be true or false, not "
                               f"{reveal!r}")
+    pending = meta.get("needs_review_points", "zero")
+    if not (isinstance(pending, str) and pending in NEEDS_REVIEW_POINTS):
+        raise AssignmentError(f"{path}: [assignment] needs_review_points must be "
+                              f"{' or '.join(map(repr, NEEDS_REVIEW_POINTS))} (the points "
+                              "Gradescope gives a question that waits for a person), not "
+                              f"{pending!r}")
     return Assignment(
         id=str(meta.get("id", Path(path).parent.name)),
         title=str(meta.get("title", "")),
@@ -561,4 +573,5 @@ def load_assignment(path: Path | None = None) -> Assignment:
         questions=questions,
         source=Path(path),
         late=_late(data.get("late", {}), str(path)),
+        needs_review_points=pending,
     )

@@ -2,8 +2,10 @@
 
 Inside Gradescope, ``graspgrade gradescope`` grades ``/autograder/submission`` and writes
 ``/autograder/results/results.json`` in Gradescope's format: one test per question, with
-its score, status and feedback, students' printed output hidden.  The file is written even
-when grading itself fails, so a student never sees a bare "autograder failed".
+its score, status and the student view of its feedback (what ``graspgrade check`` shows),
+students' printed output hidden; a question left to a person is pending, and shown to
+instructors in a hidden test.  The file is written even when grading itself fails, so a
+student never sees a bare "autograder failed".
 
 ``graspgrade gradescope --package OUT.zip`` builds what an instructor uploads: ``setup.sh``,
 ``run_autograder``, a wheel of this very graspgrade (built from the installed files and
@@ -22,6 +24,7 @@ import io
 import json
 import zipfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from autograder import __version__
 from autograder.assignment import Assignment
@@ -30,34 +33,80 @@ from autograder.safetext import printable_data
 from autograder.sandbox import GRADER_PACKAGES
 from autograder.storage import write_atomically
 
+if TYPE_CHECKING:
+    from autograder.score import PartResult, QuestionResult, Report
+
+NEEDS_REVIEW = "needs-review"
+"""The tag of a question left to a person, on its test and on the hidden test that shows it
+to instructors."""
 
 
-def results_json(report) -> dict:
-    """A graded report in Gradescope's results.json format.
+def results_json(report: "Report", assignment: Assignment) -> dict:
+    """A graded report in Gradescope's results.json format, in the student view.
+
+    Each question is a test whose output is what ``graspgrade check`` shows of it.  A
+    question waiting for a person (a part left ``needs-review``, and no decision on it) has
+    no pass/fail status: it is pending, scores what the assignment's
+    ``needs_review_points`` says, and carries the tag ``needs-review``; a hidden test beside
+    it (instructors only) says why, and ``extra_data.needs_review`` lists them all.
 
     Every text is ``output_format: text``, which Gradescope shows as plain text (no HTML,
     Markdown or ANSI is interpreted), and is made printable like every other output."""
-    tests = []
-    for number, q in enumerate(report.questions, start=1):
-        tests.append({
-            "name": f"{q.question.id}: {q.question.title}",
+    from autograder.score import brief
+
+    view = report.student_view()
+    tests, waiting = [], []
+    for number, q in enumerate(view.questions, start=1):
+        pending = _pending(q)
+        score = round(q.score + (sum(p.part.points for p in pending)
+                                 if pending and assignment.needs_review_points == "full"
+                                 else 0.0), 6)
+        test = {
+            "name": f"{q.question.id}: {q.question.title}" + (" (pending)" if pending else ""),
             "number": str(number),
-            "score": q.score,
+            "score": score,
             "max_score": q.question.points,
-            "status": "passed" if q.verdict == "correct" else "failed",
-            "output": q.feedback,
+            "output": render("gradescope/question.txt.j2", q=q, report=view,
+                             pending=bool(pending), score=score).strip(),
             "output_format": "text",
             "visibility": "visible",
-        })
-    errors = "\n".join(f"{e.file}: {e.kind}: {e.message.splitlines()[-1]}" for e in report.errors)
+        }
+        if not pending:
+            test["status"] = "passed" if q.verdict == "correct" else "failed"
+            tests.append(test)
+            continue
+        waiting.append(q.question.id)
+        routed = {"question": q.question.id, "parts": [p.part.name for p in pending],
+                  "reasons": [n for p in pending for n in p.verdict.notes]}
+        tests += [{**test, "tags": [NEEDS_REVIEW], "extra_data": routed}, {
+            "name": f"{q.question.id}: needs review (instructors only)",
+            "number": f"{number}.1",
+            "score": 0.0,
+            "max_score": 0.0,
+            "output": render("gradescope/review.txt.j2", q=q, parts=pending, score=score,
+                             policy=assignment.needs_review_points).strip(),
+            "output_format": "text",
+            "visibility": "hidden",
+            "tags": [NEEDS_REVIEW],
+            "extra_data": routed,
+        }]
     return printable_data({
-        "score": report.score,
-        "output": errors or "All your files ran without errors.",
+        "score": round(sum(t["score"] for t in tests), 6),
+        "output": "\n".join(brief(e) for e in view.errors)
+                  or "All your files ran without errors.",
         "output_format": "text",
         "visibility": "visible",
         "stdout_visibility": "hidden",
+        "extra_data": {"needs_review": waiting},
         "tests": tests,
     })
+
+
+def _pending(q: "QuestionResult") -> list["PartResult"]:
+    """The parts of ``q`` that wait for a person: left needs-review, and not decided."""
+    if q.override is not None and not q.override.stale:
+        return []
+    return [p for p in q.parts if p.verdict.status == "needs-review"]
 
 
 def failure_json(message: str, assignment: Assignment | None) -> dict:
@@ -83,7 +132,7 @@ def grade_in_gradescope(root: Path, assignment_path: Path | None = None) -> dict
         submission = root / "submission"
         if not submission.is_dir() or not any(submission.iterdir()):
             raise FileNotFoundError("the submission is empty")
-        results = results_json(grade(submission, assignment, reveal=False))
+        results = results_json(grade(submission, assignment, reveal=False), assignment)
     except Exception as exc:  # results.json is owed whatever happened
         results = failure_json(f"{type(exc).__name__}: {exc}", assignment)
     write_atomically(root / "results" / "results.json", json.dumps(results, indent=2))
