@@ -180,10 +180,12 @@ def test_the_json_report_and_results_json_carry_the_same_text_printable():
     report = graded(TERMINAL)
     text = render_report(report, "json")
     assert not UNSAFE.search(text) and no_unsafe_strings(json.loads(text))
-    results = results_json(report)
+    results = results_json(report, ASSIGNMENT)
     assert no_unsafe_strings(results) and results["output_format"] == "text"
     assert "\\x1b[32;1m100 / 100" in results["output"]
-    assert json.loads(text)["questions"][0]["feedback"] == results["tests"][0]["output"]
+    feedback = json.loads(render_report(report.student_view(), "json"))["questions"][0]
+    assert all(line in results["tests"][0]["output"]
+               for line in feedback["feedback"].splitlines())
 
 
 def test_the_progress_lines_show_names_as_text(capsys):

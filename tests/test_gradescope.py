@@ -28,7 +28,7 @@ def check_results(results: dict) -> None:
         assert isinstance(test["name"], str) and test["name"]
         assert isinstance(test["score"], (int, float))
         assert isinstance(test["max_score"], (int, float)) and test["score"] <= test["max_score"]
-        assert test["status"] in {"passed", "failed"}
+        assert test.get("status") in {"passed", "failed", None}  # None: pending
         assert isinstance(test.get("output", ""), str) and test["visibility"] in VISIBILITY
     if results["tests"] and "score" in results:
         assert results["score"] == pytest.approx(sum(t["score"] for t in results["tests"]))
@@ -85,8 +85,9 @@ def test_run_autograder_grades_the_submission_into_results_json(package, tmp_pat
     results = run_autograder(package, tmp_path)
     check_results(results)
     assert [t["name"][:3] for t in results["tests"]] == ["Q1:", "Q2:", "Q3:", "Q4:", "Q4r", "Q5:"]
-    assert "[one-finger]" in results["tests"][0]["output"]
-    assert "link" not in results["tests"][0]["output"]  # expected answers are not revealed
+    q1 = results["tests"][0]["output"]
+    assert "[one-finger]" in q1 and "found: Kbtotal in Kb.py" in q1
+    assert " got " in q1 and "expected" not in q1.replace("Not the expected answer", "")
 
 
 @pytest.mark.skipif(os.geteuid() != 0, reason="student code runs as its own user only as root")
@@ -95,7 +96,7 @@ def test_student_code_cannot_read_the_uploaded_autograder(package, tmp_path):
     (tmp_path / "submission" / "Kb.py").write_text(
         f"Kbtotal = open({str(tmp_path / 'source' / 'setup.sh')!r}).read()\n", encoding="utf-8")
     results = run_autograder(package, tmp_path)
-    assert "Kb.py: exception" in results["output"]
+    assert "Kb.py, line 1: exception" in results["output"]
     assert "Error: [Errno" in results["output"]  # PermissionError, or gone from its view
 
 

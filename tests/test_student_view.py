@@ -5,8 +5,11 @@ expected value, nor a scale factor; the TA's revealed report keeps them all."""
 import dataclasses
 import html
 import json
+import multiprocessing
 import re
 import shutil
+from concurrent.futures import ProcessPoolExecutor
+from functools import partial
 from pathlib import Path
 
 import pytest
@@ -65,7 +68,9 @@ def _own_text(report, path: Path) -> str:
             values += [d.got for d in p.verdict.diff]
             if p.trace and p.trace.first_wrong:
                 values += list(p.trace.first_wrong.check.got)
-    return "\n".join(texts + [form for v in values for form in _forms(v)])
+    whole = [f for v in values if isinstance(v, (sp.Basic, sp.MatrixBase)) for f in _forms(v)]
+    entries = [f for v in values for e in _entries(v) for f in _forms(e)]
+    return "\n".join(texts + whole + entries + [str(v) for v in values])
 
 
 def _forbidden(report, own: str) -> dict[str, set[str]]:
@@ -109,11 +114,15 @@ def graded():
     """Each submission graded once, revealed; every view is derived from that report."""
     assignments = {name: load_assignment(SAMPLES.parent.parent / name / "assignment.toml")
                    for name in ("week3", "week5")}
-    found = {}
-    for path, week in SUBMISSIONS:
-        report = grade(path, assignments[week], reveal=True)
-        found[f"{week}/{path.name}"] = (path, assignments[week], report)
-    return found
+    week3 = assignments["week3"]  # a notebook's endless cell ends in 4 s, not 60
+    notebooks = dataclasses.replace(week3, limits=dataclasses.replace(
+        week3.limits, time_s=4, notebook_s=60))
+    graded_by = [notebooks if path.parent.name == "notebooks" else assignments[week]
+                 for path, week in SUBMISSIONS]
+    with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("fork")) as pool:
+        reports = pool.map(partial(grade, reveal=True), [p for p, _ in SUBMISSIONS], graded_by)
+        return {f"{week}/{path.name}": (path, assignments[week], report)
+                for (path, week), report in zip(SUBMISSIONS, reports)}
 
 
 def _student_texts(report, assignment) -> dict[str, str]:
@@ -216,8 +225,8 @@ def test_a_syntax_error_gives_its_line_and_message_everywhere(graded):
 
 
 def test_a_notebook_syntax_error_names_its_cell_and_line(tmp_path):
-    notebook = {"cells": [{"cell_type": "code", "id": "a", "metadata": {}, "execution_count": None,
-                           "outputs": [], "source": "x = (1,\n"}],
+    notebook = {"cells": [{"cell_type": "code", "id": "a", "metadata": {},
+                           "execution_count": None, "outputs": [], "source": "x = (1,\n"}],
                 "metadata": {}, "nbformat": 4, "nbformat_minor": 5}
     path = tmp_path / "syn.ipynb"
     path.write_text(json.dumps(notebook), encoding="utf-8")
