@@ -27,6 +27,11 @@ without the reference computing it (a mistake may also, or instead, name a switc
 reference functions)."""
 
 
+NEEDS_REVIEW_POINTS = ("zero", "full")
+"""What Gradescope's results.json gives a question that waits for a person, until one
+grades it: none of its points, or all of them."""
+
+
 class AssignmentError(ValueError):
     """The assignment file is unreadable or describes something the grader cannot grade."""
 
@@ -148,6 +153,7 @@ class Assignment:
     questions: tuple[Question, ...]
     source: Path
     late: LatePolicy = LatePolicy()
+    needs_review_points: str = "zero"  # one of NEEDS_REVIEW_POINTS
 
     @property
     def step_names(self) -> dict[str, Step]:
@@ -161,10 +167,11 @@ class Assignment:
                 return q
         raise KeyError(qid)
 
-    def sentence(self, code: str) -> str:
-        """What a mistake code means, in the assignment's words."""
+    def sentence(self, code: str, noun: str = "answer") -> str:
+        """What a mistake code means, in the assignment's words, its ``{noun}`` the word
+        for the answer it is about (its kind's noun: "matrix", "expression", "value")."""
         mistake = self.mistakes.get(code)
-        return mistake.text if mistake else code
+        return mistake.text.format(noun=noun) if mistake else code
 
     def relation_code(self, relation: str) -> str | None:
         """The assignment's code for a structural relation, if it declares one."""
@@ -214,7 +221,7 @@ def find_assignment(spec: str) -> Path:
 
 TOP = ("assignment", "aliases", "mistakes", "chain", "question", "late")
 META = ("id", "title", "time_limit", "notebook_time_limit", "memory_limit_mb",
-        "output_limit_kb", "reveal")
+        "output_limit_kb", "reveal", "needs_review_points")
 CHAIN = ("id", "instances", "end", "step")
 STEP = ("id", "what", "names", "per_instance", "transpose", "defines")
 PART = ("name", "title", "points", "reference", "kind", "names", "unknown", "tolerance",
@@ -340,6 +347,12 @@ def _mistakes(table: Any, where: str) -> dict[str, Mistake]:
                                   "'relation', not a bare sentence")
         _known(raw, MISTAKE, here)
         text = _need(raw, "text", str, here)
+        try:
+            text.format(noun="answer")
+        except (KeyError, IndexError, ValueError) as exc:
+            raise AssignmentError(f"{here}: bad placeholder in 'text' ({exc}); use {{noun}} "
+                                  "for the answer's kind (\"matrix\", \"value\"...), and "
+                                  "{{ }} for a brace") from None
         switch, relation = raw.get("switch"), raw.get("relation")
         if relation is not None and not isinstance(relation, str):
             raise AssignmentError(f"{here}: 'relation' must be one name, one of "
@@ -549,6 +562,12 @@ def load_assignment(path: Path | None = None, *, sealed: bool = False) -> Assign
     if not isinstance(reveal, bool):
         raise AssignmentError(f"{path}: [assignment] reveal must be true or false, not "
                               f"{reveal!r}")
+    pending = meta.get("needs_review_points", "zero")
+    if not (isinstance(pending, str) and pending in NEEDS_REVIEW_POINTS):
+        raise AssignmentError(f"{path}: [assignment] needs_review_points must be "
+                              f"{' or '.join(map(repr, NEEDS_REVIEW_POINTS))} (the points "
+                              "Gradescope gives a question that waits for a person), not "
+                              f"{pending!r}")
     return Assignment(
         id=str(meta.get("id", Path(path).parent.name)),
         title=str(meta.get("title", "")),
@@ -559,4 +578,5 @@ def load_assignment(path: Path | None = None, *, sealed: bool = False) -> Assign
         questions=questions,
         source=Path(path),
         late=_late(data.get("late", {}), str(path)),
+        needs_review_points=pending,
     )
