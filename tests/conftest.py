@@ -99,3 +99,78 @@ def copy_of_batch(folder, out, into):
     state["folder"] = str(into / "downloads")
     origin.write_text(json.dumps(state), encoding="utf-8")
     return into / "downloads", into / "out"
+
+
+HAND_INS = sorted(
+    [(entry, "week3") for group in ("admin", "broken", "correct", "course", "mistakes",
+                                    "notebooks") for entry in (FIXTURES / group).iterdir()]
+    + [(entry, "week3") for entry in SAMPLES.iterdir()]
+    + [(entry, "week5") for entry in (SAMPLES.parent.parent / "week5" / "samples").iterdir()])
+"""Every fixture submission (fixtures/nonsymmetric is an assignment, not a submission) and
+every bundled sample, with the assignment it answers."""
+
+_GRADERS: dict = {}
+
+
+def sealed_graders() -> dict:
+    """Per assignment: the assignment, the full grader's answers and a sealed key of them,
+    once per process.  A notebook's endless cell ends in 4 s, not 60."""
+    if not _GRADERS:
+        import dataclasses
+
+        from autograder.assignment import load_assignment
+        from autograder.expected import load_expected
+        from autograder.seal import build_key
+        from autograder.sealed import SealedKey
+
+        for name in ("week3", "week5"):
+            assignment = load_assignment(SAMPLES.parent.parent / name / "assignment.toml")
+            assignment = dataclasses.replace(assignment, limits=dataclasses.replace(
+                assignment.limits, time_s=4, notebook_s=60))
+            expected = load_expected(assignment)
+            _GRADERS[name] = (assignment, expected,
+                              SealedKey(build_key(assignment, expected)))
+    return _GRADERS
+
+
+def _graded_both_ways(item: tuple[Path, str]) -> tuple:
+    """One hand-in run once, its capture judged by the full grader (revealed) and by the
+    student kit's sealed key."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from autograder.judge import Judgements
+    from autograder.pipeline import judged
+    from autograder.sandbox import capture, collect, start_runs
+    from autograder.sealed import SealedJudgements
+
+    path, name = item
+    assignment, expected, key = sealed_graders()[name]
+    submission = collect(path)
+    try:
+        with ThreadPoolExecutor(2) as pool:
+            futures = start_runs(submission, assignment.limits, pool, 2,
+                                 {q.id for q in assignment.questions}, None)
+            captured = capture(submission, futures)
+    finally:
+        submission.close()
+    return (judged(captured, assignment, Judgements(assignment, expected), reveal=True),
+            judged(captured, assignment, SealedJudgements(assignment, key)))
+
+
+@pytest.fixture(scope="session")
+def corpus() -> dict[str, tuple]:
+    """Every hand-in of HAND_INS graded once, by the full grader and by the kit, in as many
+    worker processes as there are cores: ``"week3/name"`` -> (path, assignment, full report
+    (revealed), kit report).  The tests of the student view and of the kit share it."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    from autograder.pipeline import default_jobs
+
+    context = multiprocessing.get_context(
+        "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
+    with ProcessPoolExecutor(default_jobs(), mp_context=context) as pool:
+        reports = list(pool.map(_graded_both_ways, HAND_INS))
+    graders = sealed_graders()
+    return {f"{name}/{path.name}": (path, graders[name][0], full, kit)
+            for (path, name), (full, kit) in zip(HAND_INS, reports)}

@@ -1,79 +1,36 @@
 """The student kit: a sealed key that decides what the full grader decides, and holds no answer.
 
-Parity is checked on every fixture and bundled sample: each is run once, and its capture is
-judged by the full grader and by the sealed key; verdicts, scores, mistakes, diagnoses,
-differing entries and traced steps must agree.  The one designed difference: a *checked* part
-(judged by a reference function the kit cannot carry) is needs-review in the kit.
+Parity is checked on every fixture and bundled sample (the shared ``corpus``: each is run
+once, and its capture judged by the full grader and by the sealed key); verdicts, scores,
+mistakes, diagnoses, differing entries and traced steps must agree.  The one designed
+difference: a *checked* part (judged by a reference function the kit cannot carry) is
+needs-review in the kit.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import json
-import multiprocessing
 import os
 import shutil
 import subprocess
 import sys
 import sysconfig
 import zipfile
-from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
 import sympy as sp
 
-from autograder.assignment import find_assignment, load_assignment
-from autograder.expected import load_expected
 from autograder.judge import Judgements
 from autograder.kinds import as_compared, kind_of
-from autograder.pipeline import default_jobs, judged
-from autograder.sandbox import capture, collect, start_runs
-from autograder.seal import build_key
 from autograder.sealed import KIT_ONLY, KeyDamaged, SealedJudgements, SealedKey
-
-ROOT = Path(__file__).resolve().parents[1]
-FIXTURES = ROOT / "tests" / "fixtures"
-OWN_ASSIGNMENT = {"nonsymmetric"}  # a fixture folder that is an assignment, not a hand-in
-
-
-def hand_ins() -> list[tuple[str, Path]]:
-    found = [("week3", path) for group in sorted(FIXTURES.iterdir())
-             if group.is_dir() and group.name not in OWN_ASSIGNMENT
-             for path in sorted(group.iterdir())]
-    for name in ("week3", "week5"):
-        found += [(name, path) for path in sorted((ROOT / "assignment" / name / "samples")
-                                                  .iterdir())]
-    return found
-
-
-def _graders() -> dict[str, tuple]:
-    """Per assignment: the assignment (with short limits: parity needs no long waits), the
-    full grader's answers, and a sealed key built from them."""
-    found = {}
-    for name in ("week3", "week5"):
-        assignment = load_assignment(find_assignment(name))
-        assignment = dataclasses.replace(assignment, limits=dataclasses.replace(
-            assignment.limits, time_s=10, notebook_s=20))
-        expected = load_expected(assignment)
-        found[name] = (assignment, expected, SealedKey(build_key(assignment, expected)))
-    return found
+from conftest import FIXTURES, sealed_graders
 
 
 @pytest.fixture(scope="module")
 def graders() -> dict[str, tuple]:
-    return _graders()
-
-
-def run_once(path: Path, assignment) -> object:
-    submission = collect(path)
-    try:
-        with ThreadPoolExecutor(2) as pool:
-            futures = start_runs(submission, assignment.limits, pool, 2,
-                                 {q.id for q in assignment.questions}, None)
-            return capture(submission, futures)
-    finally:
-        submission.close()
+    """Per assignment: the assignment, the full grader's answers and a sealed key."""
+    return sealed_graders()
 
 
 def summary(report) -> dict[str, tuple]:
@@ -96,38 +53,23 @@ def summary(report) -> dict[str, tuple]:
     return found
 
 
-_WORKER: dict[str, tuple] = {}
-
-
-def _disagreements(item: tuple[str, Path]) -> tuple[str, dict]:
-    """In a worker process: one hand-in run once, judged by both; what they disagree on."""
-    if not _WORKER:
-        _WORKER.update(_graders())
-    name, path = item
-    assignment, expected, key = _WORKER[name]
-    captured = run_once(path, assignment)
-    full = summary(judged(captured, assignment, Judgements(assignment, expected)))
-    kit = summary(judged(captured, assignment, SealedJudgements(assignment, key)))
-    found = {}
-    for question in assignment.questions:
-        if any(p.checker for p in question.parts):  # the kit's one designed difference
-            if not all(part[0] == "needs-review" and KIT_ONLY in part[4]
-                       for part in kit[question.id][3] if part[0] != "missing"):
-                found[question.id] = ("a checked part the kit judged", kit[question.id])
-        elif kit[question.id] != full[question.id]:
-            found[question.id] = (full[question.id], kit[question.id])
-    return f"{name}: {path.relative_to(ROOT)}", found
-
-
-def test_the_kit_decides_as_the_full_grader_on_every_fixture_and_sample():
-    """Each hand-in is run once, and its capture judged by the full grader and by the key,
-    in as many worker processes as there are cores."""
-    context = multiprocessing.get_context(
-        "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
-    with ProcessPoolExecutor(default_jobs(), mp_context=context) as pool:
-        results = dict(pool.map(_disagreements, hand_ins()))
-    assert len(results) == len(hand_ins()) > 50
-    assert {k: v for k, v in results.items() if v} == {}
+def test_the_kit_decides_as_the_full_grader_on_every_fixture_and_sample(corpus):
+    """Each hand-in was run once and its capture judged by the full grader and by the key:
+    the same verdicts, points, mistakes, diagnoses, differing entries and traced steps, but
+    for the kit's one designed difference, a checked part (judged by a reference function
+    the kit cannot carry), which it sends to be judged at hand-in."""
+    assert len(corpus) > 50
+    disagreements = {}
+    for name, (_, assignment, full_report, kit_report) in corpus.items():
+        full, kit = summary(full_report), summary(kit_report)
+        for question in assignment.questions:
+            if any(p.checker for p in question.parts):
+                if not all(part[0] == "needs-review" and KIT_ONLY in part[4]
+                           for part in kit[question.id][3] if part[0] != "missing"):
+                    disagreements[(name, question.id)] = ("a checked part judged", kit)
+            elif kit[question.id] != full[question.id]:
+                disagreements[(name, question.id)] = (full[question.id], kit[question.id])
+    assert disagreements == {}
 
 
 # --------------------------------------------------------------------------- single values

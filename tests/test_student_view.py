@@ -5,11 +5,8 @@ expected value, nor a scale factor; the TA's revealed report keeps them all."""
 import dataclasses
 import html
 import json
-import multiprocessing
 import re
 import shutil
-from concurrent.futures import ProcessPoolExecutor
-from functools import partial
 from pathlib import Path
 
 import pytest
@@ -23,15 +20,6 @@ from autograder.kinds import KINDS
 from autograder.pipeline import grade
 from autograder.render import _mathml, render_report, self_check_report
 from conftest import FIXTURES, SAMPLES
-
-WEEK5 = SAMPLES.parent.parent / "week5"
-SUBMISSIONS = sorted(
-    [(entry, "week3") for group in ("admin", "broken", "correct", "course", "mistakes",
-                                    "notebooks") for entry in (FIXTURES / group).iterdir()]
-    + [(entry, "week3") for entry in SAMPLES.iterdir()]
-    + [(entry, "week5") for entry in (WEEK5 / "samples").iterdir()])
-"""Every fixture submission (fixtures/nonsymmetric is an assignment, not a submission) and
-every bundled sample, with the assignment it answers."""
 
 SHORTEST = 5
 """Expected entries shorter than this ("0", "1", "w", "2*ka") say nothing by themselves."""
@@ -110,19 +98,10 @@ def _shown(forms: set[str], text: str) -> set[str]:
 
 
 @pytest.fixture(scope="module")
-def graded():
+def graded(corpus):
     """Each submission graded once, revealed; every view is derived from that report."""
-    assignments = {name: load_assignment(SAMPLES.parent.parent / name / "assignment.toml")
-                   for name in ("week3", "week5")}
-    week3 = assignments["week3"]  # a notebook's endless cell ends in 4 s, not 60
-    notebooks = dataclasses.replace(week3, limits=dataclasses.replace(
-        week3.limits, time_s=4, notebook_s=60))
-    graded_by = [notebooks if path.parent.name == "notebooks" else assignments[week]
-                 for path, week in SUBMISSIONS]
-    with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("fork")) as pool:
-        reports = pool.map(partial(grade, reveal=True), [p for p, _ in SUBMISSIONS], graded_by)
-        return {f"{week}/{path.name}": (path, assignments[week], report)
-                for (path, week), report in zip(SUBMISSIONS, reports)}
+    return {name: (path, assignment, full) for name, (path, assignment, full, _) in
+            corpus.items()}
 
 
 def _student_texts(report, assignment) -> dict[str, str]:
@@ -138,9 +117,11 @@ def _staff_text(report) -> str:
     return "\n".join(render_report(report, fmt) for fmt in ("text", "md", "html", "json"))
 
 
-def test_no_student_view_holds_an_expected_value_which_the_revealed_report_shows(graded):
+def test_no_student_view_holds_an_expected_value_which_the_revealed_report_shows(corpus):
+    """check (text and JSON, with the full graspgrade and with the kit), results.json and
+    the feedback copies, for every fixture and sample."""
     questions_checked = 0
-    for name, (path, assignment, report) in graded.items():
+    for name, (path, assignment, report, kit) in corpus.items():
         forbidden = _forbidden(report, _own_text(report, path))
         staff = _staff_text(report)
         for q in report.questions:  # the scan finds them where they are shown
@@ -148,7 +129,10 @@ def test_no_student_view_holds_an_expected_value_which_the_revealed_report_shows
                 assert _shown(forbidden[q.question.id], staff), (name, q.question.id)
                 questions_checked += 1
         every = set().union(*forbidden.values())
-        for where, text in _student_texts(report, assignment).items():
+        texts = {**_student_texts(report, assignment),
+                 "kit check text": self_check_report(kit, "text"),
+                 "kit check json": _strings(json.loads(self_check_report(kit, "json")))}
+        for where, text in texts.items():
             assert not _shown(every, text), (name, where, sorted(_shown(every, text))[:3])
             assert not FACTOR.search(text), (name, where)
     assert questions_checked >= 100  # the scan is not vacuous
