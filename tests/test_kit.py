@@ -243,15 +243,22 @@ def test_the_installed_kit_has_no_reference_and_only_check(installed_kit):
         assert refused.returncode != 0 and "No such command" in refused.stderr, command
 
 
-@pytest.mark.parametrize("hand_in", ["course/jq2_sign_slip", "course/pasted_notebook",
-                                     "broken/syntax_error.py"])
-def test_the_installed_kit_checks_as_graspgrade_check(installed_kit, hand_in):
+@pytest.mark.parametrize("hand_in,fmt", [("course/jq2_sign_slip", "json"),
+                                         ("course/pasted_notebook", "json"),
+                                         ("broken/syntax_error.py", "json"),
+                                         ("course/jq2_sign_slip", "text")])
+def test_the_installed_kit_checks_as_graspgrade_check(installed_kit, hand_in, fmt):
+    """The same report, text or JSON (the JSON is what scripts compare)."""
     path = str(FIXTURES / hand_in)
-    kit = _kit_run(installed_kit, "check", path)
-    full = subprocess.run([sys.executable, "-m", "autograder.cli", "check", path],
-                          capture_output=True, text=True, timeout=300)
+    kit = _kit_run(installed_kit, "check", path, "--format", fmt)
+    full = subprocess.run([sys.executable, "-m", "autograder.cli", "check", path, "--format",
+                           fmt], capture_output=True, text=True, timeout=300)
     assert kit.returncode == 0, kit.stderr
-    assert kit.stdout == full.stdout
+    if fmt == "json":
+        assert json.loads(kit.stdout) == json.loads(full.stdout)
+        assert "\"expected\":" not in kit.stdout  # no such key, anywhere
+    else:
+        assert kit.stdout == full.stdout
 
 
 def test_a_damaged_key_is_said_so_not_a_traceback(installed_kit):
