@@ -11,8 +11,8 @@ take minutes.  Two defences, both on the grader's side:
 - :class:`Deadline` bounds the wall-clock time of everything else with ``SIGALRM``.  Deadlines
   nest: an inner one (a proof's own few seconds) never outlives the outer (the question's).
 
-Alarms exist only in the main thread; elsewhere a deadline does not interrupt, and only the
-size limits hold.
+Alarms exist only in the main thread, and only where the platform has ``signal.setitimer``
+(Windows has not); elsewhere a deadline does not interrupt, and only the size limits hold.
 """
 
 from __future__ import annotations
@@ -63,11 +63,13 @@ def oversized(value: Any) -> str | None:
 
 
 class Deadline:
-    """``with Deadline(s):`` raises :class:`OverBudget` after ``s`` seconds (main thread)."""
+    """``with Deadline(s):`` raises :class:`OverBudget` after ``s`` seconds (main thread,
+    where the platform has alarms)."""
 
     def __init__(self, seconds: float) -> None:
         self.seconds = seconds
-        self._active = threading.current_thread() is threading.main_thread()
+        self._active = (threading.current_thread() is threading.main_thread()
+                        and hasattr(signal, "setitimer"))
 
     def __enter__(self) -> "Deadline":
         if not self._active:
