@@ -6,6 +6,9 @@ Light on purpose (standard library only): the run stage uses it before sympy is 
 from __future__ import annotations
 
 import os
+import shutil
+import stat
+import sys
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -29,7 +32,10 @@ def write_atomically(path: Path, text: str) -> None:
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as out:
             out.write(text)
-            os.fchmod(out.fileno(), 0o666 & ~_umask())
+            if hasattr(os, "fchmod"):
+                os.fchmod(out.fileno(), 0o666 & ~_umask())
+        if not hasattr(os, "fchmod"):  # (Windows, before Python 3.13)
+            os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -50,8 +56,14 @@ def remove_tree(path: str | os.PathLike) -> None:
     Student code may leave a tree deeper than Python's recursion limit, or whose paths are
     longer than the system's, in a run's folders; ``shutil.rmtree`` would fail on both.
     This walks down through folder descriptors, one level at a time, without recursion and
-    without following symbolic links; what cannot be removed is left, silently.
+    without following symbolic links; what cannot be removed is left, silently.  Where the
+    system has no folder descriptors (Windows), ``shutil.rmtree`` does it instead: it does not
+    follow links or junctions either, and paths there are too short for a tree deeper than
+    its recursion (which is caught, should it come).
     """
+    if not _FOLDER_DESCRIPTORS:
+        _remove_by_path(path)
+        return
     flags = os.O_RDONLY | os.O_DIRECTORY | os.O_NOFOLLOW
     try:
         top = os.open(path, flags)
@@ -83,6 +95,29 @@ def remove_tree(path: str | os.PathLike) -> None:
     try:
         os.rmdir(path)
     except OSError:
+        pass
+
+
+_FOLDER_DESCRIPTORS = (hasattr(os, "O_DIRECTORY") and os.scandir in os.supports_fd
+                       and {os.open, os.chmod, os.rmdir, os.unlink} <= os.supports_dir_fd)
+
+
+def _remove_by_path(path: str | os.PathLike) -> None:
+    """:func:`remove_tree` by path names, for systems without folder descriptors."""
+    def retry(function, name, _):  # a read-only entry (the student's), made writable once
+        try:
+            os.chmod(name, stat.S_IREAD | stat.S_IWRITE | stat.S_IEXEC)
+            function(name)
+        except OSError:
+            pass
+
+    handler = {"onexc" if sys.version_info >= (3, 12) else "onerror": retry}
+    try:
+        if os.path.isdir(path) and not os.path.islink(path):
+            shutil.rmtree(path, **handler)
+        else:
+            os.unlink(path)
+    except (OSError, RecursionError):
         pass
 
 
