@@ -8,23 +8,34 @@ encodes the module's values with the codec and writes them as JSON to the result
 codec and ``confine.py`` are loaded by file path.  Nothing it prints is read as a verdict: stdout
 is only kept as output.
 
-:func:`enter_sandbox`, :func:`classify` and :func:`encode_values` are shared with the
-notebook kernel's harness (``kernel_child.py``), which loads this file by path.
+On the portable path (``capabilities.py``: no Linux pieces, or ``GRASPGRADE_PORTABLE=1``) it
+sets only the limits the platform allows, confines nothing, and writes its values to the
+file ``results_file`` instead of an inherited pipe.
+
+:func:`enter_sandbox` (or :func:`enter_portable`), :func:`classify` and :func:`encode_values`
+are shared with the notebook kernel's harness (``kernel_child.py``), which loads this file by path.
 """
 
 import ast
 import builtins
-import fcntl
 import importlib.abc
 import importlib.util
 import json
 import os
-import resource
 import signal
 import sys
 import traceback
 import types
 from pathlib import Path
+
+try:
+    import fcntl
+except ImportError:  # Windows: the portable path, which leaves descriptors where they are
+    fcntl = None
+try:
+    import resource
+except ImportError:  # Windows: the portable path, without resource limits
+    resource = None
 
 # The harness's own references, taken before student code can monkeypatch the modules.
 dumps, _write, _exit, _getpid = json.dumps, os.write, os._exit, os.getpid
@@ -118,16 +129,42 @@ def _die_with_parent():
         pass
 
 
-def _limit(config):
-    memory = config["memory_bytes"]
-    resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
-    resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
-    size = config["file_bytes"]
-    resource.setrlimit(resource.RLIMIT_FSIZE, (size, size))
+def _limits(config):
+    """The resource limits of a run: (what the note calls it, or None, resource, limits)."""
+    memory, size = config["memory_bytes"], config["file_bytes"]
+    found = [("a memory limit", "RLIMIT_AS", (memory, memory)),
+             (None, "RLIMIT_CORE", (0, 0)),
+             ("a limit on the size of files written", "RLIMIT_FSIZE", (size, size))]
     cpu = int(config.get("cpu_seconds", 0))
     if cpu:  # a backstop for when nothing outside is left to stop the process
-        resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu + 5))
+        found.append(("a CPU-time backstop", "RLIMIT_CPU", (cpu, cpu + 5)))
+    return found
+
+
+def _limit(config):
+    for _, name, limits in _limits(config):
+        resource.setrlimit(getattr(resource, name), limits)
     signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # oversized writes fail instead of killing
+
+
+def _limit_where_possible(config):
+    """The portable path's :func:`_limit`: each limit the platform has and allows.  Returns
+    the others, one line each for the grader's note."""
+    refused = []
+    for what, name, limits in _limits(config):
+        if resource is None or not hasattr(resource, name):
+            reason = "this platform has none"
+        else:
+            try:
+                resource.setrlimit(getattr(resource, name), limits)
+                continue
+            except (OSError, ValueError) as exc:
+                reason = f"the system refused it: {exc}"
+        if what:
+            refused.append(f"{what} ({reason})")
+    if hasattr(signal, "SIGXFSZ"):
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+    return refused
 
 
 def _load(name, path):
@@ -166,9 +203,11 @@ def classify(exc, root, limit_s):
                            + "; what it had assigned before that was graded"}
     message, line = _student_traceback(exc, root)
     if isinstance(exc, MemoryError):
+        limit = resource.getrlimit(resource.RLIMIT_AS)[0] if resource else -1
         return {"kind": "memory", "line": line,
-                "message": "ran out of memory (the limit is "
-                           "{} MiB)".format(resource.getrlimit(resource.RLIMIT_AS)[0] >> 20)
+                "message": "ran out of memory"
+                           + (f" (the limit is {limit >> 20} MiB)"
+                              if 0 < limit != resource.RLIM_INFINITY else "")
                            + (f" at line {line}" if line else "")}
     if isinstance(exc, ForbiddenImport):
         return {"kind": "forbidden", "line": line, "message": message}
@@ -279,7 +318,10 @@ def write_all(fd, data):
 
 def hide_descriptor(fd):
     """Move ``fd`` out of the way of blind writes to low descriptors, and out of any
-    process the student starts; return its new number."""
+    process the student starts; return its new number.  (Without ``fcntl``, on Windows, it
+    stays: descriptors are not inherited there.)"""
+    if fcntl is None:
+        return fd
     hidden = fcntl.fcntl(fd, fcntl.F_DUPFD_CLOEXEC, 700)
     os.close(fd)
     return hidden
@@ -290,12 +332,16 @@ def _import_path(config):
 
 
 def _prepare(config):
-    """The part of the sandbox a fork server can set up once: import path, blocker, codec,
-    and the confinement module, loaded while the grader's files can still be read."""
+    """The part of the sandbox a fork server can set up once: import path, blocker, no
+    keyboard, and the codec, loaded while the grader's files can still be read."""
     _import_path(config)
     sys.meta_path.insert(0, _BlockGrader())
     builtins.input = _no_input
-    return _load("codec", config["codec"]), _load("confine", config["confine"]["module"])
+    return _load("codec", config["codec"])
+
+
+def _confinement_module(config):
+    return _load("confine", config["confine"]["module"])
 
 
 def confine(config, confinement):
@@ -320,9 +366,39 @@ def enter_sandbox(config):
     _die_with_parent()
     _adopt_orphans()
     _limit(config)
-    codec, confinement = _prepare(config)
-    confine(config, confinement)
+    codec = _prepare(config)
+    confine(config, _confinement_module(config))
     return codec
+
+
+def enter_portable(config):
+    """The portable sandbox: the limits the platform allows (the grader's probe names the
+    others), the import path without the grader, no keyboard; returns the codec module."""
+    _limit_where_possible(config)
+    return _prepare(config)
+
+
+def _timeout(*_):
+    raise GraderTimeout()
+
+
+def _alarm(seconds):
+    """Raise :class:`GraderTimeout` in this, the main, thread after ``seconds``; returns what
+    disarms it.  With SIGALRM where the platform has it; elsewhere (Windows) a timer thread
+    interrupts the main thread, whose SIGINT handler raises it instead (a Ctrl-C never
+    reaches a run: it has a process group of its own)."""
+    if hasattr(signal, "setitimer"):
+        signal.signal(signal.SIGALRM, _timeout)
+        signal.setitimer(signal.ITIMER_REAL, seconds)
+        return lambda: signal.setitimer(signal.ITIMER_REAL, 0)
+    import _thread
+    import threading
+
+    signal.signal(signal.SIGINT, _timeout)
+    timer = threading.Timer(seconds, _thread.interrupt_main)
+    timer.daemon = True
+    timer.start()
+    return timer.cancel
 
 
 def run_file(config, results_fd, codec):
@@ -335,8 +411,7 @@ def run_file(config, results_fd, codec):
     sys.modules["__main__"] = module
     sys.argv = [target]
     error = None
-    signal.signal(signal.SIGALRM, lambda *_: (_ for _ in ()).throw(GraderTimeout()))
-    signal.setitimer(signal.ITIMER_REAL, config["time_limit"])
+    disarm = _alarm(config["time_limit"])
     harness = os.getpid()
     overwritten = []
     try:
@@ -348,7 +423,7 @@ def run_file(config, results_fd, codec):
     except BaseException as exc:  # everything the student's code can raise is reported
         error = classify(exc, root, config["time_limit"])
     finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
+        disarm()
     if _getpid() != harness:  # a process the student forked, back here: it reports nothing
         _exit(0)
     kill_descendants()  # nothing the student started outlives the run
@@ -376,8 +451,14 @@ def run_file(config, results_fd, codec):
 
 def main():
     config = json.loads(sys.argv[1])
-    results_fd = hide_descriptor(config["results_fd"])
-    run_file(config, results_fd, enter_sandbox(config))
+    if config["portable"]:
+        results_fd = hide_descriptor(os.open(config["results_file"], os.O_WRONLY | os.O_CREAT
+                                             | os.O_TRUNC | getattr(os, "O_BINARY", 0), 0o600))
+        codec = enter_portable(config)
+    else:
+        results_fd = hide_descriptor(config["results_fd"])
+        codec = enter_sandbox(config)
+    run_file(config, results_fd, codec)
 
 
 # ----------------------------------------------------------------------------- fork server
@@ -471,7 +552,7 @@ def serve(config):
     listener.bind(config["socket"])
     listener.listen(64)
     _die_with_parent()
-    codec, confinement = _prepare(config)
+    codec, confinement = _prepare(config), _confinement_module(config)
     import sympy  # noqa: F401  -- the point of a fork server
 
     buffer = bytearray(1 << 16)
@@ -499,10 +580,14 @@ def serve(config):
 
 
 def probe(config):
-    """Confine this process as a run would be, and print what the system did not allow
-    (for the grader's notice; no student code runs, and sympy is not imported)."""
-    _import_path(config)
-    gaps = confine(config, _load("confine", config["confine"]["module"]))
+    """Confine this process as a run would be (on the portable path: limit it), and print
+    what the system did not allow (for the grader's notice; no student code runs, and sympy
+    is not imported)."""
+    if config["portable"]:
+        gaps = _limit_where_possible(config)
+    else:
+        _import_path(config)
+        gaps = confine(config, _confinement_module(config))
     sys.stdout.write(json.dumps(gaps))
 
 

@@ -7,7 +7,9 @@ keyboard), then starts IPython's kernel and registers a ``post_run_cell`` hook. 
 the hook encodes the values the cell bound or rebound and appends them, keyed by the cell's
 execution count, as one JSON line to the results file; the grader maps execution counts to
 cells and cells to question sections.  The kernel talks to the grader over UNIX sockets
-(ZMQ's ipc transport) in its temporary folder, so it needs no network.
+(ZMQ's ipc transport) in its temporary folder, so it needs no network; on the portable path
+(``capabilities.py``) it enters the portable sandbox instead, and talks over loopback TCP,
+as Jupyter does by default.
 """
 
 import importlib.util
@@ -93,7 +95,7 @@ def main():
     child = _load_child()
     results_fd = child.hide_descriptor(
         os.open(config["results"], os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o600))
-    codec = child.enter_sandbox(config)
+    codec = (child.enter_portable if config["portable"] else child.enter_sandbox)(config)
 
     from ipykernel.kernelapp import IPKernelApp
 

@@ -11,6 +11,8 @@ and queues few, so that its own memory stays bounded whatever the kernel sends.
 
 The kernel's sockets live in a tiny tmpfs folder of the sandbox's own (nothing it writes
 there reaches the disk), which the grader reaches through the kernel's ``/proc/PID/root``.
+On the portable path (``capabilities.py``) the kernel is in the portable sandbox instead,
+and talks to the grader over loopback TCP, as Jupyter does by default.
 
 Values are captured after every cell, so a name reused in several sections (``Kbtotal`` in
 Q1 and in Q2) answers each section with the value it had there.  A cell's section is the
@@ -85,7 +87,7 @@ def _client_class():
     class CappedClient(NotebookClient):
         """nbclient's client, keeping at most ``output_cap`` bytes of cell output."""
 
-        def __init__(self, nb: Any, output_cap: int, link: Path, **kw: Any) -> None:
+        def __init__(self, nb: Any, output_cap: int, link: Path | None, **kw: Any) -> None:
             super().__init__(nb, **kw)
             self.output_cap, self.kept, self.dropped = output_cap, 0, 0
             self.link = link
@@ -93,7 +95,10 @@ def _client_class():
         async def async_start_new_kernel_client(self):
             """Connect through the kernel's own view of its channel folder: ``link``, a
             short path to ``/proc/PID/root/CHANNEL`` (inside a mount namespace of the
-            kernel's, that folder is a tmpfs the grader cannot see by its name)."""
+            kernel's, that folder is a tmpfs the grader cannot see by its name); on the
+            portable path (no ``link``), the kernel's TCP ports."""
+            if self.link is None:
+                return await super().async_start_new_kernel_client()
             channel = Path(self.km.connection_file).parent
             self.link.symlink_to(f"/proc/{self.km.provisioner.pid}/root{channel}")
             self.km.ip = str(self.link / Path(self.km.ip).name)
@@ -173,10 +178,11 @@ def _values(rel: str, path: Path, nb: Any, sections: list[str | None]
     return values, refused[:MAX_REFUSALS], decoder.errors(), dropped
 
 
-def _kernel_manager(channel: Path, kernels: Path):
+def _kernel_manager(channel: Path, kernels: Path, portable: bool):
     """A kernel manager for the sandboxed kernel, on a ZMQ context of its own whose sockets
     refuse messages over ``MAX_MESSAGE_BYTES`` (ZMQ drops the connection before reading one)
-    and queue at most ``QUEUED_MESSAGES``."""
+    and queue at most ``QUEUED_MESSAGES``; over UNIX sockets, or loopback TCP when
+    ``portable``."""
     import zmq
     import zmq.asyncio
     from jupyter_client.kernelspec import KernelSpecManager
@@ -185,7 +191,8 @@ def _kernel_manager(channel: Path, kernels: Path):
     context = zmq.asyncio.Context()
     context.setsockopt(zmq.MAXMSGSIZE, MAX_MESSAGE_BYTES)
     context.setsockopt(zmq.RCVHWM, QUEUED_MESSAGES)
-    return AsyncKernelManager(kernel_name=KERNEL_NAME, transport="ipc", context=context,
+    return AsyncKernelManager(kernel_name=KERNEL_NAME, transport="tcp" if portable else "ipc",
+                              context=context,
                               connection_file=str(channel / "kernel.json"),
                               kernel_spec_manager=KernelSpecManager(kernel_dirs=[str(kernels)]))
 
@@ -219,7 +226,8 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: se
         results = Path(scratch) / "values.jsonl"
         config = {"results": str(results), "output_bytes": limits.output_kb * 1024,
                   **sandbox_config(limits, limits.notebook_s)}
-        config["confine"]["channel"] = [str(channel)]
+        if not config["portable"]:
+            config["confine"]["channel"] = [str(channel)]
         spec_dir = kernels / KERNEL_NAME
         spec_dir.mkdir(parents=True)
         (spec_dir / "kernel.json").write_text(json.dumps({
@@ -228,9 +236,9 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: se
             "display_name": "graspgrade sandbox", "language": "python"}), encoding="utf-8")
         env = sandbox_environment(work, tmp)
         env["IPYTHONDIR"] = str(tmp / "ipython")
-        km = _kernel_manager(channel, kernels)
+        km = _kernel_manager(channel, kernels, config["portable"])
         client = _client_class()(nb, output_cap=limits.output_kb * 1024, km=km,
-                                 link=Path(scratch) / "k",
+                                 link=None if config["portable"] else Path(scratch) / "k",
                                  timeout=int(limits.time_s), interrupt_on_timeout=True,
                                  allow_errors=True, startup_timeout=60,
                                  shutdown_kernel="immediate", record_timing=False)

@@ -1,6 +1,10 @@
 """A sandboxed process, from the grader's side: what it starts with (the child's files, the
 import path, the environment, what to hide), what this machine lets the sandbox confine,
 and how a run's processes are ended, whatever they did to themselves.
+
+Both of the sandbox's paths (``capabilities``) start here: the confined one (Linux) and the
+portable one, whose runs are grouped and ended with what the platform has, and whose gaps
+:func:`confinement_gaps` names too.
 """
 
 from __future__ import annotations
@@ -16,9 +20,10 @@ import tempfile
 import time
 from functools import lru_cache
 from pathlib import Path
+from typing import Any
 
 from autograder.assignment import Limits
-from autograder.sandbox.confine import UID_BASE
+from autograder.sandbox.capabilities import FORCE_VARIABLE, this_platform
 from autograder.storage import cache_dir
 
 CHILD = Path(__file__).with_name("child.py")
@@ -77,7 +82,11 @@ def sandbox_environment(work: Path, tmp: Path) -> dict[str, str]:
         "OMP_NUM_THREADS": "1",
         "OPENBLAS_NUM_THREADS": "1",
     }
-    for keep in ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE"):  # needed by numpy on some CPUs
+    if this_platform().portable:  # the student's own machine: what its Python may need
+        env.update({"PATH": os.environ.get("PATH", env["PATH"]), "TEMP": str(tmp),
+                    "TMP": str(tmp), "USERPROFILE": str(work)})
+    for keep in ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE",  # needed by numpy on some CPUs
+                 "SYSTEMROOT", "WINDIR"):  # needed by Python on Windows
         if keep in os.environ:
             env[keep] = os.environ[keep]
     return env
@@ -111,6 +120,8 @@ def _of_run(pid: int, processes: dict[int, tuple[int, int, int, str]]) -> set[in
     while todo:
         found.add(todo[-1])
         todo += [c for c in children.get(todo.pop(), ()) if c not in found]
+    from autograder.sandbox.confine import UID_BASE  # (Linux only: imported on this path)
+
     own = UID_BASE + pid
     return found | {p for p, (_, group, uid, _) in processes.items()
                     if group == pid or uid == own}
@@ -126,8 +137,11 @@ def end_run(pid: int, deadline_s: float = 10.0) -> None:
     when it has one, and every process of the run's own user), stopped so that none can fork
     any more (none is killed before all are stopped: a dead parent's children would be
     handed to the system's init, out of the tree), then killed; killing the init takes its
-    whole PID namespace down.
+    whole PID namespace down.  On the portable path, :func:`_end_portable` instead.
     """
+    if this_platform().portable:
+        _end_portable(pid)
+        return
     victims: set[int] = set()
     for _ in range(100):  # stopped processes cannot fork: this ends
         found = {p for p in _of_run(pid, _processes()) if p not in victims}
@@ -152,6 +166,59 @@ def end_run(pid: int, deadline_s: float = 10.0) -> None:
         time.sleep(0.01)
 
 
+def new_process_group() -> dict[str, Any]:
+    """Popen's options that start a portable run in a process group of its own, where the
+    platform has them."""
+    grouping = this_platform().grouping
+    if grouping == "windows":
+        return {"creationflags": subprocess.CREATE_NEW_PROCESS_GROUP}
+    return {"session": {"start_new_session": True}, "group": {"process_group": 0}}.get(
+        grouping, {})
+
+
+def _end_portable(pid: int) -> None:
+    """Kill a portable run's process ``pid`` with what the platform has: with its descendants
+    (Windows' ``taskkill /T /F``), or with its process group, then the process itself.  The
+    caller waits for it (a run's ``Popen``, or a kernel's manager)."""
+    platform = this_platform()
+    if platform.taskkill:
+        try:
+            subprocess.run([platform.taskkill, "/T", "/F", "/PID", str(pid)],
+                           stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL, timeout=30, check=False)
+        except (OSError, subprocess.SubprocessError):
+            pass
+    elif platform.grouping in ("session", "group"):
+        try:  # (the group outlives its leader: it is the run's, by the pid it started with)
+            os.killpg(pid, signal.SIGKILL)
+        except OSError:
+            pass
+    try:  # (on Windows, any signal but Ctrl-C's is TerminateProcess)
+        os.kill(pid, getattr(signal, "SIGKILL", signal.SIGTERM))
+    except OSError:
+        pass
+
+
+def _portable_gaps() -> list[str]:
+    """What the portable path never applies, one line each (the resource limits it may not
+    have are found by the probe: :func:`confinement_gaps`)."""
+    platform = this_platform()
+    why = f"{FORCE_VARIABLE}=1" if platform.forced else "not on this platform"
+    gaps = [f"{layer} ({why})" for layer in (
+        "a user of its own", "a cap on its processes", "network isolation",
+        "a private process tree", "hidden grader files", "dying with the grader")]
+    if platform.taskkill:
+        gaps.append("ending processes cut loose from its process tree (taskkill /T finds "
+                    "descendants through their parents only)")
+    elif platform.grouping in ("session", "group"):
+        gaps.append("ending processes that leave its process group (only that group is "
+                    "killed)")
+    else:
+        gaps.append("ending the processes it starts (this platform has no process groups: "
+                    "only its own process is killed)")
+    return gaps
+
+
 def confinement() -> dict:
     """What ``confine.py`` needs from the grader: where it is, what to hide, what to make
     private (the temporary folders every run would otherwise share)."""
@@ -163,21 +230,25 @@ def confinement() -> dict:
 def sandbox_config(limits: Limits, seconds: float) -> dict:
     """The settings every sandboxed process applies to itself (see ``child.py``): memory and
     file-size limits, a CPU-time backstop a little past ``seconds``, the import path, the
-    codec and the confinement."""
+    codec, the path it is on, and (on the confined path) the confinement."""
+    portable = this_platform().portable
     return {
         "memory_bytes": limits.memory_mb * 1024 * 1024,
         "file_bytes": FILE_LIMIT_BYTES,
         "cpu_seconds": int(seconds + KILL_GRACE_S) + 1,
         "path": sandbox_path(),
         "codec": str(CODEC),
-        "confine": confinement(),
+        "portable": portable,
+        **({} if portable else {"confine": confinement()}),
     }
 
 
 def confinement_gaps(limits: Limits) -> tuple[str, ...]:
     """What confinement the sandbox cannot apply on this machine, found by confining a
     process as a run would be, one that never runs student code (for the note ``grade``,
-    ``batch`` and ``gradescope`` print: what a run reports of itself is never believed)."""
+    ``batch`` and ``gradescope`` print: what a run reports of itself is never believed).
+    On the portable path, the probe finds the resource limits the platform refuses, and
+    :func:`_portable_gaps` adds what that path never applies."""
     with tempfile.TemporaryDirectory(prefix="graspgrade-probe-") as scratch:
         work, tmp = Path(scratch) / "work", Path(scratch) / "tmp"
         work.mkdir()
@@ -189,6 +260,7 @@ def confinement_gaps(limits: Limits) -> tuple[str, ...]:
                                        work, tmp), stdin=subprocess.DEVNULL,
                                   capture_output=True, timeout=30, check=True)
             gaps = json.loads(done.stdout)
-            return tuple(str(gap)[:300] for gap in gaps[:10])
+            found = tuple(str(gap)[:300] for gap in gaps[:10])
         except (subprocess.SubprocessError, ValueError, TypeError) as exc:
-            return (f"a sandboxed process could not even be confined ({exc})",)
+            found = (f"a sandboxed process could not even be confined ({exc})",)
+    return found + tuple(_portable_gaps()) if config["portable"] else found

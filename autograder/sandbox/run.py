@@ -7,6 +7,10 @@ its own process group (all its processes, found from here, killed afterwards: ``
 time limit enforced twice (an alarm inside, a kill outside), memory and file-size limits, output kept up to a cap and the rest counted, and
 a ``sys.path`` that holds the standard library and the installed third-party packages but not
 the grader's own.  Values come back over a private pipe through :mod:`autograder.codec`.
+
+On the portable path (``capabilities.py``) a script is a plain subprocess of a fresh
+interpreter (never forked from a server), in a process group of its own where the platform
+has them, killed with it, and its values come back through a file of the run's.
 """
 
 from __future__ import annotations
@@ -29,24 +33,30 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from autograder.assignment import Limits
+from autograder.sandbox.capabilities import this_platform
 from autograder.sandbox.process import (CHILD, CODEC, KILL_GRACE_S, confinement, end_run,
-                                        sandbox_config, sandbox_environment, sandbox_path)
+                                        new_process_group, sandbox_config,
+                                        sandbox_environment, sandbox_path)
 from autograder.sandbox.results import (Capture, Decoder, FileRun, Refusal, RunError, Value,
                                         refusals)
 from autograder.sandbox.submission import Submission
 from autograder.storage import remove_tree, scratch_folder
+
+RESULTS_CAP = 64 * 1024 * 1024  # bytes of a run's values read (the child sends 32 MB at most)
 
 
 class _Drain(threading.Thread):
     """Read a pipe to its end, keeping at most ``cap`` bytes and counting the rest.
 
     It owns the descriptor and polls it, so :meth:`finish` can stop it even while a process
-    the student left behind still holds the other end open.
+    the student left behind still holds the other end open.  Where pipes cannot be polled
+    (Windows), it reads until the end, and :meth:`finish` stops waiting for it instead.
     """
 
     def __init__(self, fd: int, cap: int) -> None:
         super().__init__(daemon=True)
         self.fd, self.cap = fd, cap
+        self._pollable = this_platform().pollable_pipes
         self.kept = bytearray()
         self.dropped = 0
         self._halt = threading.Event()
@@ -55,8 +65,7 @@ class _Drain(threading.Thread):
     def run(self) -> None:
         try:
             while not self._halt.is_set():
-                ready, _, _ = select.select([self.fd], [], [], 0.1)
-                if not ready:
+                if self._pollable and not select.select([self.fd], [], [], 0.1)[0]:
                     continue
                 chunk = os.read(self.fd, 1 << 16)
                 if not chunk:
@@ -72,7 +81,7 @@ class _Drain(threading.Thread):
         """Wait up to ``grace`` seconds for the end of the pipe, then stop reading."""
         self.join(grace)
         self._halt.set()
-        self.join()
+        self.join(None if self._pollable else KILL_GRACE_S)
 
 
 @dataclass(frozen=True)
@@ -92,7 +101,9 @@ class ForkServer:
     """
 
     def __init__(self) -> None:
-        self._start()
+        self.address: ForkServerAddress | None = None
+        if not this_platform().portable:  # the portable path forks nothing
+            self._start()
 
     def _start(self) -> None:
         self._folder = tempfile.mkdtemp(prefix="graspgrade-forks-")
@@ -114,14 +125,19 @@ class ForkServer:
                 raise RuntimeError("the sandbox fork server did not start")
             time.sleep(0.01)
 
-    def live_address(self) -> ForkServerAddress:
-        """The address of a running server: a killed one is replaced first."""
+    def live_address(self) -> ForkServerAddress | None:
+        """The address of a running server: a killed one is replaced first (None on the
+        portable path, which has none)."""
+        if self.address is None:
+            return None
         if self._process.poll() is not None:
             self.close()
             self._start()
         return self.address
 
     def close(self) -> None:
+        if self.address is None:
+            return
         end_run(self._process.pid)  # the server, and every run it forked still going
         self._process.wait()
         remove_tree(self._folder)
@@ -194,31 +210,22 @@ def run_script(submission: Submission, rel: str, limits: Limits,
         tmp.mkdir()
         shutil.copytree(submission.root, work, symlinks=True)
         out_read, out_write = os.pipe()
-        read_end, write_end = os.pipe()
         config = {"file": rel, "time_limit": limits.time_s,
                   **sandbox_config(limits, limits.time_s)}
         env = sandbox_environment(work, tmp)
+        values_file = Path(scratch) / "values.json"
         try:
-            proc = None
-            if fork_server is not None:
-                try:
-                    proc = _ForkedChild(fork_server, {**config, "cwd": str(work), "env": env},
-                                        out_write, write_end)
-                except (OSError, ValueError, KeyError):
-                    proc = None  # the server is gone (killed): start a fresh interpreter
-            if proc is None:
-                proc = subprocess.Popen(
-                    [sys.executable, "-I", "-S", str(CHILD),
-                     json.dumps({**config, "results_fd": write_end})],
-                    cwd=work, env=env, stdin=subprocess.DEVNULL, stdout=out_write,
-                    stderr=out_write, pass_fds=(write_end,), start_new_session=True)
+            if config["portable"]:
+                proc = _start_portable(config, work, env, out_write, values_file)
+                results_fd = None
+            else:
+                proc, results_fd = _start_confined(config, work, env, out_write, fork_server)
         finally:
-            os.close(write_end)
             os.close(out_write)
             if launched is not None:
                 launched.set()
         output = _Drain(out_read, limits.output_kb * 1024)
-        results = _Drain(read_end, 64 * 1024 * 1024)
+        results = None if results_fd is None else _Drain(results_fd, RESULTS_CAP)
         killed = False
         try:
             proc.wait(timeout=limits.time_s + KILL_GRACE_S)
@@ -227,14 +234,15 @@ def run_script(submission: Submission, rel: str, limits: Limits,
         finally:
             end_run(proc.pid)
             proc.wait()
-        results.finish(grace=2)
+        if results is not None:
+            results.finish(grace=2)
         output.finish(grace=0.5)
+        payload = _read_values(values_file) if results is None else bytes(results.kept)
     if getattr(proc, "server_lost", False):
         # The fork server died under this run (another script may have killed it): run the
         # file again in a fresh interpreter, so that only the culprit is left to fail.
         return run_script(submission, rel, limits)
-    errors, values, refused = _interpret(rel, proc.returncode, killed, bytes(results.kept),
-                                         limits)
+    errors, values, refused = _interpret(rel, proc.returncode, killed, payload, limits)
     if output.dropped:
         errors.append(RunError(rel, "output-limit",
                                f"printed more than {limits.output_kb} KB; the first "
@@ -243,6 +251,48 @@ def run_script(submission: Submission, rel: str, limits: Limits,
     return FileRun(rel, tuple(values), tuple(errors),
                    bytes(output.kept).decode("utf-8", "replace"), output.dropped,
                    time.perf_counter() - started, refused=tuple(refused))
+
+
+def _start_confined(config: dict, work: Path, env: dict[str, str], out_write: int,
+                    fork_server: ForkServerAddress | None
+                    ) -> tuple[subprocess.Popen | _ForkedChild, int]:
+    """The confined path's child, forked from ``fork_server`` or started afresh, with the
+    read end of its results pipe."""
+    read_end, write_end = os.pipe()
+    try:
+        if fork_server is not None:
+            try:
+                return _ForkedChild(fork_server, {**config, "cwd": str(work), "env": env},
+                                    out_write, write_end), read_end
+            except (OSError, ValueError, KeyError):
+                pass  # the server is gone (killed): start a fresh interpreter
+        return subprocess.Popen(
+            [sys.executable, "-I", "-S", str(CHILD),
+             json.dumps({**config, "results_fd": write_end})],
+            cwd=work, env=env, stdin=subprocess.DEVNULL, stdout=out_write,
+            stderr=out_write, pass_fds=(write_end,), start_new_session=True), read_end
+    finally:
+        os.close(write_end)
+
+
+def _start_portable(config: dict, work: Path, env: dict[str, str], out_write: int,
+                    values: Path) -> subprocess.Popen:
+    """The portable path's child: a plain subprocess, in a process group of its own where
+    the platform has them, writing its values to the file ``values``."""
+    return subprocess.Popen(
+        [sys.executable, "-I", "-S", str(CHILD),
+         json.dumps({**config, "results_file": str(values)})],
+        cwd=work, env=env, stdin=subprocess.DEVNULL, stdout=out_write, stderr=out_write,
+        **new_process_group())
+
+
+def _read_values(path: Path) -> bytes:
+    """What a portable run wrote to its values file (empty when it wrote none)."""
+    try:
+        with open(path, "rb") as values:
+            return values.read(RESULTS_CAP)
+    except OSError:
+        return b""
 
 
 def _death(rel: str, number: int) -> RunError:
