@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from autograder.assignment import Assignment
-from autograder.sandbox import ForkServerAddress, capture, collect, start_runs
+from autograder.sandbox import SYMPY_IMPORT, ForkServerAddress, capture, collect, start_runs
 
 if TYPE_CHECKING:
     from autograder.expected import Expected
@@ -39,10 +39,11 @@ def grade(path: Path, assignment: Assignment, *, reveal: bool = False,
             futures = start_runs(submission, assignment.limits, pool, jobs,
                                  {q.id for q in assignment.questions}, fork_server)
             # while the children run: the stages that need sympy, and the reference cache
-            from autograder.bind import bind
-            from autograder.expected import load_expected
-            from autograder.judge import Judgements
-            from autograder.score import judge_all, score
+            with SYMPY_IMPORT:
+                from autograder.bind import bind
+                from autograder.expected import load_expected
+                from autograder.judge import Judgements
+                from autograder.score import judge_all, score
 
             expected = expected or load_expected(assignment)
             captured = capture(submission, futures)

@@ -14,10 +14,10 @@ never from its modules.
 """
 
 from autograder.sandbox.process import GRADER_PACKAGES, confinement_gaps
-from autograder.sandbox.results import Capture, FileRun, Refusal, RunError, Value
+from autograder.sandbox.results import SYMPY_IMPORT, Capture, FileRun, Refusal, RunError, Value
 from autograder.sandbox.run import ForkServer, ForkServerAddress, capture, start_runs
 from autograder.sandbox.submission import collect
 
-__all__ = ["GRADER_PACKAGES", "Capture", "FileRun", "ForkServer", "ForkServerAddress",
-           "Refusal", "RunError", "Value", "capture", "collect", "confinement_gaps",
-           "start_runs"]
+__all__ = ["GRADER_PACKAGES", "SYMPY_IMPORT", "Capture", "FileRun", "ForkServer",
+           "ForkServerAddress", "Refusal", "RunError", "Value", "capture", "collect",
+           "confinement_gaps", "start_runs"]

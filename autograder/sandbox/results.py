@@ -7,10 +7,16 @@ Both runners, scripts (:mod:`autograder.sandbox.run`) and notebooks
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 from typing import Any
 
 MAX_REFUSALS = 200
+SYMPY_IMPORT = threading.Lock()
+"""Held while sympy may be imported for the first time with runs going: by a run's thread
+decoding its values, and by the pipeline's main thread importing its stages meanwhile.
+Two threads importing sympy at once can trip CPython's import deadlock detection, which then
+hands one of them a half-imported sympy (gh-83065); a syntax error's run ends that soon."""
 
 
 @dataclass(frozen=True)
@@ -98,7 +104,8 @@ class Decoder:
     """
 
     def __init__(self, rel: str, limit: int | None = None) -> None:
-        from autograder import codec  # imports sympy; by now the children have started
+        with SYMPY_IMPORT:
+            from autograder import codec  # imports sympy; by now the children have started
 
         self.codec, self.rel = codec, rel
         self.limit = limit or codec.MAX_VALUES
