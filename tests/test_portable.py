@@ -1,8 +1,10 @@
 """The sandbox's portable path (macOS, Windows: capabilities.py), tested here on Linux: forced
 with GRASPGRADE_PORTABLE=1, in a Python whose Linux pieces are taken away (without_linux.py:
 no resource, fcntl, fork, sessions, alarms, UNIX sockets, prctl...), for the grader and for
-every process it starts.  It must grade every hand-in as the confined path does, fail one
-question at a time as that does, and say what it lacks.
+every process it starts.  It must grade hand-ins as the confined path does, fail one
+question at a time as that does, and say what it lacks.  The comparison takes every way a
+run fails, every notebook and a few hand-ins of each other kind (a minute on two cores);
+GRASPGRADE_TEST_EVERY_HAND_IN=1 takes every fixture and sample (about four).
 """
 
 import json
@@ -35,11 +37,9 @@ REPRESENTATIVE = {
                                     "raises_after_q1.py", "sys_exit.py", "syntax_error.py")),
     *(f"notebooks/{name}" for name in ("magics_input_loop.ipynb", "q2_raises.ipynb",
                                        "sections_reuse_names.ipynb", "truncated.ipynb")),
-    "correct/floats_and_strings.py", "correct/helper_module", "correct/paper_notation",
-    "mistakes/one_finger.py", "mistakes/transposed_map.py", "mistakes/hard_contact_q2.py",
-    "course/complete", "course/edited_in_place", "course/pasted_notebook",
-    "course/jq2_sign_slip", "admin/radius_ansi",
-    "week3/carol.py", "week3/alice", "week5/chloe.ipynb", "week5/ana.py"}
+    "correct/floats_and_strings.py", "correct/paper_notation", "mistakes/one_finger.py",
+    "mistakes/transposed_map.py", "course/complete", "course/pasted_notebook",
+    "admin/radius_ansi", "week3/carol.py", "week3/alice", "week5/chloe.ipynb", "week5/ana.py"}
 """Every way a run fails, every notebook, and a few hand-ins of each other kind."""
 
 
@@ -99,9 +99,14 @@ def _reports(process):
 
 
 @pytest.fixture(scope="module")
-def both_paths(without_linux, short_assignment, tmp_path_factory):
+def both_paths(without_linux, short_assignment, tmp_path_factory, expected):
     """Every hand-in graded on the confined path and on the portable one (forced, and
-    without Linux's pieces), the two at once: {hand-in: (confined, portable)}."""
+    without Linux's pieces), the two at once: {hand-in: (confined, portable)}.  The
+    reference caches are built first, so that the two do not both build them."""
+    from assignment import bundled
+    from autograder.expected import load_expected
+
+    load_expected(load_assignment(bundled()["week5"]))
     jobs_file = tmp_path_factory.mktemp("jobs") / "jobs.json"
     jobs_file.write_text(json.dumps(_jobs(short_assignment)), encoding="utf-8")
     command, env = without_linux

@@ -371,7 +371,7 @@ def enter_sandbox(config):
     return codec
 
 
-def enter_portable(config):
+def enter_portable(config: dict) -> types.ModuleType:
     """The portable sandbox: the limits the platform allows (the grader's probe names the
     others), the import path without the grader, no keyboard; returns the codec module."""
     _limit_where_possible(config)
