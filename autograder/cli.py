@@ -241,13 +241,18 @@ def _note_waiting(out: Path, rows, unmatched) -> None:
                    err=True)
 
 
-def _note_unconfined(gaps: tuple[str, ...]) -> None:
-    """Tell the TA, on stderr, which protections the sandbox could not apply here (found by
-    the grader's probe, never reported by student code; printable characters only)."""
-    shown = ["".join(c for c in gap if c.isprintable()) for gap in gaps]
-    if shown:
-        click.echo(f"note: student code ran without: {'; '.join(shown)}. See 'Threat model' "
-                   "in the README.", err=True)
+def _note_unconfined(gaps: tuple[str, ...], *, own: bool = False) -> None:
+    """Say, on stderr, which protections the sandbox could not apply here (found by the
+    grader's probe, never reported by student code; printable characters only): to a TA,
+    or (``own``) to a student checking their own code on their own machine."""
+    shown = "; ".join("".join(c for c in gap if c.isprintable()) for gap in gaps)
+    if shown and own:
+        click.echo(f"note: your code ran without: {shown}. It is your own code on your own "
+                   "machine, so that is fine here; the course's grader applies every limit.",
+                   err=True)
+    elif shown:
+        click.echo(f"note: student code ran without: {shown}. See 'Threat model' in the "
+                   "README.", err=True)
 
 
 @main.command()
@@ -267,9 +272,12 @@ def check(path: Path, fmt: str, assignment_path: Path | None) -> None:
     Edit the course's scripts in place, or split or paste them as you like: the
     intermediates (Kb1, Kb2, Jq2 ...) are read as steps, never as answers.
     """
+    from concurrent.futures import ThreadPoolExecutor
+
     from assignment import sealed_key
 
     from autograder.pipeline import grade as run_pipeline
+    from autograder.sandbox import confinement_gaps
 
     assignment = _load(assignment_path)
     key = sealed_key()
@@ -280,10 +288,13 @@ def check(path: Path, fmt: str, assignment_path: Path | None) -> None:
             key = SealedKey.load(key, assignment)
         except KeyDamaged as exc:
             raise click.ClickException(str(exc)) from None
-    report = run_pipeline(path, assignment, reveal=False, key=key)
+    with ThreadPoolExecutor(1) as probe:  # the grader's own probe, while the runs run
+        gaps = probe.submit(confinement_gaps, assignment.limits)
+        report = run_pipeline(path, assignment, reveal=False, key=key)
     from autograder.render import self_check_report  # after the run: it imports sympy
 
     click.echo(self_check_report(report, fmt, color=fmt == "text" and _colour()), nl=False)
+    _note_unconfined(gaps.result(), own=True)
 
 
 @main.command()

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from autograder.assignment import Assignment
-from autograder.sandbox import ForkServerAddress, capture, collect, start_runs
+from autograder.sandbox import SYMPY_IMPORT, ForkServerAddress, capture, collect, start_runs
 
 if TYPE_CHECKING:
     from autograder.expected import Expected
@@ -64,11 +64,14 @@ def judged(captured: "Capture", assignment: Assignment, table: "Judgements", *,
 
 def _judgements(assignment: Assignment, expected: "Expected | None",
                 key: "SealedKey | None") -> "Judgements":
-    if key is not None:
-        from autograder.sealed import SealedJudgements
+    """The table to judge against; its modules import sympy, which the runs' values are
+    decoded with only once it is wholly imported (the lock)."""
+    with SYMPY_IMPORT:
+        if key is not None:
+            from autograder.sealed import SealedJudgements
 
-        return SealedJudgements(assignment, key)
-    from autograder.expected import load_expected
-    from autograder.judge import Judgements
+            return SealedJudgements(assignment, key)
+        from autograder.expected import load_expected
+        from autograder.judge import Judgements
 
     return Judgements(assignment, expected or load_expected(assignment))
