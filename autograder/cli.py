@@ -155,13 +155,14 @@ def main() -> None:
     your own (--assignment).
 
     \b
-    Students:     graspgrade check my_work/        hints before you hand in
+    Students:     graspgrade check my_work/        hints before you hand in (or the kit)
     TAs:          graspgrade grade submission.zip  one report (text, md, html or json)
                   graspgrade batch FOLDER --out DIR  a whole class: gradebook, reports, summary
                   graspgrade review DIR            decide needs-review items, regrade requests
                   graspgrade export DIR --to canvas  grades for Canvas, Gradescope or a sheet
                   graspgrade gradescope --package autograder.zip   for Gradescope
-    Instructors:  graspgrade handout --out DIR     starter files and handout (--solutions)
+    Instructors:  graspgrade handout --out DIR     starter files, handout and student kit
+                  graspgrade kit --out DIR         the student kit alone: check, no answers
                   graspgrade reference             the answers, computed from first principles
     Everyone:     graspgrade demo                  grade the bundled sample submissions
     Assignment:   --assignment week3|week5|path/to/assignment.toml on every command

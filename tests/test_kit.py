@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import shlex
 import shutil
 import subprocess
 import sys
@@ -259,6 +260,39 @@ def test_the_installed_kit_checks_as_graspgrade_check(installed_kit, hand_in, fm
         assert "\"expected\":" not in kit.stdout  # no such key, anywhere
     else:
         assert kit.stdout == full.stdout
+
+
+WITHOUT_LINUX = Path(__file__).with_name("without_linux.py")
+
+
+@pytest.mark.parametrize("hand_in", ["course/jq2_sign_slip", "notebooks/q2_raises.ipynb",
+                                     "broken/good_and_bad"])
+def test_the_installed_kit_checks_alike_on_the_portable_path(installed_kit, hand_in,
+                                                             tmp_path):
+    """The kit as a student on Windows or macOS runs it: forced onto the portable path, its
+    sandbox without Linux's pieces (resource, fork, alarms, UNIX sockets...), it reports as
+    graspgrade check does on the confined path, and says in one line what the code ran
+    without."""
+    python = installed_kit / "python"
+    grader = shlex.quote(str(_site_packages(python) / "autograder"))
+    wrapper = tmp_path / "python"  # (the sandbox scrubs its children's environment)
+    wrapper.write_text(f"#!/bin/sh\nWITHOUT_LINUX_GRADER={grader} exec "
+                       f"{shlex.quote(str(python))} -I -S {shlex.quote(str(WITHOUT_LINUX))} "
+                       "\"$@\"\n", encoding="utf-8")
+    wrapper.chmod(0o755)
+    env = {**{k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")},
+           "GRASPGRADE_PORTABLE": "1", "WITHOUT_LINUX_PYTHON": str(wrapper),
+           "WITHOUT_LINUX_GRADER": str(_site_packages(python) / "autograder")}
+    path = str(FIXTURES / hand_in)
+    kit = subprocess.run([str(python), str(WITHOUT_LINUX), "-m", "autograder.cli", "check",
+                          path, "--format", "json"], capture_output=True, text=True,
+                         timeout=300, env=env, cwd=installed_kit.parent)
+    full = subprocess.run([sys.executable, "-m", "autograder.cli", "check", path, "--format",
+                           "json"], capture_output=True, text=True, timeout=300)
+    assert kit.returncode == 0, kit.stderr
+    assert json.loads(kit.stdout) == json.loads(full.stdout)
+    assert "note: your code ran without: a memory limit (this platform has none)" in kit.stderr
+    assert "It is your own code on your own machine" in kit.stderr
 
 
 def test_a_damaged_key_is_said_so_not_a_traceback(installed_kit):

@@ -30,7 +30,10 @@ ATTRIBUTES = {"os": {"fork", "forkpty", "setsid", "pidfd_open", "sched_getaffini
               "signal": {"setitimer", "getitimer", "ITIMER_REAL", "SIGALRM"},
               "socket": {"AF_UNIX", "send_fds", "recv_fds"}}
 LIBC = frozenset({"prctl", "unshare", "mount", "umount2", "setns"})
-GRADER = Path(__file__).resolve().parents[1] / "autograder"
+GRADER = Path(os.environ.get("WITHOUT_LINUX_GRADER")
+              or Path(__file__).resolve().parents[1] / "autograder")
+"""Whose code the pieces are taken from: this checkout's grader, or ``$WITHOUT_LINUX_GRADER``
+(an installed student kit's)."""
 
 
 def _asked_by_grader():
