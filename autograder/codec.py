@@ -218,7 +218,7 @@ def _decode(tree: Any, depth: int, budget: Budget) -> Any:
         return [_decode(item, down, budget) for item in rest]
     if tag == "Matrix" and len(rest) == 3:
         rows, cols, entries = rest
-        if not (isinstance(rows, int) and isinstance(cols, int) and isinstance(entries, list)
+        if not (type(rows) is int and type(cols) is int and isinstance(entries, list)
                 and 0 <= rows and 0 <= cols and rows * cols == len(entries)
                 and rows * cols <= MAX_MATRIX_ENTRIES):
             raise CodecError("bad matrix shape")
@@ -236,9 +236,18 @@ def _decode(tree: Any, depth: int, budget: Budget) -> Any:
     return build(*[_scalar(_decode(a, down, budget)) for a in rest])
 
 
+def _product(*factors: sp.Expr) -> sp.Expr:
+    """The product of ``factors``; a number times a sum stays a product, as sympy keeps it
+    when it results from a division (``1/(1 + I)`` is ``(1 - I)/2``), which multiplying out
+    again would turn into a sum."""
+    if len(factors) == 2 and factors[0].is_Number and factors[1].is_Add:
+        return sp.Mul(*factors, evaluate=False)
+    return sp.Mul(*factors)
+
+
 _OPERATORS = {
     "Add": (sp.Add, None),
-    "Mul": (sp.Mul, None),
+    "Mul": (_product, None),
     "Pow": (_safe_pow, 2),
     "Eq": (lambda lhs, rhs: sp.Eq(lhs, rhs, evaluate=False), 2),
 }

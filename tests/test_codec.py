@@ -146,3 +146,18 @@ def test_hostile_json_trees_are_decoded_or_refused_never_crash(tree):
         decode(tree)
     except CodecError:
         pass
+
+
+@pytest.mark.parametrize("value", [1 / (1 + sp.I), (1 - sp.I) ** -1,
+                                   sp.ImmutableMatrix([[1 / (1 + sp.I), 1]])])
+def test_a_number_times_a_sum_survives_the_round_trip_as_a_product(value):
+    """(Found by hypothesis.)  sympy keeps 1/(1 + I) as (1 - I)/2, a product; rebuilt with
+    sympy's multiplication it would come back multiplied out, 1/2 - I/2."""
+    assert decode(encode(value)) == value
+
+
+@pytest.mark.parametrize("shape", [[False, 0], [True, 1], [0, False]])
+def test_a_matrix_shape_of_booleans_is_refused(shape):
+    """(Found by hypothesis.)  A bool is an int to Python, but no matrix has False rows."""
+    with pytest.raises(CodecError, match="bad matrix shape"):
+        decode(["Matrix", *shape, [] if 0 in shape or False in shape else [["Integer", 1]]])
