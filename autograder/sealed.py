@@ -138,9 +138,6 @@ class Seal:
     def values(self, entry: sp.Basic) -> list[Any]:
         return [self.at(entry, k) for k in range(POINTS)]
 
-    def entry(self, context: str, index: int, entry: sp.Basic) -> str:
-        return self.hashed(context, index, self.values(entry))
-
     def zero(self, context: str, index: int) -> str:
         return self.digest("entry", context, index, "|".join(["0"] * POINTS))
 

@@ -133,26 +133,32 @@ def sealed_graders() -> dict:
     return _GRADERS
 
 
-def _graded_both_ways(item: tuple[Path, str]) -> tuple:
-    """One hand-in run once, its capture judged by the full grader (revealed) and by the
-    student kit's sealed key."""
+def run_once(path: Path, assignment):
+    """What the sandbox captures of a submission, to be judged as often as a test likes."""
     from concurrent.futures import ThreadPoolExecutor
 
-    from autograder.judge import Judgements
-    from autograder.pipeline import judged
     from autograder.sandbox import capture, collect, start_runs
-    from autograder.sealed import SealedJudgements
 
-    path, name = item
-    assignment, expected, key = sealed_graders()[name]
     submission = collect(path)
     try:
         with ThreadPoolExecutor(2) as pool:
             futures = start_runs(submission, assignment.limits, pool, 2,
                                  {q.id for q in assignment.questions}, None)
-            captured = capture(submission, futures)
+            return capture(submission, futures)
     finally:
         submission.close()
+
+
+def _graded_both_ways(item: tuple[Path, str]) -> tuple:
+    """One hand-in run once, its capture judged by the full grader (revealed) and by the
+    student kit's sealed key."""
+    from autograder.judge import Judgements
+    from autograder.pipeline import judged
+    from autograder.sealed import SealedJudgements
+
+    path, name = item
+    assignment, expected, key = sealed_graders()[name]
+    captured = run_once(path, assignment)
     return (judged(captured, assignment, Judgements(assignment, expected), reveal=True),
             judged(captured, assignment, SealedJudgements(assignment, key)))
 

@@ -17,7 +17,6 @@ import hashlib
 import itertools
 import json
 import time
-from concurrent.futures import ThreadPoolExecutor
 from decimal import ROUND_HALF_EVEN, Decimal, localcontext
 from fractions import Fraction
 from pathlib import Path
@@ -29,9 +28,9 @@ from autograder.assignment import find_assignment, load_assignment
 from autograder.expected import load_expected
 from autograder.judge import Judgements
 from autograder.pipeline import judged
-from autograder.sandbox import capture, collect, start_runs
 from autograder.seal import build_key
 from autograder.sealed import KeyDamaged, Seal, SealedJudgements, SealedKey
+from conftest import run_once
 
 ka, kb, kc, kq, w, link, fn, r = sp.symbols("ka kb kc kq w link fn r")
 rho, u = sp.symbols("rho u")
@@ -339,14 +338,7 @@ def test_hostile_values_never_crash_the_kit(week3, tmp_path):
     assignment, expected, _, key = week3
     path = tmp_path / "hostile.py"
     path.write_text(HOSTILE, encoding="utf-8")
-    submission = collect(path)
-    try:
-        with ThreadPoolExecutor(2) as pool:
-            futures = start_runs(submission, assignment.limits, pool, 2,
-                                 {q.id for q in assignment.questions}, None)
-            captured = capture(submission, futures)
-    finally:
-        submission.close()
+    captured = run_once(path, assignment)
     table = SealedJudgements(assignment, key)
     table.budget_s = 3
     report = judged(captured, assignment, table)
