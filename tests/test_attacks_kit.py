@@ -12,7 +12,6 @@ documents as the key's threat model or its precision: they pass while that stays
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import itertools
 import json
@@ -24,13 +23,10 @@ from pathlib import Path
 import pytest
 import sympy as sp
 
-from autograder.assignment import find_assignment, load_assignment
-from autograder.expected import load_expected
 from autograder.judge import Judgements
 from autograder.pipeline import judged
-from autograder.seal import build_key
 from autograder.sealed import KeyDamaged, Seal, SealedJudgements, SealedKey
-from conftest import run_once
+from conftest import run_once, sealed_graders
 
 ka, kb, kc, kq, w, link, fn, r = sp.symbols("ka kb kc kq w link fn r")
 rho, u = sp.symbols("rho u")
@@ -49,12 +45,9 @@ def _q1(ka=ka, kb=kb, kc=kc, w=w, link=link) -> sp.Matrix:
 
 
 def _graders(name: str):
-    assignment = load_assignment(find_assignment(name))
-    assignment = dataclasses.replace(assignment, limits=dataclasses.replace(
-        assignment.limits, time_s=10, notebook_s=20))
-    expected = load_expected(assignment)
-    doc = build_key(assignment, expected)
-    return assignment, expected, doc, SealedKey(doc)
+    """The assignment, its answers, its key's document and the key (built once per run)."""
+    assignment, expected, key = sealed_graders()[name]
+    return assignment, expected, key.document, key
 
 
 @pytest.fixture(scope="module")

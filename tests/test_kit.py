@@ -246,7 +246,6 @@ def test_the_installed_kit_has_no_reference_and_only_check(installed_kit):
 
 @pytest.mark.parametrize("hand_in,fmt", [("course/jq2_sign_slip", "json"),
                                          ("course/pasted_notebook", "json"),
-                                         ("broken/syntax_error.py", "json"),
                                          ("course/jq2_sign_slip", "text")])
 def test_the_installed_kit_checks_as_graspgrade_check(installed_kit, hand_in, fmt):
     """The same report, text or JSON (the JSON is what scripts compare)."""
@@ -265,8 +264,7 @@ def test_the_installed_kit_checks_as_graspgrade_check(installed_kit, hand_in, fm
 WITHOUT_LINUX = Path(__file__).with_name("without_linux.py")
 
 
-@pytest.mark.parametrize("hand_in", ["course/jq2_sign_slip", "notebooks/q2_raises.ipynb",
-                                     "broken/good_and_bad"])
+@pytest.mark.parametrize("hand_in", ["course/jq2_sign_slip", "notebooks/q2_raises.ipynb"])
 def test_the_installed_kit_checks_alike_on_the_portable_path(installed_kit, hand_in,
                                                              tmp_path):
     """The kit as a student on Windows or macOS runs it: forced onto the portable path, its

@@ -37,10 +37,10 @@ REPRESENTATIVE = {
                                     "raises_after_q1.py", "sys_exit.py", "syntax_error.py")),
     *(f"notebooks/{name}" for name in ("magics_input_loop.ipynb", "q2_raises.ipynb",
                                        "sections_reuse_names.ipynb", "truncated.ipynb")),
-    "correct/floats_and_strings.py", "correct/paper_notation", "mistakes/one_finger.py",
-    "mistakes/transposed_map.py", "course/complete", "course/pasted_notebook",
-    "admin/radius_ansi", "week3/carol.py", "week3/alice", "week5/chloe.ipynb", "week5/ana.py"}
-"""Every way a run fails, every notebook, and a few hand-ins of each other kind."""
+    "correct/floats_and_strings.py", "mistakes/one_finger.py", "course/complete",
+    "week3/carol.py", "week5/ana.py"}
+"""Every way a run fails, every notebook, and one hand-in of each other kind (the sandbox
+path decides how code runs, not how values are judged)."""
 
 
 @pytest.fixture(scope="module")
