@@ -236,18 +236,9 @@ def _decode(tree: Any, depth: int, budget: Budget) -> Any:
     return build(*[_scalar(_decode(a, down, budget)) for a in rest])
 
 
-def _product(*factors: sp.Expr) -> sp.Expr:
-    """The product of ``factors``; a number times a sum stays a product, as sympy keeps it
-    when it results from a division (``1/(1 + I)`` is ``(1 - I)/2``), which multiplying out
-    again would turn into a sum."""
-    if len(factors) == 2 and factors[0].is_Number and factors[1].is_Add:
-        return sp.Mul(*factors, evaluate=False)
-    return sp.Mul(*factors)
-
-
 _OPERATORS = {
     "Add": (sp.Add, None),
-    "Mul": (_product, None),
+    "Mul": (sp.Mul, None),
     "Pow": (_safe_pow, 2),
     "Eq": (lambda lhs, rhs: sp.Eq(lhs, rhs, evaluate=False), 2),
 }

@@ -5,21 +5,24 @@ Each fixture under tests/fixtures/course/ is one hand-in; its README line is the
 above its test.  The verdicts are what a careful TA would give.
 """
 
-from functools import lru_cache
-
 import pytest
 
 from autograder.pipeline import grade
 from conftest import FIXTURES, SAMPLES
 
 COURSE = FIXTURES / "course"
+REPORTS: dict = {}
+"""The course hand-ins' revealed reports, by name: the run's shared corpus graded them."""
 
 
-@lru_cache(maxsize=None)
+@pytest.fixture(scope="module", autouse=True)
+def _graded_once(corpus):
+    REPORTS.update({path.name: full.to_json() for path, _, full, _ in corpus.values()
+                    if path.parent == COURSE})
+
+
 def graded(name: str) -> dict:
-    from autograder.assignment import load_assignment
-
-    report = grade(COURSE / name, load_assignment(), reveal=True).to_json()
+    report = REPORTS[name]
     return {q["id"]: q for q in report["questions"]} | {"errors": report["errors"]}
 
 

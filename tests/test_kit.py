@@ -24,8 +24,10 @@ import sympy as sp
 
 from autograder.judge import Judgements
 from autograder.kinds import as_compared, kind_of
+from autograder.pipeline import judged
+from autograder.render import self_check_report
 from autograder.sealed import KIT_ONLY, KeyDamaged, SealedJudgements, SealedKey
-from conftest import FIXTURES, sealed_graders
+from conftest import FIXTURES, run_once, sealed_graders
 
 
 @pytest.fixture(scope="module")
@@ -259,6 +261,69 @@ def test_the_installed_kit_checks_as_graspgrade_check(installed_kit, hand_in, fm
         assert "\"expected\":" not in kit.stdout  # no such key, anywhere
     else:
         assert kit.stdout == full.stdout
+
+
+CHECK_EACH = Path(__file__).with_name("check_each.py")
+
+
+def test_the_installed_kit_checks_every_fixture_as_graspgrade_check(installed_kit, corpus,
+                                                                    tmp_path):
+    """check --format json in the installed kit, on every week-3 fixture and sample (in one
+    process, with the corpus's short time limits in a copy of the kit's own toml), is the
+    full graspgrade's check of the same hand-in."""
+    python = installed_kit / "python"
+    toml = _site_packages(python) / "assignment" / "week3" / "assignment.toml"
+    short = tmp_path / "assignment.toml"
+    short.write_text(toml.read_text(encoding="utf-8").replace(
+        "time_limit = 60 ", "time_limit = 4 ").replace(
+        "notebook_time_limit = 300", "notebook_time_limit = 60"), encoding="utf-8")
+    week3 = {str(path): name for name, (path, assignment, _, _) in corpus.items()
+             if assignment.id == "week3"}
+    jobs = tmp_path / "jobs.json"
+    jobs.write_text(json.dumps(sorted(week3)), encoding="utf-8")
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+    done = subprocess.run([str(python), str(CHECK_EACH), str(short), str(jobs)],
+                          capture_output=True, text=True, timeout=900, env=env,
+                          cwd=installed_kit.parent)
+    assert done.returncode == 0, done.stderr[-3000:]
+    lines = [json.loads(line) for line in done.stdout.splitlines()]
+    assert len(lines) == len(week3) > 40
+    differ = {}
+    for line in lines:
+        full = json.loads(self_check_report(corpus[week3[line["job"]]][2], "json"))
+        if line["report"] != full:
+            differ[week3[line["job"]]] = _difference(line["report"], full)
+    assert not differ
+
+
+def _difference(got, want, where=""):
+    """Where two JSON documents first differ, and how."""
+    if isinstance(want, dict) and isinstance(got, dict) and got.keys() == want.keys():
+        return next((_difference(got[k], want[k], f"{where}.{k}") for k in want
+                     if got[k] != want[k]), None)
+    if isinstance(want, list) and isinstance(got, list) and len(got) == len(want):
+        return next((_difference(g, w, f"{where}[{i}]") for i, (g, w)
+                     in enumerate(zip(got, want)) if g != w), None)
+    return where, got, want
+
+
+def test_the_kit_decides_alike_on_the_forced_portable_path(corpus, graders, monkeypatch):
+    """The parity test again on the portable path (forced), for every way a run fails and
+    every notebook: the same capture, so the same kit report as on the confined path."""
+    from autograder.sandbox import capabilities
+
+    monkeypatch.setenv(capabilities.FORCE_VARIABLE, "1")
+    capabilities.this_platform.cache_clear()
+    try:
+        for name in [n for n in corpus if "/" in n and corpus[n][0].parent.name
+                     in ("broken", "notebooks")]:
+            path, assignment, _, kit_report = corpus[name]
+            _, _, key = graders[assignment.id]
+            portable = judged(run_once(path, assignment), assignment,
+                              SealedJudgements(assignment, key))
+            assert summary(portable) == summary(kit_report), name
+    finally:
+        capabilities.this_platform.cache_clear()
 
 
 WITHOUT_LINUX = Path(__file__).with_name("without_linux.py")
