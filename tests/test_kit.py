@@ -337,15 +337,12 @@ def test_the_installed_kit_checks_alike_on_the_portable_path(installed_kit, hand
     graspgrade check does on the confined path, and says in one line what the code ran
     without."""
     python = installed_kit / "python"
-    grader = shlex.quote(str(_site_packages(python) / "autograder"))
-    wrapper = tmp_path / "python"  # (the sandbox scrubs its children's environment)
-    wrapper.write_text(f"#!/bin/sh\nWITHOUT_LINUX_GRADER={grader} exec "
-                       f"{shlex.quote(str(python))} -I -S {shlex.quote(str(WITHOUT_LINUX))} "
-                       "\"$@\"\n", encoding="utf-8")
+    wrapper = tmp_path / "python"
+    wrapper.write_text(f"#!/bin/sh\nexec {shlex.quote(str(python))} -I -S "
+                       f"{shlex.quote(str(WITHOUT_LINUX))} \"$@\"\n", encoding="utf-8")
     wrapper.chmod(0o755)
     env = {**{k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")},
-           "GRASPGRADE_PORTABLE": "1", "WITHOUT_LINUX_PYTHON": str(wrapper),
-           "WITHOUT_LINUX_GRADER": str(_site_packages(python) / "autograder")}
+           "GRASPGRADE_PORTABLE": "1", "WITHOUT_LINUX_PYTHON": str(wrapper)}
     path = str(FIXTURES / hand_in)
     kit = subprocess.run([str(python), str(WITHOUT_LINUX), "-m", "autograder.cli", "check",
                           path, "--format", "json"], capture_output=True, text=True,

@@ -18,6 +18,7 @@ Importing this module changes nothing (pytest's doctest collection imports it).
 import ctypes
 import importlib
 import importlib.abc
+import importlib.util
 import os
 import runpy
 import sys
@@ -30,10 +31,20 @@ ATTRIBUTES = {"os": {"fork", "forkpty", "setsid", "pidfd_open", "sched_getaffini
               "signal": {"setitimer", "getitimer", "ITIMER_REAL", "SIGALRM"},
               "socket": {"AF_UNIX", "send_fds", "recv_fds"}}
 LIBC = frozenset({"prctl", "unshare", "mount", "umount2", "setns"})
-GRADER = Path(os.environ.get("WITHOUT_LINUX_GRADER")
-              or Path(__file__).resolve().parents[1] / "autograder")
-"""Whose code the pieces are taken from: this checkout's grader, or ``$WITHOUT_LINUX_GRADER``
-(an installed student kit's)."""
+GRADER = [Path(__file__).resolve().parents[1] / "autograder"]
+"""Whose code the pieces are taken from; :func:`main` finds the grader it runs (a checkout's,
+an installed graspgrade's or a student kit's)."""
+
+
+def _grader(argv: list[str]) -> Path:
+    """The folder of the grader that ``argv`` runs: the one its script is in (a sandbox
+    child, ``.../autograder/sandbox/child.py``), else the one this Python would import."""
+    for arg in argv:
+        parts = Path(arg).parts
+        if arg.endswith(".py") and "autograder" in parts:
+            return Path(*parts[:parts.index("autograder") + 1]).resolve()
+    spec = importlib.util.find_spec("autograder")
+    return Path(spec.origin).resolve().parent if spec and spec.origin else GRADER[0]
 
 
 def _asked_by_grader():
@@ -43,7 +54,7 @@ def _asked_by_grader():
     while frame.f_code.co_filename.startswith("<frozen") or \
             frame.f_code.co_filename.endswith(os.path.join("importlib", "__init__.py")):
         frame = frame.f_back
-    return Path(frame.f_code.co_filename).resolve().is_relative_to(GRADER)
+    return Path(frame.f_code.co_filename).resolve().is_relative_to(GRADER[0])
 
 
 class _Absent(importlib.abc.MetaPathFinder):
@@ -85,6 +96,7 @@ def main():
     argv = sys.argv[1:]
     while argv and argv[0] in ("-I", "-S"):  # the sandbox's flags, already applied
         argv.pop(0)
+    GRADER[0] = _grader(argv)
     take_away()
     if os.environ.get("WITHOUT_LINUX_PYTHON"):
         sys.executable = os.environ["WITHOUT_LINUX_PYTHON"]
