@@ -281,17 +281,9 @@ def check(path: Path, fmt: str, assignment_path: Path | None) -> None:
     from autograder.sandbox import confinement_gaps
 
     assignment = _load(assignment_path)
-    key = sealed_key()
-    if key is not None:
-        from autograder.sealed import KeyDamaged, SealedKey
-
-        try:
-            key = SealedKey.load(key, assignment)
-        except KeyDamaged as exc:
-            raise click.ClickException(str(exc)) from None
     with ThreadPoolExecutor(1) as probe:  # the grader's own probe, while the runs run
         gaps = probe.submit(confinement_gaps, assignment.limits)
-        report = run_pipeline(path, assignment, reveal=False, key=key)
+        report = run_pipeline(path, assignment, reveal=False, key=sealed_key())
     from autograder.render import self_check_report  # after the run: it imports sympy
 
     click.echo(self_check_report(report, fmt, color=fmt == "text" and _colour()), nl=False)

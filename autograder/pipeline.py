@@ -19,7 +19,6 @@ if TYPE_CHECKING:
     from autograder.expected import Expected
     from autograder.judge import Judgements
     from autograder.sandbox import Capture
-    from autograder.sealed import SealedKey
     from autograder.score import Report
 
 
@@ -31,11 +30,12 @@ def default_jobs() -> int:
 def grade(path: Path, assignment: Assignment, *, reveal: bool = False,
           expected: "Expected | None" = None, jobs: int | None = None,
           fork_server: ForkServerAddress | None = None,
-          key: "SealedKey | None" = None) -> "Report":
+          key: Path | None = None) -> "Report":
     """Grade the submission at ``path`` (a .py, an .ipynb, a folder or a .zip).
 
-    ``fork_server`` (batches) forks the scripts' processes from a prepared server.  With a
-    sealed ``key`` (the student kit) the answers are compared by hash, never revealed.
+    ``fork_server`` (batches) forks the scripts' processes from a prepared server.  With the
+    file of a sealed ``key`` (the student kit) the answers are compared by hash, never
+    revealed; a key that cannot be used raises :class:`autograder.sealed.KeyDamaged`.
     """
     jobs = jobs or default_jobs()
     submission = collect(path)
@@ -63,14 +63,14 @@ def judged(captured: "Capture", assignment: Assignment, table: "Judgements", *,
 
 
 def _judgements(assignment: Assignment, expected: "Expected | None",
-                key: "SealedKey | None") -> "Judgements":
-    """The table to judge against; its modules import sympy, which the runs' values are
-    decoded with only once it is wholly imported (the lock)."""
+                key: Path | None) -> "Judgements":
+    """The table to judge against (loaded while the runs run); its modules import sympy,
+    which the runs' values are decoded with only once it is wholly imported (the lock)."""
     with SYMPY_IMPORT:
         if key is not None:
-            from autograder.sealed import SealedJudgements
+            from autograder.sealed import SealedJudgements, SealedKey
 
-            return SealedJudgements(assignment, key)
+            return SealedJudgements(assignment, SealedKey.load(key, assignment))
         from autograder.expected import load_expected
         from autograder.judge import Judgements
 

@@ -31,7 +31,7 @@ from typing import Any
 import mpmath
 import sympy as sp
 
-from autograder.assignment import Assignment, Part, Question, Step
+from autograder.assignment import Assignment, AssignmentError, Part, Question, Step
 from autograder.judge import (POINTS, EntryDiff, Judgements, StepCheck, Verdict, _credit,
                               _has_float, _reading_note, _specialised, apply_reading, names,
                               rationalise, readings, rule_notes, screen, specialisation,
@@ -232,8 +232,9 @@ class Sealed:
                    tuple(raw.get("codes", ())), tuple(raw.get("defines") or ()))
 
 
-class KeyDamaged(Exception):
-    """The kit's key is missing, corrupt or another assignment's."""
+class KeyDamaged(AssignmentError):
+    """The kit's key is missing, corrupt or another assignment's (said as an assignment's
+    problem is: one line, no traceback)."""
 
 
 class SealedKey:
