@@ -26,6 +26,7 @@ import autograder.sandbox.submission
 from autograder import codec
 from autograder.assignment import Limits, load_assignment
 from autograder.cli import main
+from autograder.expected import load_expected
 from autograder.pipeline import grade
 from autograder.sandbox import ForkServer, collect
 from autograder.sandbox.run import run_script
@@ -220,8 +221,10 @@ PEAK = ("import resource, sys\n"
         "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n")
 
 
-def test_the_graders_memory_stays_bounded_whatever_a_cell_prints(expected):
-    # (the reference cache is built first, by the fixture: computing it is not the run's)
+def test_the_graders_memory_stays_bounded_whatever_a_cell_prints():
+    # The reference cache is made sure of first, here and now (a session's earlier tests may
+    # have left it stale or corrupt on purpose): computing it is not the run's.
+    load_expected(load_assignment())
     result = subprocess.run([sys.executable, "-c", PEAK,
                              str(ADVERSARIAL / "huge_cell_output.ipynb")],
                             capture_output=True, text=True, timeout=300)
