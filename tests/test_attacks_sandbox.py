@@ -221,17 +221,24 @@ PEAK = ("import resource, sys\n"
         "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n")
 
 
-def test_the_graders_memory_stays_bounded_whatever_a_cell_prints():
-    # The reference cache is made sure of first, here and now (a session's earlier tests may
-    # have left it stale or corrupt on purpose): computing it is not the run's.
-    load_expected(load_assignment())
-    result = subprocess.run([sys.executable, "-c", PEAK,
-                             str(ADVERSARIAL / "huge_cell_output.ipynb")],
+def _peak(notebook: Path) -> tuple[str, int]:
+    """The verdict line and the grader's own peak RSS (KiB) when it grades ``notebook``."""
+    result = subprocess.run([sys.executable, "-c", PEAK, str(notebook)],
                             capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
     verdict, peak_kb = result.stdout.splitlines()[-2:]
+    return verdict, int(peak_kb)
+
+
+def test_the_graders_memory_stays_bounded_whatever_a_cell_prints():
+    # The reference cache is made sure of first (computing it is not the run's), and the
+    # bound is relative: the grader's peak grading a quiet notebook on this machine, in this
+    # session, plus 64 MB (a flood that the grader kept would be gigabytes).
+    load_expected(load_assignment())
+    _, quiet = _peak(FIXTURES / "notebooks" / "sections_reuse_names.ipynb")
+    verdict, flooded = _peak(ADVERSARIAL / "huge_cell_output.ipynb")
     assert verdict == "10.0 ['output-limit']"
-    assert int(peak_kb) < 160 * 1024  # the grader's own peak RSS, in KiB
+    assert flooded < quiet + 64 * 1024, (quiet, flooded)
 
 
 # -------------------------------------------------------- 9. decode-side value limits
