@@ -20,7 +20,7 @@ from autograder.assignment import Assignment, Part, Question
 from autograder.expected import Expected
 from autograder.judge import POINTS, names, specialised
 from autograder.kinds import as_compared, coerce, kind_of
-from autograder.sealed import (COARSE, FINE, FORMAT, WORKING, Seal, canonical,
+from autograder.sealed import (FINE, FORMAT, WORKING, Seal, canonical, grid_position,
                                near_rounding_edge)
 
 ATTEMPTS = 20
@@ -145,10 +145,9 @@ def _number(seal: Seal, context: str, want: sp.Float, tolerance: float) -> dict:
     if not tolerance:
         return sealed
     sign = "+" if want > 0 else "-"
-    step = sp.log(1 + sp.Rational(str(tolerance)) / COARSE)
     size, band = abs(want), sp.Rational(str(tolerance))
-    low = sp.N(sp.log(size * (1 - band)) / step, WORKING)
-    high = sp.N(sp.log(size * (1 + band)) / step, WORKING)
+    low, high = grid_position(size * (1 - band), tolerance), grid_position(size * (1 + band),
+                                                                          tolerance)
     first, last = int(sp.floor(low)), int(sp.floor(high))
     sealed["coarse"] = [seal.digest("coarse", context, sign, k) for k in range(first + 1, last)]
     sealed["fine"] = [seal.digest("fine", context, sign, m)

@@ -102,6 +102,12 @@ def near_rounding_edge(value: Any) -> bool:
     return False
 
 
+def grid_position(size: Any, tolerance: float) -> Any:
+    """Where a positive number is on a tolerance's grid, in coarse cells: cell k holds the
+    numbers from (1 + tolerance/16)**k to (1 + tolerance/16)**(k + 1)."""
+    return sp.N(sp.log(size) / sp.log(1 + sp.Rational(str(tolerance)) / COARSE), WORKING)
+
+
 class Seal:
     """The key's salt, its points, and how a value is evaluated and hashed there.  Both the
     kit (on students' values) and ``graspgrade kit`` (on the reference's) hash through it."""
@@ -142,7 +148,7 @@ class Seal:
         return self.digest("entry", context, index, "|".join(["0"] * POINTS))
 
     def whole(self, context: str, value: sp.MatrixBase) -> str:
-        rows = ["|".join(canonical(self.at(e, k)) for k in range(POINTS)) for e in value]
+        rows = ["|".join(canonical(v) for v in self.values(e)) for e in value]
         return self.digest("whole", context, f"{value.rows}x{value.cols}", *rows)
 
     def ratios(self, value: sp.MatrixBase, by: int) -> list[list[Any]] | None:
@@ -181,8 +187,7 @@ class Seal:
     def cells(self, context: str, value: Any, tolerance: float) -> tuple[str, str]:
         """The hashes of the coarse and the fine grid cell a nonzero real number is in."""
         sign = "+" if value > 0 else "-"
-        step = sp.log(1 + sp.Rational(str(tolerance)) / COARSE)
-        position = sp.N(sp.log(abs(value)) / step, WORKING)
+        position = grid_position(abs(value), tolerance)
         coarse, fine = int(sp.floor(position)), int(sp.floor(position * FINE))
         return (self.digest("coarse", context, sign, coarse),
                 self.digest("fine", context, sign, fine))
