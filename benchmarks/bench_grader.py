@@ -29,10 +29,10 @@ from pathlib import Path
 
 import sympy as sp
 
-from autograder.assignment import load_assignment
-from autograder.demo import samples_dir
-from autograder.expected import load_expected
-from autograder.judge import judge_part
+from autograder.authoring.assignment import load_assignment
+from autograder.authoring.demo import samples_dir
+from autograder.authoring.catalogue import load_expected
+from autograder.judging.judge import judge_part
 
 
 def median_ms(samples: list[float]) -> float:
@@ -75,10 +75,10 @@ def bench_after_run(rounds: int) -> None:
     their bound answers, alternately (the run itself is not timed)."""
     from concurrent.futures import ThreadPoolExecutor
 
-    from autograder.bind import bind
-    from autograder.judge import Judgements
+    from autograder.grading.bind import bind
+    from autograder.judging.judge import Judgements
     from autograder.sandbox import capture, collect, start_runs
-    from autograder.score import judge_all, score
+    from autograder.grading.score import judge_all, score
 
     assignment = load_assignment()
     expected = load_expected(assignment)

@@ -11,7 +11,7 @@ import sys
 def main():
     from click.testing import CliRunner
 
-    from autograder.cli import main as graspgrade
+    from autograder.cli.main import main as graspgrade
 
     with open(sys.argv[2], encoding="utf-8") as jobs:
         for submission in json.load(jobs):

@@ -41,7 +41,7 @@ collect_ignore = ["fixtures", "adversarial"]
 
 @pytest.fixture(scope="session")
 def assignment():
-    from autograder.assignment import load_assignment
+    from autograder.authoring.assignment import load_assignment
 
     return load_assignment()
 
@@ -60,7 +60,7 @@ def short_assignment(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def expected(assignment):
-    from autograder.expected import load_expected
+    from autograder.authoring.catalogue import load_expected
 
     return load_expected(assignment)
 
@@ -71,7 +71,7 @@ def graspgrade(*args, input=None, code=0, color=False):
     """Run the command line with ``args`` (made strings); assert its exit code."""
     from click.testing import CliRunner
 
-    from autograder.cli import main
+    from autograder.cli.main import main
 
     result = CliRunner().invoke(main, [str(a) for a in args], input=input, color=color)
     assert result.exit_code == code, result.output
@@ -118,10 +118,10 @@ def sealed_graders() -> dict:
     if not _GRADERS:
         import dataclasses
 
-        from autograder.assignment import load_assignment
-        from autograder.expected import load_expected
-        from autograder.seal import build_key
-        from autograder.sealed import SealedKey
+        from autograder.authoring.assignment import load_assignment
+        from autograder.authoring.catalogue import load_expected
+        from autograder.authoring.keybuilder import build_key
+        from autograder.judging.key import SealedKey
 
         for name in ("week3", "week5"):
             assignment = load_assignment(SAMPLES.parent.parent / name / "assignment.toml")
@@ -152,9 +152,9 @@ def run_once(path: Path, assignment):
 def _graded_both_ways(item: tuple[Path, str]) -> tuple:
     """One hand-in run once, its capture judged by the full grader (revealed) and by the
     student kit's sealed key."""
-    from autograder.judge import Judgements
-    from autograder.pipeline import judged
-    from autograder.sealed import SealedJudgements
+    from autograder.judging.judge import Judgements
+    from autograder.grading.pipeline import judged
+    from autograder.judging.key import SealedJudgements
 
     path, name = item
     assignment, expected, key = sealed_graders()[name]
@@ -171,7 +171,7 @@ def corpus() -> dict[str, tuple]:
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    from autograder.pipeline import default_jobs
+    from autograder.grading.pipeline import default_jobs
 
     context = multiprocessing.get_context(
         "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")

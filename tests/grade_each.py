@@ -13,7 +13,7 @@ import traceback
 def main():
     from click.testing import CliRunner
 
-    from autograder.cli import main as graspgrade
+    from autograder.cli.main import main as graspgrade
 
     with open(sys.argv[1], encoding="utf-8") as jobs:
         for submission, assignment in json.load(jobs):

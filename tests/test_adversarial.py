@@ -22,11 +22,11 @@ from pathlib import Path
 
 import pytest
 
-import autograder.sandbox.process
-from autograder.assignment import Limits, load_assignment
-from autograder.pipeline import grade
-from autograder.render import SUFFIXES, render_report
-from autograder.safetext import csv_cell
+import autograder.sandbox.launch
+from autograder.authoring.assignment import Limits, load_assignment
+from autograder.grading.pipeline import grade
+from autograder.report.render import SUFFIXES, render_report
+from autograder.report.safetext import csv_cell
 from autograder.sandbox import ForkServer
 from conftest import ADVERSARIAL, FIXTURES
 
@@ -34,13 +34,13 @@ SHORT = Limits(time_s=4, memory_mb=1024, output_kb=64, notebook_s=30)
 ASSIGNMENT = dataclasses.replace(load_assignment(), limits=SHORT)
 POINTS = {q.id: q.points for q in ASSIGNMENT.questions}
 DAEMON_MARKER = b"graspgrade-adversarial-daemon"
-PATH = autograder.sandbox.process.sandbox_path()
+PATH = autograder.sandbox.launch.sandbox_path()
 
 
 @lru_cache(maxsize=1)
 def unconfined() -> tuple[str, ...]:
     """What the grader says it could not confine here (nothing, as root with namespaces)."""
-    return autograder.sandbox.process.confinement_gaps(SHORT)
+    return autograder.sandbox.launch.confinement_gaps(SHORT)
 
 
 CONFINED = not unconfined()
@@ -222,7 +222,7 @@ def test_a_second_copy_of_the_grader_on_the_sandbox_path_is_hidden_too(tmp_path,
     site = tmp_path / "site-packages"
     (site / "reference").mkdir(parents=True)
     (site / "reference" / "answers.txt").write_text("the answers", encoding="utf-8")
-    monkeypatch.setattr(autograder.sandbox.process, "sandbox_path", lambda: [*PATH, str(site)])
+    monkeypatch.setattr(autograder.sandbox.launch, "sandbox_path", lambda: [*PATH, str(site)])
     (tmp_path / "steal.py").write_text(
         f"Kbtotal = open({str(site / 'reference' / 'answers.txt')!r}).read()\n",
         encoding="utf-8")

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from autograder.assignment import AssignmentError, load_assignment
+from autograder.authoring.assignment import AssignmentError, load_assignment
 
 GOOD_QUESTION = '''
 [[question]]

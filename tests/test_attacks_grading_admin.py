@@ -15,10 +15,10 @@ import pytest
 from markdown_it import MarkdownIt
 from click.testing import CliRunner
 
-from autograder.assignment import load_assignment
-from autograder.cli import main
-from autograder.downloads import discover, gradescope_metadata
-from autograder.overrides import OverrideError, parse_overrides
+from autograder.authoring.assignment import load_assignment
+from autograder.cli.main import main
+from autograder.course.downloads import discover, gradescope_metadata
+from autograder.course.overrides import OverrideError, parse_overrides
 from conftest import FIXTURES, SAMPLES, copy_of_batch, gradebook_rows, graspgrade
 
 COURSE = FIXTURES / "course"

@@ -17,15 +17,15 @@ import pytest
 from click.testing import CliRunner
 from markdown_it import MarkdownIt
 
-from autograder.assignment import load_assignment
-from autograder.batch import decision_names, files_hash
-from autograder.cli import main
-from autograder.downloads import discover
-from autograder.gradebook import waiting
-from autograder.overrides import (LATE, Override, OverrideError, decisions, owners,
+from autograder.authoring.assignment import load_assignment
+from autograder.course.batch import decision_names, files_hash
+from autograder.cli.main import main
+from autograder.course.downloads import discover
+from autograder.course.gradebook import waiting
+from autograder.course.overrides import (LATE, Override, OverrideError, decisions, owners,
                                   parse_overrides)
 import autograder.sandbox.submission
-from autograder.safetext import printable
+from autograder.report.safetext import printable
 from autograder.sandbox import collect
 from autograder.storage import remove_tree
 from conftest import FIXTURES, SAMPLES, copy_of_batch, gradebook_rows, graspgrade

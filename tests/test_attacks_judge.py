@@ -10,10 +10,10 @@ import pytest
 import sympy as sp
 from sympy.core.cache import clear_cache
 
-from autograder.assignment import load_assignment
+from autograder.authoring.assignment import load_assignment
 from autograder.budget import Deadline, OverBudget
-from autograder.judge import Judgements, accept
-from autograder.pipeline import grade
+from autograder.judging.judge import Judgements, accept
+from autograder.grading.pipeline import grade
 from autograder.sandbox import capture, collect, start_runs
 from conftest import ADVERSARIAL
 
@@ -50,8 +50,8 @@ def test_zeros_in_disguise_are_proved_or_sent_to_a_person_within_the_budget(assi
     assert questions("judge_zero_in_disguise.py")["Q3"]["verdict"] in ("correct",
                                                                       "needs-review")
     # the same answer with a budget too small to prove it: a person decides, with the reason
-    from autograder.bind import bind
-    from autograder.score import judge_all
+    from autograder.grading.bind import bind
+    from autograder.grading.score import judge_all
 
     submission = collect(ADVERSARIAL / "judge_zero_in_disguise.py")
     try:

@@ -23,9 +23,9 @@ from pathlib import Path
 import pytest
 import sympy as sp
 
-from autograder.judge import Judgements
-from autograder.pipeline import judged
-from autograder.sealed import KeyDamaged, Seal, SealedJudgements, SealedKey
+from autograder.judging.judge import Judgements
+from autograder.grading.pipeline import judged
+from autograder.judging.key import KeyDamaged, Seal, SealedJudgements, SealedKey
 from conftest import run_once, sealed_graders
 
 ka, kb, kc, kq, w, link, fn, r = sp.symbols("ka kb kc kq w link fn r")
@@ -103,7 +103,7 @@ def _printed_forms(value) -> set[str]:
 def test_the_wheel_holds_no_printed_form_of_an_answer(name, week3, week5):
     """Every file the kit ships, the key included, is free of every answer's printed
     forms (str, latex, srepr, expanded, factored; the number as written)."""
-    from autograder.kit import kit_files
+    from autograder.authoring.kit import kit_files
 
     assignment, expected, doc, _ = week3 if name == "week3" else week5
     files = {path: data.decode("utf-8", "replace")
@@ -379,7 +379,7 @@ def test_the_kit_does_not_suggest_the_commands_it_hides(week3, tmp_path, monkeyp
     import assignment as data
     from click.testing import CliRunner
 
-    from autograder.cli import main
+    from autograder.cli.main import main
 
     key = tmp_path / "key.json"
     key.write_text(json.dumps(week3[2]), encoding="utf-8")

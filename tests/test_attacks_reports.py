@@ -19,13 +19,13 @@ from pathlib import Path
 import pytest
 from markdown_it import MarkdownIt
 
-from autograder.assignment import load_assignment
-from autograder.batch import Batch, Progress, Row
-from autograder.console import batch_progress
-from autograder.gradescope import results_json
-from autograder.pipeline import grade
-from autograder.render import STYLES, render_report
-from autograder.safetext import FORMULA_START, UNSAFE, csv_cell, printable
+from autograder.authoring.assignment import load_assignment
+from autograder.course.batch import Batch, Progress, Row
+from autograder.cli.progress import batch_progress
+from autograder.course.gradescope import results_json
+from autograder.grading.pipeline import grade
+from autograder.report.render import STYLES, render_report
+from autograder.report.safetext import FORMULA_START, UNSAFE, csv_cell, printable
 from conftest import ADVERSARIAL, CHROMIUM, FIXTURES, chromium_dom
 
 ASSIGNMENT = load_assignment()
@@ -105,7 +105,7 @@ def test_a_symbol_name_is_text_in_the_html_report_not_markup():
 
 def test_mathml_keeps_sympys_own_symbols_and_a_name_written_with_entities():
     import sympy as sp
-    from autograder.render import environment
+    from autograder.report.render import environment
 
     mathml = environment().filters["mathml"]
     out = str(mathml(sp.Symbol("&lt;") * sp.I * sp.pi + sp.Symbol("x_1\x1b")))

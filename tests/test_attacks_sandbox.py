@@ -21,13 +21,14 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-import autograder.sandbox.process
+import autograder.sandbox.ending
+import autograder.sandbox.launch
 import autograder.sandbox.submission
-from autograder import codec
-from autograder.assignment import Limits, load_assignment
-from autograder.cli import main
-from autograder.expected import load_expected
-from autograder.pipeline import grade
+from autograder.sandbox.inside import codec
+from autograder.authoring.assignment import Limits, load_assignment
+from autograder.cli.main import main
+from autograder.authoring.catalogue import load_expected
+from autograder.grading.pipeline import grade
 from autograder.sandbox import ForkServer, collect
 from autograder.sandbox.run import run_script
 from conftest import ADVERSARIAL, FIXTURES
@@ -161,7 +162,7 @@ def test_without_namespaces_the_grader_still_kills_a_tree_that_left_its_group():
         while len(daemons()) < 3 and time.monotonic() < deadline:
             time.sleep(0.05)
         assert len(daemons()) == 3
-        autograder.sandbox.process.end_run(root.pid)
+        autograder.sandbox.ending.end_run(root.pid)
         assert root.wait(timeout=30) == -signal.SIGKILL
         assert daemons() == []
     finally:
@@ -214,8 +215,8 @@ def test_a_zip_entry_two_thousand_folders_deep_is_named_and_refused(private_tmp)
 # ----------------------------------------------------------- 5. huge notebook messages
 
 PEAK = ("import resource, sys\n"
-        "from autograder.assignment import load_assignment\n"
-        "from autograder.pipeline import grade\n"
+        "from autograder.authoring.assignment import load_assignment\n"
+        "from autograder.grading.pipeline import grade\n"
         "report = grade(sys.argv[1], load_assignment())\n"
         "print(report.score, [e.kind for e in report.errors])\n"
         "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n")
@@ -281,7 +282,7 @@ def test_the_confinement_note_is_the_graders_own_never_the_students():
     result = CliRunner().invoke(main, ["grade", str(ADVERSARIAL / "forges_confinement_note.py")])
     assert result.exit_code == 0, result.output
     assert "nothing to worry about" not in result.stderr and "\x1b" not in result.stderr
-    gaps = autograder.sandbox.process.confinement_gaps(SHORT)
+    gaps = autograder.sandbox.launch.confinement_gaps(SHORT)
     assert ("note: student code ran without" in result.stderr) == bool(gaps)
 
 
@@ -303,7 +304,7 @@ def test_a_bad_entry_in_graspgrade_hide_is_skipped_and_named_every_other_layer_k
     assert result.exit_code == 0, result.output
     words = grade(tmp_path / "steal.py", ASSIGNMENT).runs[0].output.split()
     assert words[0] == "refused" and words[3] not in ("0", str(os.getuid())) and words[5] == "1"
-    assert autograder.sandbox.process.confinement_gaps(SHORT) == (
+    assert autograder.sandbox.launch.confinement_gaps(SHORT) == (
         f"hiding {fifo} (listed in GRASPGRADE_HIDE, but not a folder or a file)",)
     assert f"hiding {fifo} (listed in GRASPGRADE_HIDE" in result.stderr
     # and a run that reports "nothing missing" of itself cannot hide that real gap

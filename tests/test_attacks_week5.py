@@ -14,8 +14,8 @@ from pathlib import Path
 import pytest
 
 from assignment import bundled
-from autograder.assignment import AssignmentError, load_assignment
-from autograder.pipeline import grade
+from autograder.authoring.assignment import AssignmentError, load_assignment
+from autograder.grading.pipeline import grade
 from conftest import graspgrade
 
 WEEK5 = bundled()["week5"]
@@ -286,7 +286,7 @@ def test_the_handout_writes_nothing_outside_its_out_folder(tmp_path):
     out = tmp_path / "out"
     from click.testing import CliRunner
 
-    from autograder.cli import main
+    from autograder.cli.main import main
 
     CliRunner().invoke(main, ["handout", "--assignment", str(folder), "--out", str(out),
                               "--solutions"])

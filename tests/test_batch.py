@@ -10,12 +10,12 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from autograder.assignment import load_assignment
-from autograder.batch import Batch
-from autograder.downloads import discover, renames
-from autograder.gradebook import summarise
-from autograder.cli import main
-from autograder.pipeline import grade
+from autograder.authoring.assignment import load_assignment
+from autograder.course.batch import Batch
+from autograder.course.downloads import discover, renames
+from autograder.course.gradebook import summarise
+from autograder.cli.main import main
+from autograder.grading.pipeline import grade
 from conftest import ADVERSARIAL, FIXTURES, SAMPLES
 
 

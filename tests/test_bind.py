@@ -2,9 +2,9 @@
 
 import sympy as sp
 
-from autograder.assignment import file_questions
-from autograder.bind import bind as bind_with_table, unusable
-from autograder.judge import Judgements
+from autograder.authoring.assignment import file_questions
+from autograder.grading.bind import bind as bind_with_table, unusable
+from autograder.judging.judge import Judgements
 from autograder.sandbox import Capture, FileRun, Refusal, Value
 
 

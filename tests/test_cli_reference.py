@@ -4,7 +4,7 @@ import json
 
 from click.testing import CliRunner
 
-from autograder.cli import main
+from autograder.cli.main import main
 
 
 def run(*args: str) -> str:

@@ -3,8 +3,8 @@
 import pytest
 import sympy as sp
 
-from autograder import codec
-from autograder.codec import CodecError, decode, encode, parse_text
+from autograder.sandbox.inside import codec
+from autograder.sandbox.inside.codec import CodecError, decode, encode, parse_text
 
 
 def test_reference_answers_survive_the_round_trip(expected):

@@ -18,9 +18,9 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-import autograder.sandbox.process
-from autograder.assignment import load_assignment
-from autograder.cli import main
+import autograder.sandbox.launch
+from autograder.authoring.assignment import load_assignment
+from autograder.cli.main import main
 from conftest import FIXTURES, SAMPLES
 
 NOBODY = 65534
@@ -58,7 +58,7 @@ def in_a_child_as_nobody(job):
 
 
 def test_without_root_it_caps_processes_and_says_what_is_missing(monkeypatch):
-    confine = load(autograder.sandbox.process.CONFINE)
+    confine = load(autograder.sandbox.launch.CONFINE)
 
     def refuse(flag):  # a kernel without unprivileged user namespaces
         ctypes.set_errno(1)
@@ -83,9 +83,9 @@ def test_without_root_it_caps_processes_and_says_what_is_missing(monkeypatch):
 
 
 def test_without_root_a_user_namespace_gives_every_other_layer():
-    child = load(autograder.sandbox.process.CHILD)
-    confine = load(autograder.sandbox.process.CONFINE)
-    config = {"confine": autograder.sandbox.process.confinement()}
+    child = load(autograder.sandbox.launch.HARNESS)
+    confine = load(autograder.sandbox.launch.CONFINE)
+    config = {"confine": autograder.sandbox.launch.confinement()}
     scratch = Path(tempfile.mkdtemp(prefix="graspgrade-userns-"))
     scratch.chmod(0o711)
     for folder in ("work", "tmp"):
@@ -104,7 +104,7 @@ def test_without_root_a_user_namespace_gives_every_other_layer():
             network = exc.errno
         unmount = ctypes.CDLL(None, use_errno=True).umount2(private.encode(), 0)
         return {"gaps": gaps, "pid": os.getpid(), "network": network,
-                "grader": os.path.exists(autograder.sandbox.process.CONFINE),
+                "grader": os.path.exists(autograder.sandbox.launch.CONFINE),
                 "unmount": [unmount, ctypes.get_errno()], "uid": os.getuid()}
 
     try:
@@ -135,7 +135,7 @@ def test_batch_tells_the_ta_what_the_sandbox_could_not_apply(monkeypatch, tmp_pa
 
 def test_grade_notes_the_gaps_exactly_when_there_are_some():
     result = CliRunner().invoke(main, ["grade", str(SAMPLES / "dave_paper_notation.py")])
-    gaps = autograder.sandbox.process.confinement_gaps(load_assignment().limits)
+    gaps = autograder.sandbox.launch.confinement_gaps(load_assignment().limits)
     assert ("note: student code ran without" in result.stderr) == bool(gaps)
 
 

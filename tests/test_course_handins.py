@@ -7,7 +7,7 @@ above its test.  The verdicts are what a careful TA would give.
 
 import pytest
 
-from autograder.pipeline import grade
+from autograder.grading.pipeline import grade
 from conftest import FIXTURES, SAMPLES
 
 COURSE = FIXTURES / "course"
@@ -139,7 +139,7 @@ def test_a_step_of_another_questions_file_is_not_blamed():
 
 
 def test_a_step_is_taken_by_the_name_that_fits_its_shape():
-    from autograder.assignment import load_assignment
+    from autograder.authoring.assignment import load_assignment
 
     report = grade(SAMPLES / "alice", load_assignment()).to_json()
     assert all(q["verdict"] == "correct" and "does not change" not in q["feedback"]
@@ -176,7 +176,7 @@ def test_a_harmless_slip_does_not_hide_a_wrong_sum():
 
 # The reassigned script again, its body under `if __name__ == "__main__":`, as many are.
 def test_values_reassigned_inside_a_main_guard_are_candidates_too(tmp_path):
-    from autograder.assignment import load_assignment
+    from autograder.authoring.assignment import load_assignment
 
     source = (COURSE / "reassigned_in_one_script" / "Kb_left-finger.py").read_text()
     body = "\n".join("    " + line for line in source.splitlines())

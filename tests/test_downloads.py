@@ -6,12 +6,12 @@ from datetime import datetime, timedelta, timezone
 
 import pytest
 
-from autograder.assignment import AssignmentError, LatePolicy, load_assignment
-from autograder.batch import Lateness, lateness
-from autograder.gradebook import Row
-from autograder.downloads import Entry, Student, discover
-from autograder.gradebook import summarise
-from autograder.overrides import Decision, Override
+from autograder.authoring.assignment import AssignmentError, LatePolicy, load_assignment
+from autograder.course.batch import Lateness, lateness
+from autograder.course.gradebook import Row
+from autograder.course.downloads import Entry, Student, discover
+from autograder.course.gradebook import summarise
+from autograder.course.overrides import Decision, Override
 from autograder.storage import write_atomically
 from conftest import SAMPLES
 

@@ -4,7 +4,7 @@ import json
 
 import sympy as sp
 
-from autograder import expected as ex
+from autograder.authoring import catalogue as ex
 from reference.grasp import example2
 
 

@@ -6,7 +6,7 @@ import json
 
 from click.testing import CliRunner
 
-from autograder.cli import main
+from autograder.cli.main import main
 
 HOSTILE = "=cmd|' /C calc'!A0"
 TITLE = "Grasp stiffness (Cutkosky & Kao 1989, Example 2)"

@@ -11,9 +11,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from autograder.assignment import Limits, load_assignment
-from autograder.pipeline import grade
-from autograder.render import SUFFIXES, render_report
+from autograder.authoring.assignment import Limits, load_assignment
+from autograder.grading.pipeline import grade
+from autograder.report.render import SUFFIXES, render_report
 from autograder.sandbox import ForkServer
 from conftest import FIXTURES, SAMPLES
 

@@ -6,8 +6,8 @@ from functools import lru_cache
 
 import pytest
 
-from autograder.assignment import Limits, load_assignment
-from autograder.pipeline import grade
+from autograder.authoring.assignment import Limits, load_assignment
+from autograder.grading.pipeline import grade
 from conftest import FIXTURES
 
 SHORT = Limits(time_s=4, memory_mb=1024, output_kb=64)

@@ -11,8 +11,8 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from autograder.cli import main
-from autograder.gradescope import build_wheel
+from autograder.cli.main import main
+from autograder.course.gradescope import build_wheel
 from autograder.sandbox import GRADER_PACKAGES
 from conftest import FIXTURES
 
@@ -64,7 +64,7 @@ def test_the_wheel_carries_code_data_metadata_and_the_command():
         info = name.split("-py3")[0] + ".dist-info"
         assert {"autograder/cli.py", "reference/grasp/example2.py", f"{info}/METADATA",
                 f"{info}/RECORD", "assignment/week3/assignment.toml"} <= names
-        assert "graspgrade = autograder.cli:entry" in wheel.read(f"{info}/entry_points.txt").decode()
+        assert "graspgrade = autograder.cli.main:entry" in wheel.read(f"{info}/entry_points.txt").decode()
         assert not any("__pycache__" in n for n in names)
 
 

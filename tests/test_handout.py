@@ -6,8 +6,8 @@ import nbformat
 import pytest
 from click.testing import CliRunner
 
-from autograder.cli import main
-from autograder.handout import (HandoutError, default_masters, generate, load_spec,
+from autograder.cli.main import main
+from autograder.authoring.handout import (HandoutError, default_masters, generate, load_spec,
                                 percent_cells, resolve)
 
 
@@ -58,7 +58,7 @@ def test_the_handout_names_every_answer(handout):
 
 def test_the_starters_run_cleanly_and_answer_q1_with_the_left_finger(handout, assignment,
                                                                      tmp_path):
-    from autograder.pipeline import grade
+    from autograder.grading.pipeline import grade
 
     for name in ("Kb_left-finger.py", "Kj_left-finger.py"):
         shutil.copy(handout / name, tmp_path / name)

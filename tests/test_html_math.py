@@ -14,12 +14,12 @@ from xml.dom.minidom import parseString
 import pytest
 import sympy as sp
 
-from autograder.assignment import load_assignment
-from autograder.gradebook import Row, summarise
-from autograder.pipeline import grade
-from autograder.render import VERDICT_COLOURS, _mathml, _xml, environment, render, render_report
+from autograder.authoring.assignment import load_assignment
+from autograder.course.gradebook import Row, summarise
+from autograder.grading.pipeline import grade
+from autograder.report.render import VERDICT_COLOURS, _mathml, _xml, environment, render, render_report
 from autograder.sandbox import RunError
-from autograder.score import Report
+from autograder.grading.score import Report
 from conftest import CHROMIUM, FIXTURES, chromium_dom
 
 MINUS = "\N{MINUS SIGN}"

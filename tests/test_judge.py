@@ -9,8 +9,8 @@ import itertools
 import pytest
 import sympy as sp
 
-from autograder.judge import compare, judge_part, readings
-from autograder.kinds import coerce
+from autograder.judging.judge import compare, judge_part, readings
+from autograder.judging.kinds import coerce
 
 w, link, r, fn, ka, kb, kc, kq = sp.symbols("w link r fn ka kb kc kq")
 MATRIX_QUESTIONS = ["Q1", "Q2", "Q3", "Q4"]

@@ -3,10 +3,10 @@
 import pytest
 import sympy as sp
 
-from autograder.assignment import load_assignment
-from autograder.expected import load_expected
-from autograder.judge import judge_part
-from autograder.kinds import KINDS, coerce
+from autograder.authoring.assignment import load_assignment
+from autograder.authoring.catalogue import load_expected
+from autograder.judging.judge import judge_part
+from autograder.judging.kinds import KINDS, coerce
 
 ANSWERS = '''
 import sympy as sp
@@ -188,7 +188,7 @@ def test_a_checked_answer_is_judged_by_the_checker_with_its_sentence(kinds):
 
 
 def test_a_checker_that_raises_leaves_the_question_to_a_person(kinds):
-    from autograder.judge import Judgements
+    from autograder.judging.judge import Judgements
 
     assignment, expected = kinds
     question = assignment.question("F")

@@ -22,11 +22,11 @@ from pathlib import Path
 import pytest
 import sympy as sp
 
-from autograder.judge import Judgements
-from autograder.kinds import as_compared, kind_of
-from autograder.pipeline import judged
-from autograder.render import self_check_report
-from autograder.sealed import KIT_ONLY, KeyDamaged, SealedJudgements, SealedKey
+from autograder.judging.judge import Judgements
+from autograder.judging.kinds import as_compared, kind_of
+from autograder.grading.pipeline import judged
+from autograder.report.render import self_check_report
+from autograder.judging.key import KIT_ONLY, KeyDamaged, SealedJudgements, SealedKey
 from conftest import FIXTURES, run_once, sealed_graders
 
 
@@ -235,7 +235,7 @@ def _kit_run(bindir: Path, *args: str) -> subprocess.CompletedProcess:
 
 def test_the_installed_kit_has_no_reference_and_only_check(installed_kit):
     python = str(installed_kit / "python")
-    for module in ("reference", "autograder.expected", "autograder.seal"):
+    for module in ("reference", "autograder.authoring.catalogue", "autograder.authoring.keybuilder"):
         done = subprocess.run([python, "-c", f"import {module}"], capture_output=True,
                               text=True, cwd=installed_kit.parent)
         assert "ModuleNotFoundError" in done.stderr, module
@@ -310,7 +310,7 @@ def _difference(got, want, where=""):
 def test_the_kit_decides_alike_on_the_forced_portable_path(corpus, graders, monkeypatch):
     """The parity test again on the portable path (forced), for every way a run fails and
     every notebook: the same capture, so the same kit report as on the confined path."""
-    from autograder.sandbox import capabilities
+    from autograder.sandbox import platform as capabilities
 
     monkeypatch.setenv(capabilities.FORCE_VARIABLE, "1")
     capabilities.this_platform.cache_clear()

@@ -10,6 +10,10 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 SANDBOX = "autograder.sandbox"
+CODEC = "autograder.sandbox.inside.codec"
+"""The format values cross the sandbox's wall in: both sides speak it, so the grader's
+stages may import it directly (importing it through the package would import sympy before
+any child has started)."""
 KNOWN_CIRCLES: list[set[str]] = []
 """Circles left for a change of their own: a new one fails, and so does a listed one once it
 is gone."""
@@ -93,8 +97,8 @@ def test_lazy_and_type_checking_imports_count(tmp_path):
 
 def test_the_sandbox_is_entered_only_through_its_package():
     known = {**modules("autograder"), **modules("benchmarks")}
-    inner = {name for name in known if in_sandbox(name) and name != SANDBOX}
-    assert {"autograder.sandbox.run", "autograder.sandbox.child"} <= inner
+    inner = {name for name in known if in_sandbox(name) and name not in (SANDBOX, CODEC)}
+    assert {"autograder.sandbox.run", "autograder.sandbox.inside.harness"} <= inner
     wrong = {name: sorted(imports(name, path, set(known)) & inner)
              for name, path in known.items() if not in_sandbox(name)}
     wrong = {name: found for name, found in wrong.items() if found}
@@ -134,3 +138,17 @@ def test_the_grader_knows_no_assignment():
              for path in modules("autograder").values()
              for line, text in code_text(path) if words.search(text)]
     assert not found, "\n".join(found)
+
+
+def test_what_runs_inside_the_sandbox_imports_nothing_of_the_graders():
+    inside = {name: path for name, path in modules("autograder").items()
+              if name.startswith(SANDBOX + ".inside")}
+    assert {f"{SANDBOX}.inside.harness", CODEC} <= set(inside)
+    for name, path in inside.items():
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        found = {alias.name for node in ast.walk(tree) if isinstance(node, ast.Import)
+                 for alias in node.names}
+        found |= {node.module or "" for node in ast.walk(tree)
+                  if isinstance(node, ast.ImportFrom)}
+        assert not {m for m in found if m.partition(".")[0] in
+                    ("autograder", "reference", "assignment", "templates")}, name

@@ -9,10 +9,10 @@ import nbformat
 import pytest
 from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook, new_output
 
-from autograder import notebook_html as module
-from autograder.assignment import load_assignment
-from autograder.notebook_html import MAX_TEXT_CHARS, notebook_html
-from autograder.pipeline import grade
+from autograder.report import notebook_page as module
+from autograder.authoring.assignment import load_assignment
+from autograder.report.notebook_page import MAX_TEXT_CHARS, notebook_html
+from autograder.grading.pipeline import grade
 from conftest import CHROMIUM, FIXTURES, chromium_dom
 
 PNG = base64.b64encode(b"\x89PNG\r\n\x1a\n" + bytes(40)).decode()

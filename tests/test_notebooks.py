@@ -8,10 +8,10 @@ import nbformat
 import pytest
 from click.testing import CliRunner
 
-from autograder.assignment import Limits, load_assignment
-from autograder.cli import main
+from autograder.authoring.assignment import Limits, load_assignment
+from autograder.cli.main import main
 from autograder.sandbox.notebooks import cell_sections
-from autograder.pipeline import grade
+from autograder.grading.pipeline import grade
 from conftest import FIXTURES
 
 NOTEBOOKS = FIXTURES / "notebooks"

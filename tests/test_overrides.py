@@ -7,8 +7,8 @@ import shutil
 import nbformat
 import pytest
 
-from autograder.assignment import load_assignment
-from autograder.overrides import (Override, OverrideError, append_override, decisions, owners,
+from autograder.authoring.assignment import load_assignment
+from autograder.course.overrides import (Override, OverrideError, append_override, decisions, owners,
                                   parse_overrides)
 from conftest import FIXTURES, SAMPLES, copy_of_batch, gradebook_rows, graspgrade
 

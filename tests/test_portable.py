@@ -18,9 +18,9 @@ from pathlib import Path
 
 import pytest
 
-from autograder.assignment import load_assignment
+from autograder.authoring.assignment import load_assignment
 from autograder.budget import Deadline, OverBudget
-from autograder.sandbox import capabilities
+from autograder.sandbox import platform as capabilities
 from conftest import ADVERSARIAL, FIXTURES, SAMPLES
 
 WITHOUT_LINUX = Path(__file__).with_name("without_linux.py")
@@ -104,7 +104,7 @@ def both_paths(without_linux, short_assignment, tmp_path_factory, expected):
     without Linux's pieces), the two at once: {hand-in: (confined, portable)}.  The
     reference caches are built first, so that the two do not both build them."""
     from assignment import bundled
-    from autograder.expected import load_expected
+    from autograder.authoring.catalogue import load_expected
 
     load_expected(load_assignment(bundled()["week5"]))
     jobs_file = tmp_path_factory.mktemp("jobs") / "jobs.json"

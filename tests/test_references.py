@@ -5,7 +5,7 @@ import json
 
 import pytest
 
-from autograder.assignment import AssignmentError, load_assignment
+from autograder.authoring.assignment import AssignmentError, load_assignment
 from conftest import graspgrade
 from test_adversarial import CONFINED, NEEDS_CONFINEMENT
 

@@ -13,12 +13,12 @@ import pytest
 import sympy as sp
 from click.testing import CliRunner
 
-from autograder.assignment import AssignmentError, load_assignment
-from autograder.cli import main
-from autograder.gradescope import results_json
-from autograder.kinds import KINDS
-from autograder.pipeline import grade
-from autograder.render import _mathml, render_report, self_check_report
+from autograder.authoring.assignment import AssignmentError, load_assignment
+from autograder.cli.main import main
+from autograder.course.gradescope import results_json
+from autograder.judging.kinds import KINDS
+from autograder.grading.pipeline import grade
+from autograder.report.render import _mathml, render_report, self_check_report
 from conftest import FIXTURES, SAMPLES
 
 SHORTEST = 5

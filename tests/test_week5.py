@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 
 from assignment import bundled
-from autograder.assignment import load_assignment
-from autograder.pipeline import grade
+from autograder.authoring.assignment import load_assignment
+from autograder.grading.pipeline import grade
 from conftest import gradebook_rows, graspgrade
 
 WEEK5 = bundled()["week5"]

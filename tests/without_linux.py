@@ -38,7 +38,7 @@ an installed graspgrade's or a student kit's)."""
 
 def _grader(argv: list[str]) -> Path:
     """The folder of the grader that ``argv`` runs: the one its script is in (a sandbox
-    child, ``.../autograder/sandbox/child.py``), else the one this Python would import."""
+    child, ``.../autograder/sandbox/inside/harness.py``), else the one this Python would import."""
     for arg in argv:
         parts = Path(arg).parts
         if arg.endswith(".py") and "autograder" in parts:

@@ -13,7 +13,7 @@ This package is the rest of the grader's only way in: import from ``autograder.s
 never from its modules.
 """
 
-from autograder.sandbox.process import GRADER_PACKAGES, confinement_gaps
+from autograder.sandbox.launch import GRADER_PACKAGES, confinement_gaps
 from autograder.sandbox.results import SYMPY_IMPORT, Capture, FileRun, Refusal, RunError, Value
 from autograder.sandbox.run import ForkServer, ForkServerAddress, capture, start_runs
 from autograder.sandbox.submission import collect

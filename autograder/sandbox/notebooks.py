@@ -32,14 +32,15 @@ import time
 from pathlib import Path
 from typing import Any
 
-from autograder.assignment import Limits
-from autograder.sandbox.process import end_run, sandbox_config, sandbox_environment
+from autograder.authoring.assignment import Limits
+from autograder.sandbox.ending import end_run
+from autograder.sandbox.launch import sandbox_config, sandbox_environment
 from autograder.sandbox.results import (MAX_REFUSALS, Decoder, FileRun, Refusal, RunError,
                                         Value, refusals)
 from autograder.sandbox.submission import Submission
 from autograder.storage import scratch_folder
 
-KERNEL_CHILD = Path(__file__).with_name("kernel_child.py")
+KERNEL = Path(__file__).with_name("inside") / "kernel.py"
 KERNEL_NAME = "graspgrade-sandbox"
 ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")
 HEADING = re.compile(r"^\s*(?:#{1,6}\s*|\*\*)?\s*(\S.*)$", re.M)
@@ -231,7 +232,7 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: se
         spec_dir = kernels / KERNEL_NAME
         spec_dir.mkdir(parents=True)
         (spec_dir / "kernel.json").write_text(json.dumps({
-            "argv": [sys.executable, "-I", "-S", str(KERNEL_CHILD), json.dumps(config),
+            "argv": [sys.executable, "-I", "-S", str(KERNEL), json.dumps(config),
                      "-f", "{connection_file}"],
             "display_name": "graspgrade sandbox", "language": "python"}), encoding="utf-8")
         env = sandbox_environment(work, tmp)

@@ -2,11 +2,11 @@
 
 A submission is a .py file, a folder, or a .zip.  Each of its scripts runs in a fresh
 temporary copy of the submission (so helper modules and data files work, and one file cannot
-disturb another) as ``python -I -S autograder/sandbox/child.py``: no stdin, a scrubbed environment,
+disturb another) as ``python -I -S autograder/sandbox/inside/harness.py``: no stdin, a scrubbed environment,
 its own process group (all its processes, found from here, killed afterwards: ``end_run``), a
 time limit enforced twice (an alarm inside, a kill outside), memory and file-size limits, output kept up to a cap and the rest counted, and
 a ``sys.path`` that holds the standard library and the installed third-party packages but not
-the grader's own.  Values come back over a private pipe through :mod:`autograder.codec`.
+the grader's own.  Values come back over a private pipe through :mod:`autograder.sandbox.inside.codec`.
 
 On the portable path (``capabilities.py``) a script is a plain subprocess of a fresh
 interpreter (never forked from a server), in a process group of its own where the platform
@@ -32,11 +32,11 @@ from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
-from autograder.assignment import Limits
-from autograder.sandbox.capabilities import this_platform
-from autograder.sandbox.process import (CHILD, CODEC, KILL_GRACE_S, confinement, end_run,
-                                        new_process_group, sandbox_config,
-                                        sandbox_environment, sandbox_path)
+from autograder.authoring.assignment import Limits
+from autograder.sandbox.ending import KILL_GRACE_S, end_run, new_process_group
+from autograder.sandbox.launch import (BLOCKED, CODEC, HARNESS, confinement, sandbox_config,
+                                       sandbox_environment, sandbox_path)
+from autograder.sandbox.platform import this_platform
 from autograder.sandbox.results import (Capture, Decoder, FileRun, Refusal, RunError, Value,
                                         refusals)
 from autograder.sandbox.submission import Submission
@@ -94,7 +94,7 @@ class ForkServerAddress:
 
 class ForkServer:
     """A sandboxed fork server for scripts, for batches: sympy is imported once, and every
-    script's process is forked from it (``child.py --serve``) instead of starting afresh.
+    script's process is forked from it (``harness.py --serve``) instead of starting afresh.
 
     Its socket lives in a private folder, and requests must carry a token the server only
     knows the hash of, so the student processes it forks cannot ask it for anything.
@@ -111,11 +111,11 @@ class ForkServer:
         token = secrets.token_hex(32)
         self.address = ForkServerAddress(str(Path(self._folder) / "socket"), token)
         config = {"socket": self.address.socket, "path": sandbox_path(), "codec": str(CODEC),
-                  "confine": confinement(),
+                  "blocked": list(BLOCKED), "confine": confinement(),
                   "token": hashlib.sha256(bytes.fromhex(token)).hexdigest()}
         folder = Path(self._folder)
         self._process = subprocess.Popen(
-            [sys.executable, "-I", "-S", str(CHILD), "--serve", json.dumps(config)],
+            [sys.executable, "-I", "-S", str(HARNESS), "--serve", json.dumps(config)],
             cwd=folder, env=sandbox_environment(folder, folder), stdin=subprocess.DEVNULL,
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
         deadline = time.monotonic() + 60
@@ -155,7 +155,7 @@ class _ForkedChild:
     When the process has ended is seen from here, through a pidfd, not taken from the
     server's word; only how it ended (the wait status) is the server's, read as one line
     once the process is gone.  Nothing a forked run can reach carries that line: the
-    connection is closed in every forked child (``child.py``).
+    connection is closed in every forked child (``inside/forkserver.py``).
     """
 
     def __init__(self, address: ForkServerAddress, request: dict, out_fd: int,
@@ -267,7 +267,7 @@ def _start_confined(config: dict, work: Path, env: dict[str, str], out_write: in
             except (OSError, ValueError, KeyError):
                 pass  # the server is gone (killed): start a fresh interpreter
         return subprocess.Popen(
-            [sys.executable, "-I", "-S", str(CHILD),
+            [sys.executable, "-I", "-S", str(HARNESS),
              json.dumps({**config, "results_fd": write_end})],
             cwd=work, env=env, stdin=subprocess.DEVNULL, stdout=out_write,
             stderr=out_write, pass_fds=(write_end,), start_new_session=True), read_end
@@ -280,7 +280,7 @@ def _start_portable(config: dict, work: Path, env: dict[str, str], out_write: in
     """The portable path's child: a plain subprocess, in a process group of its own where
     the platform has them, writing its values to the file ``values``."""
     return subprocess.Popen(
-        [sys.executable, "-I", "-S", str(CHILD),
+        [sys.executable, "-I", "-S", str(HARNESS),
          json.dumps({**config, "results_file": str(values)})],
         cwd=work, env=env, stdin=subprocess.DEVNULL, stdout=out_write, stderr=out_write,
         **new_process_group())

@@ -14,7 +14,7 @@ import click
 
 def fingers_listing(contact: str, coupling: str, max_fingers: int, fmt: str) -> str:
     """The counting table for 2..max_fingers fingers and Ko from 2x2 to 6x6."""
-    from autograder.render import render
+    from autograder.report.render import render
     from reference.grasp import finger_count
 
     rows = finger_count.counting_table(contact, coupling, range(2, max_fingers + 1))

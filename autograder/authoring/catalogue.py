@@ -1,0 +1,290 @@
+"""The reference answers and the mistake catalog, computed once and cached on disk.
+
+The catalog is *generated*: every question's reference function is run again with each of the
+assignment's mistake switches it takes (and each pair of them) turned on, and a result made of
+several terms gives each term alone (the ``one-term`` relation); every result that differs
+from the right answer is kept with the codes that produced it.  A wrong student answer equal
+to a catalog entry is named by that entry's codes.
+
+What a reference function returns is the answer itself, or an object with ``answer`` and,
+optionally, ``terms`` (the summands of the answer) and ``steps()`` (its intermediates by step
+id, one value per instance).  A mistake's switch is passed as a keyword, ``switch=True``, to
+the functions whose signature names it (or takes ``**switches``).
+
+The cache is keyed by the package version and a hash of the reference modules' sources,
+this module, the codec and the assignment file, so it is recomputed only when one of them
+changes.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import inspect
+import json
+from dataclasses import dataclass
+from functools import cached_property
+from itertools import combinations
+from pathlib import Path
+from typing import Any
+
+import sympy as sp
+
+from autograder import __version__
+from autograder.sandbox.inside import codec
+from autograder.authoring.assignment import Assignment, AssignmentError, Mistake, Part
+from autograder.judging.kinds import coerce, shape_words
+from autograder.authoring.references import ReferenceProblem, locate, resolve
+from autograder.storage import cache_dir, write_atomically
+
+
+@dataclass(frozen=True)
+class CatalogEntry:
+    """A known wrong answer: the reference with these mistakes in it."""
+
+    codes: tuple[str, ...]
+    value: Any
+
+
+def part_key(qid: str, part: str) -> str:
+    return f"{qid}/{part}"
+
+
+def _value(result: Any) -> Any:
+    """A reference function's answer: its ``answer``, or the value itself."""
+    return getattr(result, "answer", result)
+
+
+def _same(a: Any, b: Any) -> bool:
+    if isinstance(a, sp.MatrixBase) and isinstance(b, sp.MatrixBase):
+        return a.shape == b.shape and all(sp.cancel(x - y) == 0 for x, y in zip(a, b))
+    if isinstance(a, sp.MatrixBase) or isinstance(b, sp.MatrixBase):
+        return False
+    return sp.simplify(sp.sympify(a) - sp.sympify(b)) == 0
+
+
+def _terms(result: Any) -> tuple[Any, ...]:
+    return tuple(getattr(result, "terms", ()))
+
+
+def reference_steps(result: Any) -> dict[str, list[Any]]:
+    """The intermediates a reference result keeps, by step key, one value per instance: what
+    its ``steps()`` returns, or nothing for a result without steps."""
+    steps = getattr(result, "steps", None)
+    return {key: list(values) for key, values in steps().items()} if callable(steps) else {}
+
+
+def takes(compute: Any, switch: str) -> bool:
+    """Whether a reference function accepts ``switch`` as a keyword."""
+    parameters = inspect.signature(compute).parameters.values()
+    return any(p.name == switch and p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)
+               or p.kind == p.VAR_KEYWORD for p in parameters)
+
+
+def _run(compute: Any, switches: tuple[Mistake, ...]) -> Any:
+    """``compute`` with ``switches`` on; a ValueError is the mistake's own failure (a singular
+    matrix), anything else a problem of the reference, naming the switches."""
+    try:
+        return compute(**{m.switch: True for m in switches})
+    except ValueError:
+        raise
+    except Exception as exc:
+        on = " with " + ", ".join(f"{m.switch}=True" for m in switches) if switches else ""
+        raise ReferenceProblem(f"computing it{on} failed ({type(exc).__name__}: {exc})") \
+            from None
+
+
+@dataclass
+class Generated:
+    """What the reference computes for one part: the right answer, the catalog, the codes
+    whose computation fails (with why), the intermediates, and the codes that took effect."""
+
+    right: Any
+    catalog: list[CatalogEntry]
+    failures: dict[str, str]
+    steps: dict[str, list]
+    effective: set[str]
+
+
+def generate(part: Part, folder: Path, mistakes: dict[str, Mistake]) -> Generated:
+    """Everything the reference computes for ``part`` (whose assignment.toml is in
+    ``folder``), under the assignment's ``mistakes``."""
+    compute = resolve(part.reference, folder)
+    try:
+        result = _run(compute, ())
+    except ValueError as exc:
+        raise ReferenceProblem(f"computing it failed (ValueError: {exc})") from None
+    right = _value(result)
+    done = Generated(right, [], {}, reference_steps(result), set())
+
+    def keep(codes: tuple[str, ...], value: Any) -> None:
+        if not (_same(value, right) or any(_same(value, e.value) for e in done.catalog)):
+            done.catalog.append(CatalogEntry(codes, value))
+
+    one_term = next((m for m in mistakes.values() if m.relation == "one-term"), None)
+    if one_term and len(_terms(result)) > 1:
+        done.effective.add(one_term.code)
+        for term in _terms(result):
+            keep((one_term.code,), term)
+    switched = []
+    for mistake in (m for m in mistakes.values() if m.switch and takes(compute, m.switch)):
+        try:
+            value = _value(_run(compute, (mistake,)))
+        except ValueError as exc:
+            done.failures[mistake.code] = str(exc)
+            done.effective.add(mistake.code)
+            continue
+        if not _same(value, right):
+            keep((mistake.code,), value)
+            switched.append(mistake)
+            done.effective.add(mistake.code)
+    for first, second in combinations(switched, 2):
+        try:
+            value = _value(_run(compute, (first, second)))
+        except ValueError:
+            continue
+        keep((first.code, second.code), value)
+    return done
+
+
+class Expected:
+    """Reference answers and catalog for one assignment; catalog trees decode on first use."""
+
+    def __init__(self, answers: dict[str, Any], catalog_trees: dict[str, list[dict]],
+                 failures: dict[str, dict[str, str]],
+                 step_trees: dict[str, dict[str, list[dict]]] | None = None,
+                 warnings: tuple[str, ...] = (), assignment: Assignment | None = None) -> None:
+        self.answers = answers
+        self._catalog_trees = catalog_trees
+        self.failures = failures
+        self._step_trees = step_trees or {}
+        self.warnings = warnings  # for the instructor: mistakes that can never be detected
+        self._assignment = assignment
+        self._catalog: dict[str, list[CatalogEntry]] = {}
+        self._steps: dict[tuple[str, str, int], Any] = {}
+        self._checkers: dict[str, Any] = {}
+
+    def checker(self, qid: str, part: str) -> Any:
+        """The function that judges a checked part's answers, loaded on first use."""
+        key = part_key(qid, part)
+        if key not in self._checkers:
+            spec = self._assignment.question(qid).part(part).checker
+            self._checkers[key] = resolve(spec, self._assignment.source.parent)
+        return self._checkers[key]
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {**self.__dict__, "_checkers": {}}  # loaded functions stay in their process
+
+    def step(self, qid: str, part: str, key: str, index: int) -> Any:
+        """The reference value of one intermediate step, or None if the reference has none."""
+        slot = (part_key(qid, part), key, index)
+        if slot not in self._steps:
+            trees = self._step_trees.get(slot[0], {}).get(key, [])
+            self._steps[slot] = codec.decode(trees[index]) if index < len(trees) else None
+        return self._steps[slot]
+
+    def step_counts(self, qid: str, part: str) -> dict[str, int]:
+        """How many values the reference keeps of each of ``part``'s steps, by step key."""
+        return {key: len(trees) for key, trees in self._step_trees.get(part_key(qid, part),
+                                                                        {}).items()}
+
+    def answer(self, qid: str, part: str) -> Any:
+        return self.answers[part_key(qid, part)]
+
+    def catalog(self, qid: str, part: str) -> list[CatalogEntry]:
+        key = part_key(qid, part)
+        if key not in self._catalog:
+            self._catalog[key] = [
+                CatalogEntry(tuple(e["codes"]), codec.decode(e["tree"]))
+                for e in self._catalog_trees.get(key, [])
+            ]
+        return self._catalog[key]
+
+    @cached_property
+    def symbols(self) -> frozenset[str]:
+        """Names of every symbol the reference answers use."""
+        return frozenset(s.name for value in self.answers.values() for s in value.free_symbols)
+
+
+def cache_key(assignment: Assignment) -> str:
+    """A hash of everything the answers follow from: this module, the codec, the toml, and
+    every source file of the modules its references are in."""
+    digest = hashlib.sha256(__version__.encode())
+    folder = assignment.source.parent
+    references = {part.reference for q in assignment.questions for part in q.parts}
+    homes = {path for spec in references for path in locate(spec, folder).home}
+    for path in [Path(__file__), Path(codec.__file__), assignment.source, *sorted(homes)]:
+        digest.update(path.name.encode() + b"\0")  # (not where: a rerun from elsewhere)
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:20]
+
+
+def build_cache(assignment: Assignment) -> dict:
+    """Compute every answer and catalog of ``assignment`` as the cache's JSON document."""
+    answers, catalogs, failures, steps = {}, {}, {}, {}
+    effective: set[str] = set()
+    folder = assignment.source.parent
+    for question in assignment.questions:
+        for part in question.parts:
+            where = f"question {question.id}" + (
+                f" part {part.name}" if len(question.parts) > 1 else "")
+            try:
+                done = generate(part, folder, assignment.mistakes)
+                _check_answer(part, done.right, folder)
+            except ReferenceProblem as exc:
+                raise AssignmentError(f"{assignment.source}: {where}: reference "
+                                      f"{part.reference!r}: {exc}") from None
+            key = part_key(question.id, part.name)
+            answers[key] = codec.encode(done.right)
+            catalogs[key] = [{"codes": list(e.codes), "tree": codec.encode(e.value)}
+                             for e in done.catalog]
+            failures[key] = done.failures
+            steps[key] = {step: [codec.encode(v) for v in values]
+                          for step, values in done.steps.items()}
+            effective |= done.effective
+    return {"key": cache_key(assignment), "answers": answers, "catalog": catalogs,
+            "failures": failures, "steps": steps,
+            "warnings": undetectable(assignment, effective)}
+
+
+def _check_answer(part: Part, right: Any, folder: Path) -> None:
+    """The reference answer must be of the part's own kind (and a checked part's example
+    must pass its checker), or no student answer could ever be right."""
+    got = coerce(part, codec.decode(codec.encode(right)))  # as the judge will see it
+    if got is None:
+        raise ReferenceProblem(f"its answer is {shape_words(right)}, not of kind {part.kind!r}")
+    if part.checker:
+        try:
+            accepted, reason = resolve(part.checker, folder)(got)
+        except Exception as exc:  # the instructor's checker: say how it failed
+            raise ReferenceProblem(f"the checker {part.checker!r} failed on its example "
+                                   f"answer ({type(exc).__name__}: {exc})") from None
+        if not accepted:
+            raise ReferenceProblem(f"its example answer fails the checker {part.checker!r}: "
+                                   f"{reason}")
+
+
+def undetectable(assignment: Assignment, effective: set[str]) -> list[str]:
+    """A sentence for each switch-only mistake that no reference computation shows."""
+    return [f"mistake {m.code!r} can never be detected: no reference function takes the "
+            f"switch {m.switch!r}, or turning it on changes no answer"
+            for m in assignment.mistakes.values()
+            if m.switch and not m.relation and m.code not in effective]
+
+
+def load_expected(assignment: Assignment, directory: Path | None = None) -> Expected:
+    """The cached answers of ``assignment``, rebuilt first if the cache is missing or stale."""
+    key = cache_key(assignment)
+    path = (directory or cache_dir()) / f"{assignment.id}-{key}.json"
+    try:
+        document = json.loads(path.read_text(encoding="utf-8"))
+        if document.get("key") != key:
+            raise ValueError("stale")
+    except (OSError, ValueError):
+        document = build_cache(assignment)
+        try:
+            write_atomically(path, json.dumps(document))
+        except OSError:
+            pass  # a read-only cache location only costs the recomputation next time
+    answers = {k: codec.decode(tree) for k, tree in document["answers"].items()}
+    return Expected(answers, document["catalog"], document["failures"],
+                    document.get("steps", {}), tuple(document.get("warnings", ())), assignment)

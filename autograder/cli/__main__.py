@@ -1,0 +1,5 @@
+"""``python -m autograder.cli``: the ``graspgrade`` command."""
+
+from autograder.cli.main import entry
+
+entry()

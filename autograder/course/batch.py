@@ -1,0 +1,466 @@
+"""`graspgrade batch`: a folder of submissions in parallel, resumable, into a gradebook.
+
+The folder is read by :mod:`autograder.course.downloads` (one entry per submission; Canvas and
+Gradescope exports regrouped per student, late flags and resubmitted versions kept).  Every
+submission is graded in its own worker process, forked from a server that has sympy and the
+grader already imported; a worker that crashes, hangs or is killed costs its own row only.
+Each finished row is recorded at once (``OUT/state/``, with a digest of the submission's
+files, the grader, the reference and the TA's decisions about it) and the outputs are
+rewritten atomically, so an interrupted batch leaves a consistent gradebook and a rerun
+grades only what is new or changed: new files, or a new decision in ``OUT/overrides.toml``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import multiprocessing
+import multiprocessing.connection
+import shutil
+import signal
+import tempfile
+import time
+from collections import Counter
+from collections.abc import Callable, Iterator
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+from autograder import __version__
+from autograder.authoring.assignment import Assignment
+from autograder.course.downloads import Entry, canvas_original, discover, renames
+from autograder.course.gradebook import Row, gradebook_csv, grades_json, summarise
+from autograder.course.overrides import (LATE, Decision, Override, decisions, load_overrides,
+                                  owners, signed)
+from autograder.storage import scratch_folder, write_atomically
+
+PINS = "overrides-pinned.json"  # in state/: the files each hand-written decision was made on
+ORIGIN = "batch.json"  # in state/: the folder and assignment of the last run, for `review`
+ROWS = "rows"  # in state/: one file per submission, so that no id can name the files above
+WORKER_GRACE_S = 120.0
+
+
+def files_hash(entry: Entry) -> str:
+    """A hash of the files graded for ``entry`` (their names and bytes), and nothing else:
+    what a TA's decision about the submission was made on."""
+    digest = hashlib.sha256()
+    for root in entry.paths:
+        files = [root] if root.is_file() else sorted(p for p in root.rglob("*") if p.is_file())
+        for file in files:
+            digest.update(str(file.relative_to(root.parent)).encode() + b"\0")
+            try:
+                digest.update(file.read_bytes())
+            except OSError:
+                digest.update(b"unreadable")
+    return digest.hexdigest()
+
+
+@dataclass(frozen=True)
+class Job:
+    """One submission to grade: the entry, its files' hash, the decisions that apply to it,
+    and the digest of all three with the grader (a rerun regrades when it changes)."""
+
+    entry: Entry
+    files: str
+    decisions: dict[str, Decision]
+    digest: str
+
+
+def job_for(entry: Entry, files: str, overrides: list[Override], grader_key: str,
+            pins: dict[str, str]) -> Job:
+    """The job for ``entry``, whose files hash to ``files``, with the decisions about it."""
+    found = decisions(overrides, files, pins)
+    digest = hashlib.sha256(json.dumps(
+        [__version__, grader_key, files, [asdict(s) for s in entry.students],
+         [entry.late, entry.uploaded, entry.notices],
+         {q: [asdict(d.override), d.stale] for q, d in sorted(found.items())}]).encode())
+    return Job(entry, files, found, digest.hexdigest())
+
+
+def decision_names(entries: list[Entry]) -> dict[str, tuple[str, ...]]:
+    """What a decision may call each entry: its id, the id it had before another entry took
+    it, and its students as the gradebook shows them when that is an LMS's (with an id)
+    and no other entry's too."""
+    students = Counter(e.student for e in entries if any(s.ids for s in e.students))
+    return {e.name: (e.name,) + ((e.renamed_from,) if e.renamed_from else ())
+            + ((e.student,) if students[e.student] == 1 else ()) for e in entries}
+
+
+def _students(entry: Entry) -> list[dict[str, str]]:
+    """The entry's students as a row keeps them: each one's name and ids."""
+    return [{"name": s.name, **s.ids} for s in entry.students]
+
+
+def lay_out(entry: Entry, into: Path) -> Path:
+    """The path to grade for ``entry``: itself, or a folder of a Canvas student's files."""
+    if not entry.canvas:
+        return entry.paths[0]
+    folder = into / entry.name
+    folder.mkdir(parents=True)
+    for path in entry.paths:
+        original = canvas_original(path)
+        shutil.copyfile(path, folder / (original if original not in (".", "..") else path.name))
+    return folder
+
+
+@dataclass(frozen=True)
+class Lateness:
+    """Whether a submission is late, the points taken for it (None when a person must
+    decide), the sentence that says so ("" for work on time), and what only staff read."""
+
+    late: bool
+    penalty: float | None
+    notice: str
+    staff_note: str = ""
+    stale: bool = False  # a person's decision about it, made on other files
+
+
+def lateness(entry: Entry, assignment: Assignment, decision: Decision | None = None
+             ) -> Lateness:
+    """How late ``entry`` is by a person's ``decision``, else by the late policy."""
+    late, points, why = _policy_lateness(entry, assignment)
+    if decision is None:
+        return Lateness(late, points, why)
+    o = decision.override
+    who = signed(o.by, o.at)
+    if decision.stale:
+        return Lateness(late, points, why, f"a late-penalty decision by {who} "
+                        f"({o.penalty:g} points) was made on other files and is not applied: "
+                        "review it again", stale=True)
+    return Lateness(True, o.penalty, f"Late: course staff decided to take {o.penalty:g} "
+                    "points" + (f" ({o.comment})" if o.comment else ""),
+                    f"the late penalty was decided by {who}, in place of the policy's "
+                    + ("none" if points is None else f"{points:g}"))
+
+
+def _policy_lateness(entry: Entry, assignment: Assignment) -> tuple[bool, float | None, str]:
+    policy = assignment.late
+    if policy.due and entry.uploaded is not None and entry.submitted is None:
+        shown = f"{entry.uploaded!r}" if entry.uploaded else "not given"
+        return entry.late, None, (f"The upload time ({shown}) cannot be read, so whether it "
+                                  "is late is not known: decide by hand")
+    late = entry.late or bool(policy.due and entry.submitted and entry.submitted > policy.due)
+    if not late:
+        return False, 0.0, ""
+    fraction = policy.fraction(entry.late, entry.submitted)
+    why = (f"submitted {entry.submitted.isoformat(' ', 'minutes')}, after the due time"
+           if entry.submitted else "marked late by Canvas")
+    if fraction is None:
+        return True, None, (f"Late ({why}); the late policy takes points per day, but the "
+                            "download does not say when it was handed in: decide by hand")
+    points = round(fraction * assignment.max_score, 6)
+    if points:
+        return True, points, f"Late ({why}): the late policy takes {points:g} points"
+    return True, 0.0, f"Late ({why}): " + ("the late policy takes no points" if policy.due or
+                                           policy.flagged else "no late policy, no points taken")
+
+
+@dataclass(frozen=True)
+class LastRun:
+    """What the last ``batch --out OUT`` graded: its folder, and its assignment (None for
+    the bundled one)."""
+
+    folder: Path
+    assignment: Path | None
+
+
+class BatchError(ValueError):
+    """OUT's record of its last batch cannot be followed; the message says what to give."""
+
+
+def last_run(out: Path) -> LastRun | None:
+    """What the last batch into ``out`` recorded; None when OUT holds no readable record."""
+    try:
+        origin = json.loads((out / "state" / ORIGIN).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if not (isinstance(origin, dict) and isinstance(origin.get("folder"), str)
+            and isinstance(origin.get("assignment"), (str, type(None)))):
+        return None
+    return LastRun(Path(origin["folder"]),
+                   Path(origin["assignment"]) if origin["assignment"] else None)
+
+
+def assignment_for(out: Path, given: Path | None) -> tuple[Path | None, str]:
+    """The assignment a batch into ``out`` grades against (``given``, else the one the
+    folder was graded with last time), and a note for the TA about that choice ("" when
+    there is nothing to say)."""
+    before = last_run(out)
+    if before is None:
+        if given is None and (out / "state" / ORIGIN).exists():
+            raise BatchError(f"{out / 'state' / ORIGIN} (which assignment {out} was graded "
+                             "with) is damaged: give --assignment, the one it was graded with")
+        return given, ""
+    if given is None:
+        if before.assignment is None:
+            return None, ""
+        if not before.assignment.is_file():
+            raise BatchError(f"{out} was graded against {before.assignment}, which is gone: "
+                             "give --assignment (a toml, its folder or a bundled name)")
+        return before.assignment, (f"grading against {before.assignment}, as the last batch "
+                                   f"into {out} did (--assignment to change)")
+    if before.assignment != given.resolve():
+        last = before.assignment or "the bundled assignment"
+        return given, f"{out} was graded against {last} last time; now against {given}"
+    return given, ""
+
+
+# ----------------------------------------------------------------------------- one worker
+
+def _notebook_pages(report, folder: Path) -> tuple[tuple[str, str], ...]:
+    """Write each notebook of ``report`` as it ran (``<submission>.notebook.html``, then
+    ``.notebook2.html``...) into ``folder``, in place of an earlier run's pages; returns
+    (what, link) for the report."""
+    from autograder.report.notebook_page import notebook_html
+
+    def page(n: int) -> str:
+        return f"{report.submission}.notebook{n if n > 1 else ''}.html"
+
+    n = 1
+    while (folder / page(n)).exists():
+        (folder / page(n)).unlink()
+        n += 1
+    pages = []
+    for run in report.runs:
+        if run.executed is not None:
+            name = page(len(pages) + 1)
+            write_atomically(folder / name, notebook_html(run.executed,
+                                                          f"{report.submission}: {run.file}"))
+            pages.append((f"The notebook {run.file} as it ran", name))
+    return tuple(pages)
+
+
+def _row_of(report, job: Job, late: Lateness) -> Row:
+    from autograder.grading.score import override_json
+
+    verdicts = [q.verdict for q in report.questions]
+    status = ("needs-review" if "needs-review" in verdicts
+              else "error" if report.errors else "graded")
+    questions = {}
+    for q in report.questions:
+        questions[q.question.id] = {"score": q.score, "verdict": q.verdict,
+                                    "mistakes": list(q.mistakes)}
+        if q.override is not None:
+            questions[q.question.id]["override"] = override_json(q)
+    entry = job.entry
+    return Row(entry.name, entry.student, report.score, report.max_score, status, questions,
+               [f"{e.file}: {e.kind}" for e in report.errors], job.digest,
+               students=_students(entry), late=late.late,
+               penalty=late.penalty, notices=list(report.notices)
+               + ([late.staff_note] if late.staff_note else []), files=job.files,
+               stale=[q.question.id for q in report.questions if q.override and
+                      q.override.stale] + (["late penalty"] if late.stale else []))
+
+
+def grade_entry(job: Job, out: Path, assignment_path: str | None, fork_server, results,
+                scratch_root: str) -> None:
+    """Worker body: grade one submission, write its reports, send its row back.
+
+    The reports are the TA's (``reports/``: expected answers shown, the executed notebooks
+    beside them) and the student's (``feedback/``: the student view).  Its temporary
+    folders go under ``scratch_root``, which the batch removes at the end, so that a worker
+    killed midway leaves nothing behind."""
+    from autograder.authoring.assignment import load_assignment
+    from autograder.authoring.catalogue import load_expected
+    from autograder.grading.pipeline import grade
+    from autograder.report.render import write_reports
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides when workers stop
+    tempfile.tempdir = scratch_root
+    assignment = load_assignment(Path(assignment_path) if assignment_path else None)
+    entry = job.entry
+    with scratch_folder("graspgrade-batch-") as scratch:
+        report = grade(lay_out(entry, Path(scratch)), assignment, reveal=True,
+                       expected=load_expected(assignment), jobs=1, fork_server=fork_server)
+    late = lateness(entry, assignment, job.decisions.get(LATE))
+    report = replace(report, submission=entry.name,
+                     notices=tuple(entry.notices) + ((late.notice,) if late.notice else ())
+                     ).decided(job.decisions)
+    pages = _notebook_pages(report, out / "reports")
+    write_reports(replace(report, pages=pages), out / "reports", ("html", "md", "json"))
+    write_reports(report.student_view(), out / "feedback", ("html", "md"))
+    results.send(asdict(_row_of(report, job, late)))
+
+
+# ----------------------------------------------------------------------------- the batch
+
+@dataclass
+class Progress:
+    """What the caller's progress display needs after each finished submission."""
+
+    total: int
+    done: int = 0
+    failed: int = 0
+    skipped: int = 0
+    renamed: list[str] = field(default_factory=list)  # renames(): shown before grading starts
+
+
+class Batch:
+    """Grade ``folder`` into ``out``; ``on_progress`` is called after every submission.
+
+    The TA's decisions in ``out/overrides.toml`` are read (and checked) when the batch is
+    made, so that a mistyped file stops it before anything is graded."""
+
+    def __init__(self, folder: Path, out: Path, assignment: Assignment, *, jobs: int,
+                 force: bool = False, assignment_path: Path | None = None) -> None:
+        self.folder, self.out, self.assignment = folder, out, assignment
+        self.jobs, self.force = max(1, jobs), force
+        self.assignment_path = str(Path(assignment_path).resolve()) if assignment_path else None
+        self.state = out / "state"
+        self.kept = self.state / ROWS
+        self.overrides = load_overrides(out, assignment)
+        self.unmatched: list[Override] = []  # decisions naming no submission of the folder
+
+    # rows kept between runs ------------------------------------------------------------
+    def _stored(self, name: str) -> Row | None:
+        try:
+            return Row(**json.loads((self.kept / f"{name}.json").read_text(encoding="utf-8")))
+        except (OSError, ValueError, TypeError):
+            return None
+
+    def _store(self, row: Row) -> None:
+        write_atomically(self.kept / f"{row.submission}.json", json.dumps(asdict(row)))
+
+    def rows(self, entries: list[Entry]) -> list[Row]:
+        return [r for r in (self._stored(e.name) for e in entries) if r is not None]
+
+    def _forget_feedback(self, entries: list[Entry]) -> None:
+        """Take the student copies of submissions no longer in the folder out of
+        ``feedback/``, which is handed back as it is."""
+        wanted = {f"{e.name}.{suffix}" for e in entries for suffix in ("html", "md")}
+        try:
+            copies = list((self.out / "feedback").iterdir())
+        except OSError:
+            return
+        for copy in copies:
+            if copy.name not in wanted and copy.suffix in (".html", ".md"):
+                copy.unlink(missing_ok=True)
+
+    def _pins(self) -> dict[str, str]:
+        try:
+            pins = json.loads((self.state / PINS).read_text(encoding="utf-8"))
+            return {str(k): str(v) for k, v in pins.items()}
+        except (OSError, ValueError, AttributeError):
+            return {}
+
+    # the run ---------------------------------------------------------------------------
+    def run(self, on_progress: Callable[[Progress, Row | None], None] = lambda p, r: None
+            ) -> tuple[list[Entry], Progress, bool]:
+        """Grade what is new or changed; returns the entries, the tally, and whether the
+        batch was interrupted (Ctrl-C) before it finished."""
+        from autograder.authoring.catalogue import cache_key, load_expected
+
+        load_expected(self.assignment)  # build the cache once, before the workers need it
+        key = cache_key(self.assignment)
+        entries = discover(self.folder)
+        write_atomically(self.state / ORIGIN, json.dumps(
+            {"folder": str(self.folder.resolve()), "assignment": self.assignment_path}))
+        progress = Progress(len(entries), renamed=renames(entries))
+        pins = self._pins()
+        files = {e.name: files_hash(e) for e in entries}
+        names = decision_names(entries)
+        owned, self.unmatched = owners(
+            self.overrides, {e.name: (names[e.name], files[e.name]) for e in entries}, pins)
+        self._forget_feedback(entries)
+        todo = []
+        for entry in entries:
+            job = job_for(entry, files[entry.name], owned[entry.name], key, pins)
+            stored = self._stored(entry.name)
+            if not self.force and stored and stored.complete and stored.hash == job.digest \
+                    and (self.out / "reports" / f"{entry.name}.json").exists():
+                progress.skipped += 1
+                progress.done += 1
+                continue
+            todo.append(job)
+        write_atomically(self.state / PINS, json.dumps(pins, indent=1, sort_keys=True))
+        on_progress(progress, None)
+        interrupted = False
+        try:
+            for row in self._grade_all(todo):
+                self._store(row)
+                progress.done += 1
+                progress.failed += row.status == "error"
+                self.write_outputs(entries)
+                on_progress(progress, row)
+        except KeyboardInterrupt:
+            interrupted = True
+        self.write_outputs(entries)
+        return entries, progress, interrupted
+
+    def _grade_all(self, todo: list[Job]) -> Iterator[Row]:
+        if not todo:
+            return
+        from autograder.sandbox import ForkServer
+
+        with ForkServer() as scripts, \
+                scratch_folder("graspgrade-batch-") as scratch_root:
+            yield from self._grade_with(todo, scripts, scratch_root)
+
+    def _grade_with(self, todo: list[Job], scripts, scratch_root: str) -> Iterator[Row]:
+        context = multiprocessing.get_context("forkserver")
+        context.set_forkserver_preload(["autograder.grading.pipeline", "autograder.grading.bind",
+                                        "autograder.grading.score", "autograder.report.render",
+                                        "autograder.authoring.catalogue", "autograder.sandbox.notebooks",
+                                        "autograder.report.notebook_page", "nbconvert"])
+        limit = self.assignment.limits
+        budget = WORKER_GRACE_S + max(limit.time_s, limit.notebook_s) * 4
+        waiting = list(todo)
+        running: dict = {}
+        try:
+            while waiting or running:
+                while waiting and len(running) < self.jobs:
+                    job = waiting.pop(0)
+                    receive, send = context.Pipe(duplex=False)
+                    worker = context.Process(
+                        target=grade_entry, name=f"grade {job.entry.name}", daemon=True,
+                        args=(job, self.out, self.assignment_path, scripts.live_address(),
+                              send, scratch_root))
+                    worker.start()
+                    send.close()
+                    running[worker.sentinel] = (worker, receive, job, time.monotonic())
+                ready = multiprocessing.connection.wait(list(running), timeout=1.0)
+                for sentinel in list(running):
+                    worker, receive, job, started = running[sentinel]
+                    late = time.monotonic() - started > budget
+                    if sentinel not in ready and not late:
+                        continue
+                    del running[sentinel]
+                    yield self._collect(worker, receive, job, late)
+        finally:
+            for worker, receive, *_ in running.values():
+                worker.kill()
+                worker.join()
+                receive.close()
+
+    def _collect(self, worker, receive, job: Job, late: bool) -> Row:
+        row = None
+        if receive.poll():
+            try:
+                row = Row(**receive.recv())
+            except (EOFError, TypeError, ValueError):
+                row = None
+        if late:
+            worker.kill()
+        worker.join()
+        receive.close()
+        if row is not None:
+            return row
+        why = ("took too long and was stopped" if late else
+               f"its grader process died (exit code {worker.exitcode})")
+        entry = job.entry
+        return Row(entry.name, entry.student, 0.0, self.assignment.max_score, "error",
+                   {q.id: {"score": 0.0, "verdict": "error", "mistakes": []}
+                    for q in self.assignment.questions}, [f"grading {why}"], job.digest,
+                   complete=False, students=_students(entry))
+
+    # outputs ---------------------------------------------------------------------------
+    def write_outputs(self, entries: list[Entry]) -> None:
+        """gradebook.csv, grades.json and the summary, from the rows kept so far."""
+        rows = self.rows(entries)
+        write_atomically(self.out / "gradebook.csv", gradebook_csv(rows, self.assignment))
+        write_atomically(self.out / "grades.json", grades_json(rows, self.assignment))
+        summary = summarise(rows, self.assignment, renames(entries), self.unmatched)
+        from autograder.report.render import render
+
+        for suffix in ("html", "md"):
+            write_atomically(self.out / f"summary.{suffix}",
+                             render(f"batch/summary.{suffix}.j2", **summary))

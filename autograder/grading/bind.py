@@ -1,0 +1,367 @@
+"""Stage 2, bind: decide which captured value answers which question, all at once.
+
+Every value a submission left is a *candidate* (a name reassigned in a later cell or
+statement gives one candidate per value).  Binding weighs, for every question at once, what
+is known of each candidate: its name (``Kbtotal``, ``Kb_total``, ...), the file or notebook
+section it came from (``Kb_soft.py`` → Q2), how recent it is, and — from the table of
+verdicts (:class:`autograder.judging.judge.Judgements`) — whether it *is* a question's right answer:
+
+1. a value exactly right for a question answers it (named values first), so a ``Kbtotal``
+   that computes the soft-finger stiffness answers the soft-finger question, and the report
+   says so;
+2. the remaining questions take the values named for them, files pointing at them first,
+   later values before earlier ones (an earlier value of a name counts only when its later
+   value went to another question);
+3. a question still unanswered takes a value that is one of its known mistakes, from a file
+   whose name points at it.
+
+Values named like an intermediate step of a chain (``Kb1``, ``Jq2``) and symbols named like an
+answer (the spring constant ``kb``, not the matrix ``Kb``) are never answers.  A question
+answered only by an unnamed value, among many unnamed variants of it, is not credited: that is
+guessing, and a person decides.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import sympy as sp
+
+from autograder.authoring.assignment import Assignment, Part, Question, file_questions
+from autograder.judging.judge import Judgements, Verdict
+from autograder.judging.kinds import coerce, kind_of, shape_words
+from autograder.sandbox import Capture, Value
+from autograder.grading.trace import agreement
+
+if TYPE_CHECKING:
+    from autograder.authoring.catalogue import Expected
+
+GUESS_LIMIT = 3
+"""Unnamed variants of one answer (itself, negated, scaled, transposed, a few entries off)
+beyond which a value found by content is not credited but sent to a person."""
+
+
+@dataclass(frozen=True)
+class Source:
+    file: str
+    name: str | None
+    cell: int | None
+
+
+@dataclass(frozen=True)
+class Answer:
+    qid: str
+    part: str
+    value: object
+    source: Source
+    how: str  # "name" | "content"
+    key: int = -1  # the candidate's index in the capture's values
+    guesses: int = 0  # found by content among this many unnamed variants (0: not counted)
+
+
+@dataclass(frozen=True)
+class Answers:
+    submission: str
+    bound: dict[tuple[str, str], Answer]
+    capture: Capture
+    notes: dict[str, tuple[str, ...]] = field(default_factory=dict)  # per question id
+
+    def get(self, qid: str, part: str) -> Answer | None:
+        return self.bound.get((qid, part))
+
+
+def _squash(name: str) -> str:
+    return re.sub(r"[_\W]", "", name).lower()
+
+
+def _name_rank(part: Part, name: str) -> int | None:
+    if name in part.names:
+        return part.names.index(name)
+    squashed = {_squash(n): i for i, n in enumerate(part.names)}
+    if _squash(name) in squashed:
+        return len(part.names) + squashed[_squash(name)]
+    return None
+
+
+def _claimed(name: str, questions: frozenset[str] | set[str], assignment: Assignment) -> bool:
+    """Whether one of ``questions`` accepts ``name`` as an answer name."""
+    return any(_name_rank(part, name) is not None
+               for q in assignment.questions if q.id in questions for part in q.parts)
+
+
+def _is_symbol_definition(value: Value) -> bool:
+    """``kb = symbols('kb')``: a bare symbol under (roughly) its own name is a parameter."""
+    return isinstance(value.value, sp.Symbol) and _squash(value.value.name) == _squash(value.name)
+
+
+def _points_at(value: Value, assignment: Assignment) -> frozenset[str]:
+    return frozenset({value.section}) if value.section else file_questions(value.file,
+                                                                            assignment)
+
+
+def _name_fit(value: Value, question: Question, assignment: Assignment) -> int:
+    """0: its file or section points at the question, 1: at none, 2: at another question,
+    3: at another that takes the name too (``Kbtotal`` in a Q1 file is Q1's before Q2's,
+    though Q2 accepts the name)."""
+    points_at = _points_at(value, assignment)
+    if question.id in points_at:
+        return 0
+    if not points_at:
+        return 1
+    return 3 if _claimed(value.name, points_at, assignment) else 2
+
+
+def _explains(verdict: Verdict) -> bool:
+    """Whether a wrong value is one of the question's known mistakes (numbers put in for the
+    symbols say nothing about which question a value was meant for)."""
+    return bool(verdict.mistakes) and "numeric-values" not in verdict.mistakes
+
+
+class _Binder:
+    """One binding decision over a capture: see the module's docstring for the order."""
+
+    def __init__(self, capture: Capture, assignment: Assignment, table: Judgements) -> None:
+        self.values = capture.values
+        self.assignment, self.table = assignment, table
+        steps = assignment.step_names
+        self.candidates = [i for i, v in enumerate(self.values)
+                           if v.name not in steps and not _is_symbol_definition(v)]
+        last: dict[tuple[str, str], int] = {}
+        for i, v in enumerate(self.values):
+            last[(v.file, v.name)] = i
+        self.latest = {i: last[(v.file, v.name)] for i, v in enumerate(self.values)}
+        self.parts = [(q, p) for q in assignment.questions for p in q.parts]
+        self.bound: dict[tuple[str, str], Answer] = {}
+        self.used: set[int] = set()
+        self.notes: dict[str, list[str]] = {}
+        self.follows: dict[tuple[str, str, str], int] = {}
+        self.moved: list[tuple[int, str, str]] = []  # (candidate, question, its name's)
+
+    def fits(self, i: int, question: Question, part: Part) -> bool:
+        return self.table.shape_fits(i, self.values[i].value, question, part)
+
+    def rank(self, i: int, question: Question, part: Part) -> tuple[int, int] | None:
+        """(file fit, name rank) of candidate ``i`` as ``part``'s answer, None if unnamed."""
+        rank = _name_rank(part, self.values[i].name)
+        return None if rank is None else (_name_fit(self.values[i], question, self.assignment),
+                                          rank)
+
+    def best_question(self, i: int) -> str | None:
+        """The question candidate ``i``'s name and file point at most strongly."""
+        ranked = [(r, q.id) for q, p in self.parts if (r := self.rank(i, q, p)) is not None]
+        return min(ranked)[1] if ranked else None
+
+    def take(self, i: int, question: Question, part: Part, how: str, guesses: int = 0) -> None:
+        v = self.values[i]
+        self.bound[(question.id, part.name)] = Answer(
+            question.id, part.name, v.value, Source(v.file, v.name, v.cell), how, i, guesses)
+        self.used.add(i)
+
+    def free(self, question: Question, part: Part) -> bool:
+        return (question.id, part.name) not in self.bound
+
+    def right_answers(self) -> None:
+        offers = []
+        for question, part in self.parts:
+            named_here = self._named_here(question, part)
+            for i in self.candidates:
+                rank = self.rank(i, question, part)
+                if (rank is None and not kind_of(part).structured) or not self.fits(i, question, part):
+                    continue  # a scalar such as w is every submission's symbol: names only
+                if rank is None and (named_here or self.table.foreign(self.values[i].value,
+                                                                      question, part)):
+                    continue  # a value the student named for this question comes first
+                if not self._current(i, question, right=True):
+                    continue  # an earlier value of a name whose last value is the answer given
+                if self.table.correct(i, self.values[i].value, question, part):
+                    offers.append(((rank is None, rank or (9, 0), self.latest[i] != i, -i),
+                                   question, part, i))
+        for _, question, part, i in sorted(offers, key=lambda o: o[0]):
+            if not self.free(question, part) or i in self.used:
+                continue
+            named = self.rank(i, question, part) is not None
+            counted = not named or self.latest[i] != i
+            guesses = self.guesses(question, part) if counted else 0
+            self.take(i, question, part, "name" if named else "content", guesses)
+            home = self.best_question(i)
+            if home is not None and home != question.id:
+                self.moved.append((i, question.id, home))
+
+    def named_answers(self) -> None:
+        offers = []
+        for question, part in self.parts:
+            for i in self.candidates:
+                rank = self.rank(i, question, part)
+                if rank is None or i in self.used or not self._current(i, question):
+                    continue
+                if coerce(part, self.values[i].value) is None:
+                    continue
+                if rank[0] == 3 and (self._explained_at_home(i)
+                                     or not self._follows_better(i, question, part)):
+                    continue  # claimed by the question its file points at
+                unexplained = self._unexplained(i, question, part)
+                # among values wrong for no known reason, the computation a file follows
+                # decides before its name does
+                follows = -self._follows(i, question, part) if unexplained else 0
+                offers.append(((unexplained, follows, *rank, self.latest[i] != i, -i),
+                               question, part, i))
+        for _, question, part, i in sorted(offers, key=lambda o: o[0]):
+            if self.free(question, part) and i not in self.used:
+                self.take(i, question, part, "name")
+
+    def _unexplained(self, i: int, question: Question, part: Part) -> bool:
+        """Whether a named value is wrong for ``part`` for no known reason: a value that is a
+        known mistake of one question it is named for goes there before one it explains
+        nowhere."""
+        if not self.fits(i, question, part):
+            return True
+        return not _explains(self.table.verdict(i, self.values[i].value, question, part))
+
+    def _named_here(self, question: Question, part: Part) -> bool:
+        """Whether a last value of some name is named for ``part`` from a file or section that
+        points at its question or at none: the student's own answer, which a right value
+        found only by content does not displace."""
+        return any(self.latest[j] == j and (rank := self.rank(j, question, part)) is not None
+                   and rank[0] <= 1 for j in self.candidates)
+
+    def _moved_on(self, i: int, question: Question) -> bool:
+        """Whether the last value of candidate ``i``'s name is another question's right
+        answer: the name was reused for the next question (a notebook without headings, a
+        script edited for Q2 below Q1), so its earlier values are answers of their own."""
+        last = self.latest[i]
+        return any(self.fits(last, q, p) and self.table.correct(last, self.values[last].value, q, p)
+                   for q, p in self.parts if q.id != question.id)
+
+    def _explained_at_home(self, i: int) -> bool:
+        """Whether the value is right, or a known mistake, for a question its file points at."""
+        home = _points_at(self.values[i], self.assignment)
+        return any(not self._unexplained(i, q, p) for q, p in self.parts if q.id in home)
+
+    def _follows(self, i: int, question: Question, part: Part) -> int:
+        """How many of the question's steps the value's file computes right, by name."""
+        slot = (self.values[i].file, question.id, part.name)
+        if slot not in self.follows:
+            self.follows[slot] = self.table.within(
+                question.id, lambda: agreement(question, part, self.values[i].file,
+                                               self.values, self.table), lambda why: 0)
+        return self.follows[slot]
+
+    def _follows_better(self, i: int, question: Question, part: Part) -> bool:
+        """Whether the value's file follows ``question``'s computation further than that of
+        every question its file points at (a Kb script edited in place for Q2 has Q2's 4x6 H
+        and Ctip, whatever else went wrong in it)."""
+        mine = self._follows(i, question, part)
+        return all(mine > self._follows(i, q, p) for q, p in self.parts
+                   if q.id in _points_at(self.values[i], self.assignment))
+
+    def _current(self, i: int, question: Question, *, right: bool = False) -> bool:
+        """Whether candidate ``i`` may answer ``question``: a name's latest value may; an
+        earlier one may answer the notebook section it stands in, or — when the name was
+        reused for the next question — the question the name points at most (``right``: for
+        a right answer, the question it is right for)."""
+        latest = self.latest[i]
+        if latest == i:
+            return True
+        if self.values[i].section:
+            return self.values[i].section == question.id
+        if right:
+            return self._moved_on(i, question)
+        went = next((a.qid for a in self.bound.values() if a.key == latest), None)
+        return went is not None and went != question.id and self.best_question(i) == question.id
+
+    def known_mistakes(self) -> None:
+        """A question's known mistake, from a file that points at it (a left-finger
+        intermediate in some other file is not an attempt at Q2)."""
+        for question, part in self.parts:
+            if not kind_of(part).structured or not self.free(question, part):
+                continue
+            for i in sorted(self.candidates, key=lambda i: -i):
+                v = self.values[i]
+                if (i in self.used or self.latest[i] != i or not self.fits(i, question, part)
+                        or question.id not in file_questions(v.file, self.assignment)):
+                    continue
+                if _explains(self.table.verdict(i, v.value, question, part)):
+                    self.take(i, question, part, "content")
+                    break
+
+    def guesses(self, question: Question, part: Part) -> int:
+        """How many distinct values of the hand-in are this part's answer or a near variant
+        of it (negated, transposed, a few entries off).  A right answer found by its value,
+        or as an earlier value of a name, among many of those is a guess."""
+        seen: list[object] = []
+        for j in self.candidates:
+            value = self.values[j]
+            if not self.fits(j, question, part) or self.table.foreign(value.value, question,
+                                                                      part):
+                continue
+            got = coerce(part, value.value)
+            if all(got != s for s in seen) and (not kind_of(part).structured or self.table.near(
+                    j, value.value, question, part)):
+                seen.append(got)
+        return len(seen)
+
+    def moves(self) -> None:
+        """Say where a named value went to another question than its name points at, unless
+        that question is answered under the same name anyway (a name reused per question)."""
+        for i, qid, home in self.moved:
+            v = self.values[i]
+            if any(a.qid == home and a.source.name == v.name and a.source.file == v.file
+                   for a in self.bound.values()):
+                continue
+            moved = f"{v.name} in {v.file} is the answer to {qid}, not to {home}"
+            for question in (home, qid):
+                self.notes.setdefault(question, []).append(moved)
+
+    def duplicates(self) -> None:
+        """Where other files define the graded answer's name too, say so."""
+        for answer in self.bound.values():
+            if answer.how != "name":
+                continue
+            others = sorted({v.file for v in self.values
+                             if v.name == answer.source.name and v.file != answer.source.file})
+            if others:
+                self.notes.setdefault(answer.qid, []).append(
+                    f"{answer.source.name} is also defined in {', '.join(others)}; "
+                    f"the one graded is in {answer.source.file}")
+
+
+def bind(capture: Capture, assignment: Assignment, table: Judgements) -> Answers:
+    """Choose one value per question part (see the module's docstring)."""
+    binder = _Binder(capture, assignment, table)
+    binder.right_answers()
+    binder.named_answers()
+    binder.known_mistakes()
+    binder.moves()
+    binder.duplicates()
+    notes = {qid: tuple(dict.fromkeys(n)) for qid, n in binder.notes.items()}
+    return Answers(capture.submission, binder.bound, capture, notes)
+
+
+def _described(value: object) -> str:
+    return f"the text {value[:40]!r}" if isinstance(value, str) else shape_words(value)
+
+
+def unusable(capture: Capture, question: Question, part: Part, assignment: Assignment,
+             expected: Expected) -> tuple[str, ...]:
+    """Why the value named most like ``part``'s answer was not used, for a part left without
+    one: the sandbox refused it (too large, not maths, containing itself), it is not the
+    kind of value the part asks for, or — in a file meant for this question — its name is
+    one of a step's (``Kb1`` is the left finger's term, never an answer)."""
+    want = expected.answer(question.id, part.name)
+    notes = [(_name_rank(part, r.name), f"{r.name} in {r.file}, but it could not be read "
+                                         f"({r.reason})")
+             for r in capture.refused if _name_rank(part, r.name) is not None]
+    notes += [(_name_rank(part, v.name), f"{v.name} in {v.file}, but it is "
+                                         f"{_described(v.value)}, not "
+                                         f"{kind_of(part).wanted(want, part)}")
+              for v in capture.values
+              if _name_rank(part, v.name) is not None and coerce(part, v.value) is None
+              and not _is_symbol_definition(v)]
+    steps = assignment.step_names
+    notes += [(10**6, f"{v.name} in {v.file}, but that name is read as a step of the "
+                      f"computation ({steps[v.name].what}), never as an answer")
+              for v in capture.values if v.name in steps and coerce(part, v.value) is not None
+              and question.id in file_questions(v.file, assignment)]
+    return tuple(note for _, note in sorted(notes, key=lambda n: n[0])[:1])

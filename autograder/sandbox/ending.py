@@ -1,0 +1,123 @@
+"""Ending a run, from the grader's side: every process that came of it is found and
+killed from here, whatever the run's processes did to themselves (moved to a session of
+their own, cleared ``PR_SET_PDEATHSIG``, forked in a loop).  On the portable path, with
+what the platform has: ``taskkill /T`` on Windows, the process group elsewhere.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import time
+from typing import Any
+
+from autograder.sandbox.inside.confine import UID_BASE
+from autograder.sandbox.platform import this_platform
+
+KILL_GRACE_S = 3.0
+
+
+def _processes() -> dict[int, tuple[int, int, int, str]]:
+    """Every process in view: pid -> (parent pid, process group, uid, state)."""
+    found = {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:  # (status, not the folder's owner: that is root once a process changed user)
+            with open(f"/proc/{entry}/status", "rb") as status:
+                fields = dict(line.split(b":", 1) for line in status if b":" in line)
+            found[int(entry)] = (int(fields[b"PPid"]), int(fields[b"NSpgid"].split()[0]),
+                                 int(fields[b"Uid"].split()[0]),
+                                 fields[b"State"].split()[0].decode())
+        except (OSError, ValueError, KeyError, IndexError):
+            continue
+    return found
+
+
+def _of_run(pid: int, processes: dict[int, tuple[int, int, int, str]]) -> set[int]:
+    """``pid``, the processes descended from it, those of its process group, and every
+    process of the run's own user (``confine.py`` gives a run the uid UID_BASE + the pid it
+    started as)."""
+    children: dict[int, list[int]] = {}
+    for child, (parent, _, _, _) in processes.items():
+        children.setdefault(parent, []).append(child)
+    found, todo = set(), [pid] if pid in processes else []
+    while todo:
+        found.add(todo[-1])
+        todo += [c for c in children.get(todo.pop(), ()) if c not in found]
+    own = UID_BASE + pid
+    return found | {p for p, (_, group, uid, _) in processes.items()
+                    if group == pid or uid == own}
+
+
+def end_run(pid: int, deadline_s: float = 10.0) -> None:
+    """Kill the process ``pid`` started for a run and everything that came of it, and wait
+    until they are gone: decided here, whatever the run's processes did to themselves.
+
+    The group kill alone misses a process that moved to a session of its own, and dying
+    with its parent misses one that cleared ``PR_SET_PDEATHSIG``.  So the run's processes
+    are found from this side (``pid``'s descendants, which include its PID namespace's init
+    when it has one, and every process of the run's own user), stopped so that none can fork
+    any more (none is killed before all are stopped: a dead parent's children would be
+    handed to the system's init, out of the tree), then killed; killing the init takes its
+    whole PID namespace down.  On the portable path, :func:`_end_portable` instead.
+    """
+    if this_platform().portable:
+        _end_portable(pid)
+        return
+    victims: set[int] = set()
+    for _ in range(100):  # stopped processes cannot fork: this ends
+        found = {p for p in _of_run(pid, _processes()) if p not in victims}
+        if not found:
+            break
+        for victim in found:
+            try:
+                os.kill(victim, signal.SIGSTOP)
+            except OSError:
+                pass
+        victims |= found
+    for victim in victims:
+        try:
+            os.kill(victim, signal.SIGKILL)
+        except OSError:
+            pass
+    stop = time.monotonic() + deadline_s
+    while time.monotonic() < stop:
+        processes = _processes()
+        if all(processes.get(v, (0, 0, 0, "Z"))[3] in "ZX" for v in victims):
+            return
+        time.sleep(0.01)
+
+
+def new_process_group() -> dict[str, Any]:
+    """Popen's options that start a portable run in a process group of its own, where the
+    platform has them."""
+    grouping = this_platform().grouping
+    if grouping == "windows":
+        return {"creationflags": subprocess.CREATE_NEW_PROCESS_GROUP}
+    return {"session": {"start_new_session": True}, "group": {"process_group": 0}}.get(
+        grouping, {})
+
+
+def _end_portable(pid: int) -> None:
+    """Kill a portable run's process ``pid`` with what the platform has: with its descendants
+    (Windows' ``taskkill /T /F``), or with its process group, then the process itself.  The
+    caller waits for it (a run's ``Popen``, or a kernel's manager)."""
+    platform = this_platform()
+    if platform.taskkill:
+        try:
+            subprocess.run([platform.taskkill, "/T", "/F", "/PID", str(pid)],
+                           stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL, timeout=30, check=False)
+        except (OSError, subprocess.SubprocessError):
+            pass
+    elif platform.grouping in ("session", "group"):
+        try:  # (the group outlives its leader: it is the run's, by the pid it started with)
+            os.killpg(pid, signal.SIGKILL)
+        except OSError:
+            pass
+    try:  # (on Windows, any signal but Ctrl-C's is TerminateProcess)
+        os.kill(pid, getattr(signal, "SIGKILL", signal.SIGTERM))
+    except OSError:
+        pass

@@ -1,0 +1,489 @@
+"""Inside the sandbox: executes one student file and reports what it assigned.
+
+Started by :mod:`autograder.sandbox.run` as ``python -I -S harness.py CONFIG`` in a temporary
+copy of the submission.  It limits its own memory, file size and time, blocks imports of the
+grader's packages, confines itself (``confine.py``: own user, no network, private processes,
+the grader's files hidden, where the system allows), runs the file as ``__main__``, then
+encodes the module's values with the codec and writes them as JSON to the results pipe.  The
+codec and ``confine.py`` are loaded by file path.  Nothing it prints is read as a verdict: stdout
+is only kept as output.
+
+On the portable path (``capabilities.py``: no Linux pieces, or ``GRASPGRADE_PORTABLE=1``) it
+sets only the limits the platform allows, confines nothing, and writes its values to the
+file ``results_file`` instead of an inherited pipe.
+
+:func:`enter_sandbox` (or :func:`enter_portable`), :func:`classify` and :func:`encode_values`
+are shared with the notebook kernel's harness (``kernel.py``), which loads this file by path;
+``harness.py --serve`` is the fork server of batches (``forkserver.py``), ``--probe`` the
+grader's probe of what confinement this machine allows.  Like every module of ``inside/``,
+it imports nothing of the grader's: the settings it is started with say all it needs.
+"""
+
+import ast
+import builtins
+import importlib.abc
+import importlib.util
+import json
+import os
+import signal
+import sys
+import traceback
+import types
+from pathlib import Path
+
+try:
+    import fcntl
+except ImportError:  # Windows: the portable path, which leaves descriptors where they are
+    fcntl = None
+try:
+    import resource
+except ImportError:  # Windows: the portable path, without resource limits
+    resource = None
+
+# The harness's own references, taken before student code can monkeypatch the modules.
+dumps, _write, _exit, _getpid = json.dumps, os.write, os._exit, os.getpid
+
+MAX_PAYLOAD = 32 * 1024 * 1024
+
+
+class GraderTimeout(BaseException):
+    """Raised by the alarm when the file's time is up (a BaseException: ``except Exception``
+    in student code does not swallow it)."""
+
+
+class ForbiddenImport(ImportError):
+    """An import of the grader's own packages."""
+
+
+class _BlockGrader(importlib.abc.MetaPathFinder):
+    """Refuses the imports of the grader's packages (the settings' ``blocked``)."""
+
+    def __init__(self, blocked):
+        self.blocked = frozenset(blocked)
+
+    def find_spec(self, name, path=None, target=None):
+        if name.partition(".")[0] in self.blocked:
+            raise ForbiddenImport(
+                f"'{name}' is part of the grader and is not available to submissions")
+        return None
+
+
+def _no_input(prompt=""):
+    raise EOFError("input() is not available while grading: there is no keyboard. "
+                   "Set the values in the script instead of asking for them.")
+
+
+def _adopt_orphans():
+    """Become a subreaper: processes the student starts and abandons (a daemon that
+    double-forks into a session of its own) are re-parented here, so they can be killed."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(36, 1)  # PR_SET_CHILD_SUBREAPER
+    except (OSError, AttributeError):
+        pass
+
+
+def kill_descendants():
+    """Kill every process this one started, adopted orphans included, and reap them."""
+    if os.getpid() == 1:  # the init of a PID namespace of its own: everyone else in it
+        try:
+            os.kill(-1, signal.SIGKILL)
+        except OSError:
+            pass
+        while True:
+            try:
+                os.waitpid(-1, 0)
+            except ChildProcessError:
+                return
+    me = str(os.getpid())
+    for _ in range(50):
+        children = []
+        for entry in os.listdir("/proc") if os.path.isdir("/proc") else ():
+            if not entry.isdigit():
+                continue
+            try:
+                with open(f"/proc/{entry}/stat", "rb") as stat:
+                    fields = stat.read().rsplit(b")", 1)[1].split()
+            except OSError:
+                continue
+            if fields[1].decode() == me:
+                children.append(int(entry))
+        if not children:
+            return
+        for pid in children:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except OSError:
+                pass
+        for pid in children:
+            try:
+                os.waitpid(pid, 0)
+            except OSError:
+                pass
+
+
+def _die_with_parent():
+    """Ask Linux to kill this process when the grader process that started it dies, so
+    that a killed grader never leaves student code running (elsewhere: the process-group
+    kill at the end of the run still applies)."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
+def _limits(config):
+    """The resource limits of a run: (what the note calls it, or None, resource, limits)."""
+    memory, size = config["memory_bytes"], config["file_bytes"]
+    found = [("a memory limit", "RLIMIT_AS", (memory, memory)),
+             (None, "RLIMIT_CORE", (0, 0)),
+             ("a limit on the size of files written", "RLIMIT_FSIZE", (size, size))]
+    cpu = int(config.get("cpu_seconds", 0))
+    if cpu:  # a backstop for when nothing outside is left to stop the process
+        found.append(("a CPU-time backstop", "RLIMIT_CPU", (cpu, cpu + 5)))
+    return found
+
+
+def _limit(config):
+    for _, name, limits in _limits(config):
+        resource.setrlimit(getattr(resource, name), limits)
+    signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # oversized writes fail instead of killing
+
+
+def _limit_where_possible(config):
+    """The portable path's :func:`_limit`: each limit the platform has and allows.  Returns
+    the others, one line each for the grader's note."""
+    refused = []
+    for what, name, limits in _limits(config):
+        if resource is None or not hasattr(resource, name):
+            reason = "this platform has none"
+        else:
+            try:
+                resource.setrlimit(getattr(resource, name), limits)
+                continue
+            except (OSError, ValueError) as exc:
+                reason = f"the system refused it: {exc}"
+        if what:
+            refused.append(f"{what} ({reason})")
+    if hasattr(signal, "SIGXFSZ"):
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+    return refused
+
+
+def _load(name, path):
+    """A module of the grader's, loaded from its file (the grader's packages stay hidden)."""
+    spec = importlib.util.spec_from_file_location(f"_graspgrade_{name}", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _student_traceback(exc, root):
+    """The student's own frames of ``exc``'s traceback, the grader's frames removed."""
+    frames = [f for f in traceback.extract_tb(exc.__traceback__)
+              if Path(f.filename).resolve().is_relative_to(root)]
+    line = frames[-1].lineno if frames else None
+    for frame in frames:
+        frame.filename = os.path.relpath(frame.filename, root)
+    text = "".join(traceback.format_list(frames))
+    head = "Traceback (most recent call last, your code only):\n" if frames else ""
+    tail = "".join(traceback.format_exception_only(type(exc), exc)).strip()
+    return head + text + tail, line
+
+
+def classify(exc, root, limit_s):
+    if isinstance(exc, GraderTimeout):
+        message, line = _student_traceback(exc, root)
+        where = f" (it was at line {line})" if line else ""
+        return {"kind": "timeout", "line": line,
+                "message": f"stopped after {limit_s:g} s without finishing{where}: "
+                           "look for a loop that never ends, or a very slow simplify()"}
+    if isinstance(exc, SystemExit):
+        _, line = _student_traceback(exc, root)
+        return {"kind": "exception", "line": line,
+                "message": f"the script called sys.exit({exc.code!r})"
+                           + (f" at line {line}" if line else "")
+                           + "; what it had assigned before that was graded"}
+    message, line = _student_traceback(exc, root)
+    if isinstance(exc, MemoryError):
+        limit = resource.getrlimit(resource.RLIMIT_AS)[0] if resource else -1
+        return {"kind": "memory", "line": line,
+                "message": "ran out of memory"
+                           + (f" (the limit is {limit >> 20} MiB)"
+                              if 0 < limit != resource.RLIM_INFINITY else "")
+                           + (f" at line {line}" if line else "")}
+    if isinstance(exc, ForbiddenImport):
+        return {"kind": "forbidden", "line": line, "message": message}
+    if isinstance(exc, SyntaxError) and not line:
+        lineno = exc.lineno
+        detail = f"{exc.msg} (line {lineno}"
+        detail += f", column {exc.offset})" if exc.offset else ")"
+        if exc.text:
+            detail += "\n    " + exc.text.rstrip()
+        return {"kind": "syntax", "line": lineno, "message": detail}
+    return {"kind": "exception", "line": line, "message": message}
+
+
+def encode_values(namespace, codec, names=None):
+    """Encode the answer-like values of ``namespace`` (only ``names``, when given).
+
+    Returns the encoded values and the refused ones, by name with the reason, so that a
+    student whose ``Kbtotal`` cannot be read is told why rather than that it is missing."""
+    found, refused = [], []
+    for name in list(namespace if names is None else names):
+        value = namespace.get(name)
+        if name.startswith("__") or isinstance(value, (types.ModuleType, types.FunctionType,
+                                                       types.BuiltinFunctionType, type)):
+            continue
+        try:
+            found.append({"name": str(name), "tree": codec.encode(value)})
+        except Exception as exc:  # values the codec does not read are not answers
+            if len(refused) < codec.MAX_VALUES:
+                refused.append({"name": str(name), "reason": str(exc)[:300]})
+        if len(found) >= codec.MAX_VALUES:
+            break
+    return found, refused
+
+
+MAX_OVERWRITTEN = 200
+RECORDER = "__graspgrade_rebound__"
+
+
+class _Rebinding(ast.NodeTransformer):
+    """After every statement that binds names at module level (in ``if``, ``for``, ``with``
+    and ``try`` blocks too, not inside functions or classes), a call that reports them."""
+
+    SCOPES = (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Lambda)
+
+    def generic_visit(self, node):
+        if isinstance(node, self.SCOPES):
+            return node
+        for field, value in ast.iter_fields(node):
+            if isinstance(value, list) and value and isinstance(value[0], ast.stmt):
+                setattr(node, field, [out for stmt in value for out in self._with_call(stmt)])
+        return node
+
+    def _with_call(self, stmt):
+        self.visit(stmt)
+        names = sorted(self._bound(stmt))
+        if not names or isinstance(stmt, ast.ImportFrom) and stmt.module == "__future__":
+            return [stmt]
+        call = ast.Expr(ast.Call(ast.Name(RECORDER, ast.Load()),
+                                 [ast.List([ast.Constant(n) for n in names], ast.Load())], []))
+        return [stmt, ast.fix_missing_locations(ast.copy_location(call, stmt))]
+
+    def _bound(self, stmt):
+        """The names ``stmt`` itself binds or deletes (not those of its nested blocks)."""
+        if isinstance(stmt, (ast.Import, ast.ImportFrom)):
+            return {(a.asname or a.name).split(".")[0] for a in stmt.names if a.name != "*"}
+        if isinstance(stmt, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            return set()
+        targets = {ast.Assign: lambda s: s.targets, ast.AugAssign: lambda s: [s.target],
+                   ast.AnnAssign: lambda s: [s.target], ast.Delete: lambda s: s.targets,
+                   ast.For: lambda s: [s.target], ast.AsyncFor: lambda s: [s.target],
+                   ast.With: lambda s: [i.optional_vars for i in s.items if i.optional_vars]}
+        found = targets.get(type(stmt), lambda s: [])(stmt)
+        return {n.id for t in found for n in ast.walk(t) if isinstance(n, ast.Name)}
+
+
+def run_statements(source, filename, namespace, overwritten, encode):
+    """Run a script in ``namespace`` as Python would, appending to ``overwritten`` each
+    sympy matrix a later statement replaced (or deleted), encoded at once by ``encode``.
+
+    A script edited for the next question often reassigns its answer (``Kbtotal`` for Q1,
+    then for Q2); each value it held is a candidate answer of its own."""
+    tree = _Rebinding().visit(ast.parse(source, filename))
+    code = compile(tree, filename, "exec", dont_inherit=True)
+    current = {}
+
+    def rebound(names):
+        for name in names:
+            old, new = current.get(name), namespace.get(name)
+            if (old is not None and old is not new and len(overwritten) < MAX_OVERWRITTEN
+                    and not name.startswith("_") and hasattr(old, "shape")
+                    and type(old).__module__.startswith("sympy")):
+                try:
+                    overwritten.extend(encode({name: old}))
+                except Exception:  # a value the codec does not read is no answer
+                    pass
+            current[name] = new
+
+    namespace[RECORDER] = rebound
+    exec(code, namespace)
+
+
+def write_all(fd, data):
+    """Write all of ``data`` to ``fd`` (with the harness's own ``os.write``)."""
+    view = memoryview(data)
+    while view:
+        view = view[_write(fd, view):]
+
+
+def hide_descriptor(fd):
+    """Move ``fd`` out of the way of blind writes to low descriptors, and out of any
+    process the student starts; return its new number.  (Without ``fcntl``, on Windows, it
+    stays: descriptors are not inherited there.)"""
+    if fcntl is None:
+        return fd
+    hidden = fcntl.fcntl(fd, fcntl.F_DUPFD_CLOEXEC, 700)
+    os.close(fd)
+    return hidden
+
+
+def _import_path(config):
+    sys.path[:] = [str(Path.cwd().resolve())] + [p for p in sys.path if p] + config["path"]
+
+
+def _prepare(config):
+    """The part of the sandbox a fork server can set up once: import path, blocker, no
+    keyboard, and the codec, loaded while the grader's files can still be read."""
+    _import_path(config)
+    sys.meta_path.insert(0, _BlockGrader(config["blocked"]))
+    builtins.input = _no_input
+    return _load("codec", config["codec"])
+
+
+def _confinement_module(config):
+    return _load("confine", config["confine"]["module"])
+
+
+def confine(config, confinement):
+    """Own user, no network, private processes, grader files hidden, where the system
+    allows; returns what it did not allow.  May fork (see ``confine.confine``)."""
+    work = str(Path.cwd())
+    own = list(dict.fromkeys([work, os.environ.get("TMPDIR", work)]))
+    # the interpreter's installation, and the virtual environment it may be started from
+    interpreter = os.path.dirname(os.path.realpath(sys.executable))
+    environment = os.path.dirname(os.path.dirname(sys.executable))
+    needed = [p for p in sys.path[1:] if os.path.exists(p)] + [
+        sys.prefix, sys.base_prefix, sys.exec_prefix, interpreter, environment]
+    settings = config["confine"]
+    return confinement.confine(settings["hide"], settings["private"], needed, own,
+                               settings.get("channel", []))
+
+
+def enter_sandbox(config):
+    """Limits, confinement, the import path without the grader, no keyboard; returns the
+    codec module.  What confinement did not apply is not reported from here: a process that
+    runs student code is never believed about it (the grader probes for it, ``--probe``)."""
+    _die_with_parent()
+    _adopt_orphans()
+    _limit(config)
+    codec = _prepare(config)
+    confine(config, _confinement_module(config))
+    return codec
+
+
+def enter_portable(config: dict) -> types.ModuleType:
+    """The portable sandbox: the limits the platform allows (the grader's probe names the
+    others), the import path without the grader, no keyboard; returns the codec module."""
+    _limit_where_possible(config)
+    return _prepare(config)
+
+
+def _timeout(*_):
+    raise GraderTimeout()
+
+
+def _alarm(seconds):
+    """Raise :class:`GraderTimeout` in this, the main, thread after ``seconds``; returns what
+    disarms it.  With SIGALRM where the platform has it; elsewhere (Windows) a timer thread
+    interrupts the main thread, whose SIGINT handler raises it instead (a Ctrl-C never
+    reaches a run: it has a process group of its own)."""
+    if hasattr(signal, "setitimer"):
+        signal.signal(signal.SIGALRM, _timeout)
+        signal.setitimer(signal.ITIMER_REAL, seconds)
+        return lambda: signal.setitimer(signal.ITIMER_REAL, 0)
+    import _thread
+    import threading
+
+    signal.signal(signal.SIGINT, _timeout)
+    timer = threading.Timer(seconds, _thread.interrupt_main)
+    timer.daemon = True
+    timer.start()
+    return timer.cancel
+
+
+def run_file(config, results_fd, codec):
+    """Run the student's file as ``__main__``, then report its values; never returns."""
+    root = Path.cwd().resolve()
+    target = config["file"]
+    module = types.ModuleType("__main__")
+    module.__file__ = str(root / target)
+    module.__builtins__ = builtins
+    sys.modules["__main__"] = module
+    sys.argv = [target]
+    error = None
+    disarm = _alarm(config["time_limit"])
+    harness = os.getpid()
+    overwritten = []
+    try:
+        run_statements(Path(target).read_bytes(), str(root / target), module.__dict__,
+                       overwritten, lambda found: encode_values(found, codec)[0])
+    except SystemExit as exc:
+        if exc.code not in (None, 0):
+            error = classify(exc, root, config["time_limit"])
+    except BaseException as exc:  # everything the student's code can raise is reported
+        error = classify(exc, root, config["time_limit"])
+    finally:
+        disarm()
+    if _getpid() != harness:  # a process the student forked, back here: it reports nothing
+        _exit(0)
+    kill_descendants()  # nothing the student started outlives the run
+
+    try:
+        values, refused = encode_values(module.__dict__, codec)
+        values = overwritten[:codec.MAX_VALUES - len(values)] + values
+    except BaseException as exc:  # e.g. memory already exhausted
+        values, refused = [], []
+        error = error or {"kind": "exception", "line": None,
+                          "message": f"its values could not be read: {exc!r}"}
+    payload = dumps({"values": values, "refused": refused, "error": error}).encode()
+    if len(payload) > MAX_PAYLOAD:
+        payload = dumps({"values": [], "error": {
+            "kind": "output-limit", "line": None,
+            "message": "its values are too large to read (over 32 MB)"}}).encode()
+    write_all(results_fd, payload)
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except BaseException:
+            pass
+    _exit(0)
+
+
+def main():
+    config = json.loads(sys.argv[1])
+    if config["portable"]:
+        results_fd = hide_descriptor(os.open(config["results_file"], os.O_WRONLY | os.O_CREAT
+                                             | os.O_TRUNC | getattr(os, "O_BINARY", 0), 0o600))
+        codec = enter_portable(config)
+    else:
+        results_fd = hide_descriptor(config["results_fd"])
+        codec = enter_sandbox(config)
+    run_file(config, results_fd, codec)
+
+
+def probe(config):
+    """Confine this process as a run would be (on the portable path: limit it), and print
+    what the system did not allow (for the grader's notice; no student code runs, and sympy
+    is not imported)."""
+    if config["portable"]:
+        gaps = _limit_where_possible(config)
+    else:
+        _import_path(config)
+        gaps = confine(config, _confinement_module(config))
+    sys.stdout.write(json.dumps(gaps))
+
+
+if __name__ == "__main__":
+    if sys.argv[1] == "--serve":
+        _load("forkserver", Path(__file__).with_name("forkserver.py")).serve(
+            json.loads(sys.argv[2]), sys.modules[__name__])
+    elif sys.argv[1] == "--probe":
+        probe(json.loads(sys.argv[2]))
+    else:
+        main()
