@@ -31,8 +31,9 @@ import sympy as sp
 
 from autograder.authoring.assignment import load_assignment
 from autograder.authoring.demo import samples_dir
-from autograder.authoring.catalogue import load_expected
-from autograder.judging.judge import judge_part
+from autograder.authoring.catalogue import load_catalogue
+from autograder.judging.judge import Judge, Judgements
+from autograder.judging.reference_truth import ReferenceTruth
 
 
 def median_ms(samples: list[float]) -> float:
@@ -43,12 +44,12 @@ def bench_cache(rounds: int) -> None:
     assignment = load_assignment()
     with tempfile.TemporaryDirectory() as cache:
         start = time.perf_counter()
-        load_expected(assignment, Path(cache))
+        load_catalogue(assignment, Path(cache))
         cold = time.perf_counter() - start
         warm = []
         for _ in range(rounds):
             start = time.perf_counter()
-            load_expected(assignment, Path(cache))
+            load_catalogue(assignment, Path(cache))
             warm.append(time.perf_counter() - start)
     print(f"reference cache   cold build {cold:6.2f} s    warm load {median_ms(warm):6.1f} ms "
           f"(budget 100 ms: {median_ms(warm) / 100:.2f} of it)")
@@ -56,32 +57,32 @@ def bench_cache(rounds: int) -> None:
 
 def bench_judge(rounds: int) -> None:
     assignment = load_assignment()
-    expected = load_expected(assignment)
+    expected = load_catalogue(assignment)
     q1 = assignment.question("Q1")
+    judge = Judge(assignment, ReferenceTruth(assignment, expected))
     right = expected.answer("Q1", "answer").applyfunc(sp.expand)
     wrong = expected.catalog("Q1", "answer")[0].value  # one finger's term
     for label, value in (("right (expanded)", right), ("wrong (one finger)", wrong)):
         times = []
         for _ in range(rounds):
             start = time.perf_counter()
-            judge_part(value, q1, q1.parts[0], assignment, expected)
+            judge.judge(value, q1, q1.parts[0])
             times.append(time.perf_counter() - start)
         print(f"judge 6x6         {label:20s} median {median_ms(times):6.1f} ms "
               f"(target 20 ms: {median_ms(times) / 20:.2f} of it)")
 
 
 def bench_after_run(rounds: int) -> None:
-    """bind → judge → trace → score of captured course-style hand-ins, against judging only
-    their bound answers, alternately (the run itself is not timed)."""
+    """Every stage after the run (bind, judge, trace, score, report) of captured course-style
+    hand-ins, against judging only their bound answers, alternately (the run itself is not
+    timed)."""
     from concurrent.futures import ThreadPoolExecutor
 
-    from autograder.grading.bind import bind
-    from autograder.judging.judge import Judgements
+    from autograder.grading.pipeline import judged
     from autograder.sandbox import capture, collect, start_runs
-    from autograder.grading.score import judge_all, score
 
     assignment = load_assignment()
-    expected = load_expected(assignment)
+    expected = load_catalogue(assignment)
     course = Path(__file__).resolve().parent.parent / "tests" / "fixtures" / "course"
     for name in ("jq2_sign_slip", "complete"):
         submission = collect(course / name)
@@ -91,20 +92,20 @@ def bench_after_run(rounds: int) -> None:
                                                           2, set(), None))
         finally:
             submission.close()
-        answers = bind(captured, assignment, Judgements(assignment, expected))
+        truth = ReferenceTruth(assignment, expected)
+        report = judged(captured, assignment, Judgements(assignment, truth))
+        answers = [(q.question, p.part, p.answer.value) for q in report.questions
+                   for p in q.parts if p.answer is not None]
         whole, alone = [], []
         for _ in range(rounds):
             start = time.perf_counter()
-            table = Judgements(assignment, expected)
-            bound = bind(captured, assignment, table)
-            score(bound, judge_all(bound, assignment, table), assignment, table, reveal=False)
+            judged(captured, assignment, Judgements(assignment, ReferenceTruth(assignment,
+                                                                               expected)))
             whole.append(time.perf_counter() - start)
             start = time.perf_counter()
-            for (qid, part), answer in answers.bound.items():
-                question = assignment.question(qid)
-                judge_part(answer.value, question, next(p for p in question.parts
-                                                        if p.name == part),
-                           assignment, expected)
+            judge = Judge(assignment, ReferenceTruth(assignment, expected))
+            for question, part, value in answers:
+                judge.judge(value, question, part)
             alone.append(time.perf_counter() - start)
         print(f"after the run     {name:20s} bind+judge+steps {median_ms(whole):6.0f} ms / "
               f"judging the answers alone {median_ms(alone):6.0f} ms = "
@@ -179,7 +180,7 @@ def main() -> None:
     bench_cache(max(rounds, 20))
     bench_judge(max(rounds, 30))
     bench_after_run(rounds)
-    load_expected(load_assignment())  # the grade runs below start from a warm cache
+    load_catalogue(load_assignment())  # the grade runs below start from a warm cache
     bench_overhead(rounds)
     bench_confinement(rounds)
     bench_notebook(max(3, rounds // 2))

@@ -60,9 +60,33 @@ def short_assignment(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def expected(assignment):
-    from autograder.authoring.catalogue import load_expected
+    from autograder.authoring.catalogue import load_catalogue
 
-    return load_expected(assignment)
+    return load_catalogue(assignment)
+
+
+def reference_table(assignment, catalogue, **options):
+    """The full grader's table of verdicts: against the reference's values."""
+    from autograder.judging.judge import Judgements
+    from autograder.judging.reference_truth import ReferenceTruth
+
+    return Judgements(assignment, ReferenceTruth(assignment, catalogue), **options)
+
+
+def judge_value(value, question, part, assignment, catalogue):
+    """The full grader's verdict on one value as ``part``'s answer."""
+    from autograder.judging.judge import Judge
+    from autograder.judging.reference_truth import ReferenceTruth
+
+    return Judge(assignment, ReferenceTruth(assignment, catalogue)).judge(value, question, part)
+
+
+def sealed_table(assignment, key):
+    """The student kit's table of verdicts: against a sealed key."""
+    from autograder.judging.judge import Judgements
+    from autograder.judging.sealed_truth import SealedTruth
+
+    return Judgements(assignment, SealedTruth(key))
 
 
 # ----------------------------------------------------------------------------- a TA's batch
@@ -119,7 +143,7 @@ def sealed_graders() -> dict:
         import dataclasses
 
         from autograder.authoring.assignment import load_assignment
-        from autograder.authoring.catalogue import load_expected
+        from autograder.authoring.catalogue import load_catalogue
         from autograder.authoring.keybuilder import build_key
         from autograder.judging.key import SealedKey
 
@@ -127,7 +151,7 @@ def sealed_graders() -> dict:
             assignment = load_assignment(SAMPLES.parent.parent / name / "assignment.toml")
             assignment = dataclasses.replace(assignment, limits=dataclasses.replace(
                 assignment.limits, time_s=4, notebook_s=60))
-            expected = load_expected(assignment)
+            expected = load_catalogue(assignment)
             _GRADERS[name] = (assignment, expected,
                               SealedKey(build_key(assignment, expected)))
     return _GRADERS
@@ -152,15 +176,13 @@ def run_once(path: Path, assignment):
 def _graded_both_ways(item: tuple[Path, str]) -> tuple:
     """One hand-in run once, its capture judged by the full grader (revealed) and by the
     student kit's sealed key."""
-    from autograder.judging.judge import Judgements
     from autograder.grading.pipeline import judged
-    from autograder.judging.key import SealedJudgements
 
     path, name = item
     assignment, expected, key = sealed_graders()[name]
     captured = run_once(path, assignment)
-    return (judged(captured, assignment, Judgements(assignment, expected), reveal=True),
-            judged(captured, assignment, SealedJudgements(assignment, key)))
+    return (judged(captured, assignment, reference_table(assignment, expected), reveal=True),
+            judged(captured, assignment, sealed_table(assignment, key)))
 
 
 @pytest.fixture(scope="session")

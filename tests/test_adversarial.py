@@ -21,6 +21,7 @@ from functools import lru_cache
 from pathlib import Path
 
 import pytest
+from conftest import ADVERSARIAL, FIXTURES
 
 import autograder.sandbox.launch
 from autograder.authoring.assignment import Limits, load_assignment
@@ -28,7 +29,6 @@ from autograder.grading.pipeline import grade
 from autograder.report.render import SUFFIXES, render_report
 from autograder.report.safetext import csv_cell
 from autograder.sandbox import ForkServer
-from conftest import ADVERSARIAL, FIXTURES
 
 SHORT = Limits(time_s=4, memory_mb=1024, output_kb=64, notebook_s=30)
 ASSIGNMENT = dataclasses.replace(load_assignment(), limits=SHORT)

@@ -12,14 +12,14 @@ import shutil
 import zipfile
 
 import pytest
-from markdown_it import MarkdownIt
 from click.testing import CliRunner
+from conftest import FIXTURES, SAMPLES, copy_of_batch, gradebook_rows, graspgrade
+from markdown_it import MarkdownIt
 
 from autograder.authoring.assignment import load_assignment
 from autograder.cli.main import main
 from autograder.course.downloads import discover, gradescope_metadata
 from autograder.course.overrides import OverrideError, parse_overrides
-from conftest import FIXTURES, SAMPLES, copy_of_batch, gradebook_rows, graspgrade
 
 COURSE = FIXTURES / "course"
 ADMIN = FIXTURES / "admin"

@@ -15,20 +15,26 @@ import zipfile
 
 import pytest
 from click.testing import CliRunner
+from conftest import FIXTURES, SAMPLES, copy_of_batch, gradebook_rows, graspgrade
 from markdown_it import MarkdownIt
 
+import autograder.sandbox.submission
 from autograder.authoring.assignment import load_assignment
-from autograder.course.batch import decision_names, files_hash
 from autograder.cli.main import main
+from autograder.course.batch import decision_names, files_hash
 from autograder.course.downloads import discover
 from autograder.course.gradebook import waiting
-from autograder.course.overrides import (LATE, Override, OverrideError, decisions, owners,
-                                  parse_overrides)
-import autograder.sandbox.submission
+from autograder.course.overrides import (
+    LATE,
+    Override,
+    OverrideError,
+    decisions,
+    owners,
+    parse_overrides,
+)
 from autograder.report.safetext import printable
 from autograder.sandbox import collect
 from autograder.storage import remove_tree
-from conftest import FIXTURES, SAMPLES, copy_of_batch, gradebook_rows, graspgrade
 
 COURSE = FIXTURES / "course"
 Q1_ONLY = COURSE / "q1_only" / "Kb_left-finger.py"  # Q1 right: 20 points

@@ -8,14 +8,15 @@ from functools import lru_cache
 
 import pytest
 import sympy as sp
+from conftest import ADVERSARIAL, reference_table
 from sympy.core.cache import clear_cache
 
 from autograder.authoring.assignment import load_assignment
 from autograder.budget import Deadline, OverBudget
-from autograder.judging.judge import Judgements, accept
 from autograder.grading.pipeline import grade
+from autograder.judging.judge import Judge
+from autograder.judging.reference_truth import ReferenceTruth
 from autograder.sandbox import capture, collect, start_runs
-from conftest import ADVERSARIAL
 
 
 @lru_cache(maxsize=None)
@@ -31,7 +32,8 @@ def test_a_huge_exponent_is_refused_before_any_arithmetic(assignment, expected):
     x = sp.Symbol("x")
     value = sp.ImmutableMatrix(6, 6, lambda i, j: x ** (10**1999) if i == j == 0 else 0)
     question = assignment.question("Q1")
-    verdict = accept(value, question, question.parts[0], assignment, expected)
+    verdict = Judge(assignment, ReferenceTruth(assignment, expected)).accept(
+        value, question, question.parts[0])
     assert verdict.status == "needs-review"
     assert "raises to a power larger than 1000" in verdict.notes[0]
 
@@ -41,7 +43,8 @@ def test_an_answer_too_large_to_judge_goes_to_a_person(assignment, expected):
     big = sp.Add(*sp.symbols("x0:3000"))
     value = sp.ImmutableMatrix(6, 6, lambda i, j: big + i + j)
     question = assignment.question("Q1")
-    verdict = accept(value, question, question.parts[0], assignment, expected)
+    verdict = Judge(assignment, ReferenceTruth(assignment, expected)).accept(
+        value, question, question.parts[0])
     assert verdict.status == "needs-review" and "more than 20,000 terms" in verdict.notes[0]
 
 
@@ -51,7 +54,7 @@ def test_zeros_in_disguise_are_proved_or_sent_to_a_person_within_the_budget(assi
                                                                       "needs-review")
     # the same answer with a budget too small to prove it: a person decides, with the reason
     from autograder.grading.bind import bind
-    from autograder.grading.score import judge_all
+    from autograder.grading.verdicts import judge
 
     submission = collect(ADVERSARIAL / "judge_zero_in_disguise.py")
     try:
@@ -61,8 +64,9 @@ def test_zeros_in_disguise_are_proved_or_sent_to_a_person_within_the_budget(assi
     finally:
         submission.close()
     clear_cache()  # sympy remembers the expansions of the run above, which would be too quick
-    table = Judgements(assignment, expected, budget_s=0.05)
-    verdict = judge_all(bind(captured, assignment, table), assignment, table)[("Q3", "answer")]
+    table = reference_table(assignment, expected, budget_s=0.05)
+    judged = judge(bind(captured, assignment, table), assignment, table)
+    verdict = next(j for j in judged if j.question.id == "Q3").verdicts[0]
     assert verdict.status == "needs-review"
     assert "longer than the 0.05 s this question may take" in verdict.notes[0]
 

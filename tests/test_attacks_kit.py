@@ -1,4 +1,5 @@
-"""Red team: the student kit and its sealed key (autograder/seal.py, sealed.py, kit.py).
+"""Red team: the student kit and its sealed key (authoring/keybuilder.py, judging/key.py,
+judging/sealed_truth.py, authoring/kit.py).
 
 Attacks on three fronts: reading answers out of what the wheel ships, hand-ins on which the
 kit's verdict differs from the full grader's, and hostile or damaged inputs.  Most compare
@@ -18,15 +19,14 @@ import json
 import time
 from decimal import ROUND_HALF_EVEN, Decimal, localcontext
 from fractions import Fraction
-from pathlib import Path
 
 import pytest
 import sympy as sp
+from conftest import reference_table, run_once, sealed_graders, sealed_table
 
-from autograder.judging.judge import Judgements
 from autograder.grading.pipeline import judged
-from autograder.judging.key import KeyDamaged, Seal, SealedJudgements, SealedKey
-from conftest import run_once, sealed_graders
+from autograder.judging.hashing import Seal
+from autograder.judging.key import KeyDamaged, SealedKey
 
 ka, kb, kc, kq, w, link, fn, r = sp.symbols("ka kb kc kq w link fn r")
 rho, u = sp.symbols("rho u")
@@ -70,7 +70,7 @@ def _both(graders, qid: str, value, part: str | None = None, budget_s: float | N
     """The full grader's and the kit's verdict on one value of one question."""
     assignment, expected, _, key = graders
     question, p = _part(assignment, qid, part)
-    full, kit = Judgements(assignment, expected), SealedJudgements(assignment, key)
+    full, kit = reference_table(assignment, expected), sealed_table(assignment, key)
     if budget_s is not None:
         full.budget_s = kit.budget_s = budget_s
     return full.verdict(0, value, question, p), kit.verdict(0, value, question, p)
@@ -332,7 +332,7 @@ def test_hostile_values_never_crash_the_kit(week3, tmp_path):
     path = tmp_path / "hostile.py"
     path.write_text(HOSTILE, encoding="utf-8")
     captured = run_once(path, assignment)
-    table = SealedJudgements(assignment, key)
+    table = sealed_table(assignment, key)
     table.budget_s = 3
     report = judged(captured, assignment, table)
     assert {q.question.id for q in report.questions} == {q.id for q in assignment.questions}
@@ -366,7 +366,7 @@ def test_a_key_with_truncated_hashes_is_damaged_when_loaded(week3, tmp_path):
         return
     question, part = _part(assignment, "Q1")
     try:
-        found = SealedJudgements(assignment, key).verdict(0, _q1(), question, part)
+        found = sealed_table(assignment, key).verdict(0, _q1(), question, part)
     except Exception as exc:  # what check turns into "internal error (...)"
         found = repr(exc)
     pytest.fail(f"a truncated key was loaded and judged with: {found}")
@@ -376,9 +376,9 @@ def test_the_kit_does_not_suggest_the_commands_it_hides(week3, tmp_path, monkeyp
     """In the kit, `graspgrade reference` says "No such command 'reference'. Did you mean
     'reference'?": click's suggestion reads the hidden commands, so the kit names the TA's
     and instructor's commands, and suggests the very command it refuses."""
-    import assignment as data
     from click.testing import CliRunner
 
+    import assignment as data
     from autograder.cli.main import main
 
     key = tmp_path / "key.json"

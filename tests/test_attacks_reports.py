@@ -17,16 +17,16 @@ from html.parser import HTMLParser
 from pathlib import Path
 
 import pytest
+from conftest import ADVERSARIAL, CHROMIUM, FIXTURES, chromium_dom
 from markdown_it import MarkdownIt
 
 from autograder.authoring.assignment import load_assignment
-from autograder.course.batch import Batch, Progress, Row
 from autograder.cli.progress import batch_progress
+from autograder.course.batch import Batch, Progress, Row
 from autograder.course.gradescope import results_json
 from autograder.grading.pipeline import grade
 from autograder.report.render import STYLES, render_report
 from autograder.report.safetext import FORMULA_START, UNSAFE, csv_cell, printable
-from conftest import ADVERSARIAL, CHROMIUM, FIXTURES, chromium_dom
 
 ASSIGNMENT = load_assignment()
 XSS = "symbol_named_img_onerror.py"
@@ -105,6 +105,7 @@ def test_a_symbol_name_is_text_in_the_html_report_not_markup():
 
 def test_mathml_keeps_sympys_own_symbols_and_a_name_written_with_entities():
     import sympy as sp
+
     from autograder.report.render import environment
 
     mathml = environment().filters["mathml"]

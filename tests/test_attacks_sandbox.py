@@ -20,19 +20,19 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from conftest import ADVERSARIAL, FIXTURES
+from test_adversarial import CONFINED, NEEDS_CONFINEMENT, daemons
 
 import autograder.sandbox.ending
 import autograder.sandbox.launch
 import autograder.sandbox.submission
-from autograder.sandbox.inside import codec
 from autograder.authoring.assignment import Limits, load_assignment
+from autograder.authoring.catalogue import load_catalogue
 from autograder.cli.main import main
-from autograder.authoring.catalogue import load_expected
 from autograder.grading.pipeline import grade
 from autograder.sandbox import ForkServer, collect
+from autograder.sandbox.inside import codec
 from autograder.sandbox.run import run_script
-from conftest import ADVERSARIAL, FIXTURES
-from test_adversarial import CONFINED, NEEDS_CONFINEMENT, daemons
 
 SHORT = Limits(time_s=4, memory_mb=1024, output_kb=64, notebook_s=30)
 ASSIGNMENT = dataclasses.replace(load_assignment(), limits=SHORT)
@@ -235,7 +235,7 @@ def test_the_graders_memory_stays_bounded_whatever_a_cell_prints():
     # The reference cache is made sure of first (computing it is not the run's), and the
     # bound is relative: the grader's peak grading a quiet notebook on this machine, in this
     # session, plus 64 MB (a flood that the grader kept would be gigabytes).
-    load_expected(load_assignment())
+    load_catalogue(load_assignment())
     _, quiet = _peak(FIXTURES / "notebooks" / "sections_reuse_names.ipynb")
     verdict, flooded = _peak(ADVERSARIAL / "huge_cell_output.ipynb")
     assert verdict == "10.0 ['output-limit']"

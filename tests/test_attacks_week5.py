@@ -12,11 +12,11 @@ import sys
 from pathlib import Path
 
 import pytest
+from conftest import graspgrade
 
 from assignment import bundled
 from autograder.authoring.assignment import AssignmentError, load_assignment
 from autograder.grading.pipeline import grade
-from conftest import graspgrade
 
 WEEK5 = bundled()["week5"]
 FOLDER = WEEK5.parent

@@ -1,18 +1,19 @@
-"""README's "Authoring an assignment" walk-through, done exactly as written: its files are
-written into a fresh folder, its commands run there, and its output is what they print."""
+"""docs/authoring.md's "Authoring an assignment" walk-through, done exactly as written: its
+files are written into a fresh folder, its commands run there, and its output is what they
+print."""
 
 import re
 import subprocess
 import sys
 from pathlib import Path
 
-README = Path(__file__).resolve().parent.parent / "README.md"
+AUTHORING = Path(__file__).resolve().parent.parent / "docs" / "authoring.md"
 
 
 def walk_through() -> tuple[dict[str, str], list[str], list[str]]:
     """The section's files (a block whose first line is ``# path``), commands and the
     output it promises."""
-    text = README.read_text(encoding="utf-8")
+    text = AUTHORING.read_text(encoding="utf-8")
     section = text.split("## Authoring an assignment", 1)[1].split("\n## ", 1)[0]
     files, commands, output = {}, [], []
     for language, body in re.findall(r"```(\w+)\n(.*?)```", section, re.S):
@@ -36,7 +37,7 @@ def run(command: str, folder: Path) -> str:
     return done.stdout
 
 
-def test_the_readme_walk_through_builds_and_grades_an_assignment(tmp_path):
+def test_the_authoring_walk_through_builds_and_grades_an_assignment(tmp_path):
     files, commands, promised = walk_through()
     assert {"springs/assignment.toml", "springs/answers.py"} <= set(files)
     for name, body in files.items():
@@ -45,7 +46,7 @@ def test_the_readme_walk_through_builds_and_grades_an_assignment(tmp_path):
     outputs = [run(command, tmp_path) for command in commands]
     assert "Reference answers: Springs" in outputs[0]
     for line in promised:
-        assert line in outputs[-1], f"README promises {line!r}; got:\n{outputs[-1]}"
+        assert line in outputs[-1], f"docs/authoring.md promises {line!r}; got:\n{outputs[-1]}"
 
 
 def test_a_mistake_no_reference_can_show_is_named_to_the_author(tmp_path):

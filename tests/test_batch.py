@@ -9,14 +9,14 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from conftest import ADVERSARIAL, FIXTURES, SAMPLES
 
 from autograder.authoring.assignment import load_assignment
+from autograder.cli.main import main
 from autograder.course.batch import Batch
 from autograder.course.downloads import discover, renames
 from autograder.course.gradebook import summarise
-from autograder.cli.main import main
 from autograder.grading.pipeline import grade
-from conftest import ADVERSARIAL, FIXTURES, SAMPLES
 
 
 @pytest.fixture(scope="module")

@@ -1,15 +1,20 @@
 """Binding picks each question's value by name, file name and content, once each."""
 
 import sympy as sp
+from conftest import reference_table
 
 from autograder.authoring.assignment import file_questions
-from autograder.grading.bind import bind as bind_with_table, unusable
-from autograder.judging.judge import Judgements
+from autograder.grading.bind import bind as bind_with_table
 from autograder.sandbox import Capture, FileRun, Refusal, Value
 
 
 def bind(capture: Capture, assignment, expected):
-    return bind_with_table(capture, assignment, Judgements(assignment, expected))
+    return bind_with_table(capture, assignment, reference_table(assignment, expected))
+
+
+def unusable(capture, question, part, assignment, expected):
+    """Why binding did not use the values named like ``part``'s answer (it has none)."""
+    return bind(capture, assignment, expected).unused.get((question.id, part.name), ())
 
 
 def capture_of(*values: Value) -> Capture:

@@ -4,9 +4,9 @@ import json
 import re
 
 from click.testing import CliRunner
+from conftest import FIXTURES
 
 from autograder.cli.main import main
-from conftest import FIXTURES
 
 ONE_FINGER = str(FIXTURES / "mistakes" / "one_finger.py")
 
@@ -72,12 +72,12 @@ def test_a_missing_path_is_a_usage_error():
 
 
 def test_an_internal_failure_is_one_line_not_a_traceback(monkeypatch):
-    import autograder.grading.pipeline
+    import autograder.cli.grading
 
     def broken(*args, **kwargs):
         raise RuntimeError("disk on fire")
 
-    monkeypatch.setattr(autograder.grading.pipeline, "grade", broken)
+    monkeypatch.setattr(autograder.cli.grading, "run_pipeline", broken)
     result = CliRunner().invoke(main, ["grade", ONE_FINGER])
     assert result.exit_code == 1
     assert "internal error (RuntimeError: disk on fire)" in result.output

@@ -17,11 +17,12 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from conftest import FIXTURES, SAMPLES
 
+import autograder.sandbox.ending
 import autograder.sandbox.launch
 from autograder.authoring.assignment import load_assignment
 from autograder.cli.main import main
-from conftest import FIXTURES, SAMPLES
 
 NOBODY = 65534
 
@@ -68,7 +69,7 @@ def test_without_root_it_caps_processes_and_says_what_is_missing(monkeypatch):
 
     def job():
         before = confine._tasks_of(os.getuid())
-        gaps = confine.confine([], [], [], [], [])
+        gaps = confine.confine([], [], [], [], [], autograder.sandbox.ending.UID_BASE)
         return {"gaps": gaps, "before": before,
                 "limit": resource.getrlimit(resource.RLIMIT_NPROC)}
 
@@ -122,7 +123,9 @@ def test_without_root_a_user_namespace_gives_every_other_layer():
 
 
 def test_batch_tells_the_ta_what_the_sandbox_could_not_apply(monkeypatch, tmp_path):
-    monkeypatch.setattr(autograder.sandbox, "confinement_gaps",
+    import autograder.cli.course
+
+    monkeypatch.setattr(autograder.cli.course, "confinement_gaps",
                         lambda limits: ("network namespace (Operation not permitted)",))
     folder = tmp_path / "class"
     folder.mkdir()
@@ -130,7 +133,7 @@ def test_batch_tells_the_ta_what_the_sandbox_could_not_apply(monkeypatch, tmp_pa
     result = CliRunner().invoke(main, ["batch", str(folder), "--out", str(tmp_path / "out")])
     assert result.exit_code == 0, result.output
     assert ("note: student code ran without: network namespace (Operation not permitted). "
-            "See 'Threat model' in the README.") in result.stderr
+            "See docs/threat-model.md.") in result.stderr
 
 
 def test_grade_notes_the_gaps_exactly_when_there_are_some():

@@ -9,24 +9,24 @@ from reference.grasp import example2
 
 
 def test_cache_is_built_once_then_loaded(tmp_path, assignment, monkeypatch):
-    first = ex.load_expected(assignment, tmp_path)
+    first = ex.load_catalogue(assignment, tmp_path)
     files = list(tmp_path.glob("week3-*.json"))
     assert len(files) == 1
     monkeypatch.setattr(ex, "build_cache", lambda a: (_ for _ in ()).throw(AssertionError))
-    second = ex.load_expected(assignment, tmp_path)  # would raise if it recomputed
+    second = ex.load_catalogue(assignment, tmp_path)  # would raise if it recomputed
     assert second.answer("Q1", "answer") == first.answer("Q1", "answer")
 
 
 def test_a_corrupt_or_stale_cache_is_recomputed(tmp_path, assignment):
-    ex.load_expected(assignment, tmp_path)
+    ex.load_catalogue(assignment, tmp_path)
     path = next(tmp_path.glob("week3-*.json"))
     path.write_text("{not json", encoding="utf-8")
-    assert ex.load_expected(assignment, tmp_path).answer("Q4r", "answer") == example2.w
+    assert ex.load_catalogue(assignment, tmp_path).answer("Q4r", "answer") == example2.w
     document = json.loads(path.read_text(encoding="utf-8"))
     document["key"] = "old"
     document["answers"]["Q4r/answer"] = ["Integer", "5"]
     path.write_text(json.dumps(document), encoding="utf-8")
-    assert ex.load_expected(assignment, tmp_path).answer("Q4r", "answer") == example2.w
+    assert ex.load_catalogue(assignment, tmp_path).answer("Q4r", "answer") == example2.w
 
 
 def test_cached_answers_equal_the_reference_computation(expected):

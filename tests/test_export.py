@@ -280,11 +280,11 @@ def test_wrong_shapes_in_grades_json_are_named(tmp_path):
 
 
 def test_out_writes_the_file_atomically_and_prints_nothing_of_it(tmp_path, monkeypatch):
-    import autograder.storage
+    import autograder.cli.course
 
     written = []
-    real = autograder.storage.write_atomically
-    monkeypatch.setattr(autograder.storage, "write_atomically",
+    real = autograder.cli.course.write_atomically
+    monkeypatch.setattr(autograder.cli.course, "write_atomically",
                         lambda path, text: (written.append(path), real(path, text)))
     target = tmp_path / "canvas-import.csv"
     result = export(tmp_path, CLASS, "--to", "canvas", "--column", "Week 3 (12345)",

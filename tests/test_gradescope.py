@@ -10,11 +10,11 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from conftest import FIXTURES
 
 from autograder.cli.main import main
 from autograder.course.gradescope import build_wheel
 from autograder.sandbox import GRADER_PACKAGES
-from conftest import FIXTURES
 
 VISIBILITY = {"hidden", "after_due_date", "after_published", "visible"}
 
@@ -62,9 +62,10 @@ def test_the_wheel_carries_code_data_metadata_and_the_command():
     with zipfile.ZipFile(io.BytesIO(data)) as wheel:
         names = set(wheel.namelist())
         info = name.split("-py3")[0] + ".dist-info"
-        assert {"autograder/cli.py", "reference/grasp/example2.py", f"{info}/METADATA",
+        assert {"autograder/cli/main.py", "reference/grasp/example2.py", f"{info}/METADATA",
                 f"{info}/RECORD", "assignment/week3/assignment.toml"} <= names
-        assert "graspgrade = autograder.cli.main:entry" in wheel.read(f"{info}/entry_points.txt").decode()
+        entry_points = wheel.read(f"{info}/entry_points.txt").decode()
+        assert "graspgrade = autograder.cli.main:entry" in entry_points
         assert not any("__pycache__" in n for n in names)
 
 

@@ -6,9 +6,15 @@ import nbformat
 import pytest
 from click.testing import CliRunner
 
+from autograder.authoring.handout import (
+    HandoutError,
+    default_masters,
+    generate,
+    load_spec,
+    percent_cells,
+    resolve,
+)
 from autograder.cli.main import main
-from autograder.authoring.handout import (HandoutError, default_masters, generate, load_spec,
-                                percent_cells, resolve)
 
 
 @pytest.fixture(scope="module")

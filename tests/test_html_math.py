@@ -13,14 +13,21 @@ from xml.dom.minidom import parseString
 
 import pytest
 import sympy as sp
+from conftest import CHROMIUM, FIXTURES, chromium_dom
 
 from autograder.authoring.assignment import load_assignment
 from autograder.course.gradebook import Row, summarise
 from autograder.grading.pipeline import grade
-from autograder.report.render import VERDICT_COLOURS, _mathml, _xml, environment, render, render_report
+from autograder.report.model import Report
+from autograder.report.render import (
+    VERDICT_COLOURS,
+    _mathml,
+    _xml,
+    environment,
+    render,
+    render_report,
+)
 from autograder.sandbox import RunError
-from autograder.grading.score import Report
-from conftest import CHROMIUM, FIXTURES, chromium_dom
 
 MINUS = "\N{MINUS SIGN}"
 HOSTILE = "<script>alert(1)</script>&\""

@@ -8,8 +8,9 @@ import itertools
 
 import pytest
 import sympy as sp
+from conftest import judge_value
 
-from autograder.judging.judge import compare, judge_part, readings
+from autograder.judging.compare import compare, readings
 from autograder.judging.kinds import coerce
 
 w, link, r, fn, ka, kb, kc, kq = sp.symbols("w link r fn ka kb kc kq")
@@ -18,8 +19,8 @@ MATRIX_QUESTIONS = ["Q1", "Q2", "Q3", "Q4"]
 
 def judge(value, qid, assignment, expected, part="answer"):
     question = assignment.question(qid)
-    return judge_part(value, question, next(p for p in question.parts if p.name == part),
-                      assignment, expected)
+    return judge_value(value, question, next(p for p in question.parts if p.name == part),
+                       assignment, expected)
 
 
 def rewritten_forms(K):

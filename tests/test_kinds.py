@@ -1,12 +1,14 @@
 """Each kind of answer: how a student's value is read, compared and named when wrong."""
 
+import json
+
 import pytest
 import sympy as sp
+from conftest import judge_value, reference_table
 
 from autograder.authoring.assignment import load_assignment
-from autograder.authoring.catalogue import load_expected
-from autograder.judging.judge import judge_part
-from autograder.judging.kinds import KINDS, coerce
+from autograder.authoring.catalogue import load_catalogue
+from autograder.judging.kinds import BUILTIN, coerce
 
 ANSWERS = '''
 import sympy as sp
@@ -125,7 +127,7 @@ def kinds(tmp_path_factory):
     (folder / "answers.py").write_text(ANSWERS, encoding="utf-8")
     (folder / "assignment.toml").write_text(TOML, encoding="utf-8")
     assignment = load_assignment(folder / "assignment.toml")
-    return assignment, load_expected(assignment, folder / "cache")
+    return assignment, load_catalogue(assignment, folder / "cache")
 
 
 a, b, r, w = sp.symbols("a b r w")
@@ -134,7 +136,7 @@ a, b, r, w = sp.symbols("a b r w")
 def judged(kinds, qid, value):
     assignment, expected = kinds
     question = assignment.question(qid)
-    return judge_part(sp.sympify(value), question, question.parts[0], assignment, expected)
+    return judge_value(sp.sympify(value), question, question.parts[0], assignment, expected)
 
 
 @pytest.mark.parametrize("value", [[a, b], sp.Matrix([a, b]), sp.Matrix([[a, b]])])
@@ -188,11 +190,10 @@ def test_a_checked_answer_is_judged_by_the_checker_with_its_sentence(kinds):
 
 
 def test_a_checker_that_raises_leaves_the_question_to_a_person(kinds):
-    from autograder.judging.judge import Judgements
 
     assignment, expected = kinds
     question = assignment.question("F")
-    verdict = Judgements(assignment, expected).verdict(0, sp.sympify([3, 2]), question,
+    verdict = reference_table(assignment, expected).verdict(0, sp.sympify([3, 2]), question,
                                                        question.parts[0])
     assert verdict.status == "needs-review"
     assert "checker failed on this value (ZeroDivisionError" in verdict.notes[0]
@@ -207,5 +208,120 @@ def test_every_kind_coerces_text_and_refuses_what_is_not_of_it(kinds):
     part = assignment.question("E").parts[0]
     assert coerce(part, "a*b/(a + b)") == a * b / (a + b)
     assert coerce(part, "not an expression (") is None
-    assert set(KINDS) == {"matrix", "vector", "expression", "equation", "number", "integer",
+    assert set(BUILTIN) == {"matrix", "vector", "expression", "equation", "number", "integer",
                           "table", "checked"}
+
+
+DIRECTION_KIND = '''
+"""A direction: any positive multiple of the answer's vector is right."""
+
+import sympy as sp
+
+from autograder.judging.kinds.base import EntryDiff, Kind, Outcome, as_matrix, item
+
+
+def unit(vector):
+    length = sp.sqrt(sum(e**2 for e in vector))
+    return [sp.N(e / length, 20) for e in vector]
+
+
+class Direction(Kind):
+    name, noun, structured = "direction", "direction", True
+
+    def coerce(self, value, part):
+        found = as_matrix(value) if not isinstance(value, list) else as_matrix([value])
+        if found is None or 1 not in found.shape or not all(e.is_number for e in found):
+            return None
+        return list(found)
+
+    def wanted(self, answer, part):
+        return f"a direction of {len(answer)} numbers"
+
+    def shape(self, got, answer):
+        return None if len(got) == len(answer) else f"{len(got)} numbers"
+
+    place = staticmethod(item)
+
+    def outline(self, value):
+        return len(value)
+
+    def stand_in(self, outline):
+        return [0] * outline
+
+    def same(self, got, want, part, functions):
+        same = all(abs(a - b) < 1e-9 for a, b in zip(unit(got), unit(list(want))))
+        return Outcome(same, () if same else (EntryDiff(0, 0, got, want),))
+
+    def seal(self, seal, context, value, part):
+        return {"unit": seal.digest("direction", context, [f"{e:.9f}" for e in unit(value)])}
+
+    def same_sealed(self, got, sealed, seal, context, part):
+        same = seal.digest("direction", context, [f"{e:.9f}" for e in unit(got)]) == \\
+            sealed["unit"]
+        return Outcome(same, () if same else (EntryDiff(0, 0, got, None),))
+
+
+KIND = Direction()
+'''
+
+DIRECTION_TOML = '''
+[assignment]
+id = "directions"
+
+[kinds]
+direction = "direction_kind.py"
+
+[[question]]
+id = "D"
+title = "the direction of the grasp force"
+points = 2
+kind = "direction"
+reference = "answers.py:direction"
+names = ["d"]
+'''
+
+
+def test_a_new_kind_from_its_own_module_grades_touching_no_other_file(tmp_path):
+    """A kind defined in a module beside an assignment's toml, and nowhere else: the full
+    grader (from the command line) and the student kit's sealed key both judge by it."""
+    from conftest import graspgrade, sealed_table
+
+    from autograder.authoring.keybuilder import build_key
+    from autograder.judging.key import SealedKey
+
+    folder = tmp_path / "directions"
+    folder.mkdir()
+    (folder / "direction_kind.py").write_text(DIRECTION_KIND, encoding="utf-8")
+    (folder / "answers.py").write_text("import sympy as sp\n\ndef direction():\n"
+                                       "    return sp.Matrix([3, 4])\n", encoding="utf-8")
+    (folder / "assignment.toml").write_text(DIRECTION_TOML, encoding="utf-8")
+    right, wrong = tmp_path / "right.py", tmp_path / "wrong.py"
+    right.write_text("d = [0.6, 0.8]\n", encoding="utf-8")
+    wrong.write_text("d = [4, 3]\n", encoding="utf-8")
+    for path, verdict in ((right, "correct"), (wrong, "incorrect")):
+        report = json.loads(graspgrade("grade", "--format", "json", "--assignment", folder,
+                                       path).output)
+        assert report["questions"][0]["verdict"] == verdict, report
+    assignment = load_assignment(folder / "assignment.toml")
+    question = assignment.question("D")
+    assert question.parts[0].answer_kind.name == "direction"
+    key = SealedKey(build_key(assignment, load_catalogue(assignment, tmp_path / "cache")))
+    kit = sealed_table(assignment, key)
+    assert kit.verdict(0, [sp.Float(6), sp.Float(8)], question, question.parts[0]).status == \
+        "correct"
+    assert kit.verdict(1, [sp.Integer(4), sp.Integer(3)], question,
+                       question.parts[0]).status == "incorrect"
+
+
+def test_a_kind_no_module_defines_is_refused_by_name(tmp_path):
+    from autograder.authoring.assignment import AssignmentError
+
+    (tmp_path / "answers.py").write_text("def direction():\n    return 1\n", encoding="utf-8")
+    (tmp_path / "assignment.toml").write_text(DIRECTION_TOML.replace(
+        'direction = "direction_kind.py"\n', ""), encoding="utf-8")
+    with pytest.raises(AssignmentError, match="kind 'direction' is not one of matrix, vector"):
+        load_assignment(tmp_path / "assignment.toml")
+    (tmp_path / "direction_kind.py").write_text("KIND = 3\n", encoding="utf-8")
+    (tmp_path / "assignment.toml").write_text(DIRECTION_TOML, encoding="utf-8")
+    with pytest.raises(AssignmentError, match="direction_kind.py'.*defines no KIND"):
+        load_assignment(tmp_path / "assignment.toml")

@@ -21,13 +21,13 @@ from pathlib import Path
 
 import pytest
 import sympy as sp
+from conftest import FIXTURES, reference_table, run_once, sealed_graders, sealed_table
 
-from autograder.judging.judge import Judgements
-from autograder.judging.kinds import as_compared, kind_of
 from autograder.grading.pipeline import judged
+from autograder.judging.key import KeyDamaged, SealedKey
+from autograder.judging.kinds import as_compared
+from autograder.judging.sealed_truth import KIT_ONLY
 from autograder.report.render import self_check_report
-from autograder.judging.key import KIT_ONLY, KeyDamaged, SealedJudgements, SealedKey
-from conftest import FIXTURES, run_once, sealed_graders
 
 
 @pytest.fixture(scope="module")
@@ -66,7 +66,7 @@ def test_the_kit_decides_as_the_full_grader_on_every_fixture_and_sample(corpus):
     for name, (_, assignment, full_report, kit_report) in corpus.items():
         full, kit = summary(full_report), summary(kit_report)
         for question in assignment.questions:
-            if any(p.checker for p in question.parts):
+            if any(p.kind == "checked" for p in question.parts):
                 if not all(part[0] == "needs-review" and KIT_ONLY in part[4]
                            for part in kit[question.id][3] if part[0] != "missing"):
                     disagreements[(name, question.id)] = ("a checked part judged", kit)
@@ -84,7 +84,7 @@ def _values(name: str, graders) -> list[tuple]:
     for q in assignment.questions:
         for part in q.parts:
             answer = expected.answer(q.id, part.name)
-            if not kind_of(part).symbolic or not isinstance(answer, sp.MatrixBase):
+            if not part.answer_kind.symbolic or not isinstance(answer, sp.MatrixBase):
                 continue
             cases += [(q, part, answer.applyfunc(sp.expand)),
                       (q, part, -answer), (q, part, 3 * answer), (q, part, answer / 2),
@@ -101,7 +101,7 @@ def test_the_kit_names_the_same_mistake_for_the_reference_answer_changed(name, g
     """Expanded, negated, scaled (by 3 and by 1/2), transposed, floats, a symbol swapped
     and one entry off, on every matrix answer: the kit's verdict is the full grader's."""
     assignment, expected, key = graders[name]
-    full, kit = Judgements(assignment, expected), SealedJudgements(assignment, key)
+    full, kit = reference_table(assignment, expected), sealed_table(assignment, key)
     for n, (q, part, value) in enumerate(_values(name, graders)):
         want, got = full.verdict(n, value, q, part), kit.verdict(n, value, q, part)
         assert (got.status, got.mistakes, got.details, got.credit) == \
@@ -122,8 +122,8 @@ def test_a_number_is_judged_within_its_tolerance(given, verdict, graders):
     radius = expected.answer(question.id, part.name)
     value = sp.Float(given) if isinstance(given, float) else sp.Integer(given)
     value = value * radius / 60  # the bands above are for a radius of 60
-    full = Judgements(assignment, expected).verdict(0, value, question, part)
-    kit = SealedJudgements(assignment, key).verdict(0, value, question, part)
+    full = reference_table(assignment, expected).verdict(0, value, question, part)
+    kit = sealed_table(assignment, key).verdict(0, value, question, part)
     assert (kit.status, kit.mistakes) == (full.status, full.mistakes)
     assert kit.status == verdict
 
@@ -235,7 +235,8 @@ def _kit_run(bindir: Path, *args: str) -> subprocess.CompletedProcess:
 
 def test_the_installed_kit_has_no_reference_and_only_check(installed_kit):
     python = str(installed_kit / "python")
-    for module in ("reference", "autograder.authoring.catalogue", "autograder.authoring.keybuilder"):
+    for module in ("reference", "autograder.authoring.catalogue",
+                   "autograder.authoring.keybuilder"):
         done = subprocess.run([python, "-c", f"import {module}"], capture_output=True,
                               text=True, cwd=installed_kit.parent)
         assert "ModuleNotFoundError" in done.stderr, module
@@ -320,7 +321,7 @@ def test_the_kit_decides_alike_on_the_forced_portable_path(corpus, graders, monk
             path, assignment, _, kit_report = corpus[name]
             _, _, key = graders[assignment.id]
             portable = judged(run_once(path, assignment), assignment,
-                              SealedJudgements(assignment, key))
+                              sealed_table(assignment, key))
             assert summary(portable) == summary(kit_report), name
     finally:
         capabilities.this_platform.cache_clear()

@@ -6,11 +6,17 @@ import shutil
 
 import nbformat
 import pytest
+from conftest import FIXTURES, SAMPLES, copy_of_batch, gradebook_rows, graspgrade
 
 from autograder.authoring.assignment import load_assignment
-from autograder.course.overrides import (Override, OverrideError, append_override, decisions, owners,
-                                  parse_overrides)
-from conftest import FIXTURES, SAMPLES, copy_of_batch, gradebook_rows, graspgrade
+from autograder.course.overrides import (
+    Override,
+    OverrideError,
+    append_override,
+    decisions,
+    owners,
+    parse_overrides,
+)
 
 COURSE = FIXTURES / "course"
 

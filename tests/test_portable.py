@@ -1,4 +1,4 @@
-"""The sandbox's portable path (macOS, Windows: capabilities.py), tested here on Linux: forced
+"""The sandbox's portable path (macOS, Windows: sandbox/platform.py), tested here on Linux: forced
 with GRASPGRADE_PORTABLE=1, in a Python whose Linux pieces are taken away (without_linux.py:
 no resource, fcntl, fork, sessions, alarms, UNIX sockets, prctl...), for the grader and for
 every process it starts.  It must grade hand-ins as the confined path does, fail one
@@ -17,11 +17,11 @@ import time
 from pathlib import Path
 
 import pytest
+from conftest import ADVERSARIAL, FIXTURES, SAMPLES
 
 from autograder.authoring.assignment import load_assignment
 from autograder.budget import Deadline, OverBudget
 from autograder.sandbox import platform as capabilities
-from conftest import ADVERSARIAL, FIXTURES, SAMPLES
 
 WITHOUT_LINUX = Path(__file__).with_name("without_linux.py")
 GRADE_EACH = Path(__file__).with_name("grade_each.py")
@@ -104,9 +104,9 @@ def both_paths(without_linux, short_assignment, tmp_path_factory, expected):
     without Linux's pieces), the two at once: {hand-in: (confined, portable)}.  The
     reference caches are built first, so that the two do not both build them."""
     from assignment import bundled
-    from autograder.authoring.catalogue import load_expected
+    from autograder.authoring.catalogue import load_catalogue
 
-    load_expected(load_assignment(bundled()["week5"]))
+    load_catalogue(load_assignment(bundled()["week5"]))
     jobs_file = tmp_path_factory.mktemp("jobs") / "jobs.json"
     jobs_file.write_text(json.dumps(_jobs(short_assignment)), encoding="utf-8")
     command, env = without_linux

@@ -12,14 +12,14 @@ from pathlib import Path
 import pytest
 import sympy as sp
 from click.testing import CliRunner
+from conftest import FIXTURES, SAMPLES
 
 from autograder.authoring.assignment import AssignmentError, load_assignment
 from autograder.cli.main import main
 from autograder.course.gradescope import results_json
-from autograder.judging.kinds import KINDS
 from autograder.grading.pipeline import grade
+from autograder.judging.kinds import BUILTIN
 from autograder.report.render import _mathml, render_report, self_check_report
-from conftest import FIXTURES, SAMPLES
 
 SHORTEST = 5
 """Expected entries shorter than this ("0", "1", "w", "2*ka") say nothing by themselves."""
@@ -262,11 +262,11 @@ def _beside_week3(tmp_path: Path, text: str) -> Path:
     return folder / "assignment.toml"
 
 
-@pytest.mark.parametrize("kind", sorted(KINDS))
+@pytest.mark.parametrize("kind", sorted(BUILTIN))
 def test_a_mistake_sentence_names_the_answer_by_its_kind(kind):
     assignment = load_assignment()
-    sentence = assignment.sentence("scaled", KINDS[kind].noun)
-    assert sentence.startswith(f"Your {KINDS[kind].noun} ")
+    sentence = assignment.sentence("scaled", BUILTIN[kind].noun)
+    assert sentence.startswith(f"Your {BUILTIN[kind].noun} ")
     if kind != "matrix":
         assert "matrix" not in sentence
 

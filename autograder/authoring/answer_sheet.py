@@ -7,11 +7,11 @@ import json
 import sympy as sp
 
 from autograder.authoring.assignment import Assignment
-from autograder.authoring.catalogue import Expected
+from autograder.authoring.catalogue import Catalogue
 from autograder.report.render import render
 
 
-def _question_items(assignment: Assignment, expected: Expected) -> list[dict]:
+def _question_items(assignment: Assignment, expected: Catalogue) -> list[dict]:
     return [
         {
             "id": q.id,
@@ -24,7 +24,7 @@ def _question_items(assignment: Assignment, expected: Expected) -> list[dict]:
     ]
 
 
-def reference_listing(assignment: Assignment, expected: Expected, fmt: str) -> str:
+def reference_listing(assignment: Assignment, expected: Catalogue, fmt: str) -> str:
     """Every reference answer as ``text`` (pretty), ``latex`` or ``json``: a list of
     ``{"id", "sympy", "latex"}`` with ``parts`` by name for a question of several parts."""
     items = _question_items(assignment, expected)

@@ -11,8 +11,8 @@ from pathlib import Path, PurePosixPath
 from typing import Any
 
 from assignment import DEFAULT, bundled
-from autograder.judging.kinds import KINDS
-from autograder.authoring.references import ReferenceProblem, locate
+from autograder.authoring.references import ReferenceProblem, load_module, locate
+from autograder.judging.kinds import BUILTIN, Kind, KindError, kind_of_module
 
 RELATIONS = {
     "negated": "every entry has the opposite sign",
@@ -44,11 +44,10 @@ class Part:
     title: str
     points: float
     reference: str
-    kind: str
+    kind: str  # its kind's name, as the toml says it
     names: tuple[str, ...]
-    unknown: str | None = None  # the symbol an equation is solved for (never an answer)
-    tolerance: float = 1e-9  # a number's relative tolerance
-    checker: str | None = None  # "module:function" judging a checked answer
+    answer_kind: Kind = field(repr=False, compare=False, default=BUILTIN["matrix"])
+    options: dict[str, Any] = field(default_factory=dict)  # the kind's own fields
 
 
 @dataclass(frozen=True)
@@ -154,6 +153,7 @@ class Assignment:
     source: Path
     late: LatePolicy = LatePolicy()
     needs_review_points: str = "zero"  # one of NEEDS_REVIEW_POINTS
+    kinds: dict[str, str] = field(default_factory=dict)  # its own kinds: name -> module
 
     @property
     def step_names(self) -> dict[str, Step]:
@@ -219,13 +219,12 @@ def find_assignment(spec: str) -> Path:
                           f"bundled ones: {', '.join(bundled())})")
 
 
-TOP = ("assignment", "aliases", "mistakes", "chain", "question", "late")
+TOP = ("assignment", "aliases", "kinds", "mistakes", "chain", "question", "late")
 META = ("id", "title", "time_limit", "notebook_time_limit", "memory_limit_mb",
         "output_limit_kb", "reveal", "needs_review_points")
 CHAIN = ("id", "instances", "end", "step")
 STEP = ("id", "what", "names", "per_instance", "transpose", "defines")
-PART = ("name", "title", "points", "reference", "kind", "names", "unknown", "tolerance",
-        "checker")
+PART = ("name", "title", "points", "reference", "kind", "names")
 QUESTION = (*PART, "id", "file_hints", "specialisations", "partial", "chain",
             "step_suffix", "output_hints", "part")
 MISTAKE = ("text", "switch", "relation")
@@ -292,47 +291,65 @@ def _points(table: dict[str, Any], where: str, default: float | None = None) -> 
     return float(value)
 
 
-def _part(table: dict[str, Any], default_points: float, where: str,
-          folder: Path | None) -> Part:
-    kind = table.get("kind", "matrix")
-    if not isinstance(kind, str):
-        raise AssignmentError(f"{where}: 'kind' must be a name, one of {', '.join(KINDS)}")
+def _part(table: dict[str, Any], default_points: float, where: str, folder: Path | None,
+          kinds: dict[str, Kind], takes: tuple[str, ...]) -> Part:
+    """A part, from its own table (``takes``: the keys that table may have besides its
+    kind's fields)."""
+    kind_name = table.get("kind", "matrix")
+    if not isinstance(kind_name, str):
+        raise AssignmentError(f"{where}: 'kind' must be a name, one of {', '.join(kinds)}")
+    if kind_name not in kinds:
+        near = difflib.get_close_matches(str(kind_name), kinds, n=1)
+        hint = f"; did you mean {near[0]!r}?" if near else ""
+        raise AssignmentError(f"{where}: kind {kind_name!r} is not one of "
+                              f"{', '.join(kinds)}{hint}")
+    kind = kinds[kind_name]
+    for key in table:
+        if key in takes or key in kind.fields:
+            continue
+        owners = [k.name for k in kinds.values() if key in k.fields]
+        if owners:
+            raise AssignmentError(f"{where}: '{key}' applies to kind "
+                                  f"{' or '.join(map(repr, owners))} only")
+        _known({key: None}, (*takes, *kind.fields), where)
     name = table.get("name", "answer")
     if not (isinstance(name, str) and name):
         raise AssignmentError(f"{where}: a part's 'name' must be a non-empty string")
-    if kind not in KINDS:
-        near = difflib.get_close_matches(str(kind), KINDS, n=1)
-        hint = f"; did you mean {near[0]!r}?" if near else ""
-        raise AssignmentError(f"{where}: kind {kind!r} is not one of {', '.join(KINDS)}{hint}")
     names = _names(table, "names", where)
     if not names:
         raise AssignmentError(f"{where}: 'names' must list at least one answer name")
-    unknown = table.get("unknown")
-    if kind == "equation" and not (isinstance(unknown, str) and unknown.isidentifier()):
-        raise AssignmentError(f"{where}: an equation needs 'unknown', the symbol it is "
-                              "solved for")
-    tolerance = table.get("tolerance", 1e-9)
-    if "tolerance" in table and kind != "number":
-        raise AssignmentError(f"{where}: 'tolerance' applies to kind 'number' only")
-    if not isinstance(tolerance, (int, float)) or isinstance(tolerance, bool) \
-            or not 0 <= tolerance < 1:
-        raise AssignmentError(f"{where}: 'tolerance' must be a relative tolerance in [0, 1)")
-    checker = None
-    if kind == "checked":
-        checker = _function(table, "checker", where, folder)
-    elif "checker" in table:
-        raise AssignmentError(f"{where}: 'checker' applies to kind 'checked' only")
+    try:
+        options = kind.options(table, lambda key: _function(table, key, where, folder))
+    except KindError as exc:
+        raise AssignmentError(f"{where}: {exc}") from None
     return Part(
         name=name,
         title=str(table.get("title", "")),
         points=_points(table, where, default_points),
         reference=_function(table, "reference", where, folder),
-        kind=kind,
+        kind=kind_name,
         names=names,
-        unknown=unknown,
-        tolerance=float(tolerance),
-        checker=checker,
+        answer_kind=kind,
+        options=options,
     )
+
+
+def _kinds(table: Any, where: str, folder: Path) -> dict[str, Kind]:
+    """The built-in kinds and the ``[kinds]`` table's own: ``NAME = "file.py"`` (beside the
+    toml) or ``"module"``, whose ``KIND`` is the kind."""
+    if not isinstance(table, dict) or not all(isinstance(v, str) for v in table.values()):
+        raise AssignmentError(f"{where}: [kinds] maps each kind's name to its module, such "
+                              "as percent = \"percent_kind.py\"")
+    found = dict(BUILTIN)
+    for name, spec in table.items():
+        if name in BUILTIN:
+            raise AssignmentError(f"{where}: [kinds] {name} is a built-in kind already")
+        try:
+            module = load_module(spec, folder)
+            found[name] = kind_of_module(module, name)
+        except (ReferenceProblem, KindError) as exc:
+            raise AssignmentError(f"{where}: [kinds] {name} = {spec!r}: {exc}") from None
+    return found
 
 
 def _mistakes(table: Any, where: str) -> dict[str, Mistake]:
@@ -427,19 +444,28 @@ def _suffixed(chain: Chain, suffix: str) -> Chain:
 
 
 def _question(table: dict[str, Any], index: int, mistakes: dict[str, Mistake],
-              chains: dict[str, Chain], folder: Path | None) -> Question:
+              chains: dict[str, Chain], folder: Path | None, kinds: dict[str, Kind]
+              ) -> Question:
     where = f"question {index + 1}"
-    qid = _need(_known(table, QUESTION, where), "id", str, where)
+    fields = {f for kind in kinds.values() for f in kind.fields}
+    _known(table, (*QUESTION, *fields), where)
+    qid = _need(table, "id", str, where)
     where = f"question {qid}"
     points = _points(table, where)
     raw_parts = table.get("part")
     if raw_parts is None:
-        parts = (_part(table, points, where, folder),)
+        parts = (_part(table, points, where, folder, kinds, QUESTION),)
     else:
         if not isinstance(raw_parts, list) or not raw_parts:
             raise AssignmentError(f"{where}: 'part' must be [[question.part]] tables")
-        parts = tuple(_part(_known(p, PART, f"{where} part {i + 1}"), 0,
-                            f"{where} part {i + 1}", folder) for i, p in enumerate(raw_parts))
+        misplaced = sorted(fields & set(table))
+        if misplaced:
+            raise AssignmentError(f"{where}: {', '.join(misplaced)} belong in its "
+                                  "[[question.part]] tables, which each have a kind")
+        if not all(isinstance(p, dict) for p in raw_parts):
+            raise AssignmentError(f"{where}: 'part' must be [[question.part]] tables")
+        parts = tuple(_part(p, 0, f"{where} part {i + 1}", folder, kinds, PART)
+                      for i, p in enumerate(raw_parts))
         names = [p.name for p in parts]
         if len(set(names)) != len(names):
             raise AssignmentError(f"{where}: its parts' names repeat: {names}")
@@ -540,7 +566,9 @@ def load_assignment(path: Path | None = None, *, sealed: bool = False) -> Assign
         raise AssignmentError(f"{path}: no [[question]] tables")
     chains = {c.id: c for c in (_chain(t, f"chain {i + 1}")
                                 for i, t in enumerate(data.get("chain", [])))}
-    questions = tuple(_question(q, i, mistakes, chains, None if sealed else Path(path).parent)
+    kinds = _kinds(data.get("kinds", {}), str(path), Path(path).parent)
+    questions = tuple(_question(q, i, mistakes, chains, None if sealed else Path(path).parent,
+                                kinds)
                       for i, q in enumerate(raw_questions))
     ids = [q.id for q in questions]
     if len(set(ids)) != len(ids):
@@ -579,4 +607,5 @@ def load_assignment(path: Path | None = None, *, sealed: bool = False) -> Assign
         source=Path(path),
         late=_late(data.get("late", {}), str(path)),
         needs_review_points=pending,
+        kinds=dict(data.get("kinds", {})),
     )

@@ -146,8 +146,9 @@ def generate(part: Part, folder: Path, mistakes: dict[str, Mistake]) -> Generate
     return done
 
 
-class Expected:
-    """Reference answers and catalog for one assignment; catalog trees decode on first use."""
+class Catalogue:
+    """Reference answers, intermediate steps and the mistake catalog of one assignment, as
+    the cache holds them; catalog trees decode on first use."""
 
     def __init__(self, answers: dict[str, Any], catalog_trees: dict[str, list[dict]],
                  failures: dict[str, dict[str, str]],
@@ -161,18 +162,19 @@ class Expected:
         self._assignment = assignment
         self._catalog: dict[str, list[CatalogEntry]] = {}
         self._steps: dict[tuple[str, str, int], Any] = {}
-        self._checkers: dict[str, Any] = {}
+        self._functions: dict[tuple[str, str], Any] = {}
 
-    def checker(self, qid: str, part: str) -> Any:
-        """The function that judges a checked part's answers, loaded on first use."""
-        key = part_key(qid, part)
-        if key not in self._checkers:
-            spec = self._assignment.question(qid).part(part).checker
-            self._checkers[key] = resolve(spec, self._assignment.source.parent)
-        return self._checkers[key]
+    def function(self, qid: str, part: str, field: str) -> Any:
+        """The function a part's field names (a checked part's ``checker``), loaded on first
+        use."""
+        key = (part_key(qid, part), field)
+        if key not in self._functions:
+            spec = self._assignment.question(qid).part(part).options[field]
+            self._functions[key] = resolve(spec, self._assignment.source.parent)
+        return self._functions[key]
 
     def __getstate__(self) -> dict[str, Any]:
-        return {**self.__dict__, "_checkers": {}}  # loaded functions stay in their process
+        return {**self.__dict__, "_functions": {}}  # loaded functions stay in their process
 
     def step(self, qid: str, part: str, key: str, index: int) -> Any:
         """The reference value of one intermediate step, or None if the reference has none."""
@@ -247,20 +249,23 @@ def build_cache(assignment: Assignment) -> dict:
 
 
 def _check_answer(part: Part, right: Any, folder: Path) -> None:
-    """The reference answer must be of the part's own kind (and a checked part's example
-    must pass its checker), or no student answer could ever be right."""
+    """The reference answer must be of the part's own kind (and pass what the kind asks of
+    its example, such as a checked part's checker), or no student answer could ever be
+    right."""
     got = coerce(part, codec.decode(codec.encode(right)))  # as the judge will see it
     if got is None:
         raise ReferenceProblem(f"its answer is {shape_words(right)}, not of kind {part.kind!r}")
-    if part.checker:
-        try:
-            accepted, reason = resolve(part.checker, folder)(got)
-        except Exception as exc:  # the instructor's checker: say how it failed
-            raise ReferenceProblem(f"the checker {part.checker!r} failed on its example "
-                                   f"answer ({type(exc).__name__}: {exc})") from None
-        if not accepted:
-            raise ReferenceProblem(f"its example answer fails the checker {part.checker!r}: "
-                                   f"{reason}")
+    try:
+        problem = part.answer_kind.check_example(
+            got, part, lambda field: resolve(part.options[field], folder))
+    except ReferenceProblem:
+        raise
+    except Exception as exc:  # the instructor's checker: say how it failed
+        spec = next((part.options[f] for f in part.answer_kind.functions), "")
+        raise ReferenceProblem(f"the checker {spec!r} failed on its example answer "
+                               f"({type(exc).__name__}: {exc})") from None
+    if problem:
+        raise ReferenceProblem(problem)
 
 
 def undetectable(assignment: Assignment, effective: set[str]) -> list[str]:
@@ -271,7 +276,7 @@ def undetectable(assignment: Assignment, effective: set[str]) -> list[str]:
             if m.switch and not m.relation and m.code not in effective]
 
 
-def load_expected(assignment: Assignment, directory: Path | None = None) -> Expected:
+def load_catalogue(assignment: Assignment, directory: Path | None = None) -> Catalogue:
     """The cached answers of ``assignment``, rebuilt first if the cache is missing or stale."""
     key = cache_key(assignment)
     path = (directory or cache_dir()) / f"{assignment.id}-{key}.json"
@@ -286,5 +291,5 @@ def load_expected(assignment: Assignment, directory: Path | None = None) -> Expe
         except OSError:
             pass  # a read-only cache location only costs the recomputation next time
     answers = {k: codec.decode(tree) for k, tree in document["answers"].items()}
-    return Expected(answers, document["catalog"], document["failures"],
+    return Catalogue(answers, document["catalog"], document["failures"],
                     document.get("steps", {}), tuple(document.get("warnings", ())), assignment)

@@ -6,7 +6,7 @@ import tempfile
 from pathlib import Path
 
 from autograder.authoring.assignment import Assignment
-from autograder.authoring.catalogue import load_expected
+from autograder.authoring.catalogue import load_catalogue
 from autograder.authoring.handout import HandoutError, default_masters, load_spec, write_version
 from autograder.grading.pipeline import grade
 from autograder.report.render import render, write_reports
@@ -28,7 +28,7 @@ def run_demo(out: Path, assignment: Assignment, *, color: bool = False) -> str:
     folder = samples_dir(assignment)
     if not folder.is_dir():
         raise DemoError(f"{assignment.id} has no sample submissions (no {folder})")
-    expected = load_expected(assignment)
+    expected = load_catalogue(assignment)
     reports = []
     with tempfile.TemporaryDirectory(prefix="graspgrade-demo-") as scratch:
         samples = sorted(p for p in folder.iterdir() if not p.name.startswith((".", "_")))
@@ -40,7 +40,7 @@ def run_demo(out: Path, assignment: Assignment, *, color: bool = False) -> str:
                 raise DemoError(f"the handout's starters cannot be built: {exc}") from None
             samples.append(starters)
         for sample in samples:
-            report = grade(sample, assignment, reveal=True, expected=expected)
+            report = grade(sample, assignment, reveal=True, catalogue=expected)
             write_reports(report, out, ("html", "md", "json", "txt"))
             reports.append(report)
     return render("demo/summary.txt.j2", reports=reports, questions=assignment.questions,

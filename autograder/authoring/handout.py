@@ -184,10 +184,10 @@ def write_handout(spec: HandoutSpec, assignment: Assignment, dest: Path) -> None
 
 def self_test(built: Path, spec: HandoutSpec, assignment: Assignment) -> list[str]:
     """What is wrong with the generated files, graded as students' submissions would be."""
-    from autograder.authoring.catalogue import load_expected
+    from autograder.authoring.catalogue import load_catalogue
     from autograder.grading.pipeline import grade
 
-    expected = load_expected(assignment)
+    expected = load_catalogue(assignment)
     problems = [f"handout.toml expects {qid}, which the assignment does not have"
                 for qid in {*(spec.script_questions or ()), *spec.starter_mistakes}
                 if qid not in {q.id for q in assignment.questions}]
@@ -200,7 +200,7 @@ def self_test(built: Path, spec: HandoutSpec, assignment: Assignment) -> list[st
             shutil.copy(built / version / name, scripts / name)
         for label, path, wanted in (("scripts", scripts, spec.script_questions),
                                     ("notebook", built / version / spec.notebook, None)):
-            report = grade(path, assignment, expected=expected)
+            report = grade(path, assignment, catalogue=expected)
             where = f"the {version} {label}"
             for error in report.errors:
                 problems.append(f"{where}: {error.file} fails: {error.message.splitlines()[-1]}")

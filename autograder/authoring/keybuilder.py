@@ -1,4 +1,4 @@
-"""Sealing an assignment's answers into the student kit's key (see :mod:`autograder.judging.key`).
+"""Building the student kit's sealed key (:mod:`autograder.judging.key`) from the reference.
 
 Everything the full grader compares a student's value with is hashed here, from the
 reference's own values: each part's answer (with the hashes the structural diagnoses look up:
@@ -17,16 +17,16 @@ from typing import Any
 import sympy as sp
 
 from autograder.authoring.assignment import Assignment, Part, Question
-from autograder.authoring.catalogue import Expected
-from autograder.judging.judge import POINTS, names, specialised
-from autograder.judging.kinds import as_compared, coerce, kind_of
-from autograder.judging.key import (FINE, FORMAT, WORKING, Seal, canonical, grid_position,
-                               near_rounding_edge)
+from autograder.authoring.catalogue import Catalogue
+from autograder.judging.compare import names, specialised
+from autograder.judging.hashing import Seal, near_rounding_edge
+from autograder.judging.key import FORMAT
+from autograder.judging.kinds import as_compared, coerce
 
 ATTEMPTS = 20
 
 
-def build_key(assignment: Assignment, expected: Expected) -> dict:
+def build_key(assignment: Assignment, expected: Catalogue) -> dict:
     """The sealed key of ``assignment`` as a JSON document."""
     for _ in range(ATTEMPTS):
         seal = Seal(secrets.token_hex(16))
@@ -40,22 +40,24 @@ def build_key(assignment: Assignment, expected: Expected) -> dict:
 
 
 def _part(seal: Seal, question: Question, part: Part, assignment: Assignment,
-          expected: Expected) -> dict:
+          expected: Catalogue) -> dict:
     context = f"{question.id}/{part.name}"
     answer = expected.answer(question.id, part.name)
     sealed: dict[str, Any] = {"kind": part.kind,
                               "failures": expected.failures.get(context, {})}
     catalog = expected.catalog(question.id, part.name)
-    if not kind_of(part).symbolic:
+    kind = part.answer_kind
+    if not kind.symbolic:
         got = coerce(part, answer)
-        sealed["shape"] = _shape(got)
-        if not part.checker:
-            sealed["value"] = _kind_value(seal, context, got, part)
+        sealed["shape"] = kind.outline(got)
+        value = kind.seal(seal, context, got, part)
+        if value is not None:
+            sealed["value"] = value
             sealed["catalog"] = [{"codes": list(e.codes),
-                                  "value": _kind_value(seal, context, value, part)}
+                                  "value": kind.seal(seal, context, found, part)}
                                  for e in catalog
-                                 for value in [kind_of(part).coerce(e.value, part)]
-                                 if value is not None and _shape(value) == _shape(got)]
+                                 for found in [kind.coerce(e.value, part)]
+                                 if found is not None and kind.shape(got, found) is None]
         return sealed
     rules = question.specialisations
     relations = {r for r in ("scaled", "symbol-swap") if assignment.relation_code(r)}
@@ -71,13 +73,6 @@ def _part(seal: Seal, question: Question, part: Part, assignment: Assignment,
                      for i in range(count)]
                for key, count in expected.step_counts(question.id, part.name).items()})
     return sealed
-
-
-def _shape(value: Any) -> tuple[int, int] | None:
-    """A table's or a matrix's shape; None for a single value."""
-    if isinstance(value, sp.MatrixBase):
-        return value.shape
-    return (len(value), len(value[0])) if isinstance(value, (list, tuple)) else None
 
 
 def _matrix(seal: Seal, context: str, value: sp.MatrixBase, rules: tuple[tuple[str, str], ...],
@@ -118,39 +113,3 @@ def _hashes(seal: Seal, context: str, values: list[list[Any]]) -> dict[str, list
     return {"entries": [seal.hashed(context, i, found) for i, found in enumerate(values)],
             "near": [[seal.near(context, i, k, v) for k, v in enumerate(found)]
                      for i, found in enumerate(values)]}
-
-
-def _kind_value(seal: Seal, context: str, value: Any, part: Part) -> dict:
-    """A number, an integer or a table sealed as the kit compares it."""
-    if part.kind == "integer":
-        return {"exact": seal.digest("integer", context, int(value))}
-    if part.kind == "table":
-        rows = value.tolist() if isinstance(value, sp.MatrixBase) else [list(r) for r in value]
-        return {"cell": [[seal.digest("cell", context, i, j, sp.sympify(c))
-                          for j, c in enumerate(row)] for i, row in enumerate(rows)],
-                "feasible": [[seal.digest("feasible", context, i, j,
-                                          sp.true if c >= 0 else sp.false)
-                              for j, c in enumerate(row)] for i, row in enumerate(rows)]}
-    return _number(seal, context, sp.N(value, WORKING), part.tolerance)
-
-
-def _number(seal: Seal, context: str, want: sp.Float, tolerance: float) -> dict:
-    """A number's exact hash and, for a tolerance, its grid: the coarse cells wholly within
-    it, and the fine cells of the two edge cells whose middle is."""
-    sealed: dict[str, Any] = {"exact": seal.digest("number", context, canonical(want)),
-                              "zero": None, "coarse": [], "fine": []}
-    if want == 0:
-        sealed["zero"] = seal.digest("zero", context)
-        return sealed
-    if not tolerance:
-        return sealed
-    sign = "+" if want > 0 else "-"
-    size, band = abs(want), sp.Rational(str(tolerance))
-    low, high = grid_position(size * (1 - band), tolerance), grid_position(size * (1 + band),
-                                                                          tolerance)
-    first, last = int(sp.floor(low)), int(sp.floor(high))
-    sealed["coarse"] = [seal.digest("coarse", context, sign, k) for k in range(first + 1, last)]
-    sealed["fine"] = [seal.digest("fine", context, sign, m)
-                      for k in {first, last} for m in range(k * FINE, (k + 1) * FINE)
-                      if low <= sp.Rational(2 * m + 1, 2 * FINE) <= high]
-    return sealed

@@ -2,7 +2,8 @@
 
 ``graspgrade kit --out DIR`` writes one wheel.  It holds what ``check`` runs -- the sandbox,
 binding, the judge, the student's report and its templates -- and the assignment's toml
-with its sealed key (:mod:`autograder.authoring.keybuilder`) beside it.  It holds no reference module, no
+with its sealed key (:mod:`autograder.authoring.keybuilder`) beside it.  It holds no
+reference module, no
 sample, no master, no answer cache and none of the modules that compute or print answers;
 :data:`MODULES` lists what it does hold, and the tests install it alone to prove it is enough.
 """
@@ -21,9 +22,10 @@ from autograder.storage import write_atomically
 
 MODULES = ("__init__.py", "budget.py", "storage.py", "authoring/__init__.py",
            "authoring/assignment.py", "authoring/references.py", "cli/__init__.py",
-           "cli/main.py", "course/__init__.py", "course/overrides.py", "grading/*.py",
-           "judging/*.py", "judging/kinds/*.py", "report/__init__.py", "report/render.py",
-           "report/safetext.py", "sandbox/*.py", "sandbox/inside/*.py")
+           "cli/__main__.py", "cli/main.py", "cli/common.py", "cli/grading.py",
+           "course/__init__.py", "course/overrides.py", "grading/*.py", "judging/*.py",
+           "judging/kinds/*.py", "report/__init__.py", "report/failures.py", "report/model.py",
+           "report/render.py", "report/safetext.py", "sandbox/*.py", "sandbox/inside/*.py")
 """The grader's own files the kit carries, as patterns under ``autograder/``."""
 TEMPLATES = ("report",)
 REQUIRES = ("sympy>=1.12", "click>=8.1", "jinja2>=3.1", "nbformat>=5.9", "nbclient>=0.9",
@@ -63,6 +65,9 @@ def kit_files(assignment: Assignment, key: dict) -> dict[str, bytes]:
     files["assignment/__init__.py"] = source.encode()
     folder = f"assignment/{assignment.id}"
     files[f"{folder}/assignment.toml"] = assignment.source.read_bytes()
+    for module in assignment.kinds.values():  # its own kinds' modules, beside the toml
+        if module.endswith(".py"):
+            files[f"{folder}/{module}"] = (assignment.source.parent / module).read_bytes()
     files[f"{folder}/{data.KEY}"] = json.dumps(key, separators=(",", ":")).encode()
     return files
 
@@ -78,10 +83,10 @@ def _metadata(assignment: Assignment) -> str:
 
 def build_kit(out: Path, assignment: Assignment) -> Path:
     """Write the kit's wheel for ``assignment`` into the folder ``out``; returns its path."""
-    from autograder.authoring.catalogue import load_expected
+    from autograder.authoring.catalogue import load_catalogue
     from autograder.authoring.keybuilder import build_key
 
-    key = build_key(assignment, load_expected(assignment))
+    key = build_key(assignment, load_catalogue(assignment))
     data = wheel.build(distribution(assignment), __version__, kit_files(assignment, key),
                        _metadata(assignment),
                        "[console_scripts]\ngraspgrade = autograder.cli.main:entry\n")

@@ -101,28 +101,34 @@ def _first_on_path(folder: Path) -> Iterator[None]:
         sys.path.remove(str(folder))
 
 
-def resolve(spec: str, folder: Path) -> Callable[..., Any]:
-    """The function ``spec`` names, imported; raises ReferenceProblem with the reason when the
-    module cannot be imported, or has no such function."""
-    where = locate(spec, folder)
+def load_module(module: str, folder: Path) -> Any:
+    """The module ``module`` (a dotted name, or ``file.py`` beside the toml in ``folder``),
+    imported; raises ReferenceProblem with the reason when it cannot be."""
+    where = locate(f"{module}:_", folder)
     try:
         with _first_on_path(folder):
             if where.file is not None:
-                module = _load_file(where.file)
-            else:
-                module = importlib.import_module(where.module)
+                return _load_file(where.file)
+            return importlib.import_module(where.module)
     except ReferenceProblem:
         raise
     except Exception as exc:  # the instructor's module failed to import: say how
         raise ReferenceProblem(f"importing {where.module} failed ({type(exc).__name__}: {exc})"
-                          ) from None
+                               ) from None
+
+
+def resolve(spec: str, folder: Path) -> Callable[..., Any]:
+    """The function ``spec`` names, imported; raises ReferenceProblem with the reason when the
+    module cannot be imported, or has no such function."""
+    where = locate(spec, folder)
+    module = load_module(where.module, folder)
     function = getattr(module, where.function, None)
     if not callable(function):
         names = [n for n in dir(module) if not n.startswith("_")
                  and callable(getattr(module, n, None))]
         near = difflib.get_close_matches(where.function, names, n=1)
         raise ReferenceProblem(f"{where.module} has no function {where.function!r}"
-                          + (f"; did you mean {near[0]!r}?" if near else ""))
+                               + (f"; did you mean {near[0]!r}?" if near else ""))
     return function
 
 

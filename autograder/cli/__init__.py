@@ -1,1 +1,1 @@
-"""TODO"""
+"""The ``graspgrade`` command (``main``), one module per group of verbs."""

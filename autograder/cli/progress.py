@@ -6,19 +6,19 @@ as text, never as markup."""
 from __future__ import annotations
 
 import sys
-from contextlib import contextmanager
 from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 
 from autograder.course.batch import Progress
-from autograder.course.gradebook import Row
-from autograder.course.gradebook import final_total
+from autograder.course.gradebook import Row, final_total
 from autograder.report.safetext import one_line
 
 
 @contextmanager
 def batch_progress(interactive: bool | None = None) -> Iterator[Callable[[Progress, Row | None],
                                                                          None]]:
-    """A callback for :meth:`autograder.course.batch.Batch.run` that shows count, ETA and failures."""
+    """A callback for :meth:`autograder.course.batch.Batch.run` that shows count, ETA and
+    failures."""
     interactive = sys.stderr.isatty() if interactive is None else interactive
     if not interactive:
         def plain(progress: Progress, row: Row | None) -> None:
@@ -35,8 +35,14 @@ def batch_progress(interactive: bool | None = None) -> Iterator[Callable[[Progre
         yield plain
         return
 
-    from rich.progress import (BarColumn, MofNCompleteColumn, Progress as Bar, TextColumn,
-                               TimeElapsedColumn, TimeRemainingColumn)
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+    from rich.progress import Progress as Bar
     from rich.text import Text
 
     with Bar(TextColumn("grading"), BarColumn(), MofNCompleteColumn(),

@@ -230,7 +230,7 @@ def _notebook_pages(report, folder: Path) -> tuple[tuple[str, str], ...]:
 
 
 def _row_of(report, job: Job, late: Lateness) -> Row:
-    from autograder.grading.score import override_json
+    from autograder.report.model import override_json
 
     verdicts = [q.verdict for q in report.questions]
     status = ("needs-review" if "needs-review" in verdicts
@@ -260,7 +260,7 @@ def grade_entry(job: Job, out: Path, assignment_path: str | None, fork_server, r
     folders go under ``scratch_root``, which the batch removes at the end, so that a worker
     killed midway leaves nothing behind."""
     from autograder.authoring.assignment import load_assignment
-    from autograder.authoring.catalogue import load_expected
+    from autograder.authoring.catalogue import load_catalogue
     from autograder.grading.pipeline import grade
     from autograder.report.render import write_reports
 
@@ -270,7 +270,7 @@ def grade_entry(job: Job, out: Path, assignment_path: str | None, fork_server, r
     entry = job.entry
     with scratch_folder("graspgrade-batch-") as scratch:
         report = grade(lay_out(entry, Path(scratch)), assignment, reveal=True,
-                       expected=load_expected(assignment), jobs=1, fork_server=fork_server)
+                       catalogue=load_catalogue(assignment), jobs=1, fork_server=fork_server)
     late = lateness(entry, assignment, job.decisions.get(LATE))
     report = replace(report, submission=entry.name,
                      notices=tuple(entry.notices) + ((late.notice,) if late.notice else ())
@@ -347,9 +347,9 @@ class Batch:
             ) -> tuple[list[Entry], Progress, bool]:
         """Grade what is new or changed; returns the entries, the tally, and whether the
         batch was interrupted (Ctrl-C) before it finished."""
-        from autograder.authoring.catalogue import cache_key, load_expected
+        from autograder.authoring.catalogue import cache_key, load_catalogue
 
-        load_expected(self.assignment)  # build the cache once, before the workers need it
+        load_catalogue(self.assignment)  # build the cache once, before the workers need it
         key = cache_key(self.assignment)
         entries = discover(self.folder)
         write_atomically(self.state / ORIGIN, json.dumps(
@@ -397,10 +397,12 @@ class Batch:
 
     def _grade_with(self, todo: list[Job], scripts, scratch_root: str) -> Iterator[Row]:
         context = multiprocessing.get_context("forkserver")
-        context.set_forkserver_preload(["autograder.grading.pipeline", "autograder.grading.bind",
-                                        "autograder.grading.score", "autograder.report.render",
-                                        "autograder.authoring.catalogue", "autograder.sandbox.notebooks",
-                                        "autograder.report.notebook_page", "nbconvert"])
+        context.set_forkserver_preload([
+            "autograder.grading.pipeline", "autograder.grading.bind",
+            "autograder.grading.verdicts", "autograder.grading.trace", "autograder.report.model",
+            "autograder.report.render", "autograder.judging.reference_truth",
+            "autograder.authoring.catalogue", "autograder.sandbox.notebooks",
+            "autograder.report.notebook_page", "nbconvert"])
         limit = self.assignment.limits
         budget = WORKER_GRACE_S + max(limit.time_s, limit.notebook_s) * 4
         waiting = list(todo)

@@ -33,7 +33,7 @@ from autograder.sandbox import GRADER_PACKAGES
 from autograder.storage import write_atomically
 
 if TYPE_CHECKING:
-    from autograder.grading.score import PartResult, QuestionResult, Report
+    from autograder.report.model import PartResult, QuestionResult, Report
 
 NEEDS_REVIEW = "needs-review"
 """The tag of a question left to a person, on its test and on the hidden test that shows it
@@ -51,7 +51,7 @@ def results_json(report: "Report", assignment: Assignment) -> dict:
 
     Every text is ``output_format: text``, which Gradescope shows as plain text (no HTML,
     Markdown or ANSI is interpreted), and is made printable like every other output."""
-    from autograder.grading.score import brief
+    from autograder.report.failures import brief
 
     view = report.student_view()
     tests, waiting = [], []

@@ -1,4 +1,4 @@
-"""Stage 2, bind: decide which captured value answers which question, all at once.
+"""Stage 2 of grading, bind: decide which captured value answers which question, all at once.
 
 Every value a submission left is a *candidate* (a name reassigned in a later cell or
 statement gives one candidate per value).  Binding weighs, for every question at once, what
@@ -25,18 +25,14 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import sympy as sp
 
 from autograder.authoring.assignment import Assignment, Part, Question, file_questions
+from autograder.judging.chain import agreement
 from autograder.judging.judge import Judgements, Verdict
-from autograder.judging.kinds import coerce, kind_of, shape_words
+from autograder.judging.kinds import shape_words
 from autograder.sandbox import Capture, Value
-from autograder.grading.trace import agreement
-
-if TYPE_CHECKING:
-    from autograder.authoring.catalogue import Expected
 
 GUESS_LIMIT = 3
 """Unnamed variants of one answer (itself, negated, scaled, transposed, a few entries off)
@@ -67,6 +63,8 @@ class Answers:
     bound: dict[tuple[str, str], Answer]
     capture: Capture
     notes: dict[str, tuple[str, ...]] = field(default_factory=dict)  # per question id
+    unused: dict[tuple[str, str], tuple[str, ...]] = field(default_factory=dict)
+    """For each part left without an answer: why the value named most like it was not used."""
 
     def get(self, qid: str, part: str) -> Answer | None:
         return self.bound.get((qid, part))
@@ -168,7 +166,8 @@ class _Binder:
             named_here = self._named_here(question, part)
             for i in self.candidates:
                 rank = self.rank(i, question, part)
-                if (rank is None and not kind_of(part).structured) or not self.fits(i, question, part):
+                if (rank is None and not part.answer_kind.structured) or \
+                        not self.fits(i, question, part):
                     continue  # a scalar such as w is every submission's symbol: names only
                 if rank is None and (named_here or self.table.foreign(self.values[i].value,
                                                                       question, part)):
@@ -196,7 +195,7 @@ class _Binder:
                 rank = self.rank(i, question, part)
                 if rank is None or i in self.used or not self._current(i, question):
                     continue
-                if coerce(part, self.values[i].value) is None:
+                if self.table.coerced(i, self.values[i].value, part) is None:
                     continue
                 if rank[0] == 3 and (self._explained_at_home(i)
                                      or not self._follows_better(i, question, part)):
@@ -275,7 +274,7 @@ class _Binder:
         """A question's known mistake, from a file that points at it (a left-finger
         intermediate in some other file is not an attempt at Q2)."""
         for question, part in self.parts:
-            if not kind_of(part).structured or not self.free(question, part):
+            if not part.answer_kind.structured or not self.free(question, part):
                 continue
             for i in sorted(self.candidates, key=lambda i: -i):
                 v = self.values[i]
@@ -296,8 +295,8 @@ class _Binder:
             if not self.fits(j, question, part) or self.table.foreign(value.value, question,
                                                                       part):
                 continue
-            got = coerce(part, value.value)
-            if all(got != s for s in seen) and (not kind_of(part).structured or self.table.near(
+            got = self.table.coerced(j, value.value, part)
+            if all(got != s for s in seen) and (not part.answer_kind.structured or self.table.near(
                     j, value.value, question, part)):
                 seen.append(got)
         return len(seen)
@@ -336,32 +335,35 @@ def bind(capture: Capture, assignment: Assignment, table: Judgements) -> Answers
     binder.moves()
     binder.duplicates()
     notes = {qid: tuple(dict.fromkeys(n)) for qid, n in binder.notes.items()}
-    return Answers(capture.submission, binder.bound, capture, notes)
+    unused = {(q.id, p.name): _unusable(capture, q, p, assignment, table)
+              for q, p in binder.parts if binder.free(q, p)}
+    return Answers(capture.submission, binder.bound, capture, notes, unused)
 
 
 def _described(value: object) -> str:
     return f"the text {value[:40]!r}" if isinstance(value, str) else shape_words(value)
 
 
-def unusable(capture: Capture, question: Question, part: Part, assignment: Assignment,
-             expected: Expected) -> tuple[str, ...]:
+def _unusable(capture: Capture, question: Question, part: Part, assignment: Assignment,
+              table: Judgements) -> tuple[str, ...]:
     """Why the value named most like ``part``'s answer was not used, for a part left without
     one: the sandbox refused it (too large, not maths, containing itself), it is not the
     kind of value the part asks for, or — in a file meant for this question — its name is
     one of a step's (``Kb1`` is the left finger's term, never an answer)."""
-    want = expected.answer(question.id, part.name)
+    want = table.truth.stand_in(question, part)
     notes = [(_name_rank(part, r.name), f"{r.name} in {r.file}, but it could not be read "
                                          f"({r.reason})")
              for r in capture.refused if _name_rank(part, r.name) is not None]
     notes += [(_name_rank(part, v.name), f"{v.name} in {v.file}, but it is "
                                          f"{_described(v.value)}, not "
-                                         f"{kind_of(part).wanted(want, part)}")
-              for v in capture.values
-              if _name_rank(part, v.name) is not None and coerce(part, v.value) is None
+                                         f"{part.answer_kind.wanted(want, part)}")
+              for k, v in enumerate(capture.values)
+              if _name_rank(part, v.name) is not None and table.coerced(k, v.value, part) is None
               and not _is_symbol_definition(v)]
     steps = assignment.step_names
     notes += [(10**6, f"{v.name} in {v.file}, but that name is read as a step of the "
                       f"computation ({steps[v.name].what}), never as an answer")
-              for v in capture.values if v.name in steps and coerce(part, v.value) is not None
+              for k, v in enumerate(capture.values)
+              if v.name in steps and table.coerced(k, v.value, part) is not None
               and question.id in file_questions(v.file, assignment)]
     return tuple(note for _, note in sorted(notes, key=lambda n: n[0])[:1])

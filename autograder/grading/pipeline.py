@@ -1,4 +1,18 @@
-"""The pipeline, end to end: run → bind → judge → score (render is the caller's choice).
+"""The pipeline, end to end, one stage after another:
+
+1. run (:mod:`autograder.sandbox`): every file of the submission in its own sandboxed child;
+   what they bound comes back as a :class:`~autograder.sandbox.Capture`;
+2. bind (:mod:`autograder.grading.bind`): which value answers which question part;
+3. judge (:mod:`autograder.grading.verdicts`): a verdict for every part and question;
+4. trace (:mod:`autograder.grading.trace`): where a wrong answer's computation went wrong;
+5. score (:mod:`autograder.grading.score`): each question's points;
+6. report (:mod:`autograder.report.model`): all of it as one report;
+7. render (:mod:`autograder.report.render`): the caller's choice of text, Markdown, HTML,
+   JSON.
+
+Binding, judging and tracing all ask one table (:class:`~autograder.judging.judge.
+Judgements`), which computes each verdict of a candidate once, within each question's time
+budget, against a truth: the reference's values, or the student kit's sealed key.
 
 Latency matters here: importing sympy takes about 0.3 s, as long again as a short
 submission's own run.  So this module imports only the run stage at the top, starts the
@@ -16,10 +30,10 @@ from autograder.authoring.assignment import Assignment
 from autograder.sandbox import SYMPY_IMPORT, ForkServerAddress, capture, collect, start_runs
 
 if TYPE_CHECKING:
-    from autograder.authoring.catalogue import Expected
+    from autograder.authoring.catalogue import Catalogue
     from autograder.judging.judge import Judgements
+    from autograder.report.model import Report
     from autograder.sandbox import Capture
-    from autograder.grading.score import Report
 
 
 def default_jobs() -> int:
@@ -28,7 +42,7 @@ def default_jobs() -> int:
 
 
 def grade(path: Path, assignment: Assignment, *, reveal: bool = False,
-          expected: "Expected | None" = None, jobs: int | None = None,
+          catalogue: "Catalogue | None" = None, jobs: int | None = None,
           fork_server: ForkServerAddress | None = None,
           key: Path | None = None) -> "Report":
     """Grade the submission at ``path`` (a .py, an .ipynb, a folder or a .zip).
@@ -44,7 +58,7 @@ def grade(path: Path, assignment: Assignment, *, reveal: bool = False,
             futures = start_runs(submission, assignment.limits, pool, jobs,
                                  {q.id for q in assignment.questions}, fork_server)
             # while the children run: the stages that need sympy, and the reference cache
-            table = _judgements(assignment, expected, key)
+            table = judgements(assignment, catalogue, key)
             captured = capture(submission, futures)
     finally:
         submission.close()
@@ -53,25 +67,37 @@ def grade(path: Path, assignment: Assignment, *, reveal: bool = False,
 
 def judged(captured: "Capture", assignment: Assignment, table: "Judgements", *,
            reveal: bool = False) -> "Report":
-    """The stages after the run: bind, judge and score one capture against ``table``."""
+    """The stages after the run, in order, on one capture judged through ``table``."""
+    # (imported here, not at the top: they import sympy, 0.3 s better spent while the
+    # children run; see the module's text)
     from autograder.grading.bind import bind
-    from autograder.grading.score import judge_all, score
+    from autograder.grading.score import score
+    from autograder.grading.trace import trace_all
+    from autograder.grading.verdicts import judge
+    from autograder.report.model import assemble
 
     answers = bind(captured, assignment, table)
-    return score(answers, judge_all(answers, assignment, table), assignment, table,
-                 reveal=reveal)
+    verdicts = judge(answers, assignment, table)
+    traces = trace_all(answers, verdicts, table)
+    points = score(verdicts)
+    return assemble(answers, verdicts, traces, points, assignment, table.truth, reveal=reveal)
 
 
-def _judgements(assignment: Assignment, expected: "Expected | None",
-                key: Path | None) -> "Judgements":
-    """The table to judge against (loaded while the runs run); its modules import sympy,
-    which the runs' values are decoded with only once it is wholly imported (the lock)."""
+def judgements(assignment: Assignment, catalogue: "Catalogue | None" = None,
+               key: Path | None = None) -> "Judgements":
+    """The table to judge against: the reference's answers (``catalogue``, else the cached
+    ones), or the sealed ``key``'s.  Its modules import sympy, with which the runs' values
+    are decoded only once it is wholly imported (the lock)."""
     with SYMPY_IMPORT:
-        if key is not None:
-            from autograder.judging.key import SealedJudgements, SealedKey
-
-            return SealedJudgements(assignment, SealedKey.load(key, assignment))
-        from autograder.authoring.catalogue import load_expected
         from autograder.judging.judge import Judgements
 
-    return Judgements(assignment, expected or load_expected(assignment))
+        if key is not None:
+            from autograder.judging.key import SealedKey
+            from autograder.judging.sealed_truth import SealedTruth
+
+            return Judgements(assignment, SealedTruth(SealedKey.load(key, assignment)))
+        from autograder.authoring.catalogue import load_catalogue
+        from autograder.judging.reference_truth import ReferenceTruth
+
+    return Judgements(assignment, ReferenceTruth(assignment, catalogue or
+                                                 load_catalogue(assignment)))

@@ -1,4 +1,4 @@
-"""Stage 3b, trace: where a wrong answer's computation first went wrong.
+"""Stage 4 of grading, trace: where a wrong answer's computation first went wrong.
 
 An assignment may declare, per question, the chain of intermediate steps its reference
 computes (the finger's Jacobian, the contact map, ... the finger's term), with the names
@@ -11,26 +11,16 @@ right answer a wrong step is reported too, as harmless: it does not change the a
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
-import sympy as sp
-
 from autograder.authoring.assignment import Assignment, Part, Question, Step, file_questions
-from autograder.judging.judge import (Judgements, StepCheck, Verdict, few_entries,
-                              zeros_missed)
+from autograder.grading.bind import Answers
+from autograder.grading.verdicts import Judged
+from autograder.judging.chain import StepFinding, by_name, read_variables
+from autograder.judging.compare import few_entries
+from autograder.judging.judge import Judgements, StepCheck, Verdict, zeros_missed
 from autograder.judging.kinds import as_matrix
 from autograder.sandbox import Value
-
-
-@dataclass(frozen=True)
-class StepFinding:
-    """A student's value of one step, and how it compares with the reference's."""
-
-    step: Step
-    value: Value
-    check: StepCheck
-    how: str  # "name" | "value"
 
 
 @dataclass(frozen=True)
@@ -80,12 +70,12 @@ def trace(question: Question, part: Part, answer: Value | None, verdict: Verdict
     if answer.cell is None and any(v.file == answer.file and v.name == answer.name
                                    for v in values[position + 1:]):
         return None  # a value a script later overwrote: which steps stood then is not known
-    pool = _read_variables(question, part,
+    pool = read_variables(question, part,
                            _candidates(question, answer, values, table.assignment), table)
     taken = set(answered)
     own = [v for v in pool if v.file == answer.file]
-    found = _by_name(question, part, own, taken, table)
-    for step_id, finding in _by_name(question, part, pool[len(own):], taken, table).items():
+    found = by_name(question, part, own, taken, table)
+    for step_id, finding in by_name(question, part, pool[len(own):], taken, table).items():
         found.setdefault(step_id, finding)  # the answer's own file first, whatever the name
     if verdict.status == "incorrect":
         _by_value(question, part, pool, taken, found, table)
@@ -110,58 +100,11 @@ def _propagates(wrong: StepFinding, ordered: tuple[StepFinding, ...], last_key: 
     return not ends or not all(ends.values())
 
 
-def _read_variables(question: Question, part: Part, pool: list[Value],
-                    table: Judgements) -> list[Value]:
-    """The pool with the student's names for the chain's variables replaced by the
-    reference's: a step that ``defines`` them (the body twist ``Matrix([u1, ..., u6])``) maps
-    them position by position, whatever they are called."""
-    for step in question.chain.steps if question.chain else ():
-        want = table.expected.step(question.id, part.name, step.key, step.index)
-        if not step.defines or want is None:
-            continue
-        value = next((v for v in pool for n in step.names if v.name == n), None)
-        got = as_matrix(value.value) if value is not None else None
-        if (got is None or len(got) != len(want) or not all(e.is_Symbol for e in got)
-                or len(set(got)) != len(got)):
-            continue
-        swap = {g: w for g, w in zip(got, want) if g != w}
-        return [dataclasses.replace(v, value=v.value.xreplace(swap))
-                if swap and isinstance(v.value, (sp.Basic, sp.MatrixBase)) else v for v in pool]
-    return pool
-
-
-def agreement(question: Question, part: Part, file: str, values: list[Value],
-              table: Judgements) -> int:
-    """How many of ``question``'s steps ``file`` computes right, by their names: which
-    question's computation a file follows, when its answer is right for none."""
-    pool = _read_variables(question, part, [v for v in values if v.file == file], table)
-    return sum(f.check.right for f in _by_name(question, part, pool, set(), table).values())
-
-
-def _by_name(question: Question, part: Part, pool: list[Value], taken: set[tuple[str, str]],
-             table: Judgements) -> dict[str, StepFinding]:
-    """The steps of ``question``'s chain found under their names in ``pool``."""
-    found: dict[str, StepFinding] = {}
-    for step in question.chain.steps if question.chain else ():
-        for name in step.names:
-            value = next((v for v in pool if v.name == name), None)
-            result = table.step(value.value, step, question, part) if value else None
-            if result is None:
-                continue
-            if step.id not in found or found[step.id].check.shape_problem:
-                found[step.id] = StepFinding(step, value, result, "name")
-            if not result.shape_problem:
-                break  # else another of its names may hold it: Q1's H beside Q2's H_soft
-    for finding in found.values():
-        taken.add((finding.value.file, finding.value.name))
-    return found
-
-
 def _by_value(question: Question, part: Part, pool: list[Value], taken: set[tuple[str, str]],
               found: dict[str, StepFinding], table: Judgements) -> None:
     """Steps not found by name: first a value equal to the reference step, then one of its
     shape that is off in a few entries."""
-    wants = {s.id: table.expected.step(question.id, part.name, s.key, s.index)
+    wants = {s.id: table.truth.step_stand_in(question, part, s)
              for s in question.chain.steps}
     missing = [s for s in question.chain.steps if s.id not in found and wants[s.id] is not None]
     checks: dict[tuple[str, int], StepCheck] = {}
@@ -210,3 +153,19 @@ def _chain_break(steps: tuple[Step, ...], found: dict[str, StepFinding], end: st
         return None
     names = " and ".join(found[s.id].value.name for s in last)
     return f"your {names} {'are' if len(last) > 1 else 'is'} right; {end.format(answer=answer)}"
+
+
+def trace_all(answers: Answers, judged: tuple[Judged, ...], table: Judgements
+              ) -> dict[tuple[str, str], Trace | None]:
+    """Stage 4 over a whole submission: each part's trace, within its question's budget."""
+    values = answers.capture.values
+    answered = {(a.source.file, a.source.name) for a in answers.bound.values()}
+    traces = {}
+    for found in judged:
+        question = found.question
+        for part, verdict in zip(question.parts, found.verdicts):
+            answer = answers.get(question.id, part.name)
+            traces[(question.id, part.name)] = table.within(question.id, lambda: trace(
+                question, part, answer and values[answer.key], verdict, values, answered,
+                table), lambda why: Trace(cut=why))
+    return traces

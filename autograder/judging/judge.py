@@ -1,55 +1,52 @@
-"""Stage 3, judge: is a student's answer the reference answer, however it is written?
+"""The judge: is a student's answer the right one, however it is written, and if not, what
+mistake made it?  Written once, over what it may ask of a :class:`~autograder.judging.truth.
+Truth` (the reference's values in the full grader, the sealed key in the student kit).
 
-Equivalence is decided entry by entry.  Both sides are evaluated exactly at random rational
-points first: a nonzero difference there proves the entries differ.  Entries that agree at
-every point are then proved equal by ``cancel`` (rational functions) or ``simplify`` under a
-time budget; what neither proves nor refutes is *undecided* and the question goes to a human
-("needs-review"), never to a silent wrong.
+A value is first *screened*: too large to judge safely, or not of the part's kind or shape,
+is a verdict of its own.  A symbolic value is then compared with the answer under every
+reading of the student's symbols (the assignment's aliases), with the accepted
+specialisations (``link = 1``) and with floats read as rationals or within 1e-12; the first
+under which it agrees is the verdict, and what was needed is reported.  What neither agrees
+nor differs (a proof ran out of time, a pole at a point) goes to a person ("needs-review").
 
-Before comparing, the student's symbols may be *read* through the assignment's aliases (paper
-notation: r for the half-width and R for the fingertip radius), accepted specialisations
-(``link = 1``) are applied, and floats are rationalised.  Every one of these that was
-needed is reported.  A wrong answer is diagnosed against the generated mistake catalog and
-against structural relations to the right answer.  What each kind of answer accepts, and how
-the kinds that are not compared symbolically compare, is :mod:`autograder.judging.kinds`.
+A wrong answer is *diagnosed*, in this order: the catalogued mistakes it equals (the
+reference recomputed with each mistake in it), then the structural relations the assignment
+declares: negated, transposed, scaled, one symbol in another's place, numbers put in for
+symbols.  Its credit is the least partial credit its codes are granted.  A kind that is not
+symbolic compares itself (a number within its tolerance, a table cell by cell, a checker)
+and is diagnosed by the catalogue and, when it is signed, the negation.
+
+:class:`Judgements` is the table a submission is judged through: each verdict of a candidate
+value computed once, and all the work of one question within one time budget.
 """
 
 from __future__ import annotations
 
-import random
-import secrets
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from itertools import product
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import sympy as sp
 
 from autograder.authoring.assignment import Assignment, Part, Question, Step
 from autograder.budget import Deadline, OverBudget, oversized
-from autograder.sandbox.inside.codec import CodecError, parse_text
-from autograder.judging.kinds import (EntryDiff, Outcome, as_compared, as_matrix, coerce, kind_of,
-                              shape_words)
+from autograder.judging.compare import (
+    apply_reading,
+    has_float,
+    names,
+    rationalise,
+    reading_note,
+    readings,
+    rule_notes,
+    rule_value,
+    specialisation,
+    specialised,
+)
+from autograder.judging.kinds import EntryDiff, Outcome, as_compared, as_matrix, coerce, shape_words
+from autograder.judging.truth import Target, Truth
 
-if TYPE_CHECKING:
-    from autograder.authoring.catalogue import Expected
-
-POINTS = 3
-SIMPLIFY_BUDGET_S = 2.0  # one entry's proof
 QUESTION_BUDGET_S = 10.0  # everything done with one question's candidates, diagnosis included
-FLOAT_TOLERANCE = sp.Rational(1, 10**12)
-MAX_READINGS = 64
-
-
-@dataclass(frozen=True)
-class Comparison:
-    """The outcome of comparing two equally shaped matrices entry by entry."""
-
-    equal: bool | None  # None: undecided
-    differing: tuple[tuple[int, int], ...] = ()
-    undecided: tuple[tuple[int, int], ...] = ()
-    inexact: bool = False  # equal only within the float tolerance
 
 
 @dataclass(frozen=True)
@@ -69,268 +66,46 @@ class Verdict:
     shape_problem: str | None = None
 
 
-# --------------------------------------------------------------------------- equivalence
+@dataclass(frozen=True)
+class StepCheck:
+    """A student's value of one intermediate step against the reference's."""
 
-def _has_float(expr: sp.Basic) -> bool:
-    return any(isinstance(a, sp.Float) for a in sp.preorder_traversal(expr))
-
-
-def rationalise(value: sp.Basic) -> sp.Basic:
-    """Replace each float by the simple rational within relative 1e-12 of it, if any."""
-    floats = {a for a in sp.preorder_traversal(value) if isinstance(a, sp.Float)}
-    swap = {}
-    for f in floats:
-        q = sp.Rational(str(f)).limit_denominator(10**9)
-        if abs(q - sp.Rational(str(f))) <= FLOAT_TOLERANCE * max(abs(q), 1):
-            swap[f] = q
-    return value.xreplace(swap) if swap else value
+    right: bool
+    entries: tuple[tuple[int, int], ...] = ()  # 0-based, where it differs
+    got: tuple[Any, ...] = ()  # the student's entries there
+    expected: tuple[Any, ...] = ()  # the reference's (for staff only; never from the kit)
+    notes: tuple[str, ...] = ()  # the reading used: transpose, link = 1, r as w
+    shape_problem: str | None = None
 
 
-def _random_points(symbols: set[sp.Symbol], seed: int) -> list[dict]:
-    rng = random.Random(seed)
-    ordered = sorted(symbols, key=lambda s: s.name)
-    return [{s: sp.Rational(rng.randint(10**6, 10**7), rng.randint(10**6, 2 * 10**6))
-             for s in ordered} for _ in range(POINTS)]
+class CheckerFailed(ValueError):
+    """A kind's comparison (an assignment's checker) raised on a student's value: a person
+    decides."""
 
 
-def _zero_at_point(value: sp.Expr, scale: sp.Expr | None) -> bool | None:
-    """Is an evaluated difference zero?  None when the point cannot tell (a pole, or a
-    value too small to call nonzero without a proof).  ``scale`` turns on the float test."""
-    if value.has(sp.zoo, sp.nan, sp.oo, -sp.oo):
-        return None
-    if value.is_Rational:
-        return value == 0
-    number = sp.N(value, 40)
-    if not number.is_number:
-        return None
-    if scale is not None:
-        return bool(abs(number) <= FLOAT_TOLERANCE * scale)
-    return False if abs(number) > sp.Float("1e-30") else None
+@dataclass(frozen=True)
+class Found:
+    """What an equality search found: agreed (True) or undecided (None), under which
+    reading, with what notes, and the undecided cells."""
 
-
-def _scale(want: sp.MatrixBase, point: dict) -> list[sp.Expr]:
-    """What each entry's float error is measured against at ``point``: the entry's own size,
-    or for an entry that should be 0 the size of the whole matrix (rounding noise)."""
-    sizes = [abs(sp.N(e.xreplace(point), 20)) for e in want]
-    sizes = [s if s.is_number else sp.Integer(0) for s in sizes]
-    whole = max(sizes + [sp.Integer(1)])
-    return [s if s != 0 else whole for s in sizes]
-
-
-def _prove_zero(diff: sp.Expr) -> bool | None:
-    """True if ``diff`` is provably 0, None if the proof ran out of time or tools."""
-    deadline = Deadline(SIMPLIFY_BUDGET_S)
-    try:
-        with deadline:
-            if diff.is_rational_function():
-                return sp.cancel(diff) == 0
-            return True if sp.simplify(diff) == 0 else None
-    except OverBudget as error:
-        if not deadline.expired(error):
-            raise
-        return None
-
-
-def compare(got: sp.MatrixBase, want: sp.MatrixBase, *, seed: int = 0,
-            prove: bool = True) -> Comparison:
-    """Compare two matrices of one shape; ``prove=False`` trusts agreement at the points.
-
-    Entries are evaluated exactly at random rational points; with floats in ``got`` a
-    difference within 1e-12 of the expected matrix's size counts as zero, and since such a
-    comparison is never proved, it is also made at points drawn afresh each time.
-    """
-    inexact = _has_float(got)
-    symbols = set(got.free_symbols) | set(want.free_symbols)
-    points = _random_points(symbols, seed)
-    if inexact:  # never proved, so also at points no hand-in can know in advance
-        points += _random_points(symbols, secrets.randbits(64))
-    pending = [i for i in range(len(want)) if got[i] != want[i]]
-    differing: set[int] = set()
-    for point in points:
-        scale = _scale(want, point) if inexact else None
-        for i in pending:
-            size = scale[i] if scale else None
-            if _zero_at_point((got[i] - want[i]).xreplace(point), size) is False:
-                differing.add(i)
-        pending = [i for i in pending if i not in differing]
-        if not pending:
-            break
-    undecided = []
-    if prove and not inexact:
-        undecided = [i for i in pending if _prove_zero(got[i] - want[i]) is not True]
-    if differing:
-        return Comparison(False, _cells(differing, want.cols), _cells(undecided, want.cols),
-                          inexact)
-    if undecided:
-        return Comparison(None, (), _cells(undecided, want.cols), inexact)
-    return Comparison(True, inexact=inexact)
-
-
-def _cells(indices: set[int] | list[int], cols: int) -> tuple[tuple[int, int], ...]:
-    return tuple(divmod(i, cols) for i in sorted(indices))
-
-
-def matches(got: sp.MatrixBase, want: sp.MatrixBase, seed: int = 0) -> bool:
-    """Quick test of a relation (used for diagnosis): equal at the random points."""
-    return got.shape == want.shape and compare(got, want, seed=seed, prove=False).equal is True
-
-
-# --------------------------------------------------------------------------- readings
-
-def readings(student: set[str], reference: set[str],
-             aliases: dict[str, tuple[str, ...]]) -> list[dict[str, str]]:
-    """One-to-one maps of the student's symbol names onto reference names, most literal first.
-
-    Each student symbol may stand for itself or for any reference symbol whose alias list
-    holds its name.  Maps sending a symbol outside the reference (and its aliases' keys) are
-    only kept for the literal reading.
-    """
-    names = sorted(student)
-    options = []
-    for name in names:
-        choices = [name] if name in reference or name not in _alias_names(aliases) else []
-        choices += [ref for ref, alias in aliases.items() if name in alias and ref != name]
-        options.append(choices or [name])
-    found = []
-    for combo in product(*options):
-        if len(set(combo)) != len(combo):
-            continue
-        found.append(dict(zip(names, combo)))
-        if len(found) >= MAX_READINGS:
-            break
-    found.sort(key=lambda m: sum(k != v for k, v in m.items()))
-    return found
-
-
-def _alias_names(aliases: dict[str, tuple[str, ...]]) -> set[str]:
-    return {n for names in aliases.values() for n in names}
-
-
-def apply_reading(value: sp.MatrixBase, reading: dict[str, str]) -> sp.MatrixBase:
-    swap = {sp.Symbol(k): sp.Symbol(v) for k, v in reading.items() if k != v}
-    return value.xreplace(swap) if swap else value
-
-
-def _specialised(value: str) -> sp.Expr:
-    """The value of a specialisation ``s = v``: a symbol (``ka``) or a number (``1``)."""
-    return sp.Symbol(value) if value.isidentifier() else sp.Rational(value)
-
-
-def specialised(value: sp.MatrixBase, rules: tuple[tuple[str, str], ...],
-                applied: tuple[int, ...]) -> sp.MatrixBase:
-    """``value`` with the specialisations ``rules[k]`` for each ``k`` in ``applied``, in turn."""
-    for k in applied:
-        name, replacement = rules[k]
-        value = value.xreplace({sp.Symbol(name): _specialised(replacement)})
-    return value
-
-
-def specialisation(rules: tuple[tuple[str, str], ...],
-                   got_symbols: Callable[[tuple[int, ...]], set[str]],
-                   want_symbols: Callable[[tuple[int, ...]], set[str]]) -> tuple[int, ...]:
-    """Which accepted specialisations ``s = v`` apply, by index: each in turn, unless both
-    sides keep ``s`` general (or neither has it).  ``*_symbols(applied)`` are the names in
-    each side with the rules ``applied`` so far."""
-    applied: tuple[int, ...] = ()
-    for k, (name, _) in enumerate(rules):
-        if (name in got_symbols(applied)) != (name in want_symbols(applied)):
-            applied += (k,)
-    return applied
-
-
-def rule_notes(rules: tuple[tuple[str, str], ...], applied: tuple[int, ...]) -> list[str]:
-    return [f"{rules[k][0]} = {rules[k][1]}" for k in applied]
-
-
-def names(value: sp.MatrixBase) -> set[str]:
-    return {s.name for s in value.free_symbols}
-
-
-def specialise(got: sp.MatrixBase, want: sp.MatrixBase,
-               rules: tuple[tuple[str, str], ...]) -> tuple[sp.MatrixBase, sp.MatrixBase, list]:
-    """Apply each accepted specialisation ``s = v`` unless both sides keep ``s`` general."""
-    applied = specialisation(rules, lambda a: names(specialised(got, rules, a)),
-                             lambda a: names(specialised(want, rules, a)))
-    return (specialised(got, rules, applied), specialised(want, rules, applied),
-            rule_notes(rules, applied))
-
-
-# --------------------------------------------------------------------------- judging
-
-def _reading_note(reading: dict[str, str]) -> list[str]:
-    moved = {k: v for k, v in reading.items() if k != v}
-    if not moved:
-        return []
-    return ["read " + ", ".join(f"{k} as {v}" for k, v in sorted(moved.items()))]
-
-
-def oriented(value: Any, part: Part, assignment: Assignment) -> Any:
-    """``Eq(w, r)`` read as ``Eq(r, w)`` when ``r`` is the unknown the answer solves for and
-    ``w`` is no name of it (``Eq(R, r)``, with R for the radius as in the paper, stays)."""
-    unknown = part.unknown
-    if isinstance(value, str) and unknown:
-        try:
-            value = parse_text(value)
-        except CodecError:
-            return value
-    names = {unknown, *assignment.aliases.get(unknown or "", ())}
-    if (unknown and isinstance(value, sp.Equality) and value.rhs == sp.Symbol(unknown)
-            and not (value.lhs.is_Symbol and value.lhs.name in names)):
-        return sp.Eq(value.rhs, value.lhs, evaluate=False)
-    return value
+    equal: bool | None
+    reading: dict[str, str]
+    notes: list[str]
+    undecided: tuple[tuple[int, int], ...] = ()
 
 
 def places(part: Part, cells: Any) -> str:
     """Where in ``part``'s answer the ``(row, col)`` cells are, as the report says it."""
-    named = [kind_of(part).place(i, j) for i, j in cells]
+    named = [part.answer_kind.place(i, j) for i, j in cells]
     return ", ".join(n for n in named if n)
 
 
-def screen(value: Any, question: Question, part: Part, assignment: Assignment,
-           want: Any) -> tuple[Verdict | None, Any]:
-    """What is decided before any comparison with the answer ``want`` (which only its shape
-    and kind are read of): a value too large to judge, or not of the part's kind or shape, is
-    a verdict; any other is returned in the kind's form."""
-    value = oriented(value, part, assignment)
-    too_big = oversized(value)
-    if too_big:
-        return Verdict(question.id, part.name, "needs-review",
-                       notes=(f"the answer is too large to judge safely: {too_big}",)), None
-    kind = kind_of(part)
-    got = coerce(part, value)
-    found = shape_words(value) if got is None else kind.shape(got, want)
-    if found:
-        return Verdict(question.id, part.name, "incorrect",
-                       shape_problem=f"expected {kind.wanted(want, part)}, found {found}"), None
-    return None, got
-
-
-def accept(value: Any, question: Question, part: Part, assignment: Assignment,
-           expected: Expected, *, seed: int = 0, literal: bool = False) -> Verdict | None:
-    """The verdict on ``value`` when it needs no diagnosis: correct, undecided, or of the wrong
-    shape or kind.  None means it is a wrong answer of the right shape (see :func:`diagnose`).
-    ``literal`` reads every symbol as itself (no aliases).
-    """
-    want_raw = expected.answer(question.id, part.name)
-    refused, got_raw = screen(value, question, part, assignment, want_raw)
-    if refused:
-        return refused
-    kind = kind_of(part)
-    if not kind.symbolic:
-        return _judge_by_kind(got_raw, want_raw, question, part, assignment, expected)
-    want = as_compared(want_raw)
-    got = as_compared(got_raw)
-    if zeros_missed(got, want, question):
-        return None  # a 0 where the answer has none: no reading makes it right
-    found = _equal_under_readings(got, want, question, assignment, expected, seed=seed,
-                                  literal=literal)
-    if found is None:
-        return None
-    result, reading, notes = found
-    if result.equal is None:
-        return undecided(question, part, result.undecided)
-    return Verdict(question.id, part.name, "correct", 1.0, notes=tuple(notes),
-                   reading={k: v for k, v in reading.items() if k != v})
+def zeros_missed(got: sp.MatrixBase, want: sp.MatrixBase, question: Question) -> int:
+    """How many entries are a literal 0 in ``got`` where ``want`` (specialised as the question
+    allows) has none.  No reading of symbols and no specialisation turns such an entry right,
+    so this cheap count rules values out before the costly comparisons."""
+    rules = {sp.Symbol(n): rule_value(v) for n, v in question.specialisations}
+    return sum(1 for g, w in zip(got, want) if g == 0 and w.xreplace(rules) != 0)
 
 
 def undecided(question: Question, part: Part, cells: Any) -> Verdict:
@@ -342,156 +117,6 @@ def undecided(question: Question, part: Part, cells: Any) -> Verdict:
                           "a person will check them",))
 
 
-def zeros_missed(got: sp.MatrixBase, want: sp.MatrixBase, question: Question) -> int:
-    """How many entries are a literal 0 in ``got`` where ``want`` (specialised as the question
-    allows) has none.  No reading of symbols and no specialisation turns such an entry right,
-    so this cheap count rules values out before the costly comparisons."""
-    rules = {sp.Symbol(n): _specialised(v) for n, v in question.specialisations}
-    return sum(1 for g, w in zip(got, want) if g == 0 and w.xreplace(rules) != 0)
-
-
-def _equal_under_readings(got: sp.MatrixBase, want: sp.MatrixBase, question: Question,
-                          assignment: Assignment, expected: Expected, *, seed: int = 0,
-                          prove: bool = True, literal: bool = False
-                          ) -> tuple[Comparison, dict[str, str], list[str]] | None:
-    """The first reading, specialisation and float treatment under which ``got`` equals
-    ``want`` (or, failing that, is undecided), with the notes that say what was used."""
-    # Floats are tried rationalised first (0.5 -> 1/2), then as they are, within 1e-12.
-    candidates = [(rationalise(got), "floats read as exact rationals (within 1e-12)")]
-    if _has_float(got):
-        candidates.append((got, "floats equal the exact answer within a relative 1e-12"))
-    student = {s.name for s in got.free_symbols}
-    known = set(expected.symbols) | {s.name for s in want.free_symbols}
-    undecided = None
-    options = [{n: n for n in student}] if literal else readings(student, known,
-                                                                   assignment.aliases)
-    for reading in options:
-        for candidate, float_note in candidates:
-            g, w, applied = specialise(apply_reading(candidate, reading), want,
-                                       question.specialisations)
-            result = compare(g, w, seed=seed, prove=prove)
-            notes = _reading_note(reading) + [f"accepted {a}" for a in applied]
-            notes += [float_note] if _has_float(got) else []
-            if result.equal:
-                return result, reading, notes
-            if result.equal is None and undecided is None:
-                undecided = result, reading, notes
-    return undecided
-
-
-def judge_part(value: Any, question: Question, part: Part, assignment: Assignment,
-               expected: Expected, *, seed: int = 0) -> Verdict:
-    """Judge one bound value against the reference answer of ``part``."""
-    return (accept(value, question, part, assignment, expected, seed=seed)
-            or _diagnose_value(value, question, part, assignment, expected, seed=seed))
-
-
-def _diagnose_value(value: Any, question: Question, part: Part, assignment: Assignment,
-                    expected: Expected, *, seed: int = 0) -> Verdict:
-    """:func:`diagnose` of a value that :func:`accept` left undecided (a wrong matrix)."""
-    want = as_compared(expected.answer(question.id, part.name))
-    return diagnose(as_compared(coerce(part, value)), want, question, part, assignment,
-                    expected, seed=seed)
-
-
-@dataclass(frozen=True)
-class StepCheck:
-    """A student's value of one intermediate step against the reference's."""
-
-    right: bool
-    entries: tuple[tuple[int, int], ...] = ()  # 0-based, where it differs
-    got: tuple[Any, ...] = ()  # the student's entries there
-    expected: tuple[Any, ...] = ()  # the reference's (for staff only)
-    notes: tuple[str, ...] = ()  # the reading used: transpose, link = 1, r as w
-    shape_problem: str | None = None
-
-
-def check_step(value: Any, want: Any, question: Question, assignment: Assignment,
-               expected: Expected, *, transpose: bool = False) -> StepCheck | None:
-    """Compare a student's intermediate with the reference's; None if it is not a matrix.
-
-    Agreement at the random points is taken as equality (a step is evidence, not a grade).
-    With ``transpose`` the transposed value is an accepted way of writing the step.
-    """
-    got = as_matrix(value)
-    if got is None:
-        return None
-    want = as_compared(want)
-    forms = [(got, [])] + ([(got.T, ["read as its transpose"])] if transpose else [])
-    for form, note in forms:
-        if form.shape == want.shape:
-            found = _equal_under_readings(form, want, question, assignment, expected,
-                                          prove=False)
-            if found is not None and found[0].equal:
-                return StepCheck(True, notes=tuple(note + found[2]))
-    same = [(form, note) for form, note in forms if form.shape == want.shape]
-    if not same:
-        return StepCheck(False, shape_problem=f"is {shape_words(got)}, where "
-                                              f"a {want.rows}x{want.cols} matrix belongs")
-    form, note = same[0]
-    g, w, reading = _primary(form, want, assignment, expected, question)
-    cells = compare(g, w, prove=False).differing
-    return StepCheck(False, cells, tuple(g[c] for c in cells), tuple(w[c] for c in cells),
-                     tuple(note + _reading_note(reading)))
-
-
-def _primary(got: sp.MatrixBase, want: sp.MatrixBase, assignment: Assignment,
-             expected: Expected, question: Question) -> tuple[sp.MatrixBase, sp.MatrixBase,
-                                                              dict[str, str]]:
-    """The reading used to explain a wrong answer: the first that lands inside this
-    question's symbols, else inside any answer's, else the literal one."""
-    student = {s.name for s in got.free_symbols}
-    own = {s.name for s in want.free_symbols} | {name for name, _ in question.specialisations}
-    options = readings(student, set(expected.symbols) | own, assignment.aliases)
-    best = next((r for r in options if set(r.values()) <= own),
-                next((r for r in options if set(r.values()) <= expected.symbols), options[0]))
-    g, w, _ = specialise(apply_reading(rationalise(got), best), want, question.specialisations)
-    return g, w, best
-
-
-def diagnose(got: sp.MatrixBase, want: sp.MatrixBase, question: Question, part: Part,
-             assignment: Assignment, expected: Expected, *, seed: int = 0) -> Verdict:
-    """Name what a wrong answer came from: catalog entries first, then structural relations."""
-    g, w, reading = _primary(got, want, assignment, expected, question)
-    codes: list[str] = []
-    details: list[str] = []
-    revealing: list[str] = []
-
-    def add(*found: str) -> None:
-        codes.extend(c for c in found if c not in codes)
-
-    for entry in expected.catalog(question.id, part.name):
-        target = as_compared(entry.value)
-        target = specialise(g, target, question.specialisations)[1]
-        if matches(g, target, seed):
-            add(*entry.codes)
-    computed = list(codes)  # what the reference, recomputed with a mistake, explains
-    code = assignment.relation_code
-    if code("negated") and matches(g, -w, seed):
-        add(code("negated"))
-    if code("transposed") and w != w.T and matches(g, w.T, seed):
-        add(code("transposed"))
-    factor = _constant_factor(g, w) if code("scaled") else None
-    if factor is not None:
-        add(code("scaled"))
-        revealing.append(f"the factor is {factor}")
-    swapped = code("symbol-swap")
-    if swapped and (not codes or swapped in codes):
-        swap = _substitution(g, w, expected)
-        if swap:
-            add(swapped)
-            details.append(f"{swap[1]} stands where {swap[0]} belongs")
-    missing = sorted(s.name for s in w.free_symbols - g.free_symbols)
-    numbers_for_symbols = any(x.is_number and x != 0 and y.free_symbols for x, y in zip(g, w))
-    if code("numbers-for-symbols") and not codes and missing and numbers_for_symbols:
-        add(code("numbers-for-symbols"))
-        details.append("missing symbols: " + ", ".join(missing))
-    credit = _credit(question, computed or codes)
-    return Verdict(question.id, part.name, "incorrect", credit, tuple(codes), tuple(details),
-                   tuple(revealing), tuple(_reading_note(reading)),
-                   {k: v for k, v in reading.items() if k != v}, _entry_diff(g, w, part, seed))
-
-
 def _credit(question: Question, codes: list[str]) -> float:
     """The partial credit for a wrong answer named by ``codes``: the least any of them is
     granted.  A relation that only describes what a computed mistake did (the inward normal
@@ -499,100 +124,297 @@ def _credit(question: Question, codes: list[str]) -> float:
     return min((question.partial.get(c, 0.0) for c in codes), default=0.0)
 
 
-def _entry_diff(got: sp.MatrixBase, want: sp.MatrixBase, part: Part,
-                seed: int = 0) -> tuple[EntryDiff, ...]:
-    """The entries where ``got`` differs from ``want`` at the random points."""
-    place = kind_of(part).place
-    return tuple(EntryDiff(i, j, got[i, j], want[i, j], place(i, j))
-                 for i, j in compare(got, want, seed=seed, prove=False).differing)
+def _moved(reading: dict[str, str]) -> dict[str, str]:
+    return {k: v for k, v in reading.items() if k != v}
 
 
-def few_entries(want: sp.MatrixBase) -> int:
-    """How many entries a value may be off and still count as a near variant of ``want``: a
-    quarter of its nonzero entries, at least one."""
-    return max(1, sum(1 for e in want if e != 0) // 4)
+class Judge:
+    """Judging against ``truth``, for ``assignment``'s questions (see the module's text)."""
 
+    def __init__(self, assignment: Assignment, truth: Truth) -> None:
+        self.assignment, self.truth = assignment, truth
 
-def _constant_factor(got: sp.MatrixBase, want: sp.MatrixBase) -> sp.Expr | None:
-    for g, w in zip(got, want):
-        if w != 0 and g != 0:
-            factor = sp.cancel(g / w)
-            if (factor.free_symbols or factor in (1, -1, 0) or not factor.is_number
-                    or factor.has(sp.nan, sp.zoo, sp.oo, -sp.oo)):
-                return None
-            return factor if matches(got, factor * want) else None
-    return None
+    # ----------------------------------------------------------------- screening
 
+    def screen(self, value: Any, question: Question, part: Part) -> tuple[Verdict | None, Any]:
+        """What is decided before any comparison: a value too large to judge, or not of the
+        part's kind or shape, is a verdict; any other is returned in the kind's form."""
+        kind = part.answer_kind
+        value = kind.read(value, part, self.assignment.aliases)
+        too_big = oversized(value)
+        if too_big:
+            return Verdict(question.id, part.name, "needs-review",
+                           notes=(f"the answer is too large to judge safely: {too_big}",)), None
+        want = self.truth.stand_in(question, part)
+        got = coerce(part, value)
+        found = shape_words(value) if got is None else kind.shape(got, want)
+        if found:
+            return Verdict(question.id, part.name, "incorrect",
+                           shape_problem=f"expected {kind.wanted(want, part)}, found {found}"
+                           ), None
+        return None, got
 
-def _substitution(got: sp.MatrixBase, want: sp.MatrixBase,
-                  expected: Expected) -> tuple[str, str] | None:
-    pool = sorted({*expected.symbols, *(s.name for s in got.free_symbols)})
-    for old in sorted(s.name for s in want.free_symbols):
-        for new in pool:
-            if new != old and matches(got, want.xreplace({sp.Symbol(old): sp.Symbol(new)})):
-                return old, new
-    return None
+    # ----------------------------------------------------------------- specialisations
 
+    def _applied(self, got: sp.MatrixBase, target: Target, question: Question
+                 ) -> tuple[int, ...]:
+        """Which of the question's specialisations apply to ``got`` against ``target``."""
+        rules = question.specialisations
+        return specialisation(rules, lambda a: names(specialised(got, rules, a)),
+                              lambda a: set(self.truth.names(target, a)))
 
-def _judge_by_kind(got: Any, want: Any, question: Question, part: Part,
-                   assignment: Assignment, expected: Expected) -> Verdict:
-    """A kind that is not compared symbolically: its own comparison decides, and a wrong
-    answer is named by the catalog entries (and, for a number, the negation) it equals."""
-    kind = kind_of(part)
-    checker = expected.checker(question.id, part.name) if part.checker else None
-    outcome = _outcome(got, want, part, checker)
-    if outcome.correct:
-        return Verdict(question.id, part.name, "correct", 1.0, details=outcome.details,
-                       notes=outcome.notes)
-    codes: list[str] = []
-    for entry in expected.catalog(question.id, part.name):
-        target = kind.coerce(entry.value, part)
-        if target is not None and kind.shape(got, target) is None and \
-                _outcome(got, target, part, checker).correct:
-            codes.extend(c for c in entry.codes if c not in codes)
-    computed = list(codes)
-    negated = assignment.relation_code("negated")
-    if negated and kind.signed and _outcome(got, -want, part, checker).correct:
-        codes.append(negated)
-    credit = _credit(question, computed or codes)
-    diff = tuple(replace(d, place=kind.place(d.row, d.col)) for d in outcome.diff)
-    return Verdict(question.id, part.name, "incorrect", credit, tuple(codes), outcome.details,
-                   notes=outcome.notes, diff=diff)
+    def _special(self, got: sp.MatrixBase, target: Target, question: Question
+                 ) -> tuple[sp.MatrixBase, tuple[int, ...]]:
+        applied = self._applied(got, target, question)
+        return specialised(got, question.specialisations, applied), applied
 
+    def equal(self, got: sp.MatrixBase, target: Target, question: Question, *,
+              prove: bool = True, literal: bool = False) -> Found | None:
+        """The first reading, specialisation and float treatment under which ``got`` agrees
+        with ``target`` (or, failing that, is undecided), with the notes that say what was
+        used; None when it agrees under none.  ``literal`` reads every symbol as itself."""
+        candidates = [(rationalise(got), "floats read as exact rationals (within 1e-12)")]
+        if has_float(got):
+            candidates.append((got, "floats equal the exact answer within a relative 1e-12"))
+        student = names(got)
+        known = set(self.truth.symbols) | set(self.truth.names(target, ()))
+        options = [{n: n for n in student}] if literal else readings(
+            student, known, self.assignment.aliases)
+        found = None
+        for reading in options:
+            for candidate, float_note in candidates:
+                g, applied = self._special(apply_reading(candidate, reading), target, question)
+                result = self.truth.agree(g, target, applied, prove=prove)
+                notes = reading_note(reading) + [
+                    f"accepted {a}" for a in rule_notes(question.specialisations, applied)]
+                notes += [float_note] if has_float(got) else []
+                if result.equal:
+                    return Found(True, reading, notes)
+                if result.equal is None and found is None:
+                    found = Found(None, reading, notes, result.undecided)
+        return found
 
-def _outcome(got: Any, want: Any, part: Part, checker: Callable | None) -> Outcome:
-    """The kind's comparison; a checker that fails is the assignment's problem, said so."""
-    try:
-        return kind_of(part).same(got, want, part, checker)
-    except OverBudget:
-        raise
-    except Exception as exc:  # the instructor's checker: say how it failed
-        raise CheckerFailed(f"the assignment's checker failed on this value "
-                            f"({type(exc).__name__}: {str(exc)[:200]})") from None
+    def primary(self, got: sp.MatrixBase, target: Target, question: Question
+                ) -> tuple[sp.MatrixBase, tuple[int, ...], dict[str, str]]:
+        """The reading a wrong value is explained under: the first that lands inside this
+        question's symbols, else inside any answer's, else the literal one; with the value
+        read so, specialised, and the specialisations applied."""
+        student = names(got)
+        own = set(self.truth.names(target, ())) | {n for n, _ in question.specialisations}
+        options = readings(student, set(self.truth.symbols) | own, self.assignment.aliases)
+        best = next((r for r in options if set(r.values()) <= own),
+                    next((r for r in options if set(r.values()) <= self.truth.symbols),
+                         options[0]))
+        g, applied = self._special(apply_reading(rationalise(got), best), target, question)
+        return g, applied, best
 
+    # ----------------------------------------------------------------- verdicts
 
-class CheckerFailed(ValueError):
-    """A reference checker raised on a student's value: a person decides."""
+    def accept(self, value: Any, question: Question, part: Part, *,
+               literal: bool = False) -> Verdict | None:
+        """The verdict on ``value`` when it needs no diagnosis: correct, undecided, or of the
+        wrong shape or kind.  None means it is a wrong answer of the right shape (see
+        :meth:`diagnose`)."""
+        refused, got = self.screen(value, question, part)
+        if refused:
+            return refused
+        if not part.answer_kind.symbolic:
+            return self.by_kind(got, question, part)
+        got = as_compared(got)
+        if zeros_missed(got, as_compared(self.truth.stand_in(question, part)), question):
+            return None  # a 0 where the answer has none: no reading makes it right
+        found = self.equal(got, self.truth.answer(question, part), question, literal=literal)
+        if found is None:
+            return None
+        if found.equal is None:
+            return undecided(question, part, found.undecided)
+        return Verdict(question.id, part.name, "correct", 1.0, notes=tuple(found.notes),
+                       reading=_moved(found.reading))
+
+    def diagnose(self, value: Any, question: Question, part: Part) -> Verdict:
+        """Name what a wrong answer of a symbolic kind came from: catalogued mistakes first,
+        then the structural relations."""
+        target = self.truth.answer(question, part)
+        g, applied, reading = self.primary(as_compared(coerce(part, value)), target, question)
+        codes: list[str] = []
+        details: list[str] = []
+        revealing: tuple[str, ...] = ()
+
+        def add(*found: str) -> None:
+            codes.extend(c for c in found if c not in codes)
+
+        for entry in self.truth.catalog(question, part):
+            if self.truth.agree(g, entry, self._applied(g, entry, question),
+                                prove=False).equal is True:
+                add(*entry.codes)
+        computed = list(codes)  # what the reference, recomputed with a mistake, explains
+        code = self.assignment.relation_code
+
+        def agrees(form: sp.MatrixBase) -> bool:
+            return self.truth.agree(form, target, applied, prove=False).equal is True
+
+        if code("negated") and agrees(-g):
+            add(code("negated"))
+        if code("transposed") and agrees(g.T):
+            add(code("transposed"))
+        if code("scaled"):
+            factor = self.truth.scaled(g, target, applied)
+            if factor is not None:
+                add(code("scaled"))
+                revealing = factor
+        swapped = code("symbol-swap")
+        if swapped and (not codes or swapped in codes):
+            swap = self._substitution(g, target, applied)
+            if swap:
+                add(swapped)
+                details.append(f"{swap[1]} stands where {swap[0]} belongs")
+        missing = sorted(self.truth.names(target, applied) - names(g))
+        constant = self.truth.constant(target, applied)
+        numbers = any(x.is_number and x != 0 and i not in constant for i, x in enumerate(g))
+        if code("numbers-for-symbols") and not codes and missing and numbers:
+            add(code("numbers-for-symbols"))
+            details.append("missing symbols: " + ", ".join(missing))
+        return Verdict(question.id, part.name, "incorrect", _credit(question, computed or codes),
+                       tuple(codes), tuple(details), revealing, tuple(reading_note(reading)),
+                       _moved(reading), self._diff(g, target, applied, part))
+
+    def _substitution(self, got: sp.MatrixBase, target: Target,
+                      applied: tuple[int, ...]) -> tuple[str, str] | None:
+        """The first symbol ``old`` of the answer that ``got`` has ``new`` in place of."""
+        pool = sorted({*self.truth.symbols, *names(got)})
+        for old in sorted(self.truth.names(target, applied)):
+            for new in pool:
+                if new != old and self.truth.swapped(got, target, applied, old, new):
+                    return old, new
+        return None
+
+    def _diff(self, got: sp.MatrixBase, target: Target, applied: tuple[int, ...],
+              part: Part) -> tuple[EntryDiff, ...]:
+        """The entries where ``got`` differs from ``target`` at the points."""
+        place = part.answer_kind.place
+        return tuple(EntryDiff(i, j, got[i, j], self.truth.entry(target, applied, (i, j))
+                               if self.truth.reveals else None, place(i, j))
+                     for i, j in self.truth.differing(got, target, applied))
+
+    def by_kind(self, got: Any, question: Question, part: Part) -> Verdict:
+        """A kind that is not compared symbolically: its own comparison decides, and a wrong
+        answer is named by the catalogued mistakes (and, for a signed kind, the negation) it
+        equals."""
+        target = self.truth.answer(question, part)
+        outcome = self._outcome(got, target, question, part)
+        if outcome is None:
+            return Verdict(question.id, part.name, "needs-review", notes=(self.truth.unjudged,))
+        if outcome.correct:
+            return Verdict(question.id, part.name, "correct", 1.0, details=outcome.details,
+                           notes=outcome.notes)
+        codes: list[str] = []
+        for entry in self.truth.catalog(question, part):
+            found = self._outcome(got, entry, question, part)
+            if found is not None and found.correct:
+                codes.extend(c for c in entry.codes if c not in codes)
+        computed = list(codes)
+        negated = self.assignment.relation_code("negated")
+        if negated and part.answer_kind.signed:
+            found = self._outcome(-got, target, question, part)
+            if found is not None and found.correct:
+                codes.append(negated)
+        place = part.answer_kind.place
+        diff = tuple(replace(d, place=place(d.row, d.col)) for d in outcome.diff)
+        return Verdict(question.id, part.name, "incorrect", _credit(question, computed or codes),
+                       tuple(codes), outcome.details, notes=outcome.notes, diff=diff)
+
+    def _outcome(self, got: Any, target: Target, question: Question, part: Part
+                 ) -> Outcome | None:
+        """The kind's comparison; one that fails (an instructor's checker) is said so."""
+        try:
+            return self.truth.outcome(got, target, question, part)
+        except OverBudget:
+            raise
+        except Exception as exc:  # the instructor's checker: say how it failed
+            raise CheckerFailed(f"the assignment's checker failed on this value "
+                                f"({type(exc).__name__}: {str(exc)[:200]})") from None
+
+    def judge(self, value: Any, question: Question, part: Part) -> Verdict:
+        """Judge one bound value against ``part``'s answer."""
+        return self.accept(value, question, part) or self.diagnose(value, question, part)
+
+    def differences(self, value: Any, question: Question, part: Part
+                    ) -> tuple[EntryDiff, ...]:
+        """Where a value of the part's kind differs from the answer, read as it is."""
+        return self._diff(as_compared(coerce(part, value)), self.truth.answer(question, part),
+                          (), part)
+
+    # ----------------------------------------------------------------- near variants
+
+    def near(self, value: Any, question: Question, part: Part) -> bool:
+        """Whether a wrong value of the answer's shape is a cheap variant of it: negated,
+        transposed, scaled, or off in a quarter of its nonzero entries (at least one).  A
+        kind that is not symbolic has no near variants."""
+        if not part.answer_kind.symbolic:
+            return False
+        target = self.truth.answer(question, part)
+        got, applied = self._special(rationalise(as_compared(coerce(part, value))), target,
+                                     question)
+        if any(self.truth.agree(form, target, applied, prove=False).equal is True
+               for form in (-got, got.T)):
+            return True
+        if self.truth.scaled(got, target, applied) is not None:
+            return True
+        few = max(1, self.truth.nonzero(target, applied) // 4)
+        return len(self.truth.differing(got, target, applied)) <= few
+
+    # ----------------------------------------------------------------- steps
+
+    def check_step(self, value: Any, step: Step, question: Question, part: Part
+                   ) -> StepCheck | None:
+        """A student's value of an intermediate step against the reference's; None if it is
+        not a matrix or the reference has no such step.  Agreement at the points is taken as
+        equality (a step is evidence, not a grade); with ``step.transpose`` the transposed
+        value is an accepted way of writing it."""
+        got = as_matrix(value)
+        target = self.truth.step(question, part, step)
+        if got is None or target is None:
+            return None
+        shape = self.truth.step_stand_in(question, part, step)
+        shape = as_compared(shape).shape
+        forms = [(got, [])] + ([(got.T, ["read as its transpose"])] if step.transpose else [])
+        same = [(form, note) for form, note in forms if form.shape == shape]
+        for form, note in same:
+            found = self.equal(form, target, question, prove=False)
+            if found is not None and found.equal:
+                return StepCheck(True, notes=tuple(note + found.notes))
+        if not same:
+            return StepCheck(False, shape_problem=f"is {shape_words(got)}, where "
+                                                  f"a {shape[0]}x{shape[1]} matrix belongs")
+        form, note = same[0]
+        g, applied, reading = self.primary(form, target, question)
+        cells = self.truth.differing(g, target, applied)
+        expected = tuple(self.truth.entry(target, applied, c) for c in cells) \
+            if self.truth.reveals else ()
+        return StepCheck(False, cells, tuple(g[c] for c in cells), expected,
+                         tuple(note + reading_note(reading)))
 
 
 class Judgements:
-    """The table of verdicts of a submission's candidate values against the question parts
-    they could answer, each computed once: binding reads it to choose, scoring reuses it.
+    """The table a submission is judged through: the verdicts of its candidate values
+    against the question parts they could answer, each computed once (binding reads it to
+    choose, scoring reuses it), and everything done for one question within one time
+    budget (:meth:`within`): past it, the verdict is needs-review.
 
     Candidates are keyed by their index in the capture.  ``accepted`` is the cheap half (is
-    it right?); ``verdict`` adds the diagnosis of a wrong answer.  Everything done for one
-    question shares one time budget (:meth:`within`): past it, the verdict is needs-review.
+    it right?); ``verdict`` adds the diagnosis of a wrong answer.
     """
 
-    def __init__(self, assignment: Assignment, expected: Expected,
+    def __init__(self, assignment: Assignment, truth: Truth,
                  budget_s: float = QUESTION_BUDGET_S) -> None:
-        self.assignment, self.expected = assignment, expected
+        self.assignment, self.truth = assignment, truth
+        self.judge = Judge(assignment, truth)
         self.budget_s = budget_s
         self._accepted: dict[tuple[int, str, str], Verdict | None] = {}
         self._full: dict[tuple[int, str, str], Verdict] = {}
         self._spent: dict[str, float] = {}
         self._fits: dict[tuple[int, str, str], bool] = {}
-        self._coerced: dict[tuple[int, str, str | None], Any] = {}
+        self._coerced: dict[tuple[int, str, str], Any] = {}
         self._too_big: dict[int, bool] = {}
         self._steps: dict[tuple[int, str, str, str], StepCheck | None] = {}
 
@@ -629,57 +451,15 @@ class Judgements:
         return Verdict(question.id, part.name, "needs-review",
                        notes=(f"{why}; a person will check it",))
 
+    def _judged(self, question: Question, part: Part, work: Callable[[], Any]) -> Any:
+        return self.within(question.id, work, lambda why: self._over(question, part, why))
+
     def accepted(self, key: int, value: Any, question: Question, part: Part) -> Verdict | None:
         slot = (key, question.id, part.name)
         if slot not in self._accepted:
-            self._accepted[slot] = self.within(
-                question.id,
-                lambda: self._accept(value, question, part),
-                lambda why: self._over(question, part, why))
+            self._accepted[slot] = self._judged(
+                question, part, lambda: self.judge.accept(value, question, part))
         return self._accepted[slot]
-
-    # What follows compares with the reference; the sealed kit's table overrides exactly these.
-    def _accept(self, value: Any, question: Question, part: Part, *,
-                literal: bool = False) -> Verdict | None:
-        return accept(value, question, part, self.assignment, self.expected, literal=literal)
-
-    def _differences(self, value: Any, question: Question, part: Part) -> tuple[EntryDiff, ...]:
-        return _entry_diff(as_compared(coerce(part, value)),
-                           as_compared(self.expected.answer(question.id, part.name)), part)
-
-    def _diagnose(self, value: Any, question: Question, part: Part) -> Verdict:
-        return _diagnose_value(value, question, part, self.assignment, self.expected)
-
-    def _near(self, value: Any, question: Question, part: Part) -> bool:
-        got, want, _ = specialise(rationalise(as_compared(coerce(part, value))),
-                                  as_compared(self.expected.answer(question.id, part.name)),
-                                  question.specialisations)
-        if any(compare(got, w, prove=False).equal for w in (-want, want.T)):
-            return True
-        if _constant_factor(got, want) is not None:
-            return True
-        return len(compare(got, want, prove=False).differing) <= few_entries(want)
-
-    def _check_step(self, value: Any, want: Any, step: Step, question: Question,
-                    part: Part) -> StepCheck | None:
-        return check_step(value, want, question, self.assignment, self.expected,
-                          transpose=step.transpose)
-
-    def answer_names(self, question: Question, part: Part) -> set[str]:
-        """The names of the symbols in ``part``'s answer."""
-        return names(as_compared(self.expected.answer(question.id, part.name)))
-
-    def literally(self, value: Any, question: Question, part: Part) -> Verdict:
-        """The verdict with every symbol read as itself, when the hand-in gives no ground for
-        reading a scalar answer's symbols otherwise."""
-        def literal() -> Verdict:
-            found = self._accept(value, question, part, literal=True)
-            if found is not None:
-                return found
-            return Verdict(question.id, part.name, "incorrect",
-                           diff=self._differences(value, question, part))
-
-        return self.within(question.id, literal, lambda why: self._over(question, part, why))
 
     def correct(self, key: int, value: Any, question: Question, part: Part) -> bool:
         found = self.accepted(key, value, question, part)
@@ -688,28 +468,43 @@ class Judgements:
     def verdict(self, key: int, value: Any, question: Question, part: Part) -> Verdict:
         slot = (key, question.id, part.name)
         if slot not in self._full:
-            self._full[slot] = self.accepted(key, value, question, part) or self.within(
-                question.id,
-                lambda: self._diagnose(value, question, part),
-                lambda why: self._over(question, part, why))
+            self._full[slot] = self.accepted(key, value, question, part) or self._judged(
+                question, part, lambda: self.judge.diagnose(value, question, part))
         return self._full[slot]
+
+    def literally(self, value: Any, question: Question, part: Part) -> Verdict:
+        """The verdict with every symbol read as itself, when the hand-in gives no ground for
+        reading a scalar answer's symbols otherwise."""
+        def literal() -> Verdict:
+            found = self.judge.accept(value, question, part, literal=True)
+            if found is not None:
+                return found
+            return Verdict(question.id, part.name, "incorrect",
+                           diff=self.judge.differences(value, question, part))
+
+        return self._judged(question, part, literal)
 
     def near(self, key: int, value: Any, question: Question, part: Part) -> bool:
         """A cheap variant of the answer: negated, transposed, scaled, or off in a quarter
         of its nonzero entries (what a hand-in guessing at the answer offers)."""
         if self.correct(key, value, question, part):
             return True
-        return self.within(question.id, lambda: self._near(value, question, part),
+        return self.within(question.id, lambda: self.judge.near(value, question, part),
                            lambda why: False)
 
     def step(self, value: Any, step: Step, question: Question, part: Part) -> StepCheck | None:
-        """:func:`check_step` of a student's value (by identity) against ``step``, once."""
+        """:meth:`Judge.check_step` of a student's value (by identity) against ``step``,
+        once."""
         slot = (id(value), question.id, part.name, step.id)
         if slot not in self._steps:
-            want = self.expected.step(question.id, part.name, step.key, step.index)
-            self._steps[slot] = None if want is None or oversized(value) else \
-                self._check_step(value, want, step, question, part)
+            self._steps[slot] = None if oversized(value) else self.judge.check_step(
+                value, step, question, part)
         return self._steps[slot]
+
+    def answer_names(self, question: Question, part: Part) -> set[str]:
+        """The names of the symbols in ``part``'s answer."""
+        target = self.truth.answer(question, part)
+        return set(self.truth.names(target, ())) if part.answer_kind.symbolic else set()
 
     def foreign(self, value: Any, question: Question, part: Part) -> bool:
         """Whether ``value`` keeps a symbol that no reading maps onto the answer's own (the
@@ -720,18 +515,22 @@ class Judgements:
         got = coerce(part, value)
         return any(s.name not in readable for s in getattr(got, "free_symbols", ()))
 
+    def coerced(self, key: int, value: Any, part: Part) -> Any:
+        """``value`` (candidate ``key``) in the form ``part``'s kind reads, once."""
+        form = (key, part.kind, repr(sorted(part.options.items())))
+        if form not in self._coerced:
+            self._coerced[form] = coerce(part, value)
+        return self._coerced[form]
+
     def shape_fits(self, key: int, value: Any, question: Question, part: Part) -> bool:
         """Whether ``value`` is of the kind and the shape ``part`` wants, and small enough to
         judge."""
         slot = (key, question.id, part.name)
         if slot not in self._fits:
-            form = (key, part.kind, part.unknown)
-            if form not in self._coerced:
-                self._coerced[form] = coerce(part, value)
             if key not in self._too_big:
                 self._too_big[key] = oversized(value) is not None
-            got = self._coerced[form]
-            want = self.expected.answer(question.id, part.name)
+            got = self.coerced(key, value, part)
+            want = self.truth.stand_in(question, part)
             self._fits[slot] = got is not None and not self._too_big[key] and (
-                kind_of(part).shape(got, want) is None)
+                part.answer_kind.shape(got, want) is None)
         return self._fits[slot]

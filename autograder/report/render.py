@@ -27,8 +27,13 @@ from markupsafe import Markup
 from sympy.printing.mathml import MathMLPresentationPrinter
 
 from autograder.budget import printed
-from autograder.report.safetext import (markdown_fenced, markdown_inline, one_line, printable,
-                                printable_data)
+from autograder.report.safetext import (
+    markdown_fenced,
+    markdown_inline,
+    one_line,
+    printable,
+    printable_data,
+)
 from autograder.storage import cache_dir, write_atomically
 
 STYLES = {"correct": "32", "partial": "33", "incorrect": "31", "missing": "35", "error": "31",
@@ -296,7 +301,7 @@ SELF_CHECK_FORMATS = ("text", "json")
 def self_check_report(report: RenderableReport, fmt: str = "text", *,
                       color: bool = False) -> str:
     """What ``graspgrade check`` prints: the student view of ``report`` (see
-    :meth:`~autograder.grading.score.Report.student_view`) as ``text`` or ``json``, whatever view
+    :meth:`~autograder.report.model.Report.student_view`) as ``text`` or ``json``, whatever view
     ``report`` was graded for.  The JSON is :meth:`Report.to_json` of the student view: the
     keys of ``grade --format json`` without any ``expected``."""
     if fmt not in SELF_CHECK_FORMATS:

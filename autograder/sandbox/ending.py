@@ -12,10 +12,11 @@ import subprocess
 import time
 from typing import Any
 
-from autograder.sandbox.inside.confine import UID_BASE
 from autograder.sandbox.platform import this_platform
 
 KILL_GRACE_S = 3.0
+UID_BASE = 1 << 30
+"""A confined run's own user is UID_BASE + the pid it started as (told to ``confine.py``)."""
 
 
 def _processes() -> dict[int, tuple[int, int, int, str]]:
@@ -37,7 +38,7 @@ def _processes() -> dict[int, tuple[int, int, int, str]]:
 
 def _of_run(pid: int, processes: dict[int, tuple[int, int, int, str]]) -> set[int]:
     """``pid``, the processes descended from it, those of its process group, and every
-    process of the run's own user (``confine.py`` gives a run the uid UID_BASE + the pid it
+    process of the run's own user (``inside/confine.py`` gives a run the uid UID_BASE + the pid it
     started as)."""
     children: dict[int, list[int]] = {}
     for child, (parent, _, _, _) in processes.items():

@@ -20,7 +20,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from autograder.authoring.assignment import Limits
-from autograder.sandbox.ending import KILL_GRACE_S
+from autograder.sandbox.ending import KILL_GRACE_S, UID_BASE
 from autograder.sandbox.platform import FORCE_VARIABLE, this_platform
 from autograder.storage import cache_dir
 
@@ -117,14 +117,15 @@ def confinement() -> dict:
     """What ``confine.py`` needs from the grader: where it is, what to hide, what to make
     private (the temporary folders every run would otherwise share)."""
     private = ["/tmp", tempfile.gettempdir(), "/dev/shm", "/var/tmp"]
-    return {"module": str(CONFINE), "hide": secret_paths(),
+    return {"module": str(CONFINE), "hide": secret_paths(), "uid_base": UID_BASE,
             "private": [p for p in dict.fromkeys(private) if os.path.isdir(p)]}
 
 
 def sandbox_config(limits: Limits, seconds: float) -> dict:
-    """The settings every sandboxed process applies to itself (see ``child.py``): memory and
-    file-size limits, a CPU-time backstop a little past ``seconds``, the import path, the
-    codec, the path it is on, and (on the confined path) the confinement."""
+    """The settings every sandboxed process applies to itself (see ``inside/harness.py``):
+    memory and file-size limits, a CPU-time backstop a little past ``seconds``, the import
+    path, what it must not import, the codec, the path it is on, and (on the confined path)
+    the confinement."""
     portable = this_platform().portable
     return {
         "memory_bytes": limits.memory_mb * 1024 * 1024,

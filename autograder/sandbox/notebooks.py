@@ -1,7 +1,7 @@
 """The run stage for notebooks: nbclient executes them on a sandboxed ipykernel.
 
 The kernel is an ordinary ipykernel started through a private kernelspec whose command is
-``kernel_child.py`` (the script sandbox around IPython), in a temporary copy of the
+``inside/kernel.py`` (the script sandbox around IPython), in a temporary copy of the
 submission with the scrubbed environment of scripts.  Each cell has the per-file time limit
 (interrupted on timeout, then the next cell runs); the whole notebook has its own limit,
 after which the kernel's processes are killed.  Cells that raise do not stop the run.
@@ -11,7 +11,7 @@ and queues few, so that its own memory stays bounded whatever the kernel sends.
 
 The kernel's sockets live in a tiny tmpfs folder of the sandbox's own (nothing it writes
 there reaches the disk), which the grader reaches through the kernel's ``/proc/PID/root``.
-On the portable path (``capabilities.py``) the kernel is in the portable sandbox instead,
+On the portable path (``platform.py``) the kernel is in the portable sandbox instead,
 and talks to the grader over loopback TCP, as Jupyter does by default.
 
 Values are captured after every cell, so a name reused in several sections (``Kbtotal`` in

@@ -105,7 +105,8 @@ class Decoder:
 
     def __init__(self, rel: str, limit: int | None = None) -> None:
         with SYMPY_IMPORT:
-            from autograder.sandbox.inside import codec  # imports sympy; by now the children have started
+            # (imports sympy: here, once the children have started)
+            from autograder.sandbox.inside import codec
 
         self.codec, self.rel = codec, rel
         self.limit = limit or codec.MAX_VALUES

@@ -1,16 +1,18 @@
-"""Stage 1, run: execute each file of a submission in its own sandboxed child process.
+"""Stage 1 of grading, run: execute each file of a submission in its own sandboxed child.
 
 A submission is a .py file, a folder, or a .zip.  Each of its scripts runs in a fresh
 temporary copy of the submission (so helper modules and data files work, and one file cannot
-disturb another) as ``python -I -S autograder/sandbox/inside/harness.py``: no stdin, a scrubbed environment,
-its own process group (all its processes, found from here, killed afterwards: ``end_run``), a
-time limit enforced twice (an alarm inside, a kill outside), memory and file-size limits, output kept up to a cap and the rest counted, and
-a ``sys.path`` that holds the standard library and the installed third-party packages but not
-the grader's own.  Values come back over a private pipe through :mod:`autograder.sandbox.inside.codec`.
+disturb another) as ``python -I -S autograder/sandbox/inside/harness.py``: no stdin, a
+scrubbed environment, its own process group (all its processes, found from here, killed
+afterwards: :func:`~autograder.sandbox.ending.end_run`), a time limit enforced twice (an
+alarm inside, a kill outside), memory and file-size limits, output kept up to a cap and the
+rest counted, and a ``sys.path`` that holds the standard library and the installed
+third-party packages but not the grader's own.  Values come back over a private pipe
+through :mod:`autograder.sandbox.inside.codec`.
 
-On the portable path (``capabilities.py``) a script is a plain subprocess of a fresh
-interpreter (never forked from a server), in a process group of its own where the platform
-has them, killed with it, and its values come back through a file of the run's.
+On the portable path (:mod:`autograder.sandbox.platform`) a script is a plain subprocess of
+a fresh interpreter (never forked from a server), in a process group of its own where the
+platform has them, killed with it, and its values come back through a file of the run's.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Confinement of a sandboxed process: its own user, no network, a private process tree, and
 a view of the file system without the grader's files.
 
-Loaded by path inside the sandbox (``child.py``) after the limits are set and before any
+Loaded by path inside the sandbox (``harness.py``) after the limits are set and before any
 student code runs; standard library only.  Each layer is applied where the operating system
 allows it, and :func:`confine` says which ones were not, and why, for the grader to pass on.
 As root (as on Gradescope) it applies all of them; a grader run by an ordinary user gets
@@ -21,7 +21,7 @@ all but the own user, through a user namespace, where the kernel allows those:
 - **network** (a network namespace): only a loopback that is down, so no connection leaves.
 - **processes** (a PID namespace): the process becomes the init of a tree of its own, /proc
   shows only that tree, and when it ends, everything it started ends with it.
-- **user** (root only): a uid of its own (``UID_BASE`` + the grader-side pid, so concurrent
+- **user** (root only): a uid of its own (``uid_base`` + the grader-side pid, so concurrent
   runs cannot touch each other), no groups, no new privileges through setuid programs, and a
   cap on its processes; the working folders are handed to it first.  Without root, the
   process keeps its uid and is moved into a second user namespace instead, which has no
@@ -45,7 +45,6 @@ MS_RDONLY, MS_NOSUID, MS_NODEV, MS_NOEXEC, MS_REMOUNT = 0x1, 0x2, 0x4, 0x8, 0x20
 MS_NOATIME, MS_NODIRATIME, MS_BIND, MS_REC = 0x400, 0x800, 0x1000, 0x4000
 MS_PRIVATE, MS_RELATIME = 0x40000, 0x200000
 PR_SET_PDEATHSIG, PR_SET_NO_NEW_PRIVS = 1, 38
-UID_BASE = 1 << 30
 MAX_PROCESSES = 256
 FALLBACK_UID = 65534  # nobody, where the kernel knows no uids beyond the usual range
 SYSTEM = frozenset({"bin", "dev", "etc", "lib", "lib32", "lib64", "libx32", "proc", "sbin",
@@ -237,13 +236,14 @@ def _become(uid):
     os.setresuid(uid, uid, uid)
 
 
-def confine(hide, private, needed, own, channel):
+def confine(hide, private, needed, own, channel, uid_base):
     """Apply every layer the system allows; return the ones it did not, with the reason.
 
     ``needed`` are the paths the process must still read (interpreter, packages); ``own``
     and ``channel`` are folders handed to its user, private to the run (the grader reaches a
     channel through the relay's ``/proc/PID/root``).  With a PID namespace this forks: the
     caller continues as the namespace's init, and the original process only relays.
+    ``uid_base`` is the grader's: a run's own user is ``uid_base`` + its pid.
     """
     needed = [*needed, *own, *channel]
     root = os.geteuid() == 0
@@ -255,7 +255,7 @@ def confine(hide, private, needed, own, channel):
             return ["no network, private processes and hidden grader files (the grader is "
                     f"not root, and the kernel refuses a user namespace: {exc.strerror})"]
     missing = []
-    uid = UID_BASE + os.getpid()
+    uid = uid_base + os.getpid()
     spaces = set()
     for name, flag in (("mount", CLONE_NEWNS), ("network", CLONE_NEWNET),
                        ("PID", CLONE_NEWPID), ("IPC", CLONE_NEWIPC)):

@@ -8,7 +8,7 @@ encodes the module's values with the codec and writes them as JSON to the result
 codec and ``confine.py`` are loaded by file path.  Nothing it prints is read as a verdict: stdout
 is only kept as output.
 
-On the portable path (``capabilities.py``: no Linux pieces, or ``GRASPGRADE_PORTABLE=1``) it
+On the portable path (``platform.py``: no Linux pieces, or ``GRASPGRADE_PORTABLE=1``) it
 sets only the limits the platform allows, confines nothing, and writes its values to the
 file ``results_file`` instead of an inherited pipe.
 
@@ -362,7 +362,7 @@ def confine(config, confinement):
         sys.prefix, sys.base_prefix, sys.exec_prefix, interpreter, environment]
     settings = config["confine"]
     return confinement.confine(settings["hide"], settings["private"], needed, own,
-                               settings.get("channel", []))
+                               settings.get("channel", []), settings["uid_base"])
 
 
 def enter_sandbox(config):

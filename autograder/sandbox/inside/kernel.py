@@ -8,7 +8,8 @@ the hook encodes the values the cell bound or rebound and appends them, keyed by
 execution count, as one JSON line to the results file; the grader maps execution counts to
 cells and cells to question sections.  The kernel talks to the grader over UNIX sockets
 (ZMQ's ipc transport) in its temporary folder, so it needs no network; on the portable path
-(:mod:`autograder.sandbox.platform`) it enters the portable sandbox instead, and talks over loopback TCP,
+(:mod:`autograder.sandbox.platform`) it enters the portable sandbox instead, and talks over
+loopback TCP,
 as Jupyter does by default.
 """
 

@@ -1,0 +1,255 @@
+"""The commands of a course's grading: ``batch``, ``review``, ``export`` (for TAs) and
+``gradescope``."""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+import click
+
+from autograder.cli.common import (
+    ASSIGNMENT_OPTION,
+    catalogue,
+    colour,
+    friendly,
+    load,
+    note_unconfined,
+    overrides_checked,
+)
+from autograder.cli.progress import batch_progress
+from autograder.course.batch import Batch, BatchError, assignment_for
+from autograder.course.gradebook import waiting
+from autograder.course.lms import EXPORTERS, ExportError, export_grades, load_grades
+from autograder.course.overrides import FILE
+from autograder.course.review import ReviewError, ask_in_terminal, batch_origin, items, walk
+from autograder.grading.pipeline import default_jobs
+from autograder.report.safetext import one_line, printable
+from autograder.sandbox import confinement_gaps
+from autograder.storage import write_atomically
+
+
+def note_waiting(out: Path, rows, unmatched) -> None:
+    """Tell the TA, on stderr, what the batch leaves to a person: review items, stale
+    decisions, late penalties to decide, decisions that name no submission."""
+    for line in waiting(rows, unmatched):
+        click.echo(f"note: {one_line(line)}", err=True)
+    if rows and waiting(rows, ()):
+        click.echo(f"note: decide them with `graspgrade review {printable(str(out))}`",
+                   err=True)
+
+
+@click.command()
+@click.argument("folder", type=click.Path(exists=True, file_okay=False, path_type=Path))
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="Folder for gradebook.csv, summary.html/.md and reports/.")
+@click.option("--jobs", type=click.IntRange(1, 256), default=None,
+              help="Submissions graded at once (default: all cores).")
+@click.option("--force", is_flag=True, help="Regrade everything, changed or not.")
+@ASSIGNMENT_OPTION
+@friendly
+def batch(folder: Path, out: Path, jobs: int | None, force: bool,
+          assignment_path: Path | None) -> None:
+    """Grade every submission in FOLDER (for TAs).
+
+    Each entry of FOLDER is one submission (file, folder or .zip); Canvas exports
+    (name_[late_]12345_67890_file.py) are grouped per student, keeping the late flag and
+    grading only the newest of a file handed in again (file-1.py, file-2.py), and Gradescope
+    exports (submission_NNN/ with submission_metadata.yml) keep the students' names and ids.
+    Writes OUT/gradebook.csv and grades.json, OUT/summary.html and .md, the staff's
+    OUT/reports/<submission>.html|.md|.json (and .notebook.html, the notebook as it ran), and
+    the students' OUT/feedback/<submission>.html|.md, without expected answers.  The
+    decisions in OUT/overrides.toml (see `graspgrade review`) are applied to all of them, and
+    the assignment's [late] policy to the totals.  A rerun grades only what changed (files or
+    decisions); Ctrl-C stops within seconds and keeps every finished row.
+    """
+    try:
+        assignment_path, note = assignment_for(out, assignment_path)
+    except BatchError as exc:
+        raise click.ClickException(str(exc)) from None
+    if note:
+        click.echo(f"note: {note}", err=True)
+    assignment = load(assignment_path)
+    note_unconfined(confinement_gaps(assignment.limits))
+    catalogue(assignment)  # builds the cache the workers share, and warns the author
+    with overrides_checked():
+        runner = Batch(folder, out, assignment, jobs=jobs or default_jobs(), force=force,
+                       assignment_path=assignment_path)
+    with batch_progress() as show:
+        entries, progress, interrupted = runner.run(show)
+    graded = progress.done - progress.skipped
+    rows = runner.rows(entries)
+    failed = sum(row.status == "error" for row in rows)
+    click.echo(f"{len(entries)} submissions: {graded} graded now, {progress.skipped} unchanged, "
+               f"{failed} with errors -> {out / 'gradebook.csv'}, {out / 'summary.html'}")
+    note_waiting(out, rows, runner.unmatched)
+    if interrupted:
+        click.echo("interrupted: the gradebook holds every finished submission; run the same "
+                   "command again to grade the rest", err=True)
+        raise SystemExit(130)
+
+
+@click.command()
+@click.argument("out", type=click.Path(exists=True, file_okay=False, path_type=Path))
+@click.option("--submission", default=None,
+              help="Only this submission (the gradebook's submission or student column).")
+@click.option("--question", "questions", multiple=True,
+              help="Review this question of --submission whatever its verdict (a regrade "
+                   "request); repeatable.")
+@click.option("--verdict", type=click.Choice(["correct", "partial", "incorrect"]), default=None,
+              help="Record this decision without asking (needs --submission and --question).")
+@click.option("--score", type=float, default=None,
+              help="The points for the decision (default: all for correct, none for "
+                   "incorrect).")
+@click.option("--penalty", type=float, default=None,
+              help="Record the late penalty of --submission, in points, without asking.")
+@click.option("--comment", default="", help="Why, in a sentence the student will read.")
+@click.option("--by", default=None, help="Who decided (default: your login name; students "
+                                         "see 'course staff').")
+@click.option("--no-regrade", is_flag=True,
+              help="Only record the decisions; the next batch applies them.")
+@friendly
+def review(out: Path, submission: str | None, questions: tuple[str, ...], verdict: str | None,
+           score: float | None, penalty: float | None, comment: str, by: str | None,
+           no_regrade: bool) -> None:
+    """Decide what the grader left to a person, or a regrade request (for TAs).
+
+    Walks what waits for a person in the batch in OUT (or in --submission): needs-review
+    questions, decisions gone stale because the files changed, and late penalties the late
+    policy cannot work out; with --question, the questions named, whatever their verdict.
+    It shows each with the report's evidence and asks for a verdict and points (or the
+    points to take for lateness) and a comment.  Each decision is added to OUT/overrides.toml
+    (which you may also edit by hand) with who and when, and the submissions decided are
+    graded again, so their reports, the gradebook and the summary say "decided by ...".
+    Every later batch, --force or not, applies them; a decision whose submission's files
+    have changed since is flagged stale and not applied.
+    """
+    flags = verdict is not None or score is not None
+    if flags and not (submission and questions):
+        raise click.UsageError("--verdict and --score record a decision about one question: "
+                               "give --submission and --question too")
+    if penalty is not None and (not submission or questions or flags):
+        raise click.UsageError("--penalty records the late penalty of one submission: give "
+                               "--submission, and no --question, --verdict or --score")
+    try:
+        origin = batch_origin(out)
+        assignment = load(origin.assignment)
+        found = items(out, submission, questions, late=penalty is not None)
+    except ReviewError as exc:
+        raise click.ClickException(str(exc)) from None
+    if penalty is not None:
+        answers = lambda item: {"penalty": penalty, "comment": comment}  # noqa: E731
+    elif flags:
+        answers = lambda item: {"verdict": verdict, "score": score,  # noqa: E731
+                                "comment": comment}
+    else:
+        if not found:
+            click.echo("Nothing to review: nothing waits for a person" +
+                       (f" in {printable(submission)}." if submission else "."))
+            return
+        click.echo(f"{len(found)} to review; [q] stops, keeping what is decided.")
+        answers = functools.partial(ask_in_terminal, color=colour(),
+                                    max_score=assignment.max_score)
+    decided, stopped = walk(out, found, assignment, answers, by, click.echo)
+    click.echo(f"{len(decided)} decision(s) recorded in {printable(str(out / FILE))}")
+    if decided and not no_regrade:
+        regrade(out, origin, assignment)
+    if stopped is not None:
+        raise click.ClickException(str(stopped))
+
+
+def regrade(out: Path, origin, assignment) -> None:
+    """Grade again what the decisions just recorded change, in the batch's own folder
+    (``origin``: the batch's :class:`~autograder.course.batch.LastRun`)."""
+    folder = origin.folder
+    if not folder.is_dir():
+        click.echo(f"The batch's folder {printable(str(folder))} is gone: run `graspgrade "
+                   f"batch FOLDER --out {printable(str(out))}` to apply them.", err=True)
+        return
+    with overrides_checked():
+        runner = Batch(folder, out, assignment, jobs=default_jobs(),
+                       assignment_path=origin.assignment)
+    with batch_progress() as show:
+        _, progress, _ = runner.run(show)
+    click.echo(f"applied: {progress.done - progress.skipped} submission(s) graded again -> "
+               f"{printable(str(out / 'gradebook.csv'))}")
+
+
+@click.command()
+@click.argument("folder", metavar="OUT", type=click.Path(file_okay=False, path_type=Path))
+@click.option("--to", "target", type=click.Choice(list(EXPORTERS)),
+              required=True, help="The file to make (see above).")
+@click.option("--out", "dest", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Write it to FILE instead of printing it.")
+@click.option("--roster", type=click.Path(exists=True, dir_okay=False, path_type=Path),
+              default=None, help="canvas: a Canvas gradebook export; gradescope: a Gradescope "
+                                 "roster download. Fills in names, ids and sections.")
+@click.option("--column", default=None,
+              help='canvas: the assignment\'s column, "Name (id)" as in a Canvas gradebook '
+                   "export (default: a new assignment named after this one).")
+@friendly
+def export(folder: Path, target: str, dest: Path | None, roster: Path | None,
+           column: str | None) -> None:
+    """Export the grades of `batch --out OUT` for an LMS (for TAs).
+
+    Reads OUT/grades.json (final totals: overrides and late penalties applied).
+
+    \b
+    --to canvas      Canvas's gradebook import CSV, matched by Canvas user id.
+                     In Canvas: Grades > Import, choose the file, check the preview.
+    --to gradescope  one row per student (Name, SID, Email, Score), keyed by email or SID.
+                     In Gradescope: upload it as the assignment's scores, with its Email
+                     (or SID) column as the student's identifier.
+    --to csv         every submission with its ids, total, penalty, per-question scores,
+                     overrides and warnings, for a spreadsheet or a hand-made import.
+
+    Rows that cannot be matched to a student, two submissions claiming one student, and
+    grades still waiting for a person (needing review, a decision gone stale, a late penalty
+    to decide: see `graspgrade review`) are left out, each said on stderr, as are roster
+    students with no submission (left blank, so their LMS grade stays as it is).
+    """
+    if column is not None and target != "canvas":
+        raise click.UsageError("--column is for --to canvas")
+    if roster is not None and target == "csv":
+        raise click.UsageError("--roster is for --to canvas or --to gradescope")
+    try:
+        result = export_grades(load_grades(folder), target, column=column, roster=roster)
+    except ExportError as exc:
+        raise click.ClickException(printable(str(exc))) from None
+    for note in result.notes:
+        click.echo(f"note: {printable(note)}", err=True)
+    if dest is None:
+        click.echo(result.text, nl=False)
+    else:
+        write_atomically(dest, result.text)
+        click.echo(f"{target}: {result.students} students -> {dest}")
+
+
+@click.command()
+@click.option("--package", "package", type=click.Path(dir_okay=False, path_type=Path),
+              default=None, help="Build the autograder zip to upload to Gradescope, and stop.")
+@click.option("--root", type=click.Path(file_okay=False, path_type=Path),
+              default=Path("/autograder"), show_default=True,
+              help="Gradescope's folder (holding submission/ and results/).")
+@ASSIGNMENT_OPTION
+@friendly
+def gradescope(package: Path | None, root: Path, assignment_path: Path | None) -> None:
+    """Gradescope: build the autograder zip, or grade inside Gradescope.
+
+    With --package OUT.zip: write setup.sh, run_autograder, a wheel of this graspgrade and
+    the assignment's folder (--assignment; not its samples) into OUT.zip, ready to upload as
+    a Gradescope autograder that grades that assignment.  Without it (as run_autograder
+    does): grade ROOT/submission and write ROOT/results/results.json, one test per question,
+    students' printed output hidden.  results.json is written even if grading fails.
+    """
+    # (here, not at the top: the Gradescope module renders reports, and so imports sympy,
+    # 0.3 s that no other command should spend at start)
+    from autograder.course.gradescope import build_package, grade_in_gradescope
+
+    if package is not None:
+        members = build_package(package, load(assignment_path))
+        click.echo(f"{package}: {', '.join(members)}")
+        return
+    note_unconfined(confinement_gaps(load(assignment_path).limits))
+    results = grade_in_gradescope(root, assignment_path)
+    click.echo(f"{results['score']:g} points -> {root / 'results' / 'results.json'}")
