@@ -19,14 +19,8 @@ from autograder.authoring.assignment import load_assignment
 from autograder.course.gradebook import Row, summarise
 from autograder.grading.pipeline import grade
 from autograder.report.model import Report
-from autograder.report.render import (
-    VERDICT_COLOURS,
-    _mathml,
-    _xml,
-    environment,
-    render,
-    render_report,
-)
+from autograder.report.mathml import _xml, mathml
+from autograder.report.render import VERDICT_COLOURS, environment, render, render_report
 from autograder.sandbox import RunError
 
 MINUS = "\N{MINUS SIGN}"
@@ -35,7 +29,7 @@ a, b = sp.symbols("a b")
 
 
 def tree(value) -> ElementTree.Element:
-    return ElementTree.fromstring(str(_mathml(value)))
+    return ElementTree.fromstring(str(mathml(value)))
 
 
 def local(element: ElementTree.Element) -> str:
@@ -82,7 +76,7 @@ def test_an_older_sympys_mfenced_becomes_stretchy_brackets_with_a_true_minus():
 
 def test_a_hostile_symbol_name_is_still_escaped_in_a_matrix_with_minus_signs():
     name = sp.Symbol(HOSTILE)
-    out = str(_mathml(sp.Matrix([[-name, name - 1], [1, -2]])))
+    out = str(mathml(sp.Matrix([[-name, name - 1], [1, -2]])))
     assert "<script" not in out and "&lt;script&gt;" in out
     root = ElementTree.fromstring(out)  # well-formed: the name opened and closed nothing
     assert [e.text for e in elements(root, "mi")] == [HOSTILE, HOSTILE]

@@ -19,7 +19,8 @@ from autograder.cli.main import main
 from autograder.course.gradescope import results_json
 from autograder.grading.pipeline import grade
 from autograder.judging.kinds import BUILTIN
-from autograder.report.render import _mathml, render_report, self_check_report
+from autograder.report.mathml import mathml as as_mathml
+from autograder.report.render import render_report, self_check_report
 
 SHORTEST = 5
 """Expected entries shorter than this ("0", "1", "w", "2*ka") say nothing by themselves."""
@@ -39,7 +40,7 @@ def _entries(value):
 def _forms(value) -> set[str]:
     """``value`` as the reports print it: text (sstr), LaTeX and MathML (without the
     <math> element around it)."""
-    mathml = str(_mathml(value))
+    mathml = str(as_mathml(value))
     body = mathml[mathml.index(">") + 1:mathml.rindex("</math>")]
     return {sp.sstr(value), sp.latex(value), body}
 

@@ -30,10 +30,10 @@ from typing import Any
 import sympy as sp
 
 from autograder import __version__
-from autograder.sandbox.inside import codec
 from autograder.authoring.assignment import Assignment, AssignmentError, Mistake, Part
-from autograder.judging.kinds import coerce, shape_words
 from autograder.authoring.references import ReferenceProblem, locate, resolve
+from autograder.judging.kinds import coerce, shape_words
+from autograder.sandbox.inside import codec
 from autograder.storage import cache_dir, write_atomically
 
 

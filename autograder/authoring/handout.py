@@ -20,7 +20,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from autograder.authoring.assignment import Assignment
+from autograder.authoring.catalogue import load_catalogue
 from autograder.authoring.kit import build_kit, kit_wheel
+from autograder.grading.pipeline import grade
 from autograder.report.render import render
 from autograder.storage import write_atomically
 
@@ -184,9 +186,6 @@ def write_handout(spec: HandoutSpec, assignment: Assignment, dest: Path) -> None
 
 def self_test(built: Path, spec: HandoutSpec, assignment: Assignment) -> list[str]:
     """What is wrong with the generated files, graded as students' submissions would be."""
-    from autograder.authoring.catalogue import load_catalogue
-    from autograder.grading.pipeline import grade
-
     expected = load_catalogue(assignment)
     problems = [f"handout.toml expects {qid}, which the assignment does not have"
                 for qid in {*(spec.script_questions or ()), *spec.starter_mistakes}

@@ -18,6 +18,8 @@ from pathlib import Path
 from autograder import __version__
 from autograder.authoring import wheel
 from autograder.authoring.assignment import Assignment
+from autograder.authoring.catalogue import load_catalogue
+from autograder.authoring.keybuilder import build_key
 from autograder.storage import write_atomically
 
 MODULES = ("__init__.py", "budget.py", "storage.py", "authoring/__init__.py",
@@ -83,9 +85,6 @@ def _metadata(assignment: Assignment) -> str:
 
 def build_kit(out: Path, assignment: Assignment) -> Path:
     """Write the kit's wheel for ``assignment`` into the folder ``out``; returns its path."""
-    from autograder.authoring.catalogue import load_catalogue
-    from autograder.authoring.keybuilder import build_key
-
     key = build_key(assignment, load_catalogue(assignment))
     data = wheel.build(distribution(assignment), __version__, kit_files(assignment, key),
                        _metadata(assignment),

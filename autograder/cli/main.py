@@ -1,7 +1,8 @@
 """The ``graspgrade`` command: one group, whose commands each module of this package
 defines for one kind of user (``grading``: grade and check; ``course``: batch, review,
 export, gradescope; ``authoring``: handout, kit, reference, demo), and any command an
-installed package adds.  It only parses arguments and hands over.
+installed package adds.  It only parses arguments and hands over; the course's and the
+author's commands are imported when one of them is asked for.
 
 The student kit carries ``check`` alone: there, the other modules are not even installed.
 """
@@ -10,7 +11,6 @@ from __future__ import annotations
 
 import os
 import sys
-from importlib.metadata import entry_points
 
 import click
 
@@ -19,8 +19,9 @@ from assignment import KIT
 from autograder import __version__
 from autograder.cli import grading
 
-if not KIT:
-    from autograder.cli import authoring, course
+COURSE = ("batch", "review", "export", "gradescope")
+AUTHORING = ("handout", "demo", "kit", "reference")
+"""The commands of ``cli/course.py`` and ``cli/authoring.py``, which the student kit has not."""
 
 
 KIT_HELP = """The student kit: check your work before you hand it in.
@@ -44,6 +45,10 @@ class _Commands(click.Group):
     ``graspgrade.commands`` group naming a click command (an assignment's own tools)."""
 
     def _plugins(self) -> dict[str, object]:
+        # (here, not at the top: importlib.metadata takes 60 ms to import, which only a
+        # command no built-in one answers, and the list of commands, need)
+        from importlib.metadata import entry_points
+
         return {e.name: e for e in entry_points(group="graspgrade.commands")}
 
     def format_help_text(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
@@ -53,10 +58,18 @@ class _Commands(click.Group):
         with formatter.indentation():
             formatter.write_text(KIT_HELP)
 
+    def _others(self) -> dict[str, click.Command]:
+        # (here, not at the top: the course's and the author's commands take 80 ms to
+        # import, which grade and check would pay at every start, and the kit has none)
+        from autograder.cli import authoring, course
+
+        return {**{n: getattr(course, n) for n in COURSE},
+                **{n: getattr(authoring, n) for n in AUTHORING}}
+
     def list_commands(self, ctx: click.Context) -> list[str]:
         if _kit():
             return ["check"]
-        return sorted({*super().list_commands(ctx), *self._plugins()})
+        return sorted({*super().list_commands(ctx), *COURSE, *AUTHORING, *self._plugins()})
 
     def resolve_command(self, ctx: click.Context, args: list[str]) -> tuple:
         if _kit() and args and args[0] != "check" and not args[0].startswith("-"):
@@ -67,6 +80,8 @@ class _Commands(click.Group):
         if _kit() and name != "check":
             return None
         found = super().get_command(ctx, name)
+        if found is None and name in (*COURSE, *AUTHORING) and not KIT:
+            found = self._others()[name]
         if found is None and name in self._plugins():
             found = self._plugins()[name].load()
         return found
@@ -108,10 +123,7 @@ def main() -> None:
 
 main.add_command(grading.check)
 if not KIT:
-    for command in (grading.grade, course.batch, course.review, course.export,
-                    course.gradescope, authoring.handout, authoring.demo, authoring.kit,
-                    authoring.reference):
-        main.add_command(command)
+    main.add_command(grading.grade)
 
 
 def entry() -> None:

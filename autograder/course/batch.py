@@ -26,11 +26,20 @@ from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 from autograder import __version__
-from autograder.authoring.assignment import Assignment
+from autograder.authoring.assignment import Assignment, load_assignment
 from autograder.course.downloads import Entry, canvas_original, discover, renames
 from autograder.course.gradebook import Row, gradebook_csv, grades_json, summarise
-from autograder.course.overrides import (LATE, Decision, Override, decisions, load_overrides,
-                                  owners, signed)
+from autograder.course.overrides import (
+    LATE,
+    Decision,
+    Override,
+    decisions,
+    load_overrides,
+    owners,
+    signed,
+)
+from autograder.grading.pipeline import grade
+from autograder.sandbox import ForkServer
 from autograder.storage import scratch_folder, write_atomically
 
 PINS = "overrides-pinned.json"  # in state/: the files each hand-written decision was made on
@@ -210,6 +219,8 @@ def _notebook_pages(report, folder: Path) -> tuple[tuple[str, str], ...]:
     """Write each notebook of ``report`` as it ran (``<submission>.notebook.html``, then
     ``.notebook2.html``...) into ``folder``, in place of an earlier run's pages; returns
     (what, link) for the report."""
+    # (here, not at the top: it imports sympy, 0.3 s every command would spend at start;
+    # a batch's workers have it preloaded)
     from autograder.report.notebook_page import notebook_html
 
     def page(n: int) -> str:
@@ -230,6 +241,8 @@ def _notebook_pages(report, folder: Path) -> tuple[tuple[str, str], ...]:
 
 
 def _row_of(report, job: Job, late: Lateness) -> Row:
+    # (here, not at the top: it imports sympy, 0.3 s every command would spend at start;
+    # a batch's workers have it preloaded)
     from autograder.report.model import override_json
 
     verdicts = [q.verdict for q in report.questions]
@@ -259,9 +272,9 @@ def grade_entry(job: Job, out: Path, assignment_path: str | None, fork_server, r
     beside them) and the student's (``feedback/``: the student view).  Its temporary
     folders go under ``scratch_root``, which the batch removes at the end, so that a worker
     killed midway leaves nothing behind."""
-    from autograder.authoring.assignment import load_assignment
+    # (here, not at the top: it imports sympy, 0.3 s every command would spend at start;
+    # a batch's workers have it preloaded)
     from autograder.authoring.catalogue import load_catalogue
-    from autograder.grading.pipeline import grade
     from autograder.report.render import write_reports
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides when workers stop
@@ -347,6 +360,7 @@ class Batch:
             ) -> tuple[list[Entry], Progress, bool]:
         """Grade what is new or changed; returns the entries, the tally, and whether the
         batch was interrupted (Ctrl-C) before it finished."""
+        # (here, not at the top: it imports sympy, 0.3 s every command would spend at start)
         from autograder.authoring.catalogue import cache_key, load_catalogue
 
         load_catalogue(self.assignment)  # build the cache once, before the workers need it
@@ -389,8 +403,6 @@ class Batch:
     def _grade_all(self, todo: list[Job]) -> Iterator[Row]:
         if not todo:
             return
-        from autograder.sandbox import ForkServer
-
         with ForkServer() as scripts, \
                 scratch_folder("graspgrade-batch-") as scratch_root:
             yield from self._grade_with(todo, scripts, scratch_root)
@@ -461,6 +473,7 @@ class Batch:
         write_atomically(self.out / "gradebook.csv", gradebook_csv(rows, self.assignment))
         write_atomically(self.out / "grades.json", grades_json(rows, self.assignment))
         summary = summarise(rows, self.assignment, renames(entries), self.unmatched)
+        # (here, not at the top: it imports sympy, 0.3 s every command would spend at start)
         from autograder.report.render import render
 
         for suffix in ("html", "md"):

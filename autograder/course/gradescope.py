@@ -26,7 +26,9 @@ from typing import TYPE_CHECKING
 
 from autograder import __version__
 from autograder.authoring import wheel
-from autograder.authoring.assignment import Assignment
+from autograder.authoring.assignment import Assignment, load_assignment
+from autograder.grading.pipeline import grade
+from autograder.report.failures import brief
 from autograder.report.render import render
 from autograder.report.safetext import printable_data
 from autograder.sandbox import GRADER_PACKAGES
@@ -51,8 +53,6 @@ def results_json(report: "Report", assignment: Assignment) -> dict:
 
     Every text is ``output_format: text``, which Gradescope shows as plain text (no HTML,
     Markdown or ANSI is interpreted), and is made printable like every other output."""
-    from autograder.report.failures import brief
-
     view = report.student_view()
     tests, waiting = [], []
     for number, q in enumerate(view.questions, start=1):
@@ -124,9 +124,6 @@ def grade_in_gradescope(root: Path, assignment_path: Path | None = None) -> dict
     """Grade ``root/submission`` into ``root/results/results.json``; returns what it wrote."""
     assignment = None
     try:
-        from autograder.authoring.assignment import load_assignment
-        from autograder.grading.pipeline import grade
-
         assignment = load_assignment(assignment_path)
         submission = root / "submission"
         if not submission.is_dir() or not any(submission.iterdir()):

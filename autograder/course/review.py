@@ -23,9 +23,14 @@ from pathlib import Path
 
 from autograder.authoring.assignment import Assignment
 from autograder.course.batch import ORIGIN, ROWS, LastRun, last_run
+from autograder.course.overrides import (
+    MAX_TEXT,
+    Override,
+    OverrideError,
+    append_override,
+    override_from,
+)
 from autograder.report.safetext import one_line
-from autograder.course.overrides import (MAX_TEXT, Override, OverrideError, append_override,
-                                  override_from)
 
 ANSWER_WIDTH = 300  # characters of an answer's LaTeX shown in the terminal
 
@@ -227,6 +232,8 @@ def ask_in_terminal(item: Item, *, color: bool, max_score: float) -> dict | None
     stops the walk, keeping what was decided)."""
     import click
 
+    # (here, not at the top: render imports sympy, which `graspgrade review` needs only
+    # once it shows an item)
     from autograder.report.render import render
 
     click.echo(render("review/item.txt.j2", item=item, width=ANSWER_WIDTH, color=color),

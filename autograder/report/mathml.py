@@ -1,0 +1,117 @@
+"""Maths for HTML pages: presentation MathML of a value, written so that no symbol name a
+student chose can make markup, and laid out to read like a textbook in a MathML Core browser
+(true minus signs, brackets that stretch over a matrix's rows)."""
+
+from __future__ import annotations
+
+import html
+from typing import Any
+
+import sympy as sp
+from markupsafe import Markup
+from sympy.printing.mathml import MathMLPresentationPrinter
+
+from autograder.budget import printed
+from autograder.report.safetext import printable
+
+MINUS = "\N{MINUS SIGN}"
+
+
+def mathml(value: Any) -> Markup:
+    """Presentation MathML of ``value``, built so that no symbol name can make markup.
+
+    sympy's printer writes text nodes unescaped (so that its own entities, such as
+    ``&InvisibleTimes;``, survive).  So every symbol is renamed to its escaped name first,
+    which puts all text of the tree in one escaped form, and the tree is written out here:
+    each text node unescaped and escaped again, each attribute value escaped.
+
+    Written out, it is made to read like a textbook in a MathML Core browser: a minus
+    operator is a true minus (U+2212, also for a negative number, which becomes an operator
+    and its magnitude), brackets around a matrix stretch over all its rows, and sympy's
+    older ``<mfenced>``, which MathML Core lacks, becomes the same brackets.  Only the
+    printer's own ``<mo>`` and ``<mn>`` change: a symbol's name is an ``<mi>``, never one.
+    """
+    expr = sp.sympify(value)
+    escaped = expr.xreplace({s: sp.Symbol(html.escape(printable(s.name), quote=False))
+                             for s in expr.atoms(sp.Symbol)})
+    tree = printed(MathMLPresentationPrinter()._print, escaped)
+    if isinstance(tree, str):  # not shown: printing it ran out of time
+        return Markup(f"<p>{html.escape(tree)}</p>")
+    body = _xml(tree)
+    return Markup(f'<math xmlns="http://www.w3.org/1998/Math/MathML" display="block">{body}'
+                  "</math>")
+
+
+OPENING, CLOSING = set("([{|\u2016\u27e8\u230a\u2308"), set(")]}|\u2016\u27e9\u230b\u2309")
+FENCE = {"fence": "true", "stretchy": "true", "symmetric": "true"}
+"""A bracket that grows to the height of what it encloses, centred on the maths axis."""
+
+
+def _xml(node: Any) -> str:
+    if node.nodeType == node.TEXT_NODE:
+        return _escaped(html.unescape(node.data))
+    tag, children = node.tagName, node.childNodes
+    if tag == "mfenced":
+        return _fenced_row(node)
+    if tag == "mo" and _plain(node) == "-":
+        return _element("mo", _attributes(node), MINUS)
+    if tag == "mn" and _plain(node).startswith("-"):
+        magnitude = _element("mn", _attributes(node), _escaped(_plain(node)[1:]))
+        return f"<mrow><mo>{MINUS}</mo>{magnitude}</mrow>"
+    inside = [_xml(child) for child in children]
+    if tag == "mrow" and _bracketed(children):
+        inside[0], inside[-1] = (_operator(_plain(c), _attributes(c) | FENCE)
+                                 for c in (children[0], children[-1]))
+    return _element(tag, _attributes(node), "".join(inside))
+
+
+def _escaped(text: str) -> str:
+    return html.escape(text, quote=False)
+
+
+def _attributes(node: Any) -> dict[str, str]:
+    return dict(node.attributes.items())
+
+
+def _element(tag: str, attributes: dict[str, str], inside: str) -> str:
+    written = "".join(f' {name}="{html.escape(value)}"' for name, value in attributes.items())
+    return f"<{tag}{written}>{inside}</{tag}>"
+
+
+def _operator(text: str, attributes: dict[str, str]) -> str:
+    return _element("mo", attributes, _escaped(text))
+
+
+def _plain(node: Any) -> str:
+    """The text directly inside an element, unescaped."""
+    return "".join(html.unescape(c.data) for c in node.childNodes if c.nodeType == c.TEXT_NODE)
+
+
+def _is(node: Any, tag: str) -> bool:
+    return node.nodeType == node.ELEMENT_NODE and node.tagName == tag
+
+
+def _bracketed(children: list[Any]) -> bool:
+    """A row that opens with a bracket and closes with one, around a table (a matrix)."""
+    return (len(children) >= 3 and _is(children[0], "mo") and _is(children[-1], "mo")
+            and _plain(children[0]) in OPENING and _plain(children[-1]) in CLOSING
+            and any(_is(c, "mtable") for c in children[1:-1]))
+
+
+def _fenced_row(node: Any) -> str:
+    """``<mfenced open close separators>`` as MathML Core writes it: a row of operators."""
+    def given(name: str, default: str) -> str:
+        return node.getAttribute(name) if node.hasAttribute(name) else default
+
+    opening, closing = given("open", "("), given("close", ")")
+    separators = "".join(given("separators", ",").split())
+    items = [_xml(c) for c in node.childNodes if c.nodeType == c.ELEMENT_NODE]
+    parts = [_operator(opening, FENCE)] if opening else []
+    for i, item in enumerate(items):
+        if i and separators:
+            parts.append(_operator(separators[min(i - 1, len(separators) - 1)],
+                                   {"separator": "true"}))
+        parts.append(item)
+    if closing:
+        parts.append(_operator(closing, FENCE))
+    return _element("mrow", {}, "".join(parts))
