@@ -14,7 +14,8 @@ import pytest
 os.environ["GRASPGRADE_CACHE"] = tempfile.mkdtemp(prefix="graspgrade-test-cache-")
 atexit.register(shutil.rmtree, os.environ["GRASPGRADE_CACHE"], ignore_errors=True)
 
-FIXTURES = Path(__file__).parent / "fixtures"
+TESTS = Path(__file__).parent
+FIXTURES = TESTS / "fixtures"
 ADVERSARIAL = Path(__file__).parent / "adversarial"
 SAMPLES = Path(__file__).parent.parent / "assignment" / "week3" / "samples"
 
@@ -32,6 +33,35 @@ def chromium_dom(page: Path, profile: Path) -> str:
         capture_output=True, text=True, timeout=120)
     assert "<html" in result.stdout, result.stderr[-2000:]
     return result.stdout
+
+
+SHORT_LIMITS = {"time_s": 4, "memory_mb": 1024, "output_kb": 64, "notebook_s": 30}
+"""Limits short enough for a hanging hostile submission."""
+
+
+def _unconfined() -> tuple[str, ...]:
+    """What the grader says it could not confine here (nothing, as root with namespaces)."""
+    from autograder.authoring.assignment import Limits
+    from autograder.sandbox import confinement_gaps
+
+    return confinement_gaps(Limits(**SHORT_LIMITS))
+
+
+CONFINED = not _unconfined()
+NEEDS_CONFINEMENT = "stopped only by confinement, which this grader reports it could not apply"
+DAEMON_MARKER = b"graspgrade-adversarial-daemon"
+
+
+def daemons() -> list[int]:
+    """Processes anywhere on the machine that carry the adversarial daemons' marker."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        try:
+            if entry.name.isdigit() and DAEMON_MARKER in (entry / "cmdline").read_bytes():
+                found.append(int(entry.name))
+        except OSError:
+            continue
+    return found
 
 
 # The fixtures are student submissions, some hostile: they are run in the sandbox by the

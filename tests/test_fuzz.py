@@ -8,7 +8,6 @@ import tempfile
 from pathlib import Path
 
 import pytest
-from conftest import FIXTURES, SAMPLES
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -16,6 +15,7 @@ from autograder.authoring.assignment import Limits, load_assignment
 from autograder.grading.pipeline import grade
 from autograder.report.render import SUFFIXES, render_report
 from autograder.sandbox import ForkServer
+from conftest import FIXTURES, SAMPLES
 
 ASSIGNMENT = dataclasses.replace(load_assignment(),
                                  limits=Limits(time_s=4, memory_mb=1024, output_kb=64,

@@ -26,7 +26,8 @@ MODULES = ("__init__.py", "budget.py", "storage.py", "authoring/__init__.py",
            "authoring/assignment.py", "authoring/references.py", "cli/__init__.py",
            "cli/__main__.py", "cli/main.py", "cli/common.py", "cli/grading.py",
            "course/__init__.py", "course/overrides.py", "grading/*.py", "judging/*.py",
-           "judging/kinds/*.py", "report/__init__.py", "report/failures.py", "report/model.py",
+           "judging/kinds/*.py", "report/__init__.py", "report/failures.py", "report/mathml.py",
+           "report/model.py",
            "report/render.py", "report/safetext.py", "sandbox/*.py", "sandbox/inside/*.py")
 """The grader's own files the kit carries, as patterns under ``autograder/``."""
 TEMPLATES = ("report",)

@@ -4,11 +4,11 @@ made from the reference's own intermediates: only the step changed on purpose ma
 import dataclasses
 
 import sympy as sp
-from conftest import reference_table
 
 from autograder.grading.trace import Trace, trace
 from autograder.judging.judge import Verdict
 from autograder.sandbox import Value
+from conftest import reference_table
 
 
 def chain_values(assignment, expected, qid="Q1", changed=None):

@@ -4,10 +4,10 @@ factor, a swapped symbol, and a kind's own sealed comparison."""
 
 import pytest
 import sympy as sp
-from conftest import sealed_graders
 
 from autograder.judging.reference_truth import ReferenceTruth
 from autograder.judging.sealed_truth import KIT_ONLY, SealedTruth
+from conftest import sealed_graders
 
 ka, kb, kc, w, link = sp.symbols("ka kb kc w link")
 

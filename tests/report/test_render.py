@@ -4,10 +4,10 @@ as the student wrote them, and the student view refused any other format."""
 import json
 
 import pytest
-from conftest import FIXTURES, reference_table, run_once
 
 from autograder.grading.pipeline import judged
 from autograder.report.render import render_report, self_check_report
+from conftest import FIXTURES, reference_table, run_once
 
 
 @pytest.fixture(scope="module")

@@ -12,7 +12,6 @@ from pathlib import Path
 import pytest
 import sympy as sp
 from click.testing import CliRunner
-from conftest import FIXTURES, SAMPLES
 
 from autograder.authoring.assignment import AssignmentError, load_assignment
 from autograder.cli.main import main
@@ -21,6 +20,7 @@ from autograder.grading.pipeline import grade
 from autograder.judging.kinds import BUILTIN
 from autograder.report.mathml import mathml as as_mathml
 from autograder.report.render import render_report, self_check_report
+from conftest import FIXTURES, SAMPLES
 
 SHORTEST = 5
 """Expected entries shorter than this ("0", "1", "w", "2*ka") say nothing by themselves."""

@@ -4,9 +4,9 @@ import json
 import re
 
 from click.testing import CliRunner
-from conftest import FIXTURES
 
 from autograder.cli.main import main
+from conftest import FIXTURES
 
 ONE_FINGER = str(FIXTURES / "mistakes" / "one_finger.py")
 

@@ -10,11 +10,11 @@ import zipfile
 from pathlib import Path
 
 import pytest
-from conftest import gradebook_rows, graspgrade
 
 from assignment import bundled
 from autograder.authoring.assignment import load_assignment
 from autograder.grading.pipeline import grade
+from conftest import gradebook_rows, graspgrade
 
 WEEK5 = bundled()["week5"]
 SAMPLES = WEEK5.parent / "samples"

@@ -8,10 +8,10 @@ import itertools
 
 import pytest
 import sympy as sp
-from conftest import judge_value
 
 from autograder.judging.compare import compare, readings
 from autograder.judging.kinds import coerce
+from conftest import judge_value
 
 w, link, r, fn, ka, kb, kc, kq = sp.symbols("w link r fn ka kb kc kq")
 MATRIX_QUESTIONS = ["Q1", "Q2", "Q3", "Q4"]

@@ -1,6 +1,6 @@
-"""The sandbox attack round of issue 11: each attack is a real hostile submission in
-tests/adversarial/, and each test checks what it must no longer achieve: an honest
-neighbour's grade, leftovers (processes, temporary folders, disk), a bounded grader.
+"""Attacks on the sandbox: each attack is a real hostile submission in tests/adversarial/,
+and each test checks what it must no longer achieve: an honest neighbour's grade,
+leftovers (processes, temporary folders, disk), a bounded grader.
 
 Timings are never asserted, except as generous bounds for "does not hang".
 """
@@ -20,8 +20,6 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
-from conftest import ADVERSARIAL, FIXTURES
-from test_adversarial import CONFINED, NEEDS_CONFINEMENT, daemons
 
 import autograder.sandbox.ending
 import autograder.sandbox.launch
@@ -33,6 +31,7 @@ from autograder.grading.pipeline import grade
 from autograder.sandbox import ForkServer, collect
 from autograder.sandbox.inside import codec
 from autograder.sandbox.run import run_script
+from conftest import ADVERSARIAL, CONFINED, FIXTURES, NEEDS_CONFINEMENT, daemons
 
 SHORT = Limits(time_s=4, memory_mb=1024, output_kb=64, notebook_s=30)
 ASSIGNMENT = dataclasses.replace(load_assignment(), limits=SHORT)

@@ -17,12 +17,12 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
-from conftest import FIXTURES, SAMPLES
 
 import autograder.sandbox.ending
 import autograder.sandbox.launch
 from autograder.authoring.assignment import load_assignment
 from autograder.cli.main import main
+from conftest import FIXTURES, SAMPLES
 
 NOBODY = 65534
 

@@ -4,11 +4,11 @@ import json
 
 import pytest
 import sympy as sp
-from conftest import judge_value, reference_table
 
 from autograder.authoring.assignment import load_assignment
 from autograder.authoring.catalogue import load_catalogue
 from autograder.judging.kinds import BUILTIN, coerce
+from conftest import judge_value, reference_table
 
 ANSWERS = '''
 import sympy as sp

@@ -10,11 +10,11 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
-from conftest import FIXTURES
 
 from autograder.cli.main import main
 from autograder.course.gradescope import build_wheel
 from autograder.sandbox import GRADER_PACKAGES
+from conftest import FIXTURES
 
 VISIBILITY = {"hidden", "after_due_date", "after_published", "visible"}
 

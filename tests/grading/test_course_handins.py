@@ -6,9 +6,9 @@ above its test.  The verdicts are what a careful TA would give.
 """
 
 import pytest
-from conftest import FIXTURES, SAMPLES
 
 from autograder.grading.pipeline import grade
+from conftest import FIXTURES, SAMPLES
 
 COURSE = FIXTURES / "course"
 REPORTS: dict = {}

@@ -1,5 +1,6 @@
-"""Red team: the TA's grade management (LMS downloads, versions, late policy, review and
-overrides, gradebook, feedback/ and export) against hostile names, files and hand edits.
+"""Attacks on the course's side of grading: the TA's grade management (LMS downloads,
+versions, late policy, review and overrides, gradebook, feedback/ and export) against
+hostile names, files and hand edits.
 
 Tests named for a behaviour the grader should have; the ones that fail on the code this
 was written against are listed in the red-team report (not marked xfail on purpose).
@@ -13,13 +14,13 @@ import zipfile
 
 import pytest
 from click.testing import CliRunner
-from conftest import FIXTURES, SAMPLES, copy_of_batch, gradebook_rows, graspgrade
 from markdown_it import MarkdownIt
 
 from autograder.authoring.assignment import load_assignment
 from autograder.cli.main import main
 from autograder.course.downloads import discover, gradescope_metadata
 from autograder.course.overrides import OverrideError, parse_overrides
+from conftest import FIXTURES, SAMPLES, copy_of_batch, gradebook_rows, graspgrade
 
 COURSE = FIXTURES / "course"
 ADMIN = FIXTURES / "admin"

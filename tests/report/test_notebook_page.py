@@ -7,13 +7,13 @@ from html.parser import HTMLParser
 
 import nbformat
 import pytest
-from conftest import CHROMIUM, FIXTURES, chromium_dom
 from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook, new_output
 
 from autograder.authoring.assignment import load_assignment
 from autograder.grading.pipeline import grade
 from autograder.report import notebook_page as module
 from autograder.report.notebook_page import MAX_TEXT_CHARS, notebook_html
+from conftest import CHROMIUM, FIXTURES, chromium_dom
 
 PNG = base64.b64encode(b"\x89PNG\r\n\x1a\n" + bytes(40)).decode()
 SVG = ('<svg xmlns="http://www.w3.org/2000/svg" onload="alert(\'svg\')"><script>alert("svg")'

@@ -21,13 +21,14 @@ from pathlib import Path
 
 import pytest
 import sympy as sp
-from conftest import FIXTURES, reference_table, run_once, sealed_graders, sealed_table
 
 from autograder.grading.pipeline import judged
 from autograder.judging.key import KeyDamaged, SealedKey
 from autograder.judging.kinds import as_compared
 from autograder.judging.sealed_truth import KIT_ONLY
 from autograder.report.render import self_check_report
+from conftest import (FIXTURES, TESTS, reference_table, run_once, sealed_graders,
+                      sealed_table)
 
 
 @pytest.fixture(scope="module")
@@ -264,7 +265,7 @@ def test_the_installed_kit_checks_as_graspgrade_check(installed_kit, hand_in, fm
         assert kit.stdout == full.stdout
 
 
-CHECK_EACH = Path(__file__).with_name("check_each.py")
+CHECK_EACH = TESTS / "check_each.py"
 
 
 def test_the_installed_kit_checks_every_fixture_as_graspgrade_check(installed_kit, corpus,
@@ -327,7 +328,7 @@ def test_the_kit_decides_alike_on_the_forced_portable_path(corpus, graders, monk
         capabilities.this_platform.cache_clear()
 
 
-WITHOUT_LINUX = Path(__file__).with_name("without_linux.py")
+WITHOUT_LINUX = TESTS / "without_linux.py"
 
 
 @pytest.mark.parametrize("hand_in", ["course/jq2_sign_slip", "notebooks/q2_raises.ipynb"])

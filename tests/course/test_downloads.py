@@ -5,7 +5,6 @@ import stat
 from datetime import datetime, timedelta, timezone
 
 import pytest
-from conftest import SAMPLES
 
 from autograder.authoring.assignment import AssignmentError, LatePolicy, load_assignment
 from autograder.course.batch import Lateness, lateness
@@ -13,6 +12,7 @@ from autograder.course.downloads import Entry, Student, discover
 from autograder.course.gradebook import Row, summarise
 from autograder.course.overrides import Decision, Override
 from autograder.storage import write_atomically
+from conftest import SAMPLES
 
 DUE = datetime(2026, 10, 2, 23, 59, tzinfo=timezone(timedelta(hours=-7)))
 

@@ -1,4 +1,5 @@
-"""Issue 11: student text that is hostile where it is shown, through real hostile hand-ins.
+"""Attacks on the reports: student text that is hostile where it is shown, through real
+hostile hand-ins.
 
 Each attack is a submission in tests/adversarial/ (its symbol names, exception messages or
 its file name are the attack), graded by the real grader and rendered as every report, the
@@ -17,7 +18,6 @@ from html.parser import HTMLParser
 from pathlib import Path
 
 import pytest
-from conftest import ADVERSARIAL, CHROMIUM, FIXTURES, chromium_dom
 from markdown_it import MarkdownIt
 
 from autograder.authoring.assignment import load_assignment
@@ -27,6 +27,7 @@ from autograder.course.gradescope import results_json
 from autograder.grading.pipeline import grade
 from autograder.report.render import STYLES, render_report
 from autograder.report.safetext import FORMULA_START, UNSAFE, csv_cell, printable
+from conftest import ADVERSARIAL, CHROMIUM, FIXTURES, chromium_dom
 
 ASSIGNMENT = load_assignment()
 XSS = "symbol_named_img_onerror.py"

@@ -4,10 +4,9 @@ and keyed into the reference cache, so that an edit to them changes the next gra
 import json
 
 import pytest
-from conftest import graspgrade
-from test_adversarial import CONFINED, NEEDS_CONFINEMENT
 
 from autograder.authoring.assignment import AssignmentError, load_assignment
+from conftest import CONFINED, NEEDS_CONFINEMENT, graspgrade
 
 TOML = '''
 [assignment]

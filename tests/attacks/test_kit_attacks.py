@@ -1,4 +1,4 @@
-"""Red team: the student kit and its sealed key (authoring/keybuilder.py, judging/key.py,
+"""Attacks on the student kit and its sealed key (authoring/keybuilder.py, judging/key.py,
 judging/sealed_truth.py, authoring/kit.py).
 
 Attacks on three fronts: reading answers out of what the wheel ships, hand-ins on which the

@@ -1,27 +1,129 @@
-"""Red-team attacks on week 5 (rolling contact) and on the kind registry and authoring.
-
-Each test is a hostile or unusual hand-in (or assignment.toml / handout.toml) and the
-behaviour it should get.  Tests marked as defects fail today; the others pin behaviour
-that matters (right answers in reasonable notations, markup that must stay escaped).
-"""
+"""Answers built to hang or fool the judge, in the grader's own process: each ends in a
+verdict with its reason, never a hang and never undeserved points.  With week 5's answers:
+forgeries that agree with the reference only at its points, answers sympy cannot print,
+hostile numbers for the number and checked kinds, and the false verdicts a judge must not
+give (right answers in reasonable notations, partial credit as declared)."""
 
 import os
-import shutil
+import signal
 import subprocess
 import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from functools import lru_cache
 from pathlib import Path
 
 import pytest
-from conftest import graspgrade
+import sympy as sp
+from sympy.core.cache import clear_cache
 
 from assignment import bundled
-from autograder.authoring.assignment import AssignmentError, load_assignment
+from autograder.authoring.assignment import load_assignment
+from autograder.budget import Deadline, OverBudget
 from autograder.grading.pipeline import grade
+from autograder.judging.judge import Judge
+from autograder.judging.reference_truth import ReferenceTruth
+from autograder.sandbox import capture, collect, start_runs
+from conftest import ADVERSARIAL, reference_table
+
+
+@lru_cache(maxsize=None)
+def questions(name: str) -> dict:
+    report = grade(ADVERSARIAL / name, load_assignment()).to_json()
+    return {q["id"]: q for q in report["questions"]}
+
+
+def test_a_huge_exponent_is_refused_before_any_arithmetic(assignment, expected):
+    q1 = questions("judge_huge_exponent.py")["Q1"]  # the decoder refuses it first...
+    assert q1["verdict"] == "missing" and "an exponent larger than 1000" in q1["feedback"]
+    # ...and a value that reached the judge some other way is refused there too
+    x = sp.Symbol("x")
+    value = sp.ImmutableMatrix(6, 6, lambda i, j: x ** (10**1999) if i == j == 0 else 0)
+    question = assignment.question("Q1")
+    verdict = Judge(assignment, ReferenceTruth(assignment, expected)).accept(
+        value, question, question.parts[0])
+    assert verdict.status == "needs-review"
+    assert "raises to a power larger than 1000" in verdict.notes[0]
+
+
+def test_an_answer_too_large_to_judge_goes_to_a_person(assignment, expected):
+    assert "could not be read" in questions("judge_many_nodes.py")["Q1"]["feedback"]
+    big = sp.Add(*sp.symbols("x0:3000"))
+    value = sp.ImmutableMatrix(6, 6, lambda i, j: big + i + j)
+    question = assignment.question("Q1")
+    verdict = Judge(assignment, ReferenceTruth(assignment, expected)).accept(
+        value, question, question.parts[0])
+    assert verdict.status == "needs-review" and "more than 20,000 terms" in verdict.notes[0]
+
+
+def test_zeros_in_disguise_are_proved_or_sent_to_a_person_within_the_budget(assignment,
+                                                                             expected):
+    assert questions("judge_zero_in_disguise.py")["Q3"]["verdict"] in ("correct",
+                                                                      "needs-review")
+    # the same answer with a budget too small to prove it: a person decides, with the reason
+    from autograder.grading.bind import bind
+    from autograder.grading.verdicts import judge
+
+    submission = collect(ADVERSARIAL / "judge_zero_in_disguise.py")
+    try:
+        with ThreadPoolExecutor(1) as pool:
+            futures = start_runs(submission, assignment.limits, pool, 1, set(), None)
+            captured = capture(submission, futures)
+    finally:
+        submission.close()
+    clear_cache()  # sympy remembers the expansions of the run above, which would be too quick
+    table = reference_table(assignment, expected, budget_s=0.05)
+    judged = judge(bind(captured, assignment, table), assignment, table)
+    verdict = next(j for j in judged if j.question.id == "Q3").verdicts[0]
+    assert verdict.status == "needs-review"
+    assert "longer than the 0.05 s this question may take" in verdict.notes[0]
+
+
+def test_many_unnamed_variants_of_the_answer_earn_nothing_and_go_to_a_person():
+    q = questions("shotgun_guesses.py")
+    assert q["Q1"]["verdict"] == "needs-review" and q["Q1"]["score"] == 0
+    assert "found only by its value, among" in q["Q1"]["feedback"]
+    assert all(q[i]["score"] == 0 for i in q)
+
+
+def test_the_unknown_is_never_its_own_answer():
+    q = questions("unknown_as_its_own_answer.py")
+    assert q["Q4"]["verdict"] == "correct"  # r is the fingertip radius here...
+    assert q["Q4r"]["verdict"] == "incorrect"  # ...so r_crit = r cannot be read as w
+    assert "r_crit is r itself, the unknown to solve for" in q["Q4r"]["feedback"]
+
+
+def spin_inside(outer: Deadline, inner: Deadline) -> None:
+    """Loop forever inside ``inner`` inside ``outer``; ``inner`` handles only its own expiry."""
+    with outer:
+        try:
+            with inner:
+                while True:
+                    pass
+        except OverBudget as error:
+            if not inner.expired(error):
+                raise
+        assert 0 < signal.getitimer(signal.ITIMER_REAL)[0] <= outer.seconds
+
+
+def test_an_inner_deadline_handles_its_own_expiry_and_hands_the_rest_back():
+    spin_inside(Deadline(5.0), Deadline(0.05))  # returns: the inner one expired, and only it
+    assert signal.getitimer(signal.ITIMER_REAL)[0] == 0
+
+
+def test_an_outer_deadline_is_not_swallowed_by_an_inner_one():
+    outer = Deadline(0.05)
+    with pytest.raises(OverBudget) as raised:
+        spin_inside(outer, Deadline(5.0))
+    assert outer.expired(raised.value)
+    started = time.monotonic()
+    time.sleep(0.1)  # nothing is left armed afterwards
+    assert time.monotonic() - started >= 0.1
+
+
+# =========================================================================== week 5
 
 WEEK5 = bundled()["week5"]
-FOLDER = WEEK5.parent
-SAMPLES = FOLDER / "samples"
-TOML = WEEK5.read_text(encoding="utf-8")
 
 # A right week-5 hand-in, one answer per line, in plain symbols.
 RIGHT = {
@@ -111,7 +213,7 @@ def test_the_inward_normal_earns_the_partial_credit_q1_declares(week5):
     # K, and the report names [inward-normal] for it.  But the inward K is also exactly -K,
     # so [sign-flipped] is named too, and a part's credit is the *minimum* over its codes:
     # sign-flipped has no partial in Q1, so K earns 0, not the declared 50% (Q1: 20, not 25).
-    q1 = results(grade(SAMPLES / "ben_inward_normal.py", week5))["Q1"]
+    q1 = results(grade(WEEK5.parent / "samples" / "ben_inward_normal.py", week5))["Q1"]
     k = next(p for p in q1.parts if p.part.name == "K")
     assert "inward-normal" in k.verdict.mistakes
     assert k.verdict.credit == 0.5, (k.verdict.mistakes, k.verdict.credit)
@@ -181,114 +283,3 @@ def test_hostile_numbers_for_q5_and_q6_end_in_a_verdict_not_a_crash(tmp_path, we
             report = results(grade(hand_in(tmp_path, **{name: value}), week5))
             q = report["Q5" if name == "R_circle" else "Q6"]
             assert q.verdict in ("incorrect", "missing"), (value, q.verdict, q.feedback)
-
-
-# =========================================================================== authoring
-
-def variant(tmp_path: Path, old: str, new: str) -> Path:
-    assert old in TOML, old
-    path = tmp_path / "assignment.toml"
-    path.write_text(TOML.replace(old, new, 1), encoding="utf-8")
-    return path
-
-
-Q5_POINTS = 'points = 10\nkind = "number"'
-
-BROKEN = {
-    # each of these stops the CLI with "internal error (...); this is a bug in graspgrade"
-    "kind-a-list": ('kind = "number"', 'kind = ["number"]'),
-    "relation-a-list": ('relation = "negated"', 'relation = ["negated"]'),
-    "part-points-text": ('points = 10\n  reference = "reference.rolling.questions:sphere_metric"',
-                         'points = "ten"\n  reference = "reference.rolling.questions:sphere_metric"'),
-    "partial-a-string": ("partial = { metric-without-cos = 0.5 }", 'partial = "half"'),
-    "reference-a-builtin": ('reference = "reference.rolling.questions:circle_radius_mm"',
-                            'reference = "os:getcwd"'),
-    "time-limit-nan": ("time_limit = 60", "time_limit = nan"),
-    # and each of these is accepted in silence, and grades wrongly
-    "reveal-a-string": ("reveal = false", 'reveal = "no"'),      # bool("no"): answers shown
-    "points-nan": (Q5_POINTS, 'points = nan\nkind = "number"'),  # "Score: nan / nan"
-    "points-inf": (Q5_POINTS, 'points = inf\nkind = "number"'),  # "Score: inf / inf"
-    "points-negative": (Q5_POINTS, 'points = -10\nkind = "number"'),
-    "alias-not-a-name": ('rho = ["rho", "r", "R", "radius", "rho_s"]', 'rho = ["rho", 5]'),
-    "time-limit-negative": ("time_limit = 60", "time_limit = -1"),   # every file "exited"
-    "time-limit-huge": ("time_limit = 60", "time_limit = 1e300"),   # every file "exited"
-    "memory-zero": ("memory_limit_mb = 2048", "memory_limit_mb = 0"),
-    "part-name-twice": ('name = "K"\n  title = "curvature K (2x2)"',
-                        'name = "M"\n  title = "curvature K (2x2)"'),
-    "part-name-a-number": ('name = "K"\n  title = "curvature K (2x2)"',
-                           'name = 3\n  title = "curvature K (2x2)"'),
-}
-
-
-@pytest.mark.parametrize("case", sorted(BROKEN))
-def test_a_broken_assignment_toml_is_refused_with_one_clear_line(tmp_path, case):
-    old, new = BROKEN[case]
-    path = variant(tmp_path, old, new)
-    with pytest.raises(AssignmentError):
-        load_assignment(path)
-
-
-@pytest.mark.parametrize("case", ["kind-a-list", "partial-a-string", "reference-a-builtin"])
-def test_the_cli_never_calls_an_authoring_mistake_a_bug_in_graspgrade(tmp_path, case):
-    old, new = BROKEN[case]
-    result = graspgrade("reference", "--assignment", variant(tmp_path, old, new), code=1)
-    assert "internal error" not in result.output and "bug in graspgrade" not in result.output
-    assert len(result.output.strip().splitlines()) == 1
-
-
-def test_a_switch_typo_is_warned_about_by_reference(tmp_path):
-    """Pins: `reference` warns that a mistake can never be detected; a typo in a switch
-    must not pass unnoticed (today only `reference` says so; `grade` is silent)."""
-    path = variant(tmp_path, 'switch = "inward_normal"', 'switch = "outward_normal"')
-    result = graspgrade("reference", "--assignment", path)
-    assert "can never be detected" in result.output
-
-
-def copy_week5(tmp_path: Path, old: str, new: str) -> Path:
-    folder = tmp_path / "week5"
-    shutil.copytree(FOLDER, folder)
-    handout = folder / "handout" / "handout.toml"
-    text = handout.read_text(encoding="utf-8")
-    assert old in text, old
-    handout.write_text(text.replace(old, new, 1), encoding="utf-8")
-    return folder
-
-
-def test_demo_reports_a_broken_handout_toml_as_the_authors_mistake(tmp_path):
-    # `handout` says "master nope.py is missing from ..."; `demo` wraps the same
-    # HandoutError as "internal error (...); this is a bug in graspgrade".
-    folder = copy_week5(tmp_path, 'scripts = ["rolling_contact.py"]', 'scripts = ["nope.py"]')
-    result = graspgrade("demo", "--assignment", folder, "--out", tmp_path / "out", code=1)
-    assert "nope.py" in result.output
-    assert "internal error" not in result.output and "bug in graspgrade" not in result.output
-
-
-def test_a_handout_notebook_that_is_not_a_name_is_refused_clearly(tmp_path):
-    folder = copy_week5(tmp_path, 'notebook = "week5.ipynb"', "notebook = 5")
-    result = graspgrade("handout", "--assignment", folder, "--out", tmp_path / "out", code=1)
-    assert "internal error" not in result.output and "notebook" in result.output
-
-
-def test_a_scripts_string_is_not_read_letter_by_letter(tmp_path):
-    # scripts = "rolling_contact.py" (a string, not a list) says "master . is missing".
-    folder = copy_week5(tmp_path, 'scripts = ["rolling_contact.py"]',
-                        'scripts = "rolling_contact.py"')
-    result = graspgrade("handout", "--assignment", folder, "--out", tmp_path / "out", code=1)
-    assert "master . is missing" not in result.output and "list" in result.output
-
-
-def test_the_handout_writes_nothing_outside_its_out_folder(tmp_path):
-    # notebook = "/some/where/escaped.ipynb" (or "../../../x.ipynb") in handout.toml is
-    # written there, outside --out: `dest / spec.notebook` with no check of the name.
-    target = tmp_path / "elsewhere" / "escaped.ipynb"
-    target.parent.mkdir()
-    folder = copy_week5(tmp_path, 'notebook = "week5.ipynb"', f'notebook = "{target}"')
-    out = tmp_path / "out"
-    from click.testing import CliRunner
-
-    from autograder.cli.main import main
-
-    CliRunner().invoke(main, ["handout", "--assignment", str(folder), "--out", str(out),
-                              "--solutions"])
-    escaped = list(tmp_path.rglob("escaped.ipynb"))
-    assert all(out in p.parents for p in escaped), escaped

@@ -1,6 +1,7 @@
-"""Red team, round 2: the TA's late-penalty decisions, the review walk, the batch's memory
-of its assignment, decisions that follow renamed submissions, the student's copy, the
-end-of-batch notes, and zips unpacked inside a submission folder.
+"""Attacks on a person's decisions and the batch that applies them: the TA's late-penalty
+decisions, the review walk, the batch's memory of its assignment, decisions that follow
+renamed submissions, the student's copy, the end-of-batch notes, and zips unpacked inside
+a submission folder.
 
 Tests are named for a behaviour the grader should have; the ones that fail on the code they
 were written against are listed in the red-team report (not marked xfail on purpose).
@@ -15,7 +16,6 @@ import zipfile
 
 import pytest
 from click.testing import CliRunner
-from conftest import FIXTURES, SAMPLES, copy_of_batch, gradebook_rows, graspgrade
 from markdown_it import MarkdownIt
 
 import autograder.sandbox.submission
@@ -35,6 +35,7 @@ from autograder.course.overrides import (
 from autograder.report.safetext import printable
 from autograder.sandbox import collect
 from autograder.storage import remove_tree
+from conftest import FIXTURES, SAMPLES, copy_of_batch, gradebook_rows, graspgrade
 
 COURSE = FIXTURES / "course"
 Q1_ONLY = COURSE / "q1_only" / "Kb_left-finger.py"  # Q1 right: 20 points

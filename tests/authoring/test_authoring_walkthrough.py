@@ -7,7 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-AUTHORING = Path(__file__).resolve().parent.parent / "docs" / "authoring.md"
+AUTHORING = Path(__file__).resolve().parents[2] / "docs" / "authoring.md"
 
 
 def walk_through() -> tuple[dict[str, str], list[str], list[str]]:

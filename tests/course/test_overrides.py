@@ -6,7 +6,6 @@ import shutil
 
 import nbformat
 import pytest
-from conftest import FIXTURES, SAMPLES, copy_of_batch, gradebook_rows, graspgrade
 
 from autograder.authoring.assignment import load_assignment
 from autograder.course.overrides import (
@@ -17,6 +16,7 @@ from autograder.course.overrides import (
     owners,
     parse_overrides,
 )
+from conftest import FIXTURES, SAMPLES, copy_of_batch, gradebook_rows, graspgrade
 
 COURSE = FIXTURES / "course"
 

@@ -13,7 +13,6 @@ from xml.dom.minidom import parseString
 
 import pytest
 import sympy as sp
-from conftest import CHROMIUM, FIXTURES, chromium_dom
 
 from autograder.authoring.assignment import load_assignment
 from autograder.course.gradebook import Row, summarise
@@ -22,6 +21,7 @@ from autograder.report.model import Report
 from autograder.report.mathml import _xml, mathml
 from autograder.report.render import VERDICT_COLOURS, environment, render, render_report
 from autograder.sandbox import RunError
+from conftest import CHROMIUM, FIXTURES, chromium_dom
 
 MINUS = "\N{MINUS SIGN}"
 HOSTILE = "<script>alert(1)</script>&\""

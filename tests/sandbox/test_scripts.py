@@ -5,10 +5,10 @@ import zipfile
 from functools import lru_cache
 
 import pytest
-from conftest import FIXTURES
 
 from autograder.authoring.assignment import Limits, load_assignment
 from autograder.grading.pipeline import grade
+from conftest import FIXTURES
 
 SHORT = Limits(time_s=4, memory_mb=1024, output_kb=64)
 

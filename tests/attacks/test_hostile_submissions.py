@@ -21,7 +21,6 @@ from functools import lru_cache
 from pathlib import Path
 
 import pytest
-from conftest import ADVERSARIAL, FIXTURES
 
 import autograder.sandbox.launch
 from autograder.authoring.assignment import Limits, load_assignment
@@ -29,22 +28,12 @@ from autograder.grading.pipeline import grade
 from autograder.report.render import SUFFIXES, render_report
 from autograder.report.safetext import csv_cell
 from autograder.sandbox import ForkServer
+from conftest import ADVERSARIAL, CONFINED, FIXTURES, NEEDS_CONFINEMENT, daemons
 
 SHORT = Limits(time_s=4, memory_mb=1024, output_kb=64, notebook_s=30)
 ASSIGNMENT = dataclasses.replace(load_assignment(), limits=SHORT)
 POINTS = {q.id: q.points for q in ASSIGNMENT.questions}
-DAEMON_MARKER = b"graspgrade-adversarial-daemon"
 PATH = autograder.sandbox.launch.sandbox_path()
-
-
-@lru_cache(maxsize=1)
-def unconfined() -> tuple[str, ...]:
-    """What the grader says it could not confine here (nothing, as root with namespaces)."""
-    return autograder.sandbox.launch.confinement_gaps(SHORT)
-
-
-CONFINED = not unconfined()
-NEEDS_CONFINEMENT = "stopped only by confinement, which this grader reports it could not apply"
 
 
 @dataclass(frozen=True)
@@ -146,18 +135,6 @@ def graded_attack(attack: Attack):
     if attack.confined_only and not CONFINED:
         pytest.skip(NEEDS_CONFINEMENT)
     return graded(attack.path)
-
-
-def daemons() -> list[int]:
-    """Processes anywhere on the machine that carry the adversarial daemons' marker."""
-    found = []
-    for entry in Path("/proc").iterdir():
-        try:
-            if entry.name.isdigit() and DAEMON_MARKER in (entry / "cmdline").read_bytes():
-                found.append(int(entry.name))
-        except OSError:
-            continue
-    return found
 
 
 @pytest.mark.parametrize("attack", ATTACKS, ids=lambda a: a.path)

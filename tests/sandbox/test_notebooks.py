@@ -7,12 +7,12 @@ from functools import lru_cache
 import nbformat
 import pytest
 from click.testing import CliRunner
-from conftest import FIXTURES
 
 from autograder.authoring.assignment import Limits, load_assignment
 from autograder.cli.main import main
 from autograder.grading.pipeline import grade
 from autograder.sandbox.notebooks import cell_sections
+from conftest import FIXTURES
 
 NOTEBOOKS = FIXTURES / "notebooks"
 QUESTIONS = {"Q1", "Q2", "Q3", "Q4", "Q4r", "Q5"}

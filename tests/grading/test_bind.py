@@ -1,11 +1,11 @@
 """Binding picks each question's value by name, file name and content, once each."""
 
 import sympy as sp
-from conftest import reference_table
 
 from autograder.authoring.assignment import file_questions
 from autograder.grading.bind import bind as bind_with_table
 from autograder.sandbox import Capture, FileRun, Refusal, Value
+from conftest import reference_table
 
 
 def bind(capture: Capture, assignment, expected):

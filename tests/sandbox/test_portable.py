@@ -17,14 +17,14 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import ADVERSARIAL, FIXTURES, SAMPLES
 
 from autograder.authoring.assignment import load_assignment
 from autograder.budget import Deadline, OverBudget
 from autograder.sandbox import platform as capabilities
+from conftest import ADVERSARIAL, FIXTURES, SAMPLES, TESTS
 
-WITHOUT_LINUX = Path(__file__).with_name("without_linux.py")
-GRADE_EACH = Path(__file__).with_name("grade_each.py")
+WITHOUT_LINUX = TESTS / "without_linux.py"
+GRADE_EACH = TESTS / "grade_each.py"
 WEEK5_SAMPLES = SAMPLES.parents[1] / "week5" / "samples"
 LOOPING = {"notebooks/magics_input_loop.ipynb"}
 """Fixtures graded under the short time limits (a loop would otherwise take 60 s), like

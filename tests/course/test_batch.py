@@ -9,7 +9,6 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
-from conftest import ADVERSARIAL, FIXTURES, SAMPLES
 
 from autograder.authoring.assignment import load_assignment
 from autograder.cli.main import main
@@ -17,6 +16,7 @@ from autograder.course.batch import Batch
 from autograder.course.downloads import discover, renames
 from autograder.course.gradebook import summarise
 from autograder.grading.pipeline import grade
+from conftest import ADVERSARIAL, FIXTURES, SAMPLES
 
 
 @pytest.fixture(scope="module")
