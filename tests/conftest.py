@@ -183,7 +183,7 @@ def sealed_graders() -> dict:
                 assignment.limits, time_s=4, notebook_s=60))
             expected = load_catalogue(assignment)
             _GRADERS[name] = (assignment, expected,
-                              SealedKey(build_key(assignment, expected)))
+                              SealedKey(build_key(assignment, expected), assignment))
     return _GRADERS
 
 
@@ -193,7 +193,9 @@ def run_once(path: Path, assignment):
 
     from autograder.sandbox import capture, collect, start_runs
 
-    submission = collect(path)
+    from autograder.grading.pipeline import course_files
+
+    submission = collect(path, course_files(assignment))
     try:
         with ThreadPoolExecutor(2) as pool:
             futures = start_runs(submission, assignment.limits, pool, 2,

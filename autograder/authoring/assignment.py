@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import ast
 import difflib
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field
 from datetime import datetime
@@ -111,10 +113,48 @@ class Question:
 
 @dataclass(frozen=True)
 class Limits:
+    """What a run of a submission's file may use."""
+
     time_s: float  # a script, or one notebook cell
     memory_mb: int
     output_kb: int
     notebook_s: float = 300.0  # a whole notebook
+    packages: tuple[str, ...] = ()  # what its code may import besides Python's own and sympy
+    answer_names: tuple[str, ...] = ()  # squashed names whose every value a script keeps
+
+
+@dataclass(frozen=True)
+class SymbolDomain:
+    """Where a symbol's values lie (``[symbols] u = { min = "-pi/2", max = "pi/2" }``): an
+    open interval, its ends as text (numbers, pi, + - * /), and whether it is positive.
+    Answers are compared, and proved equal, there only."""
+
+    low: str | None = None
+    high: str | None = None
+    positive: bool = False
+
+
+@dataclass(frozen=True)
+class Package:
+    """A package the assignment's student code may use: how pip installs it (``numpy>=1.26``)
+    and the name it is imported by."""
+
+    requirement: str
+    module: str
+
+
+@dataclass(frozen=True)
+class Environment:
+    """What student code may use besides Python and sympy: ``packages`` (installed where it
+    runs) and the course's ``files`` (paths beside the toml: helper modules, data), put
+    beside each hand-in's own files unless it has a file of that name itself."""
+
+    packages: tuple[Package, ...] = ()
+    files: tuple[str, ...] = ()
+
+    @property
+    def requirements(self) -> tuple[str, ...]:
+        return tuple(p.requirement for p in self.packages)
 
 
 @dataclass(frozen=True)
@@ -154,6 +194,8 @@ class Assignment:
     late: LatePolicy = LatePolicy()
     needs_review_points: str = "zero"  # one of NEEDS_REVIEW_POINTS
     kinds: dict[str, str] = field(default_factory=dict)  # its own kinds: name -> module
+    environment: Environment = Environment()
+    symbols: dict[str, SymbolDomain] = field(default_factory=dict)
 
     @property
     def step_names(self) -> dict[str, Step]:
@@ -184,6 +226,12 @@ class Assignment:
 
 def _step_names(questions: tuple[Question, ...]) -> dict[str, Step]:
     return {n: s for q in questions if q.chain for s in q.chain.steps for n in s.names}
+
+
+def squashed(name: str) -> str:
+    """A name as answer names are compared: letters and digits only, lower case
+    (``Kb_total`` is ``kbtotal``)."""
+    return "".join(c for c in name if c.isalnum()).lower()
 
 
 def file_questions(file: str, assignment: Assignment) -> frozenset[str]:
@@ -219,7 +267,8 @@ def find_assignment(spec: str) -> Path:
                           f"bundled ones: {', '.join(bundled())})")
 
 
-TOP = ("assignment", "aliases", "kinds", "mistakes", "chain", "question", "late")
+TOP = ("assignment", "aliases", "environment", "kinds", "symbols", "mistakes", "chain",
+       "question", "late")
 META = ("id", "title", "time_limit", "notebook_time_limit", "memory_limit_mb",
         "output_limit_kb", "reveal", "needs_review_points")
 CHAIN = ("id", "instances", "end", "step")
@@ -316,7 +365,7 @@ def _part(table: dict[str, Any], default_points: float, where: str, folder: Path
     if not (isinstance(name, str) and name):
         raise AssignmentError(f"{where}: a part's 'name' must be a non-empty string")
     names = _names(table, "names", where)
-    if not names:
+    if not names and not kind.textual:
         raise AssignmentError(f"{where}: 'names' must list at least one answer name")
     try:
         options = kind.options(table, lambda key: _function(table, key, where, folder))
@@ -326,7 +375,8 @@ def _part(table: dict[str, Any], default_points: float, where: str, folder: Path
         name=name,
         title=str(table.get("title", "")),
         points=_points(table, where, default_points),
-        reference=_function(table, "reference", where, folder),
+        reference=_function(table, "reference", where, folder)
+        if kind.needs_reference or "reference" in table else "",
         kind=kind_name,
         names=names,
         answer_kind=kind,
@@ -526,6 +576,116 @@ def _late(table: Any, where: str) -> LatePolicy:
     return LatePolicy(due, fractions["per_day"], fractions["flagged"], fractions["max"])
 
 
+REQUIREMENT = re.compile(r"[A-Za-z0-9](?:[A-Za-z0-9._-]{0,99})(?:\[[A-Za-z0-9,._ -]{1,200}\])?"
+                         r"(?:\s*(?:[<>=!~]=?|===)\s*[A-Za-z0-9.*+!_-]{1,60}"
+                         r"(?:\s*,\s*(?:[<>=!~]=?|===)\s*[A-Za-z0-9.*+!_-]{1,60}){0,5})?")
+"""A pip requirement as the toml may name one: a name, extras, and version bounds (no URLs,
+no options: a requirement is installed by name, from the index)."""
+
+
+def _package(item: Any, where: str) -> Package:
+    """One of [environment]'s ``packages``: ``"numpy"`` (installed and imported by that name)
+    or ``{ pip = "pyyaml", module = "yaml" }``."""
+    if isinstance(item, dict):
+        _known(item, ("pip", "module"), where)
+        requirement, module = item.get("pip"), item.get("module")
+    else:
+        requirement, module = item, None
+    if not (isinstance(requirement, str) and REQUIREMENT.fullmatch(requirement.strip())):
+        raise AssignmentError(f"{where}: {requirement!r} is no pip requirement (a name such as "
+                              "\"numpy\", with version bounds if needed: \"numpy>=1.26\")")
+    name = re.match(r"[A-Za-z0-9._-]+", requirement.strip()).group()
+    module = module if module is not None else name.replace("-", "_")
+    if not (isinstance(module, str) and module.isidentifier()):
+        raise AssignmentError(f"{where}: the module of {requirement!r} must be the name it is "
+                              f"imported by, not {module!r}")
+    return Package(requirement.strip(), module)
+
+
+def _environment(table: Any, path: Path, sealed: bool) -> Environment:
+    """The ``[environment]`` table: ``packages`` student code may import, and the course's
+    ``files`` beside the toml."""
+    where = f"{path}: [environment]"
+    _known(table, ("packages", "files"), where)
+    raw = table.get("packages", [])
+    if not isinstance(raw, list):
+        raise AssignmentError(f"{where}: 'packages' must be a list, such as [\"numpy\", "
+                              "\"matplotlib\"]")
+    packages = tuple(_package(item, where) for item in raw)
+    files = _names(table, "files", where)
+    folder = Path(path).parent.resolve()
+    for file in files:
+        resolved = (folder / file).resolve()
+        if not resolved.is_relative_to(folder) or file.startswith(("/", "\\")):
+            raise AssignmentError(f"{where}: the course file {file!r} must be a path beside "
+                                  "the assignment.toml")
+        if not sealed and not resolved.is_file():
+            raise AssignmentError(f"{where}: there is no course file {file!r} beside "
+                                  f"{path}")
+    return Environment(packages, files)
+
+
+def _number(text: str) -> float:
+    """The value of a bound as the toml writes it: numbers and pi, with + - * / and
+    brackets (read by walking its syntax tree, never evaluated as code)."""
+    def value(node: ast.AST) -> float:
+        if isinstance(node, ast.Expression):
+            return value(node.body)
+        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and \
+                not isinstance(node.value, bool):
+            return float(node.value)
+        if isinstance(node, ast.Name) and node.id == "pi":
+            return math.pi
+        if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
+            return -value(node.operand) if isinstance(node.op, ast.USub) else value(node.operand)
+        if isinstance(node, ast.BinOp) and type(node.op) in OPERATIONS:
+            return OPERATIONS[type(node.op)](value(node.left), value(node.right))
+        raise ValueError(text)
+
+    return value(ast.parse(text, mode="eval"))
+
+
+OPERATIONS = {ast.Add: lambda a, b: a + b, ast.Sub: lambda a, b: a - b,
+              ast.Mult: lambda a, b: a * b, ast.Div: lambda a, b: a / b}
+
+
+def _symbols(table: Any, path: Path) -> dict[str, SymbolDomain]:
+    """The ``[symbols]`` table: each symbol's domain, ``{ min = ..., max = ..., positive =
+    true }`` (any of them)."""
+    where = f"{path}: [symbols]"
+    if not isinstance(table, dict):
+        raise AssignmentError(f"{where} must be a table of symbols")
+    found = {}
+    for name, raw in table.items():
+        here = f"{where} {name}"
+        if not name.isidentifier():
+            raise AssignmentError(f"{here}: a symbol's name must be a Python name")
+        _known(raw, ("min", "max", "positive"), here)
+        bounds = {}
+        for key in ("min", "max"):
+            text = raw.get(key)
+            if text is None:
+                continue
+            text = str(text) if isinstance(text, (int, float)) and not isinstance(text, bool) \
+                else text
+            try:
+                bounds[key] = (text, _number(text)) if isinstance(text, str) and \
+                    len(text) < 100 else None
+            except (ValueError, SyntaxError, ZeroDivisionError):
+                bounds[key] = None
+            if bounds[key] is None or not math.isfinite(bounds[key][1]):
+                raise AssignmentError(f"{here}: {key} must be a number, or one written with "
+                                      f"pi and + - * / (such as \"-pi/2\"), not {text!r}")
+        if "min" in bounds and "max" in bounds and not bounds["min"][1] < bounds["max"][1]:
+            raise AssignmentError(f"{here}: min must be less than max")
+        positive = raw.get("positive", False)
+        if not isinstance(positive, bool):
+            raise AssignmentError(f"{here}: positive must be true or false")
+        found[name] = SymbolDomain(bounds.get("min", (None,))[0], bounds.get("max", (None,))[0],
+                                   positive)
+    return found
+
+
 def _limit(meta: dict[str, Any], key: str, default: float, most: float, path: Path, *,
            least: float = 1) -> float:
     """One of [assignment]'s limits: a number from ``least`` to ``most``."""
@@ -580,11 +740,15 @@ def load_assignment(path: Path | None = None, *, sealed: bool = False) -> Assign
             if clash:
                 raise AssignmentError(f"question {q.id}: {', '.join(clash)} name a step of a "
                                       "chain, and a step is never an answer")
+    environment = _environment(data.get("environment", {}), Path(path), sealed)
     limits = Limits(
         time_s=_limit(meta, "time_limit", 60, 3600, path),
         memory_mb=int(_limit(meta, "memory_limit_mb", 2048, 1 << 20, path, least=64)),
         output_kb=int(_limit(meta, "output_limit_kb", 1024, 1 << 20, path)),
         notebook_s=_limit(meta, "notebook_time_limit", 300, 6 * 3600, path),
+        packages=tuple(p.module for p in environment.packages),
+        answer_names=tuple(sorted({squashed(n) for q in questions for part in q.parts
+                                   for n in part.names})),
     )
     reveal = meta.get("reveal", False)
     if not isinstance(reveal, bool):
@@ -608,4 +772,6 @@ def load_assignment(path: Path | None = None, *, sealed: bool = False) -> Assign
         late=_late(data.get("late", {}), str(path)),
         needs_review_points=pending,
         kinds=dict(data.get("kinds", {})),
+        environment=environment,
+        symbols=_symbols(data.get("symbols", {}), Path(path)),
     )

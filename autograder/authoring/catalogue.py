@@ -32,7 +32,8 @@ import sympy as sp
 from autograder import __version__
 from autograder.authoring.assignment import Assignment, AssignmentError, Mistake, Part
 from autograder.authoring.references import ReferenceProblem, locate, resolve
-from autograder.judging.kinds import coerce, shape_words
+from autograder.judging.compare import domains_of
+from autograder.judging.kinds import Context, coerce, shape_words
 from autograder.sandbox.inside import codec
 from autograder.storage import cache_dir, write_atomically
 
@@ -107,7 +108,10 @@ class Generated:
 
 def generate(part: Part, folder: Path, mistakes: dict[str, Mistake]) -> Generated:
     """Everything the reference computes for ``part`` (whose assignment.toml is in
-    ``folder``), under the assignment's ``mistakes``."""
+    ``folder``), under the assignment's ``mistakes``; for a part of a kind that needs no
+    reference (a written answer), its title stands for the answer."""
+    if not part.reference:
+        return Generated(part.title or part.name, [], {}, {}, set())
     compute = resolve(part.reference, folder)
     try:
         result = _run(compute, ())
@@ -212,7 +216,8 @@ def cache_key(assignment: Assignment) -> str:
     every source file of the modules its references are in."""
     digest = hashlib.sha256(__version__.encode())
     folder = assignment.source.parent
-    references = {part.reference for q in assignment.questions for part in q.parts}
+    references = {part.reference for q in assignment.questions for part in q.parts
+                  if part.reference}
     homes = {path for spec in references for path in locate(spec, folder).home}
     for path in [Path(__file__), Path(codec.__file__), assignment.source, *sorted(homes)]:
         digest.update(path.name.encode() + b"\0")  # (not where: a rerun from elsewhere)
@@ -226,15 +231,20 @@ def build_cache(assignment: Assignment) -> dict:
     effective: set[str] = set()
     folder = assignment.source.parent
     for question in assignment.questions:
+        computed = {}
         for part in question.parts:
-            where = f"question {question.id}" + (
-                f" part {part.name}" if len(question.parts) > 1 else "")
             try:
-                done = generate(part, folder, assignment.mistakes)
-                _check_answer(part, done.right, folder)
+                computed[part.name] = generate(part, folder, assignment.mistakes)
             except ReferenceProblem as exc:
-                raise AssignmentError(f"{assignment.source}: {where}: reference "
-                                      f"{part.reference!r}: {exc}") from None
+                raise _problem(assignment, question, part, exc) from None
+        rights = {part.name: coerce(part, codec.decode(codec.encode(computed[part.name].right)))
+                  for part in question.parts}  # as the judge will see them
+        for part in question.parts:
+            done = computed[part.name]
+            try:
+                _check_answer(part, done.right, rights, folder, assignment)
+            except ReferenceProblem as exc:
+                raise _problem(assignment, question, part, exc) from None
             key = part_key(question.id, part.name)
             answers[key] = codec.encode(done.right)
             catalogs[key] = [{"codes": list(e.codes), "tree": codec.encode(e.value)}
@@ -248,16 +258,27 @@ def build_cache(assignment: Assignment) -> dict:
             "warnings": undetectable(assignment, effective)}
 
 
-def _check_answer(part: Part, right: Any, folder: Path) -> None:
+def _problem(assignment: Assignment, question: Any, part: Part,
+             exc: ReferenceProblem) -> AssignmentError:
+    where = f"question {question.id}" + (f" part {part.name}" if len(question.parts) > 1
+                                         else "")
+    return AssignmentError(f"{assignment.source}: {where}: reference {part.reference!r}: "
+                           f"{exc}")
+
+
+def _check_answer(part: Part, right: Any, rights: dict[str, Any], folder: Path,
+                  assignment: Assignment) -> None:
     """The reference answer must be of the part's own kind (and pass what the kind asks of
-    its example, such as a checked part's checker), or no student answer could ever be
-    right."""
-    got = coerce(part, codec.decode(codec.encode(right)))  # as the judge will see it
+    its example, such as a checked part's checker, told the other parts' reference
+    answers), or no student answer could ever be right."""
+    got = rights[part.name]
     if got is None:
         raise ReferenceProblem(f"its answer is {shape_words(right)}, not of kind {part.kind!r}")
+    context = Context(lambda field: resolve(part.options[field], folder),
+                      {n: v for n, v in rights.items() if n != part.name and v is not None},
+                      domains_of(assignment.symbols))
     try:
-        problem = part.answer_kind.check_example(
-            got, part, lambda field: resolve(part.options[field], folder))
+        problem = part.answer_kind.check_example(got, part, context)
     except ReferenceProblem:
         raise
     except Exception as exc:  # the instructor's checker: say how it failed

@@ -18,7 +18,7 @@ import sympy as sp
 
 from autograder.authoring.assignment import Assignment, Part, Question
 from autograder.authoring.catalogue import Catalogue
-from autograder.judging.compare import names, specialised
+from autograder.judging.compare import domains_of, names, specialised
 from autograder.judging.hashing import Seal, near_rounding_edge
 from autograder.judging.key import FORMAT
 from autograder.judging.kinds import as_compared, coerce
@@ -29,7 +29,7 @@ ATTEMPTS = 20
 def build_key(assignment: Assignment, expected: Catalogue) -> dict:
     """The sealed key of ``assignment`` as a JSON document."""
     for _ in range(ATTEMPTS):
-        seal = Seal(secrets.token_hex(16))
+        seal = Seal(secrets.token_hex(16), domains_of(assignment.symbols))
         parts = {f"{q.id}/{p.name}": _part(seal, q, p, assignment, expected)
                  for q in assignment.questions for p in q.parts}
         if not any(near_rounding_edge(v) for v in seal.evaluated()):

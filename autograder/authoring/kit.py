@@ -33,7 +33,8 @@ MODULES = ("__init__.py", "budget.py", "storage.py", "authoring/__init__.py",
 TEMPLATES = ("report",)
 REQUIRES = ("sympy>=1.12", "click>=8.1", "jinja2>=3.1", "nbformat>=5.9", "nbclient>=0.9",
             "ipykernel>=6.25")
-"""What the kit needs installed: the notebooks' kernel, but no HTML, Markdown or progress."""
+"""What the kit needs installed: the notebooks' kernel, but no HTML, Markdown or progress;
+and what the assignment lets student code import ([environment] packages)."""
 
 
 def distribution(assignment: Assignment) -> str:
@@ -68,9 +69,9 @@ def kit_files(assignment: Assignment, key: dict) -> dict[str, bytes]:
     files["assignment/__init__.py"] = source.encode()
     folder = f"assignment/{assignment.id}"
     files[f"{folder}/assignment.toml"] = assignment.source.read_bytes()
-    for module in assignment.kinds.values():  # its own kinds' modules, beside the toml
-        if module.endswith(".py"):
-            files[f"{folder}/{module}"] = (assignment.source.parent / module).read_bytes()
+    beside = [m for m in assignment.kinds.values() if m.endswith(".py")]  # its own kinds
+    for name in [*beside, *assignment.environment.files]:  # and the course's files
+        files[f"{folder}/{name}"] = (assignment.source.parent / name).read_bytes()
     files[f"{folder}/{data.KEY}"] = json.dumps(key, separators=(",", ":")).encode()
     return files
 
@@ -80,7 +81,8 @@ def _metadata(assignment: Assignment) -> str:
              f"Version: {__version__}",
              f"Summary: graspgrade check for {json.dumps(assignment.title or assignment.id)}"
              " (the student kit: a self-check that carries no answers)",
-             "Requires-Python: >=3.11", *(f"Requires-Dist: {r}" for r in REQUIRES)]
+             "Requires-Python: >=3.11",
+             *(f"Requires-Dist: {r}" for r in (*REQUIRES, *assignment.environment.requirements))]
     return "\n".join(lines) + "\n"
 
 

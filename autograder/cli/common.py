@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import importlib.util
 import os
+import shlex
 import sys
 import warnings
 from pathlib import Path
@@ -109,6 +111,20 @@ def note_unconfined(gaps: tuple[str, ...], *, own: bool = False) -> None:
     elif shown:
         click.echo(f"note: student code ran without: {shown}. See docs/threat-model.md.",
                    err=True)
+
+
+def note_environment(assignment: Assignment, *, own: bool = False) -> None:
+    """Say, on stderr, which of the assignment's packages this Python lacks, and how to
+    install them: student code that imports one fails without it."""
+    missing = [p for p in assignment.environment.packages
+               if importlib.util.find_spec(p.module) is None]
+    if not missing:
+        return
+    names = ", ".join(p.module for p in missing)
+    command = "pip install " + " ".join(shlex.quote(p.requirement) for p in missing)
+    whose = "your code" if own else "student code"
+    click.echo(f"note: {assignment.id} lets {whose} import {names}, which this Python does "
+               f"not have, so importing them fails here: {command}", err=True)
 
 
 def colour() -> bool:

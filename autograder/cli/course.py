@@ -14,6 +14,7 @@ from autograder.cli.common import (
     colour,
     friendly,
     load,
+    note_environment,
     note_unconfined,
     overrides_checked,
 )
@@ -71,6 +72,7 @@ def batch(folder: Path, out: Path, jobs: int | None, force: bool,
         click.echo(f"note: {note}", err=True)
     assignment = load(assignment_path)
     note_unconfined(confinement_gaps(assignment.limits))
+    note_environment(assignment)
     catalogue(assignment)  # builds the cache the workers share, and warns the author
     with overrides_checked():
         runner = Batch(folder, out, assignment, jobs=jobs or default_jobs(), force=force,
@@ -250,6 +252,8 @@ def gradescope(package: Path | None, root: Path, assignment_path: Path | None) -
         members = build_package(package, load(assignment_path))
         click.echo(f"{package}: {', '.join(members)}")
         return
-    note_unconfined(confinement_gaps(load(assignment_path).limits))
+    assignment = load(assignment_path)
+    note_unconfined(confinement_gaps(assignment.limits))
+    note_environment(assignment)
     results = grade_in_gradescope(root, assignment_path)
     click.echo(f"{results['score']:g} points -> {root / 'results' / 'results.json'}")

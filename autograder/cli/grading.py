@@ -15,6 +15,7 @@ from autograder.cli.common import (
     colour,
     friendly,
     load,
+    note_environment,
     note_unconfined,
 )
 from autograder.grading.pipeline import grade as run_pipeline
@@ -28,7 +29,8 @@ from autograder.storage import write_atomically
 @click.option("--format", "fmt", type=click.Choice(["text", "md", "html", "json"]),
               default="text", show_default=True)
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="Write the report to FILE instead of printing it.")
+              help="Write the report to FILE instead of printing it (the figures the "
+                   "hand-in drew go beside it, in STEM.figures/).")
 @click.option("--reveal/--no-reveal", default=None,
               help="Show the expected answers next to wrong ones (default: the "
                    "assignment's reveal policy, off for the bundled ones).")
@@ -53,11 +55,12 @@ def grade(path: Path, fmt: str, out: Path | None, reveal: bool | None, executed:
                               reveal=assignment.reveal if reveal is None else reveal)
     # (after the run, not at the top: render imports sympy, 0.3 s that the pipeline spends
     # while the children run)
-    from autograder.report.render import render_report
+    from autograder.report.render import render_report, with_figures
 
     if out is None:
         click.echo(render_report(report, fmt, color=fmt == "text" and colour()), nl=False)
     else:
+        report = with_figures(report, out.parent, out.stem)
         write_atomically(out, render_report(report, fmt))
         click.echo(f"{printable(report.submission)}: {report.score:g} / {report.max_score:g}"
                    f" -> {out}")
@@ -67,6 +70,7 @@ def grade(path: Path, fmt: str, out: Path | None, reveal: bool | None, executed:
             write_atomically(target, run.executed)
             click.echo(f"executed notebook -> {printable(str(target))}", err=True)
     note_unconfined(gaps.result())
+    note_environment(assignment)
 
 
 @click.command()
@@ -95,3 +99,4 @@ def check(path: Path, fmt: str, assignment_path: Path | None) -> None:
 
     click.echo(self_check_report(report, fmt, color=fmt == "text" and colour()), nl=False)
     note_unconfined(gaps.result(), own=True)
+    note_environment(assignment, own=True)

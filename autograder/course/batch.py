@@ -286,8 +286,8 @@ def grade_entry(job: Job, out: Path, assignment_path: str | None, fork_server, r
                        catalogue=load_catalogue(assignment), jobs=1, fork_server=fork_server)
     late = lateness(entry, assignment, job.decisions.get(LATE))
     report = replace(report, submission=entry.name,
-                     notices=tuple(entry.notices) + ((late.notice,) if late.notice else ())
-                     ).decided(job.decisions)
+                     notices=tuple(entry.notices) + report.notices
+                     + ((late.notice,) if late.notice else ())).decided(job.decisions)
     pages = _notebook_pages(report, out / "reports")
     write_reports(replace(report, pages=pages), out / "reports", ("html", "md", "json"))
     write_reports(report.student_view(), out / "feedback", ("html", "md"))
@@ -403,7 +403,7 @@ class Batch:
     def _grade_all(self, todo: list[Job]) -> Iterator[Row]:
         if not todo:
             return
-        with ForkServer() as scripts, \
+        with ForkServer(self.assignment.limits.packages) as scripts, \
                 scratch_folder("graspgrade-batch-") as scratch_root:
             yield from self._grade_with(todo, scripts, scratch_root)
 

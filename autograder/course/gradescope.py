@@ -19,6 +19,7 @@ from __future__ import annotations
 import importlib
 import importlib.metadata
 import io
+import shlex
 import json
 import zipfile
 from pathlib import Path
@@ -178,7 +179,9 @@ def build_package(out: Path, assignment: Assignment) -> list[str]:
     toml = f"{PACKED_FOLDER}/{assignment.source.name}"
     members = {
         "setup.sh": render("gradescope/setup.sh.j2", wheel=wheel_name, assignment=toml,
-                           packages=GRADER_PACKAGES).encode(),
+                           packages=GRADER_PACKAGES, requirements=" ".join(
+                               shlex.quote(r) for r in assignment.environment.requirements)
+                           ).encode(),
         "run_autograder": render("gradescope/run_autograder.j2", assignment=toml).encode(),
         wheel_name: wheel,
         **assignment_files(assignment),

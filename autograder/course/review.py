@@ -33,6 +33,7 @@ from autograder.course.overrides import (
 from autograder.report.safetext import one_line
 
 ANSWER_WIDTH = 300  # characters of an answer's LaTeX shown in the terminal
+MAX_WRITTEN = 20_000  # characters of a written answer shown in the terminal
 
 
 class ReviewError(ValueError):
@@ -163,6 +164,7 @@ def _questions(path: Path) -> list[dict] | None:
                 "score": float(q.get("score", 0)), "max_score": float(q["max_score"]),
                 "feedback": str(q.get("feedback", "")), "answer": str(q.get("answer") or ""),
                 "expected": str(q.get("expected") or ""),
+                "written": str(q.get("written") or "")[:MAX_WRITTEN],
                 "source": {k: source.get(k) for k in ("file", "name", "cell")},
                 "first_wrong_step": step and {"name": str(step.get("name", "")),
                                               "got": list(step.get("got") or []),

@@ -23,16 +23,16 @@ guessing, and a person decides.
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 
 import sympy as sp
 
-from autograder.authoring.assignment import Assignment, Part, Question, file_questions
+from autograder.authoring.assignment import (Assignment, Part, Question, file_questions,
+                                             squashed)
 from autograder.judging.chain import agreement
 from autograder.judging.judge import Judgements, Verdict
 from autograder.judging.kinds import shape_words
-from autograder.sandbox import Capture, Value
+from autograder.sandbox import Capture, Text, Value
 
 GUESS_LIMIT = 3
 """Unnamed variants of one answer (itself, negated, scaled, transposed, a few entries off)
@@ -70,16 +70,12 @@ class Answers:
         return self.bound.get((qid, part))
 
 
-def _squash(name: str) -> str:
-    return re.sub(r"[_\W]", "", name).lower()
-
-
 def _name_rank(part: Part, name: str) -> int | None:
     if name in part.names:
         return part.names.index(name)
-    squashed = {_squash(n): i for i, n in enumerate(part.names)}
-    if _squash(name) in squashed:
-        return len(part.names) + squashed[_squash(name)]
+    alike = {squashed(n): i for i, n in enumerate(part.names)}
+    if squashed(name) in alike:
+        return len(part.names) + alike[squashed(name)]
     return None
 
 
@@ -91,7 +87,7 @@ def _claimed(name: str, questions: frozenset[str] | set[str], assignment: Assign
 
 def _is_symbol_definition(value: Value) -> bool:
     """``kb = symbols('kb')``: a bare symbol under (roughly) its own name is a parameter."""
-    return isinstance(value.value, sp.Symbol) and _squash(value.value.name) == _squash(value.name)
+    return isinstance(value.value, sp.Symbol) and squashed(value.value.name) == squashed(value.name)
 
 
 def _points_at(value: Value, assignment: Assignment) -> frozenset[str]:
@@ -124,13 +120,21 @@ class _Binder:
         self.values = capture.values
         self.assignment, self.table = assignment, table
         steps = assignment.step_names
-        self.candidates = [i for i, v in enumerate(self.values)
-                           if v.name not in steps and not _is_symbol_definition(v)]
+        eligible = [i for i, v in enumerate(self.values)
+                    if v.name not in steps and not _is_symbol_definition(v)]
+        self.candidates = [i for i in eligible if not _from_writeup(self.values[i])]
+        self.deferred = [i for i in eligible if _from_writeup(self.values[i])]
+        """A write-up's code answers only what no script or notebook answers."""
         last: dict[tuple[str, str], int] = {}
+        self.series: dict[tuple[str, str], list[int]] = {}  # each name's candidates, in order
+        candidates = set(eligible)
         for i, v in enumerate(self.values):
             last[(v.file, v.name)] = i
+            if i in candidates:
+                self.series.setdefault((v.file, v.name), []).append(i)
         self.latest = {i: last[(v.file, v.name)] for i, v in enumerate(self.values)}
-        self.parts = [(q, p) for q in assignment.questions for p in q.parts]
+        self.parts = [(q, p) for q in assignment.questions for p in q.parts
+                      if not p.answer_kind.textual]
         self.bound: dict[tuple[str, str], Answer] = {}
         self.used: set[int] = set()
         self.notes: dict[str, list[str]] = {}
@@ -193,7 +197,8 @@ class _Binder:
         for question, part in self.parts:
             for i in self.candidates:
                 rank = self.rank(i, question, part)
-                if rank is None or i in self.used or not self._current(i, question):
+                flow = self._in_flow(i, question)
+                if rank is None or i in self.used or not (flow or self._current(i, question)):
                     continue
                 if self.table.coerced(i, self.values[i].value, part) is None:
                     continue
@@ -204,11 +209,31 @@ class _Binder:
                 # among values wrong for no known reason, the computation a file follows
                 # decides before its name does
                 follows = -self._follows(i, question, part) if unexplained else 0
-                offers.append(((unexplained, follows, *rank, self.latest[i] != i, -i),
-                               question, part, i))
+                offers.append(((unexplained, follows, *rank, not flow, self.latest[i] != i,
+                                -i), question, part, i))
         for _, question, part, i in sorted(offers, key=lambda o: o[0]):
             if self.free(question, part) and i not in self.used:
                 self.take(i, question, part, "name")
+
+    def _in_flow(self, i: int, question: Question) -> bool:
+        """Whether candidate ``i`` answers ``question`` by the script's flow: when a script
+        assigns one name several times and several questions accept that name, its values
+        answer them in the sheet's order (``fint = 1.12`` for Part 1, then ``fint = 1.0``
+        for Part 2); earlier values beyond the questions' count were steps on the way.  Only
+        for kinds that are not symbolic: a matrix built up in a loop (``Kb += ...``) passes
+        through values that answer nothing."""
+        v = self.values[i]
+        if v.cell is not None or not any(
+                not p.answer_kind.symbolic and _name_rank(p, v.name) is not None
+                for p in question.parts):
+            return False  # a notebook says by its sections
+        series = self.series.get((v.file, v.name), [])
+        claimants = [q.id for q in self.assignment.questions
+                     if any(_name_rank(p, v.name) is not None for p in q.parts)]
+        if len(series) < 2 or len(claimants) < 2:
+            return False
+        position = series.index(i) - max(0, len(series) - len(claimants))
+        return 0 <= position < len(claimants) and claimants[position] == question.id
 
     def _unexplained(self, i: int, question: Question, part: Part) -> bool:
         """Whether a named value is wrong for ``part`` for no known reason: a value that is a
@@ -287,8 +312,11 @@ class _Binder:
 
     def guesses(self, question: Question, part: Part) -> int:
         """How many distinct values of the hand-in are this part's answer or a near variant
-        of it (negated, transposed, a few entries off).  A right answer found by its value,
-        or as an earlier value of a name, among many of those is a guess."""
+        of it (negated, transposed, a few entries off; for a number, a known mistake of it).
+        A right answer found by its value, or as an earlier value of a name, among many of
+        those is a guess.  (Every lone expression of the answer's form counts: any of them
+        could be what the student meant.)"""
+        kind = part.answer_kind
         seen: list[object] = []
         for j in self.candidates:
             value = self.values[j]
@@ -296,8 +324,9 @@ class _Binder:
                                                                       part):
                 continue
             got = self.table.coerced(j, value.value, part)
-            if all(got != s for s in seen) and (not part.answer_kind.structured or self.table.near(
-                    j, value.value, question, part)):
+            counted = kind.symbolic and not kind.structured or self.table.near(
+                j, value.value, question, part)
+            if counted and all(got != s for s in seen):
                 seen.append(got)
         return len(seen)
 
@@ -312,6 +341,28 @@ class _Binder:
             moved = f"{v.name} in {v.file} is the answer to {qid}, not to {home}"
             for question in (home, qid):
                 self.notes.setdefault(question, []).append(moved)
+
+    def writeups(self) -> None:
+        """The parts still free, from the values of the write-ups' code."""
+        self.candidates = self.deferred
+        self.right_answers()
+        self.named_answers()
+
+    def written(self, texts: list[Text]) -> None:
+        """Each written part: the prose under its question, from a notebook's markdown, a
+        write-up's section, a PDF's, or a labelled comment, in that order."""
+        order = {"notebook": 0, "write-up": 1, "pdf": 2, "comment": 3}
+        for question in self.assignment.questions:
+            for part in question.parts:
+                if not part.answer_kind.textual:
+                    continue
+                found = sorted((order.get(x.where, 9), k) for k, x in enumerate(texts)
+                               if x.section == question.id)
+                if found:
+                    text = texts[found[0][1]]
+                    self.bound[(question.id, part.name)] = Answer(
+                        question.id, part.name, text.text, Source(text.file, None, text.cell),
+                        "text", -2 - found[0][1])
 
     def duplicates(self) -> None:
         """Where other files define the graded answer's name too, say so."""
@@ -332,12 +383,18 @@ def bind(capture: Capture, assignment: Assignment, table: Judgements) -> Answers
     binder.right_answers()
     binder.named_answers()
     binder.known_mistakes()
+    binder.writeups()
+    binder.written(capture.texts)
     binder.moves()
     binder.duplicates()
     notes = {qid: tuple(dict.fromkeys(n)) for qid, n in binder.notes.items()}
     unused = {(q.id, p.name): _unusable(capture, q, p, assignment, table)
               for q, p in binder.parts if binder.free(q, p)}
     return Answers(capture.submission, binder.bound, capture, notes, unused)
+
+
+def _from_writeup(value: Value) -> bool:
+    return value.file.lower().endswith((".md", ".markdown"))
 
 
 def _described(value: object) -> str:

@@ -36,6 +36,12 @@ if TYPE_CHECKING:
     from autograder.sandbox import Capture
 
 
+def course_files(assignment: Assignment) -> dict[str, Path]:
+    """The assignment's own files to lay out beside a hand-in's, by their path there."""
+    folder = assignment.source.parent
+    return {name: folder / name for name in assignment.environment.files}
+
+
 def default_jobs() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
                else os.cpu_count() or 1)
@@ -52,7 +58,7 @@ def grade(path: Path, assignment: Assignment, *, reveal: bool = False,
     revealed; a key that cannot be used raises :class:`autograder.judging.key.KeyDamaged`.
     """
     jobs = jobs or default_jobs()
-    submission = collect(path)
+    submission = collect(path, course_files(assignment))
     try:
         with ThreadPoolExecutor(jobs) as pool:
             futures = start_runs(submission, assignment.limits, pool, jobs,

@@ -50,7 +50,8 @@ def judge(answers: Answers, assignment: Assignment, table: Judgements) -> tuple[
                     f"{how}, among {answer.guesses} values of the hand-in that are this "
                     "answer or variants of it; leave the one you mean under its name",))
             else:
-                verdict = table.verdict(answer.key, answer.value, question, part)
+                verdict = table.verdict(answer.key, answer.value, question, part,
+                                        _others(answers, question, part, table))
             verdicts[(question.id, part.name)] = verdict
     verdicts = _one_reading(verdicts, answers, assignment, table)
     judged = []
@@ -60,6 +61,20 @@ def judge(answers: Answers, assignment: Assignment, table: Judgements) -> tuple[
         own = [_with_failure_hints(v, part, errors, table) for v, part in zip(own, question.parts)]
         judged.append(Judged(question, tuple(own), errors, _summary(own, errors)))
     return tuple(judged)
+
+
+def _others(answers: Answers, question: Question, part: Part, table: Judgements
+            ) -> dict[str, object] | None:
+    """For a kind whose comparison sees the question's other parts (a placement judged with
+    the quality it claims): their bound values, in their kinds' forms, by part name."""
+    if not part.answer_kind.joint:
+        return None
+    found = {}
+    for other in question.parts:
+        bound = answers.get(question.id, other.name)
+        if other is not part and bound is not None:
+            found[other.name] = table.coerced(bound.key, bound.value, other)
+    return found
 
 
 def _one_reading(verdicts: dict[tuple[str, str], Verdict], answers: Answers,
@@ -98,35 +113,66 @@ def _one_reading(verdicts: dict[tuple[str, str], Verdict], answers: Answers,
     return verdicts
 
 
+RELATION = ("=", "<", ">", "≈", "≤", "≥", "\\approx", "\\le", "\\ge")
+"""What a line of prose states a result with (``r_crit = w``, ``mu > 1.0``)."""
+
+
 def _printed(question: Question, part: Part, answers: Answers) -> Verdict:
-    """``missing``, unless a printed line names the answer: then a person reads it."""
+    """``missing``, unless the answer is stated in words: a printed line that names it, or a
+    line of the question's prose (a write-up's section, a notebook's markdown, a labelled
+    comment) that names it with a relation.  Then a person reads it, quoted."""
     hints = [h.lower() for h in question.output_hints]
     for run in answers.capture.runs if hints else ():
         for line in run.output.splitlines():
             if any(h in line.lower() for h in hints):
-                quoted = " ".join(line.split())[:160]
-                return Verdict(question.id, part.name, "needs-review", notes=(
-                    f"no value holds the answer, but {run.file} prints {quoted!r}; "
-                    f"assign it to {part.names[0]} to have it graded",))
+                return _quoted(question, part, f"{run.file} prints", line)
+    words = {*hints, *(n.lower() for n in part.names)}
+    for text in answers.capture.texts:
+        if text.section != question.id or part.answer_kind.textual:
+            continue
+        for line in text.text.splitlines()[:2000]:
+            lowered = line[:400].lower()
+            if any(w in lowered for w in words) and any(r in lowered for r in RELATION):
+                return _quoted(question, part, f"{text.file} says", line)
     return Verdict(question.id, part.name, "missing")
+
+
+def _quoted(question: Question, part: Part, where: str, line: str) -> Verdict:
+    quoted = " ".join(line.split())[:160]
+    return Verdict(question.id, part.name, "needs-review", notes=(
+        f"no value holds the answer, but {where} {quoted!r}; assign it to {part.names[0]} "
+        "to have it graded" if part.names else
+        f"no value holds the answer, but {where} {quoted!r}",))
 
 
 def _related_errors(question: Question, verdicts: list[Verdict], answers: Answers,
                     assignment: Assignment) -> tuple[RunError, ...]:
     """The failures that may explain this question's result.
 
-    A failure of a file whose name points at the question always counts.  In a submission
-    of one script, its failure also counts for questions it left unanswered, or answered
-    wrongly for no recognised reason (a crash midway leaves half-built values behind).
+    A failure of a file whose name points at the question always counts.  For a question
+    left without an answer, so does the failure of a file that computes its steps, or that
+    points at a question sharing its chain of steps (the Kj script stopped before the
+    rolling fingertips' code ran).  In a submission of one script, its failure also counts
+    for questions it left unanswered, or answered wrongly for no recognised reason (a crash
+    midway leaves half-built values behind).
     """
     errors = [e for e in answers.capture.errors if e.kind != "output-limit"]
     mine = [e for e in errors if e.section == question.id
             or e.section is None and question.id in file_questions(e.file, assignment)]
     if mine:
         return tuple(mine)
+    missing = any(v.status == "missing" for v in verdicts)
+    if missing and question.chain is not None:
+        steps = {n for s in question.chain.steps for n in s.names}
+        computing = {v.file for v in answers.capture.values if v.name in steps}
+        kin = {q.id for q in assignment.questions
+               if q.chain is not None and q.chain.id == question.chain.id}
+        stopped = [e for e in errors if e.section is None and (
+            e.file in computing or file_questions(e.file, assignment) & kin)]
+        if stopped:
+            return tuple(stopped)
     scripts = {r.file for r in answers.capture.runs} | {e.file for e in errors}
-    unexplained = any(v.status == "missing" or (v.status == "incorrect" and not v.mistakes)
-                      for v in verdicts)
+    unexplained = missing or any(v.status == "incorrect" and not v.mistakes for v in verdicts)
     unsectioned = tuple(e for e in errors if e.section is None)
     return unsectioned if len(scripts) == 1 and unexplained else ()
 

@@ -19,6 +19,7 @@ import secrets
 from collections.abc import Callable
 from dataclasses import dataclass
 from itertools import product
+from typing import Any
 
 import sympy as sp
 
@@ -57,11 +58,66 @@ def rationalise(value: sp.Basic) -> sp.Basic:
     return value.xreplace(swap) if swap else value
 
 
-def _random_points(symbols: set[sp.Symbol], seed: int) -> list[dict]:
+@dataclass(frozen=True)
+class Domain:
+    """Where a symbol's values lie, as the assignment declares it: an open interval (either
+    end may be missing) and whether it is positive."""
+
+    low: sp.Expr | None = None
+    high: sp.Expr | None = None
+    positive: bool = False
+
+    @classmethod
+    def of(cls, declared: Any) -> "Domain":
+        """The domain an assignment declares (:class:`autograder.authoring.assignment.
+        SymbolDomain`: its bounds as text, checked when the toml was read)."""
+        bound = lambda text: None if text is None else sp.sympify(text, rational=True)  # noqa: E731
+        return cls(bound(declared.low), bound(declared.high), declared.positive)
+
+    def place(self, value: sp.Rational) -> sp.Rational:
+        """A default point's ``value`` (in [0.5, 10]) moved into the interval, keeping its
+        place there: a rational strictly inside it, so that no answer is called wrong at a
+        point outside the symbol's domain."""
+        if self.low is None and self.high is None:
+            return value
+        low = self.low if self.low is not None else self.high - 10
+        high = self.high if self.high is not None else low + 10
+        fraction = sp.Rational(1, 20) + sp.Rational(9, 10) * (value - sp.Rational(1, 2)) / \
+            sp.Rational(19, 2)
+        return sp.Rational(str(sp.N(low + fraction * (high - low), 20))).limit_denominator(
+            10**9)
+
+    @property
+    def assumed(self) -> dict[str, bool]:
+        """The sympy assumptions that hold everywhere in the domain."""
+        if self.positive or self.low is not None and self.low >= 0:
+            return {"positive": True}
+        if self.high is not None and self.high <= 0:
+            return {"negative": True}
+        return {"real": True} if self.low is not None or self.high is not None else {}
+
+
+Domains = dict[str, Domain]
+
+
+def domains_of(declared: dict[str, Any]) -> Domains:
+    """The judge's domains of an assignment's declared ones, by symbol name."""
+    return {name: Domain.of(d) for name, d in declared.items()}
+
+
+def _random_points(symbols: set[sp.Symbol], seed: int, domains: Domains | None = None
+                   ) -> list[dict]:
     rng = random.Random(seed)
     ordered = sorted(symbols, key=lambda s: s.name)
-    return [{s: sp.Rational(rng.randint(10**6, 10**7), rng.randint(10**6, 2 * 10**6))
-             for s in ordered} for _ in range(POINTS)]
+    domains = domains or {}
+    points = []
+    for _ in range(POINTS):
+        point = {}
+        for s in ordered:
+            value = sp.Rational(rng.randint(10**6, 10**7), rng.randint(10**6, 2 * 10**6))
+            point[s] = domains[s.name].place(value) if s.name in domains else value
+        points.append(point)
+    return points
 
 
 def _zero_at_point(value: sp.Expr, scale: sp.Expr | None) -> bool | None:
@@ -88,11 +144,39 @@ def _scale(want: sp.MatrixBase, point: dict) -> list[sp.Expr]:
     return [s if s != 0 else whole for s in sizes]
 
 
-def _prove_zero(diff: sp.Expr) -> bool | None:
-    """True if ``diff`` is provably 0, None if the proof ran out of time or tools."""
+SIGN_SAMPLES = 16
+"""Points at which an absolute value's argument is evaluated to find its sign on a domain."""
+
+
+def on_domains(value: sp.Expr, domains: Domains) -> sp.Expr:
+    """``value`` as it is on the symbols' domains: each symbol with the assumptions that hold
+    there (a positive radius), and each ``Abs`` whose argument keeps one sign at points all
+    over the domains (``Abs(cos(u))`` with u in (-pi/2, pi/2)) replaced by that argument, or
+    its negation.  (A sign found at points, as the comparison itself finds differences.)"""
+    if not domains or not value.free_symbols & {sp.Symbol(n) for n in domains}:
+        return value
+    samples = [{s: domains[s.name].place(sp.Rational(1, 2) + sp.Rational(19, 2) * (k + 1)
+                                         / (SIGN_SAMPLES + 1)) if s.name in domains
+                else sp.Rational(k + 1, 2) for s in value.free_symbols}
+               for k in range(SIGN_SAMPLES)]
+    for absolute in sorted(value.atoms(sp.Abs), key=sp.count_ops):
+        inside = absolute.args[0]
+        signs = {sp.sign(sp.N(inside.xreplace(point), 30)) for point in samples}
+        if signs == {1}:
+            value = value.xreplace({absolute: inside})
+        elif signs == {-1}:
+            value = value.xreplace({absolute: -inside})
+    renamed = {sp.Symbol(n): sp.Symbol(n, **d.assumed) for n, d in domains.items() if d.assumed}
+    return value.xreplace(renamed)
+
+
+def _prove_zero(diff: sp.Expr, domains: Domains | None = None) -> bool | None:
+    """True if ``diff`` is provably 0 (on the symbols' ``domains``), None if the proof ran
+    out of time or tools."""
     deadline = Deadline(SIMPLIFY_BUDGET_S)
     try:
         with deadline:
+            diff = on_domains(diff, domains or {})
             if diff.is_rational_function():
                 return sp.cancel(diff) == 0
             return True if sp.simplify(diff) == 0 else None
@@ -103,7 +187,7 @@ def _prove_zero(diff: sp.Expr) -> bool | None:
 
 
 def compare(got: sp.MatrixBase, want: sp.MatrixBase, *, seed: int = 0,
-            prove: bool = True) -> Comparison:
+            prove: bool = True, domains: Domains | None = None) -> Comparison:
     """Compare two matrices of one shape; ``prove=False`` trusts agreement at the points.
 
     Entries are evaluated exactly at random rational points; with floats in ``got`` a
@@ -112,9 +196,9 @@ def compare(got: sp.MatrixBase, want: sp.MatrixBase, *, seed: int = 0,
     """
     inexact = has_float(got)
     symbols = set(got.free_symbols) | set(want.free_symbols)
-    points = _random_points(symbols, seed)
+    points = _random_points(symbols, seed, domains)
     if inexact:  # never proved, so also at points no hand-in can know in advance
-        points += _random_points(symbols, secrets.randbits(64))
+        points += _random_points(symbols, secrets.randbits(64), domains)
     pending = [i for i in range(len(want)) if got[i] != want[i]]
     differing: set[int] = set()
     for point in points:
@@ -128,7 +212,7 @@ def compare(got: sp.MatrixBase, want: sp.MatrixBase, *, seed: int = 0,
             break
     undecided = []
     if prove and not inexact:
-        undecided = [i for i in pending if _prove_zero(got[i] - want[i]) is not True]
+        undecided = [i for i in pending if _prove_zero(got[i] - want[i], domains) is not True]
     if differing:
         return Comparison(False, _cells(differing, want.cols), _cells(undecided, want.cols),
                           inexact)
@@ -141,9 +225,11 @@ def _cells(indices: set[int] | list[int], cols: int) -> tuple[tuple[int, int], .
     return tuple(divmod(i, cols) for i in sorted(indices))
 
 
-def matches(got: sp.MatrixBase, want: sp.MatrixBase, seed: int = 0) -> bool:
+def matches(got: sp.MatrixBase, want: sp.MatrixBase, seed: int = 0,
+            domains: Domains | None = None) -> bool:
     """Quick test of a relation (used for diagnosis): equal at the random points."""
-    return got.shape == want.shape and compare(got, want, seed=seed, prove=False).equal is True
+    return got.shape == want.shape and compare(got, want, seed=seed, prove=False,
+                                               domains=domains).equal is True
 
 
 # --------------------------------------------------------------------------- readings
@@ -239,14 +325,15 @@ def few_entries(want: sp.MatrixBase) -> int:
     return max(1, sum(1 for e in want if e != 0) // 4)
 
 
-def constant_factor(got: sp.MatrixBase, want: sp.MatrixBase) -> sp.Expr | None:
+def constant_factor(got: sp.MatrixBase, want: sp.MatrixBase,
+                    domains: Domains | None = None) -> sp.Expr | None:
     for g, w in zip(got, want):
         if w != 0 and g != 0:
             factor = sp.cancel(g / w)
             if (factor.free_symbols or factor in (1, -1, 0) or not factor.is_number
                     or factor.has(sp.nan, sp.zoo, sp.oo, -sp.oo)):
                 return None
-            return factor if matches(got, factor * want) else None
+            return factor if matches(got, factor * want, domains=domains) else None
     return None
 
 

@@ -16,7 +16,7 @@ from typing import Any
 import mpmath
 import sympy as sp
 
-from autograder.judging.compare import POINTS
+from autograder.judging.compare import POINTS, Domains
 
 DIGITS = 30  # significant digits a value is hashed at
 WORKING = 50  # digits a value that is not rational is evaluated to
@@ -95,8 +95,8 @@ class Seal:
     canonical = staticmethod(canonical)
     grid_position = staticmethod(grid_position)
 
-    def __init__(self, salt: str) -> None:
-        self.salt = salt
+    def __init__(self, salt: str, domains: Domains | None = None) -> None:
+        self.salt, self.domains = salt, domains or {}
         self._values: dict[tuple[sp.Basic, int], Any] = {}
 
     def digest(self, *parts: object, size: int = 24) -> str:
@@ -105,12 +105,14 @@ class Seal:
 
     def value_of(self, name: str, k: int) -> sp.Rational:
         """Symbol ``name``'s value at point ``k``: a rational between 0.5 and 10 (as the
-        full grader's points), the same for every symbol of that name."""
+        full grader's points), moved into the symbol's domain if it has one, the same for
+        every symbol of that name."""
         h = hashlib.sha256(f"{self.salt}\x1fpoint\x1f{name}\x1f{k}".encode(
             "utf-8", "surrogatepass")).digest()
         top = 10**6 + int.from_bytes(h[:8], "big") % (9 * 10**6 + 1)
         bottom = 10**6 + int.from_bytes(h[8:16], "big") % (10**6 + 1)
-        return sp.Rational(top, bottom)
+        value = sp.Rational(top, bottom)
+        return self.domains[name].place(value) if name in self.domains else value
 
     def at(self, entry: sp.Basic, k: int) -> Any:
         """``entry`` evaluated at point ``k``: exact when rational, else to 50 digits."""

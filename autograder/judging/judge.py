@@ -23,7 +23,7 @@ value computed once, and all the work of one question within one time budget.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -211,15 +211,17 @@ class Judge:
     # ----------------------------------------------------------------- verdicts
 
     def accept(self, value: Any, question: Question, part: Part, *,
-               literal: bool = False) -> Verdict | None:
+               literal: bool = False, parts: Mapping[str, Any] | None = None
+               ) -> Verdict | None:
         """The verdict on ``value`` when it needs no diagnosis: correct, undecided, or of the
         wrong shape or kind.  None means it is a wrong answer of the right shape (see
-        :meth:`diagnose`)."""
+        :meth:`diagnose`).  ``parts``: the values bound to the question's other parts, for
+        a kind whose comparison sees them."""
         refused, got = self.screen(value, question, part)
         if refused:
             return refused
         if not part.answer_kind.symbolic:
-            return self.by_kind(got, question, part)
+            return self.by_kind(got, question, part, parts)
         got = as_compared(got)
         if zeros_missed(got, as_compared(self.truth.stand_in(question, part)), question):
             return None  # a 0 where the answer has none: no reading makes it right
@@ -296,26 +298,31 @@ class Judge:
                                if self.truth.reveals else None, place(i, j))
                      for i, j in self.truth.differing(got, target, applied))
 
-    def by_kind(self, got: Any, question: Question, part: Part) -> Verdict:
-        """A kind that is not compared symbolically: its own comparison decides, and a wrong
-        answer is named by the catalogued mistakes (and, for a signed kind, the negation) it
-        equals."""
+    def by_kind(self, got: Any, question: Question, part: Part,
+                parts: Mapping[str, Any] | None = None) -> Verdict:
+        """A kind that is not compared symbolically: its own comparison decides (told the
+        values bound to the question's other ``parts``), and a wrong answer is named by the
+        catalogued mistakes (and, for a signed kind, the negation) it equals."""
+        parts = parts or {}
         target = self.truth.answer(question, part)
-        outcome = self._outcome(got, target, question, part)
+        outcome = self._outcome(got, target, question, part, parts)
         if outcome is None:
             return Verdict(question.id, part.name, "needs-review", notes=(self.truth.unjudged,))
+        if outcome.correct is None:
+            return Verdict(question.id, part.name, "needs-review", details=outcome.details,
+                           revealing=outcome.staff, notes=outcome.notes)
         if outcome.correct:
             return Verdict(question.id, part.name, "correct", 1.0, details=outcome.details,
                            notes=outcome.notes)
         codes: list[str] = []
         for entry in self.truth.catalog(question, part):
-            found = self._outcome(got, entry, question, part)
+            found = self._outcome(got, entry, question, part, parts)
             if found is not None and found.correct:
                 codes.extend(c for c in entry.codes if c not in codes)
         computed = list(codes)
         negated = self.assignment.relation_code("negated")
         if negated and part.answer_kind.signed:
-            found = self._outcome(-got, target, question, part)
+            found = self._outcome(-got, target, question, part, parts)
             if found is not None and found.correct:
                 codes.append(negated)
         place = part.answer_kind.place
@@ -323,11 +330,11 @@ class Judge:
         return Verdict(question.id, part.name, "incorrect", _credit(question, computed or codes),
                        tuple(codes), outcome.details, notes=outcome.notes, diff=diff)
 
-    def _outcome(self, got: Any, target: Target, question: Question, part: Part
-                 ) -> Outcome | None:
+    def _outcome(self, got: Any, target: Target, question: Question, part: Part,
+                 parts: Mapping[str, Any]) -> Outcome | None:
         """The kind's comparison; one that fails (an instructor's checker) is said so."""
         try:
-            return self.truth.outcome(got, target, question, part)
+            return self.truth.outcome(got, target, question, part, parts)
         except OverBudget:
             raise
         except Exception as exc:  # the instructor's checker: say how it failed
@@ -348,10 +355,7 @@ class Judge:
 
     def near(self, value: Any, question: Question, part: Part) -> bool:
         """Whether a wrong value of the answer's shape is a cheap variant of it: negated,
-        transposed, scaled, or off in a quarter of its nonzero entries (at least one).  A
-        kind that is not symbolic has no near variants."""
-        if not part.answer_kind.symbolic:
-            return False
+        transposed, scaled, or off in a quarter of its nonzero entries (at least one)."""
         target = self.truth.answer(question, part)
         got, applied = self._special(rationalise(as_compared(coerce(part, value))), target,
                                      question)
@@ -395,6 +399,11 @@ class Judge:
                          tuple(note + reading_note(reading)))
 
 
+def _identities(parts: Mapping[str, Any] | None) -> tuple:
+    """The values ``parts`` holds, by identity: what a verdict given them is remembered by."""
+    return tuple(sorted((name, id(value)) for name, value in (parts or {}).items()))
+
+
 class Judgements:
     """The table a submission is judged through: the verdicts of its candidate values
     against the question parts they could answer, each computed once (binding reads it to
@@ -410,8 +419,8 @@ class Judgements:
         self.assignment, self.truth = assignment, truth
         self.judge = Judge(assignment, truth)
         self.budget_s = budget_s
-        self._accepted: dict[tuple[int, str, str], Verdict | None] = {}
-        self._full: dict[tuple[int, str, str], Verdict] = {}
+        self._accepted: dict[tuple, Verdict | None] = {}
+        self._full: dict[tuple, Verdict] = {}
         self._spent: dict[str, float] = {}
         self._fits: dict[tuple[int, str, str], bool] = {}
         self._coerced: dict[tuple[int, str, str], Any] = {}
@@ -454,22 +463,26 @@ class Judgements:
     def _judged(self, question: Question, part: Part, work: Callable[[], Any]) -> Any:
         return self.within(question.id, work, lambda why: self._over(question, part, why))
 
-    def accepted(self, key: int, value: Any, question: Question, part: Part) -> Verdict | None:
-        slot = (key, question.id, part.name)
+    def accepted(self, key: int, value: Any, question: Question, part: Part,
+                 parts: Mapping[str, Any] | None = None) -> Verdict | None:
+        """The cheap half of the verdict (see :meth:`Judge.accept`); ``parts``, the question's
+        other parts' values (by name), for a kind whose comparison sees them."""
+        slot = (key, question.id, part.name, _identities(parts))
         if slot not in self._accepted:
             self._accepted[slot] = self._judged(
-                question, part, lambda: self.judge.accept(value, question, part))
+                question, part, lambda: self.judge.accept(value, question, part, parts=parts))
         return self._accepted[slot]
 
     def correct(self, key: int, value: Any, question: Question, part: Part) -> bool:
         found = self.accepted(key, value, question, part)
         return found is not None and found.status == "correct"
 
-    def verdict(self, key: int, value: Any, question: Question, part: Part) -> Verdict:
-        slot = (key, question.id, part.name)
+    def verdict(self, key: int, value: Any, question: Question, part: Part,
+                parts: Mapping[str, Any] | None = None) -> Verdict:
+        slot = (key, question.id, part.name, _identities(parts))
         if slot not in self._full:
-            self._full[slot] = self.accepted(key, value, question, part) or self._judged(
-                question, part, lambda: self.judge.diagnose(value, question, part))
+            self._full[slot] = self.accepted(key, value, question, part, parts) or \
+                self._judged(question, part, lambda: self.judge.diagnose(value, question, part))
         return self._full[slot]
 
     def literally(self, value: Any, question: Question, part: Part) -> Verdict:
@@ -486,9 +499,13 @@ class Judgements:
 
     def near(self, key: int, value: Any, question: Question, part: Part) -> bool:
         """A cheap variant of the answer: negated, transposed, scaled, or off in a quarter
-        of its nonzero entries (what a hand-in guessing at the answer offers)."""
+        of its nonzero entries (what a hand-in guessing at the answer offers); of a kind that
+        is not symbolic, a known mistake of it (two unrelated numbers are no variants of
+        each other)."""
         if self.correct(key, value, question, part):
             return True
+        if not part.answer_kind.symbolic:
+            return bool(self.verdict(key, value, question, part).mistakes)
         return self.within(question.id, lambda: self.judge.near(value, question, part),
                            lambda why: False)
 

@@ -27,7 +27,7 @@ from typing import Any
 import sympy as sp
 
 from autograder.authoring.assignment import Assignment, AssignmentError
-from autograder.judging.compare import POINTS, rule_value
+from autograder.judging.compare import POINTS, domains_of, rule_value
 from autograder.judging.hashing import Seal
 
 FORMAT = 1
@@ -89,12 +89,14 @@ class SealedKey:
     stand-ins that have the value's shape and zero pattern (from the hashes) and nothing
     else."""
 
-    def __init__(self, document: dict) -> None:
+    def __init__(self, document: dict, assignment: Assignment | None = None) -> None:
+        """The key in ``document``, for ``assignment`` (whose symbols' domains its points
+        lie in)."""
         if document.get("format") != FORMAT:
             raise ValueError(f"a sealed key of format {document.get('format')!r}; this kit "
                              f"reads format {FORMAT}")
         self.document = document
-        self.seal = Seal(document["salt"])
+        self.seal = Seal(document["salt"], domains_of(assignment.symbols) if assignment else {})
         self.symbols = frozenset(document["symbols"])
         self.failures = {k: p.get("failures", {}) for k, p in document["parts"].items()}
         self.warnings: tuple[str, ...] = ()
@@ -108,7 +110,7 @@ class SealedKey:
             document = json.loads(path.read_text(encoding="utf-8"))
             if not isinstance(document, dict):
                 raise ValueError("it is no JSON object")
-            key = cls(document)
+            key = cls(document, assignment)
             parts = {f"{q.id}/{p.name}" for q in assignment.questions for p in q.parts}
             if key.assignment_id != assignment.id or set(key.document["parts"]) != parts:
                 raise ValueError(f"it is not the key of {assignment.id!r} as its toml says")

@@ -15,11 +15,12 @@ from autograder.judging.compare import (
     Comparison,
     compare,
     constant_factor,
+    domains_of,
     matches,
     names,
     specialised,
 )
-from autograder.judging.kinds import Outcome, as_compared, coerce
+from autograder.judging.kinds import Context, Outcome, as_compared, coerce
 
 
 @dataclass(eq=False)
@@ -48,6 +49,7 @@ class ReferenceTruth:
     def __init__(self, assignment: Assignment, catalogue: Catalogue) -> None:
         self.assignment, self.catalogue = assignment, catalogue
         self.symbols = catalogue.symbols
+        self.domains = domains_of(assignment.symbols)
         self._known: dict[tuple, Any] = {}
 
     def _once(self, slot: tuple, make: Any) -> Any:
@@ -108,23 +110,24 @@ class ReferenceTruth:
         want = target.at(applied)
         if got.shape != want.shape:
             return Comparison(False)
-        return compare(got, want, prove=prove)
+        return compare(got, want, prove=prove, domains=self.domains)
 
     def differing(self, got: Any, target: Known, applied: tuple[int, ...]
                   ) -> tuple[tuple[int, int], ...]:
-        return compare(got, target.at(applied), prove=False).differing
+        return compare(got, target.at(applied), prove=False, domains=self.domains).differing
 
     def entry(self, target: Known, applied: tuple[int, ...], cell: tuple[int, int]) -> Any:
         return target.at(applied)[cell]
 
     def scaled(self, got: Any, target: Known, applied: tuple[int, ...]
                ) -> tuple[str, ...] | None:
-        factor = constant_factor(got, target.at(applied))
+        factor = constant_factor(got, target.at(applied), self.domains)
         return None if factor is None else (f"the factor is {factor}",)
 
     def swapped(self, got: Any, target: Known, applied: tuple[int, ...], old: str,
                 new: str) -> bool:
-        return matches(got, target.at(applied).xreplace({sp.Symbol(old): sp.Symbol(new)}))
+        return matches(got, target.at(applied).xreplace({sp.Symbol(old): sp.Symbol(new)}),
+                       domains=self.domains)
 
     def constant(self, target: Known, applied: tuple[int, ...]) -> frozenset[int]:
         return frozenset(i for i, e in enumerate(target.at(applied)) if not e.free_symbols)
@@ -132,6 +135,8 @@ class ReferenceTruth:
     def nonzero(self, target: Known, applied: tuple[int, ...]) -> int:
         return sum(1 for e in target.at(applied) if e != 0)
 
-    def outcome(self, got: Any, target: Known, question: Question, part: Part) -> Outcome:
-        return part.answer_kind.same(got, target.value, part, lambda key: self.catalogue.function(
-            question.id, part.name, key))
+    def outcome(self, got: Any, target: Known, question: Question, part: Part,
+                parts: Mapping[str, Any]) -> Outcome:
+        context = Context(lambda key: self.catalogue.function(question.id, part.name, key),
+                          parts, self.domains)
+        return part.answer_kind.same(got, target.value, part, context)

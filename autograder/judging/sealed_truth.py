@@ -150,7 +150,7 @@ class SealedTruth:
                    if h != self.seal.zero(target.context, i))
 
     def outcome(self, got: Any, target: SealedValue | None, question: Question,
-                part: Part) -> Outcome | None:
+                part: Part, parts: Mapping[str, Any]) -> Outcome | None:
         if target is None:
             return None
         return part.answer_kind.same_sealed(got, target.sealed, self.seal, target.context,

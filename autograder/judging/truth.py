@@ -93,7 +93,8 @@ class Truth(Protocol):
     def nonzero(self, target: Target, applied: tuple[int, ...]) -> int:
         """How many entries of ``target`` are not 0."""
 
-    def outcome(self, got: Any, target: Target, question: Question, part: Part
-                ) -> Outcome | None:
-        """The comparison of a kind that is not symbolic (None: this truth cannot judge
-        it, see :attr:`unjudged`)."""
+    def outcome(self, got: Any, target: Target, question: Question, part: Part,
+                parts: Mapping[str, Any]) -> Outcome | None:
+        """The comparison of a kind that is not symbolic, told the values bound to the
+        question's other ``parts`` (None: this truth cannot judge it, see
+        :attr:`unjudged`)."""

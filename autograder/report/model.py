@@ -15,7 +15,7 @@ from typing import Any
 
 import sympy as sp
 
-from autograder.authoring.assignment import Assignment, Part, Question
+from autograder.authoring.assignment import Assignment, Part, Question, file_questions
 from autograder.budget import oversized, printed
 from autograder.course.overrides import Decision
 from autograder.grading.bind import Answer, Answers, Source
@@ -26,7 +26,7 @@ from autograder.judging.judge import Verdict
 from autograder.judging.truth import Truth
 from autograder.report.failures import brief
 from autograder.report.render import render
-from autograder.sandbox import FileRun, RunError
+from autograder.sandbox import Figure, FileRun, RunError
 
 
 @dataclass(frozen=True)
@@ -52,6 +52,7 @@ class QuestionResult:
     notes: tuple[str, ...] = ()  # how binding decided: moved answers, names defined twice
     override: Decision | None = None  # a person's decision (see overrides.py)
     graded: tuple[str, float] | None = None  # the grader's (verdict, score) it replaced
+    figures: tuple[int, ...] = ()  # the report's figures (by index) drawn for this question
 
     @property
     def source(self) -> Source | None:
@@ -73,6 +74,18 @@ class Report:
     notices: tuple[str, ...] = ()  # about the submission as a whole: lateness, versions
     pages: tuple[tuple[str, str], ...] = ()  # (what, relative link) of pages beside it
     student: bool = False  # the student view: no expected value is left in it (student_view)
+    figures: tuple[Figure, ...] = ()  # the plots the hand-in's files drew
+    figure_folder: str | None = None  # where they are written, relative to the report
+
+    def figure_path(self, index: int) -> str | None:
+        """Where figure ``index`` is, relative to the report (None until it is written)."""
+        return None if self.figure_folder is None else f"{self.figure_folder}/{index + 1}.png"
+
+    @property
+    def unplaced_figures(self) -> tuple[int, ...]:
+        """The figures no question claims, for a section of their own."""
+        placed = {i for q in self.questions for i in q.figures}
+        return tuple(i for i in range(len(self.figures)) if i not in placed)
 
     @property
     def score(self) -> float:
@@ -93,6 +106,9 @@ class Report:
             "errors": [{"file": e.file, "kind": e.kind, "message": e.message, "line": e.line,
                         "cell": None if e.cell is None else e.cell + 1} for e in self.errors],
             "notices": list(self.notices),
+            "figures": [{"file": f.file, "cell": None if f.cell is None else f.cell + 1,
+                         "number": f.number, "path": self.figure_path(i)}
+                        for i, f in enumerate(self.figures)],
         }
 
     def student_view(self) -> "Report":
@@ -169,11 +185,16 @@ def _question_json(q: QuestionResult, reveal: bool, student: bool) -> dict:
         if source else {"file": None, "name": None, "cell": None},
         "reading": q.reading,
         "feedback": q.feedback,
-        "answer": _latex([p.answer.value for p in q.parts if p.answer]) or "",
-        "expected": _latex([p.expected for p in q.parts]) if reveal else None,
+        "answer": _latex([p.answer.value for p in q.parts
+                          if p.answer and not p.part.answer_kind.textual]) or "",
+        "written": "\n\n".join(p.answer.value for p in q.parts
+                                if p.answer and p.part.answer_kind.textual) or None,
+        "expected": _latex([p.expected for p in q.parts if not p.part.answer_kind.textual])
+        if reveal else None,
         "first_wrong_step": next((_step_json(p.trace.first_wrong, reveal, student)
                                   for p in q.parts if p.trace and p.trace.first_wrong), None),
         "override": override_json(q),
+        "figures": [i + 1 for i in q.figures],
     }
     return _without_expected(shown) if student else shown
 
@@ -219,6 +240,7 @@ def assemble(answers: Answers, judged: tuple[Judged, ...], traces: dict[tuple[st
              points: dict[str, float], assignment: Assignment, truth: Truth, *,
              reveal: bool) -> Report:
     """Stage 6: the report of a submission from what the stages found."""
+    drawn = tuple(answers.capture.figures)
     results = []
     for found in judged:
         question = found.question
@@ -238,7 +260,20 @@ def assemble(answers: Answers, judged: tuple[Judged, ...], traces: dict[tuple[st
         sentences = tuple((c, assignment.sentence(c, noun)) for c, noun in codes.items())
         result = QuestionResult(question, found.status, points[question.id], tuple(parts),
                                 tuple(codes), sentences, found.errors, "",
-                                answers.notes.get(question.id, ()))
+                                answers.notes.get(question.id, ()),
+                                figures=_drawn_for(question, parts, drawn, assignment))
         results.append(dataclasses.replace(result, feedback=feedback(result, reveal)))
     return Report(answers.submission, assignment.title, tuple(results),
-                  tuple(answers.capture.errors), answers.capture.runs, reveal)
+                  tuple(answers.capture.errors), answers.capture.runs, reveal,
+                  notices=answers.capture.notices, figures=drawn)
+
+
+def _drawn_for(question: Question, parts: list[PartResult], drawn: tuple[Figure, ...],
+               assignment: Assignment) -> tuple[int, ...]:
+    """The figures a question's TA should see beside its verdict: those drawn in its
+    notebook section, by the file its answer came from, or by a file whose name points at
+    it."""
+    files = {p.answer.source.file for p in parts if p.answer}
+    return tuple(i for i, f in enumerate(drawn)
+                 if f.section == question.id or f.section is None and (
+                     f.file in files or question.id in file_questions(f.file, assignment)))

@@ -13,6 +13,7 @@ terminal colours and Markdown fences (:class:`Rendered`).  Nothing is marked ``|
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 from functools import lru_cache
@@ -207,8 +208,21 @@ def self_check_report(report: RenderableReport, fmt: str = "text", *,
     return render_report(report.student_view(), fmt, color=color, self_check=True)
 
 
-def write_reports(report: RenderableReport, folder: Path, suffixes: tuple[str, ...]) -> None:
-    """Write ``report`` as ``folder/<submission>.<suffix>`` for each suffix, atomically."""
+def with_figures(report: Any, folder: Path, stem: str) -> Any:
+    """Write ``report``'s figures as ``folder/<stem>.figures/<n>.png`` (in place of an
+    earlier report's), and return the report that links them."""
+    figures = folder / f"{stem}.figures"
+    for old in sorted(figures.glob("*.png")) if figures.is_dir() else ():
+        old.unlink()
+    for index, figure in enumerate(report.figures):
+        write_atomically(figures / f"{index + 1}.png", figure.png)
+    return dataclasses.replace(report, figure_folder=figures.name if report.figures else None)
+
+
+def write_reports(report: Any, folder: Path, suffixes: tuple[str, ...]) -> None:
+    """Write ``report`` as ``folder/<submission>.<suffix>`` for each suffix, atomically, with
+    its figures beside them."""
+    report = with_figures(report, folder, report.submission)
     for suffix in suffixes:
         write_atomically(folder / f"{report.submission}.{suffix}",
                          render_report(report, SUFFIXES[suffix]))

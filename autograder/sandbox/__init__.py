@@ -14,10 +14,11 @@ never from its modules.
 """
 
 from autograder.sandbox.launch import GRADER_PACKAGES, confinement_gaps
-from autograder.sandbox.results import SYMPY_IMPORT, Capture, FileRun, Refusal, RunError, Value
+from autograder.sandbox.results import (SYMPY_IMPORT, Capture, Figure, FileRun, Refusal,
+                                        RunError, Text, Value)
 from autograder.sandbox.run import ForkServer, ForkServerAddress, capture, start_runs
 from autograder.sandbox.submission import collect
 
-__all__ = ["GRADER_PACKAGES", "SYMPY_IMPORT", "Capture", "FileRun", "ForkServer",
-           "ForkServerAddress", "Refusal", "RunError", "Value", "capture", "collect",
+__all__ = ["GRADER_PACKAGES", "SYMPY_IMPORT", "Capture", "Figure", "FileRun", "ForkServer",
+           "ForkServerAddress", "Refusal", "RunError", "Text", "Value", "capture", "collect",
            "confinement_gaps", "start_runs"]

@@ -134,6 +134,8 @@ def sandbox_config(limits: Limits, seconds: float) -> dict:
         "path": sandbox_path(),
         "codec": str(CODEC),
         "blocked": list(BLOCKED),
+        "packages": list(limits.packages),
+        "answer_names": list(limits.answer_names),
         "portable": portable,
         **({} if portable else {"confine": confinement()}),
     }

@@ -35,51 +35,42 @@ from typing import Any
 from autograder.authoring.assignment import Limits
 from autograder.sandbox.ending import end_run
 from autograder.sandbox.launch import sandbox_config, sandbox_environment
-from autograder.sandbox.results import (MAX_REFUSALS, Decoder, FileRun, Refusal, RunError,
-                                        Value, refusals)
+from autograder.sandbox.results import (MAX_FIGURES, MAX_REFUSALS, MAX_TEXT, Decoder, Figure,
+                                        FileRun, Refusal, RunError, Text, Value, figures,
+                                        refusals)
+from autograder.sandbox.sections import labels, named
 from autograder.sandbox.submission import Submission
 from autograder.storage import scratch_folder
 
 KERNEL = Path(__file__).with_name("inside") / "kernel.py"
 KERNEL_NAME = "graspgrade-sandbox"
+INLINE = "module://matplotlib_inline.backend_inline"
 ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")
-HEADING = re.compile(r"^\s*(?:#{1,6}\s*|\*\*)?\s*(\S.*)$", re.M)
 """A markdown line's text after a heading's #s or a bold mark: where a question is named."""
 MAX_MESSAGE_BYTES = 4 << 20  # one frame of a kernel message (a plot is well under)
 QUEUED_MESSAGES = 16  # per channel, before the kernel's side has to drop them
 MAX_VALUES = 20_000  # values per notebook (each cell's payload: as for a script)
 ERROR_KINDS = {"KeyboardInterrupt": "timeout", "MemoryError": "memory",
-               "ForbiddenImport": "forbidden", "SyntaxError": "syntax",
+               "ForbiddenImport": "forbidden", "UndeclaredImport": "forbidden",
+               "SyntaxError": "syntax",
                "IndentationError": "syntax", "TabError": "syntax"}
-
-
-def _label(qid: str) -> re.Pattern:
-    """How a markdown line starts that names question ``qid``: its id, in any case, as a
-    word of its own (``Q4r)``, ``a1:``); an id of a letter and a number may also be written
-    with the word for it and any leading zeros (``Question 2``, ``q02``)."""
-    parts = re.fullmatch(r"([A-Za-z])0*(\d+)(\D*)", qid)
-    if parts is None:
-        return re.compile(re.escape(qid) + r"(?![\w])", re.I)
-    letter, number, rest = parts.groups()
-    word = {"q": "question", "e": "exercise", "p": "problem"}.get(letter.lower())
-    spelt = f"(?:{re.escape(letter)}|{word}\\s*)" if word else re.escape(letter)
-    return re.compile(rf"{spelt}0*{number}\s*{re.escape(rest)}(?![\w])", re.I)
 
 
 def cell_sections(cells: list[Any], questions: set[str]) -> list[str | None]:
     """The question section of every cell (None before the first question is named): a
-    cell tagged with a question's id, else the question the last markdown heading named."""
-    labels = [(q, _label(q)) for q in sorted(questions, key=len, reverse=True)]
-    found, current = [], None
+    cell tagged with a question's id, else the question the last markdown line that names
+    one named (line by line: see :mod:`autograder.sandbox.sections`)."""
+    found = labels(questions)
+    sections, current = [], None
     for cell in cells:
         tags = {str(t).upper() for t in cell.get("metadata", {}).get("tags", [])}
         tagged = next((q for q in questions if q.upper() in tags), None)
         if cell.get("cell_type") == "markdown":
-            named = (q for line in HEADING.findall(str(cell.get("source", "")))
-                     for q, label in labels if label.match(line))
-            current = next(named, current)
-        found.append(tagged or current)
-    return found
+            lines = str(cell.get("source", "")).splitlines()
+            current = next((q for q in map(lambda line: named(line, found), lines) if q),
+                           current)
+        sections.append(tagged or current)
+    return sections
 
 
 def _client_class():
@@ -237,6 +228,7 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: se
             "display_name": "graspgrade sandbox", "language": "python"}), encoding="utf-8")
         env = sandbox_environment(work, tmp)
         env["IPYTHONDIR"] = str(tmp / "ipython")
+        env["MPLBACKEND"] = INLINE  # a cell's plots become its outputs, as in Jupyter
         km = _kernel_manager(channel, kernels, config["portable"])
         client = _client_class()(nb, output_cap=limits.output_kb * 1024, km=km,
                                  link=None if config["portable"] else Path(scratch) / "k",
@@ -282,6 +274,46 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: se
                                f"({dropped:,} bytes) was dropped"))
     output = "".join(out.get("text", "") for cell in nb.cells if cell.cell_type == "code"
                      for out in cell.get("outputs", []) if out.get("output_type") == "stream")
+    drawn, undrawn = _figures(rel, nb, sections)
     return FileRun(rel, tuple(values), tuple(errors), output[: limits.output_kb * 1024],
                    dropped, time.perf_counter() - started,
-                   executed=nbformat.writes(nb), refused=tuple(refused))
+                   executed=nbformat.writes(nb), refused=tuple(refused), figures=drawn,
+                   figures_dropped=undrawn, texts=_markdown(rel, nb, sections, questions))
+
+
+def _markdown(rel: str, nb: Any, sections: list[str | None], questions: set[str]
+              ) -> tuple[Text, ...]:
+    """Each question's markdown cells (the student's written answers), as one passage, the
+    heading that names the question left out."""
+    found = labels(questions)
+    parts: dict[str, tuple[int, list[str]]] = {}
+    for index, (cell, section) in enumerate(zip(nb.cells, sections)):
+        if cell.cell_type != "markdown" or section is None:
+            continue
+        lines = str(cell.get("source", "")).splitlines()
+        if lines and named(lines[0], found) == section:
+            lines = lines[1:]
+        text = "\n".join(lines).strip()
+        if text:
+            parts.setdefault(section, (index, []))[1].append(text)
+    return tuple(Text(rel, q, "\n\n".join(texts)[:MAX_TEXT], index, "notebook")
+                 for q, (index, texts) in parts.items())
+
+
+def _figures(rel: str, nb: Any, sections: list[str | None]) -> tuple[tuple[Figure, ...], int]:
+    """The plots among the cells' outputs (PNG images), at most ``MAX_FIGURES``, and how many
+    more there were."""
+    drawn: list[Figure] = []
+    more = 0
+    for index, cell in enumerate(nb.cells):
+        for out in cell.get("outputs", []) if cell.cell_type == "code" else ():
+            png = out.get("data", {}).get("image/png") if out.get("output_type") in (
+                "display_data", "execute_result") else None
+            if not isinstance(png, str):
+                continue
+            found = figures(rel, ["".join(png.split())], index, len(drawn) + 1, sections[index])
+            if found and len(drawn) < MAX_FIGURES:
+                drawn += found
+            else:
+                more += 1
+    return tuple(drawn), more

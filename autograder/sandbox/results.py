@@ -61,6 +61,58 @@ def refusals(rel: str, items: object, cell: int | None = None,
             if isinstance(item, dict) and "name" in item and "reason" in item]
 
 
+MAX_FIGURES = 20
+MAX_FIGURE_BYTES = 2 * 1024 * 1024
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+@dataclass(frozen=True)
+class Figure:
+    """A plot a file drew: a PNG image, which cell of a notebook drew it, its number."""
+
+    file: str
+    number: int  # 1-based, per file
+    png: bytes
+    cell: int | None = None  # notebooks: the cell that drew it, and its question section
+    section: str | None = None
+
+
+def figures(rel: str, items: object, cell: int | None = None, first: int = 1,
+            section: str | None = None) -> list[Figure]:
+    """The well-formed figures of a sandbox report (base64 PNGs), each checked to be a PNG
+    within the grader's own size limit, at most ``MAX_FIGURES``."""
+    import base64
+    import binascii
+
+    found = []
+    for item in (items if isinstance(items, list) else [])[:MAX_FIGURES]:
+        if not isinstance(item, str) or len(item) > MAX_FIGURE_BYTES * 4 // 3 + 4:
+            continue
+        try:
+            data = base64.b64decode(item, validate=True)
+        except (binascii.Error, ValueError):
+            continue
+        if data.startswith(PNG):
+            found.append(Figure(rel, first + len(found), data, cell, section))
+    return found
+
+
+MAX_TEXT = 20_000
+"""Characters of one written passage kept (a written answer longer than that is cut)."""
+
+
+@dataclass(frozen=True)
+class Text:
+    """A passage of a hand-in's prose that names a question: a notebook's markdown cell under
+    the question's heading, a write-up's section, or a script's comment labelled with it."""
+
+    file: str
+    section: str  # the question it is under
+    text: str
+    cell: int | None = None
+    where: str = "section"  # notebook | write-up | pdf | comment
+
+
 @dataclass(frozen=True)
 class FileRun:
     file: str
@@ -71,6 +123,9 @@ class FileRun:
     seconds: float
     executed: str | None = None  # notebooks: the executed notebook, outputs filled in
     refused: tuple[Refusal, ...] = ()
+    figures: tuple[Figure, ...] = ()
+    figures_dropped: int = 0  # figures it drew beyond the limits, not kept
+    texts: tuple[Text, ...] = ()  # its prose, by the question it names
 
 
 @dataclass(frozen=True)
@@ -80,6 +135,7 @@ class Capture:
     submission: str
     runs: tuple[FileRun, ...]
     problems: tuple[RunError, ...]
+    notices: tuple[str, ...] = ()  # the hand-in's files that were neither run nor read, why
 
     @property
     def errors(self) -> list[RunError]:
@@ -92,6 +148,14 @@ class Capture:
     @property
     def refused(self) -> list[Refusal]:
         return [r for run in self.runs for r in run.refused]
+
+    @property
+    def figures(self) -> list[Figure]:
+        return [f for run in self.runs for f in run.figures]
+
+    @property
+    def texts(self) -> list[Text]:
+        return [x for run in self.runs for x in run.texts]
 
 
 class Decoder:

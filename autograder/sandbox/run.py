@@ -30,6 +30,7 @@ import sys
 import tempfile
 import threading
 import time
+from collections.abc import Iterable
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -39,8 +40,9 @@ from autograder.sandbox.ending import KILL_GRACE_S, end_run, new_process_group
 from autograder.sandbox.launch import (BLOCKED, CODEC, HARNESS, confinement, sandbox_config,
                                        sandbox_environment, sandbox_path)
 from autograder.sandbox.platform import this_platform
-from autograder.sandbox.results import (Capture, Decoder, FileRun, Refusal, RunError, Value,
-                                        refusals)
+from autograder.sandbox.results import (MAX_TEXT, Capture, Decoder, Figure, FileRun, Refusal,
+                                        RunError, Text, Value, figures, refusals)
+from autograder.sandbox.sections import comments, sections
 from autograder.sandbox.submission import Submission
 from autograder.storage import remove_tree, scratch_folder
 
@@ -100,10 +102,12 @@ class ForkServer:
 
     Its socket lives in a private folder, and requests must carry a token the server only
     knows the hash of, so the student processes it forks cannot ask it for anything.
+    ``packages`` are what its runs' code may import (the assignment's limits say).
     """
 
-    def __init__(self) -> None:
+    def __init__(self, packages: tuple[str, ...] = ()) -> None:
         self.address: ForkServerAddress | None = None
+        self.packages = packages
         if not this_platform().portable:  # the portable path forks nothing
             self._start()
 
@@ -113,7 +117,8 @@ class ForkServer:
         token = secrets.token_hex(32)
         self.address = ForkServerAddress(str(Path(self._folder) / "socket"), token)
         config = {"socket": self.address.socket, "path": sandbox_path(), "codec": str(CODEC),
-                  "blocked": list(BLOCKED), "confine": confinement(),
+                  "blocked": list(BLOCKED), "packages": list(self.packages),
+                  "confine": confinement(),
                   "token": hashlib.sha256(bytes.fromhex(token)).hexdigest()}
         folder = Path(self._folder)
         self._process = subprocess.Popen(
@@ -200,19 +205,23 @@ class _ForkedChild:
 
 def run_script(submission: Submission, rel: str, limits: Limits,
                launched: threading.Event | None = None,
-               fork_server: ForkServerAddress | None = None) -> FileRun:
-    """Run one script of ``submission`` in the sandbox and report what it left behind.
+               fork_server: ForkServerAddress | None = None, *, read: bool = False,
+               questions: Iterable[str] = ()) -> FileRun:
+    """Run one script of ``submission`` (or a Markdown write-up's Python blocks) in the
+    sandbox and report what it left behind; with ``read``, read a PDF write-up's text there
+    instead.
 
     ``launched`` is set as soon as the child process exists (or failed to start).  With a
     ``fork_server`` the child is forked from it instead of started as a new interpreter.
     """
     started = time.perf_counter()
+    questions = tuple(questions)
     with scratch_folder("graspgrade-run-") as scratch:
         work, tmp = Path(scratch) / "work", Path(scratch) / "tmp"
         tmp.mkdir()
         shutil.copytree(submission.root, work, symlinks=True)
         out_read, out_write = os.pipe()
-        config = {"file": rel, "time_limit": limits.time_s,
+        config = {"file": rel, "time_limit": limits.time_s, "read": read,
                   **sandbox_config(limits, limits.time_s)}
         env = sandbox_environment(work, tmp)
         values_file = Path(scratch) / "values.json"
@@ -221,7 +230,8 @@ def run_script(submission: Submission, rel: str, limits: Limits,
                 proc = _start_portable(config, work, env, out_write, values_file)
                 results_fd = None
             else:
-                proc, results_fd = _start_confined(config, work, env, out_write, fork_server)
+                proc, results_fd = _start_confined(config, work, env, out_write,
+                                                   None if read else fork_server)
         finally:
             os.close(out_write)
             if launched is not None:
@@ -243,16 +253,19 @@ def run_script(submission: Submission, rel: str, limits: Limits,
     if getattr(proc, "server_lost", False):
         # The fork server died under this run (another script may have killed it): run the
         # file again in a fresh interpreter, so that only the culprit is left to fail.
-        return run_script(submission, rel, limits)
-    errors, values, refused = _interpret(rel, proc.returncode, killed, payload, limits)
+        return run_script(submission, rel, limits, read=read, questions=questions)
+    outcome = _interpret(rel, proc.returncode, killed, payload, limits)
+    errors = outcome.errors
     if output.dropped:
         errors.append(RunError(rel, "output-limit",
                                f"printed more than {limits.output_kb} KB; the first "
                                f"{limits.output_kb} KB are kept and {output.dropped:,} bytes "
                                "more were dropped"))
-    return FileRun(rel, tuple(values), tuple(errors),
+    return FileRun(rel, tuple(outcome.values), tuple(errors),
                    bytes(output.kept).decode("utf-8", "replace"), output.dropped,
-                   time.perf_counter() - started, refused=tuple(refused))
+                   time.perf_counter() - started, refused=tuple(outcome.refused),
+                   figures=tuple(outcome.figures), figures_dropped=outcome.figures_dropped,
+                   texts=_texts(submission, rel, outcome.pages, questions))
 
 
 def _start_confined(config: dict, work: Path, env: dict[str, str], out_write: int,
@@ -310,43 +323,100 @@ def _death(rel: str, number: int) -> RunError:
     return RunError(rel, "exception", f"the process died with signal {name}")
 
 
+@dataclass(frozen=True)
+class _Outcome:
+    """What a script's run meant: its errors, values, refused values and figures."""
+
+    errors: list[RunError]
+    values: list[Value] = ()
+    refused: list[Refusal] = ()
+    figures: list[Figure] = ()
+    figures_dropped: int = 0
+    pages: list[str] = ()  # a PDF write-up's text, page by page
+
+
 def _interpret(rel: str, returncode: int, killed: bool, payload: bytes, limits: Limits
-               ) -> tuple[list[RunError], list[Value], list[Refusal]]:
-    """What a run's exit and payload mean: its errors, its values, and the values refused
-    (by the sandbox, or by the grader's own decoder)."""
+               ) -> _Outcome:
+    """What a run's exit and payload mean: its errors, its values, the values refused (by
+    the sandbox, or by the grader's own decoder), and its figures."""
     if killed:
-        return [RunError(rel, "timeout", f"stopped after {limits.time_s:g} s without finishing, "
-                                         "and did not respond to the alarm")], [], []
+        return _Outcome([RunError(rel, "timeout", f"stopped after {limits.time_s:g} s without "
+                                                  "finishing, and did not respond to the "
+                                                  "alarm")])
     try:
         document = json.loads(payload)
-        trees, error = document["values"], document["error"]
+        trees, error = document.get("values", []), document["error"]
     except (ValueError, KeyError, TypeError):
         if returncode and returncode < 0:
-            return [_death(rel, -returncode)], [], []
+            return _Outcome([_death(rel, -returncode)])
         if payload:
-            return [RunError(rel, "exception", "its values could not be read: something in the "
-                                               "script wrote into the grader's channel")], [], []
-        return [RunError(rel, "exception", "the script ended the process before its values "
-                                           f"could be read (exit status {returncode}), for "
-                                           "example with os._exit()")], [], []
+            return _Outcome([RunError(rel, "exception", "its values could not be read: "
+                                      "something in the script wrote into the grader's "
+                                      "channel")])
+        return _Outcome([RunError(rel, "exception", "the script ended the process before its "
+                                  f"values could be read (exit status {returncode}), for "
+                                  "example with os._exit()")])
     errors = []
     if isinstance(error, dict) and error.get("kind") in ("syntax", "exception", "timeout",
-                                                          "memory", "forbidden", "output-limit"):
+                                                          "memory", "forbidden", "output-limit",
+                                                          "unreadable"):
         line = error.get("line")
         errors.append(RunError(rel, error["kind"], str(error.get("message", ""))[:20_000],
                                line if isinstance(line, int) else None))
     decoder = Decoder(rel)
     values, refused = decoder.decode(trees)
-    return errors + decoder.errors(), values, refused + refusals(rel, document.get("refused"))
+    sent = document.get("figures")
+    drawn = figures(rel, sent)
+    claimed = document.get("figures_dropped")
+    dropped = claimed if isinstance(claimed, int) and 0 <= claimed < 10**6 else 0
+    dropped += max(0, len(sent) - len(drawn)) if isinstance(sent, list) else 0
+    pages = document.get("text")
+    pages = [p for p in pages if isinstance(p, str)][:100] if isinstance(pages, list) else []
+    return _Outcome(errors + decoder.errors(), values,
+                    refused + refusals(rel, document.get("refused")), drawn, dropped,
+                    [p[:MAX_TEXT] for p in pages])
+
+
+MAX_WRITEUP_BYTES = 2 * 1024 * 1024
+"""Of a Markdown write-up or a script, what is read for the passages naming questions."""
+
+
+def _source(submission: Submission, rel: str) -> str:
+    with open(submission.root / rel, "rb") as file:
+        return file.read(MAX_WRITEUP_BYTES).decode("utf-8", "replace")
+
+
+def _texts(submission: Submission, rel: str, pages: list[str], questions: tuple[str, ...]
+           ) -> tuple[Text, ...]:
+    """The passages of a file that name questions: a script's labelled comments, a
+    write-up's sections (a PDF's from its pages' text)."""
+    suffix = Path(rel).suffix.lower()
+    if not questions:
+        return ()
+    if suffix == ".pdf":
+        found, where = sections("\n".join(pages), questions), "pdf"
+    elif suffix in (".md", ".markdown"):
+        found, where = sections(_source(submission, rel), questions), "write-up"
+    else:
+        found, where = comments(_source(submission, rel), questions), "comment"
+    return tuple(Text(rel, qid, text[:MAX_TEXT], None, where) for qid, text in found.items())
 
 
 def _run_file(submission: Submission, rel: str, limits: Limits, questions: set[str],
               launched: threading.Event, fork_server: ForkServerAddress | None) -> FileRun:
-    if rel.endswith(".ipynb"):
+    suffix = Path(rel).suffix.lower()
+    if suffix == ".ipynb":
         from autograder.sandbox.notebooks import run_notebook  # nbclient loads only for notebooks
 
         return run_notebook(submission, rel, limits, questions, launched)
-    return run_script(submission, rel, limits, launched, fork_server)
+    if suffix in (".md", ".markdown") and not any(
+            line.lstrip().startswith(("```", "~~~"))
+            for line in _source(submission, rel).splitlines()):
+        launched.set()  # a write-up without code: read, not run
+        return FileRun(rel, (), (), "", 0, 0.0, texts=_texts(submission, rel, [],
+                                                              tuple(questions)))
+    return run_script(submission, rel, limits, launched, fork_server, read=suffix == ".pdf",
+                      questions=questions)
 
 
 def start_runs(submission: Submission, limits: Limits, pool: ThreadPoolExecutor, jobs: int,
@@ -358,9 +428,10 @@ def start_runs(submission: Submission, limits: Limits, pool: ThreadPoolExecutor,
     next (importing sympy, loading the cache) does not compete with their start.
     ``questions`` are the ids a notebook's headings may name.
     """
-    events = [threading.Event() for _ in submission.files]
+    files = [*submission.files, *submission.writeups]
+    events = [threading.Event() for _ in files]
     futures = [pool.submit(_run_file, submission, rel, limits, questions, event, fork_server)
-               for rel, event in zip(submission.files, events)]
+               for rel, event in zip(files, events)]
     for event in events[:jobs]:
         event.wait(timeout=10)
     return futures
@@ -368,4 +439,4 @@ def start_runs(submission: Submission, limits: Limits, pool: ThreadPoolExecutor,
 
 def capture(submission: Submission, futures: list[Future[FileRun]]) -> Capture:
     return Capture(submission.name, tuple(f.result() for f in futures),
-                   tuple(submission.problems))
+                   tuple(submission.problems), tuple(submission.notices))

@@ -2,7 +2,11 @@
 
 Symbolic links, paths outside the submission and oversized trees are refused, zips in a
 folder are unpacked in place, and files that cannot be Python source are screened out
-before any process is started for them.
+before any process is started for them.  The course's own files (an assignment's helper
+modules and data) are put beside the hand-in's unless it has a file of that name.
+
+Every file of a hand-in is run (scripts and notebooks), read (Markdown and PDF write-ups)
+or named in a notice saying why it is not graded: nothing is left out in silence.
 """
 
 from __future__ import annotations
@@ -35,6 +39,8 @@ class Submission:
     files: list[str]  # scripts and notebooks, relative to root
     problems: list[RunError] = field(default_factory=list)
     _private: bool = False  # root is the grader's own copy, removed by close()
+    writeups: list[str] = field(default_factory=list)  # .md and .pdf files, relative to root
+    notices: list[str] = field(default_factory=list)  # the files neither run nor read, and why
 
     def close(self) -> None:
         if self._private:
@@ -164,8 +170,44 @@ def _screen(root: Path, rel: str) -> RunError | None:
     return None
 
 
-def collect(path: Path) -> Submission:
-    """Lay out the submission at ``path`` (file, folder or .zip) in a private folder."""
+RUN = (".py", ".ipynb")
+WRITEUPS = (".md", ".markdown", ".pdf")
+IMAGES = (".png", ".jpg", ".jpeg", ".gif", ".svg", ".bmp", ".tif", ".tiff", ".webp")
+DATA = (".csv", ".tsv", ".txt", ".json", ".dat", ".npy", ".npz", ".mat", ".xlsx", ".toml",
+        ".yaml", ".yml")
+MAX_NOTICES = 50
+
+
+def _not_graded(rel: str) -> str:
+    """Why a file of a hand-in that is neither run nor read is not graded."""
+    suffix = PurePosixPath(rel).suffix.lower()
+    if suffix in IMAGES:
+        return f"{rel}: an image, not graded (a figure a script or notebook draws is kept " \
+               "and shown with the report)"
+    if suffix in DATA:
+        return f"{rel}: data the scripts may read, not graded itself"
+    return f"{rel}: not graded (the grader runs .py scripts and .ipynb notebooks and reads " \
+           ".md and .pdf write-ups)"
+
+
+def _lay_out_course_files(root: Path, course: dict[str, Path]) -> set[str]:
+    """Put each of the course's files beside the hand-in's, unless it has one of that name;
+    returns the names of those that are the course's own (put there, or the same bytes)."""
+    own = set()
+    for rel, source in course.items():
+        target = root / rel
+        if not target.exists():
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(source, target)
+            own.add(rel)
+        elif target.is_file() and target.read_bytes() == source.read_bytes():
+            own.add(rel)
+    return own
+
+
+def collect(path: Path, course: dict[str, Path] | None = None) -> Submission:
+    """Lay out the submission at ``path`` (file, folder or .zip) in a private folder, with
+    the ``course``'s files (their paths in the hand-in, and where they are) beside it."""
     path = Path(path)
     root = Path(tempfile.mkdtemp(prefix="graspgrade-sub-"))
     problems: list[RunError] = []
@@ -181,17 +223,32 @@ def collect(path: Path) -> Submission:
     except BaseException:
         remove_tree(root)
         raise
-    files = []
-    for file in sorted(p for p in root.rglob("*") if p.suffix in (".py", ".ipynb")):
+    handed_in = sorted(p for p in root.rglob("*") if p.is_file())
+    courses = _lay_out_course_files(root, course or {})
+    files, writeups, notices = [], [], []
+    for file in handed_in:
         rel = file.relative_to(root).as_posix()
-        if file.name.startswith("__") or not file.is_file():
-            continue
-        problem = _screen(root, rel) if file.suffix == ".py" else None
-        if problem:
-            problems.append(problem)
+        suffix = file.suffix.lower()
+        if rel in courses:
+            notices.append(f"{rel}: the course's own file, not graded")
+        elif suffix in RUN and file.suffix == suffix:
+            if file.name.startswith("__"):
+                continue  # a package's __init__.py: imported, not run
+            problem = _screen(root, rel) if suffix == ".py" else None
+            if problem:
+                problems.append(problem)
+            else:
+                files.append(rel)
+        elif suffix in WRITEUPS:
+            writeups.append(rel)
         else:
-            files.append(rel)
-    if not files and not problems:
+            notices.append(_not_graded(rel))
+    if len(notices) > MAX_NOTICES:
+        notices = notices[:MAX_NOTICES] + [f"and {len(notices) - MAX_NOTICES} other files, "
+                                           "not graded"]
+    if not files and not writeups and not problems:
         problems.append(RunError(path.name, "unreadable",
-                                 "no Python files (.py) or notebooks (.ipynb) were found"))
-    return Submission(path.stem if path.suffix else path.name, root, files, problems, True)
+                                 "no Python files (.py), notebooks (.ipynb) or write-ups (.md, "
+                                 ".pdf) were found"))
+    return Submission(path.stem if path.suffix else path.name, root, files, problems, True,
+                      writeups, notices)

@@ -229,19 +229,15 @@ def test_an_exact_irrational_omega_is_judged_by_the_checker(tmp_path, week5):
         assert q6.verdict == "correct", (omega, q6.feedback)
 
 
-@pytest.mark.xfail(strict=True, reason="the judge's random points ignore a symbol's domain "
-                   "(u in (-pi/2, pi/2) here); open: symbol domains in assignment.toml")
 def test_the_metric_written_with_abs_cos_is_not_called_wrong(tmp_path, week5):
     # ‖c_v‖ computed by sympy with u real is rho*Abs(cos(u)); on the chart, u in
-    # (-pi/2, pi/2), that is rho*cos(u) (the sample ana.py has to substitute it away by
-    # hand).  The judge's points put u in [0.5, 10], off the chart, where cos u < 0, so it
-    # reports "1 entry differs" and no credit.  Right on the chart: correct, or at worst a
-    # person's decision -- never "incorrect".
+    # (-pi/2, pi/2) as week 5's [symbols] says, that is rho*cos(u).  The judge's points lie
+    # in the domain and its proof knows cos u > 0 there: correct.
     for part, value in (("M_sphere", "sp.Matrix([[rho, 0], [0, rho*sp.Abs(sp.cos(u))]])"),
                         ("uf_dot", "[-wy, wx/sp.Abs(sp.cos(u))]")):
         report = results(grade(hand_in(tmp_path, **{part: value}), week5))
         qid = "Q1" if part == "M_sphere" else "Q4"
-        assert report[qid].verdict not in ("incorrect", "partial"), report[qid].feedback
+        assert report[qid].verdict == "correct", report[qid].feedback
 
 
 def test_a_complex_number_is_no_radius(tmp_path, week5):

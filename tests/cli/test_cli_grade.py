@@ -20,13 +20,13 @@ def run(*args: str):
 def test_json_report_follows_the_contract():
     report = json.loads(run("grade", ONE_FINGER, "--format", "json"))
     assert set(report) == {"submission", "score", "max_score", "questions", "errors",
-                           "notices"}
+                           "notices", "figures"}
     assert report["submission"] == "one_finger" and report["max_score"] == 100
     q1 = report["questions"][0]
     assert set(q1) == {"id", "title", "verdict", "score", "max_score", "mistakes", "source",
                        "reading", "feedback", "answer", "expected", "first_wrong_step",
-                       "override"}
-    assert q1["override"] is None and report["notices"] == []
+                       "override", "figures"}
+    assert q1["override"] is None and report["notices"] == [] and report["figures"] == []
     assert q1["verdict"] == "incorrect" and q1["mistakes"] == ["one-finger"]
     assert q1["source"] == {"file": "one_finger.py", "name": "Kbtotal", "cell": None}
     assert q1["expected"] is None and q1["answer"].startswith("\\left[")

@@ -305,7 +305,8 @@ def test_a_new_kind_from_its_own_module_grades_touching_no_other_file(tmp_path):
     assignment = load_assignment(folder / "assignment.toml")
     question = assignment.question("D")
     assert question.parts[0].answer_kind.name == "direction"
-    key = SealedKey(build_key(assignment, load_catalogue(assignment, tmp_path / "cache")))
+    key = SealedKey(build_key(assignment, load_catalogue(assignment, tmp_path / "cache")),
+                    assignment)
     kit = sealed_table(assignment, key)
     assert kit.verdict(0, [sp.Float(6), sp.Float(8)], question, question.parts[0]).status == \
         "correct"

@@ -70,5 +70,5 @@ def test_a_checked_answer_is_left_to_the_hand_in():
     truth = SealedTruth(key)
     for question, part in checked:
         assert truth.answer(question, part) is None
-        assert truth.outcome(sp.ImmutableMatrix([1]), None, question, part) is None
+        assert truth.outcome(sp.ImmutableMatrix([1]), None, question, part, {}) is None
     assert truth.unjudged == KIT_ONLY

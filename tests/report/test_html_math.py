@@ -17,6 +17,7 @@ import sympy as sp
 from autograder.authoring.assignment import load_assignment
 from autograder.course.gradebook import Row, summarise
 from autograder.grading.pipeline import grade
+from autograder.judging.kinds import BUILTIN
 from autograder.report.model import Report
 from autograder.report.mathml import _xml, mathml
 from autograder.report.render import VERDICT_COLOURS, environment, render, render_report
@@ -84,9 +85,10 @@ def test_a_hostile_symbol_name_is_still_escaped_in_a_matrix_with_minus_signs():
 
 
 def shown(value, kind: str) -> str:
+    """The HTML of ``value`` as an answer of the built-in kind named ``kind``."""
     template = environment().from_string(
-        '{% from "report/value.html.j2" import shown %}{{ shown(value, kind) }}')
-    return template.render(value=value, kind=kind)
+        '{% from "report/value.html.j2" import shown %}{{ shown(value, tabular) }}')
+    return template.render(value=value, tabular=BUILTIN[kind].tabular)
 
 
 def test_a_table_answer_with_a_header_renders_as_a_table_with_escaped_cells():

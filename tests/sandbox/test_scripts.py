@@ -167,7 +167,7 @@ def test_a_broken_zip_is_reported(tmp_path):
 def test_a_folder_without_python_files_is_reported(tmp_path):
     (tmp_path / "notes.txt").write_text("I did it on paper", encoding="utf-8")
     report = grade(tmp_path, load_assignment())
-    assert report.errors[0].message == "no Python files (.py) or notebooks (.ipynb) were found"
+    assert report.errors[0].message == ("no Python files (.py), notebooks (.ipynb) or write-ups (.md, .pdf) were found")
 
 
 # ------------------------------------------------------------------ the batch fork server

@@ -2,7 +2,7 @@
 (see :mod:`autograder.judging.kinds.base` for what that is).
 
 The built-in kinds are the modules here: ``matrix``, ``vector``, ``expression``,
-``equation``, ``number``, ``integer``, ``table`` and ``checked``.  An assignment may add its
+``equation``, ``number``, ``integer``, ``table``, ``checked`` and ``written``.  An assignment may add its
 own from a module beside its toml (``[kinds] NAME = "file.py"``), defining ``KIND`` as this
 package's modules do; adding a kind touches no other file.  A part names its kind in the
 toml, and a name no kind has is an error, never a fallthrough.
@@ -21,8 +21,10 @@ from autograder.judging.kinds import (
     number,
     table,
     vector,
+    written,
 )
 from autograder.judging.kinds.base import (
+    Context,
     EntryDiff,
     Kind,
     KindError,
@@ -33,17 +35,17 @@ from autograder.judging.kinds.base import (
 )
 
 BUILTIN: dict[str, Kind] = {module.KIND.name: module.KIND for module in (
-    matrix, vector, expression, equation, number, integer, table, checked)}
+    matrix, vector, expression, equation, number, integer, table, checked, written)}
 """The kinds every assignment may name, by name."""
 
-__all__ = ["BUILTIN", "EntryDiff", "Kind", "KindError", "Outcome", "as_compared", "as_matrix",
-           "coerce", "kind_of_module", "shape_words"]
+__all__ = ["BUILTIN", "Context", "EntryDiff", "Kind", "KindError", "Outcome", "as_compared",
+           "as_matrix", "coerce", "kind_of_module", "shape_words"]
 
 
 def coerce(part: Any, value: Any) -> Any:
     """The student's value in the form ``part``'s kind compares, or None; text is parsed as
     an expression first."""
-    if isinstance(value, str):
+    if isinstance(value, str) and not part.answer_kind.textual:
         # (here, not at the top: the codec imports sympy, 0.3 s that loading an assignment
         # must not spend before the sandbox's children have started)
         from autograder.sandbox.inside.codec import CodecError, parse_text

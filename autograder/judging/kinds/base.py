@@ -17,7 +17,7 @@ defining ``KIND``, an instance of a :class:`Kind` subclass.  It holds all of the
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 from autograder.judging.lazy import sympy as sp
@@ -36,8 +36,16 @@ class Part(Protocol):
     options: Mapping[str, Any]  # the kind's own fields, as its :meth:`Kind.options` made them
 
 
-Functions = Callable[[str], Callable[..., Any]]
-"""A part's function-valued field (a checker), loaded: what :meth:`Kind.same` may call."""
+@dataclass(frozen=True)
+class Context:
+    """What a kind's own comparison may ask besides the two values: a ``function``-valued
+    field of the part, loaded (a checker); the values bound to the question's other
+    ``parts``, by part name, in their kinds' forms; and the symbols' declared ``domains``
+    (:class:`autograder.judging.compare.Domain`, by name)."""
+
+    function: Callable[[str], Callable[..., Any]]
+    parts: Mapping[str, Any] = field(default_factory=dict)
+    domains: Mapping[str, Any] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -53,12 +61,14 @@ class EntryDiff:
 
 @dataclass(frozen=True)
 class Outcome:
-    """What a kind's own comparison found."""
+    """What a kind's own comparison found (``correct`` None: it cannot decide, and a person
+    will, told its ``details``)."""
 
-    correct: bool
+    correct: bool | None
     diff: tuple[EntryDiff, ...] = ()
     notes: tuple[str, ...] = ()  # how it was read: "a table of feasible (True) / ..."
     details: tuple[str, ...] = ()  # the checker's sentence
+    staff: tuple[str, ...] = ()  # for course staff only (a written answer's rubric)
 
 
 class Kind:
@@ -75,6 +85,9 @@ class Kind:
     structured: bool = False
     signed: bool = False
     tabular: bool = False
+    joint: bool = False  # its comparison sees the values bound to the question's other parts
+    textual: bool = False  # its answer is prose, found in the hand-in's text, not a value
+    needs_reference: bool = True  # a reference function computes its answer
     fields: tuple[str, ...] = ()  # the toml keys it takes beyond every part's own
     functions: tuple[str, ...] = ()  # which of them name a "module:function"
 
@@ -111,7 +124,7 @@ class Kind:
 
     # ----------------------------------------------------------- kinds that are not symbolic
 
-    def same(self, got: Any, want: Any, part: Part, functions: Functions) -> Outcome:
+    def same(self, got: Any, want: Any, part: Part, context: Context) -> Outcome:
         """Compare a coerced value with the reference's answer (or a catalogued mistake)."""
         raise NotImplementedError
 
@@ -138,7 +151,7 @@ class Kind:
         shape checks: zeros of its shape, or a placeholder symbol."""
         return sp.zeros(*outline) if outline else sp.Symbol("sealed")
 
-    def check_example(self, answer: Any, part: Part, functions: Functions) -> str | None:
+    def check_example(self, answer: Any, part: Part, context: Context) -> str | None:
         """Why the reference's own answer is no right answer of the part, or None."""
         return None
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from autograder.judging.kinds.base import EntryDiff, Functions, Kind, Outcome, Part, as_integer
+from autograder.judging.kinds.base import EntryDiff, Context, Kind, Outcome, Part, as_integer
 
 
 class Integer(Kind):
@@ -16,7 +16,7 @@ class Integer(Kind):
     def wanted(self, answer: Any, part: Part) -> str:
         return "an integer"
 
-    def same(self, got: Any, want: Any, part: Part, functions: Functions) -> Outcome:
+    def same(self, got: Any, want: Any, part: Part, context: Context) -> Outcome:
         if got == want:
             return Outcome(True)
         return Outcome(False, (EntryDiff(0, 0, got, want),))

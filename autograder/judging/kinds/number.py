@@ -13,7 +13,7 @@ from typing import Any
 
 from autograder.judging.kinds.base import (
     EntryDiff,
-    Functions,
+    Context,
     Kind,
     KindError,
     Outcome,
@@ -46,7 +46,7 @@ class Number(Kind):
     def wanted(self, answer: Any, part: Part) -> str:
         return "a number"
 
-    def same(self, got: Any, want: Any, part: Part, functions: Functions) -> Outcome:
+    def same(self, got: Any, want: Any, part: Part, context: Context) -> Outcome:
         g, w = sp.N(got, 30), sp.N(want, 30)
         if not g.is_real:  # a complex number is no value of a real quantity, however near
             return Outcome(False, (EntryDiff(0, 0, got, want),))

@@ -9,7 +9,7 @@ from typing import Any
 
 from autograder.judging.kinds.base import (
     EntryDiff,
-    Functions,
+    Context,
     Kind,
     Outcome,
     Part,
@@ -68,7 +68,7 @@ class Table(Kind):
 
     place = staticmethod(cell)
 
-    def same(self, got: Any, want: Any, part: Part, functions: Functions) -> Outcome:
+    def same(self, got: Any, want: Any, part: Part, context: Context) -> Outcome:
         booleans = _booleans(got)
         table = _feasible(_cells(want)) if booleans else _cells(want)
         return _compared(got, (len(table), len(table[0])),

@@ -22,7 +22,9 @@ it imports nothing of the grader's: the settings it is started with say all it n
 import ast
 import builtins
 import importlib.abc
+import importlib.machinery
 import importlib.util
+import inspect
 import json
 import os
 import signal
@@ -55,17 +57,123 @@ class ForbiddenImport(ImportError):
     """An import of the grader's own packages."""
 
 
-class _BlockGrader(importlib.abc.MetaPathFinder):
-    """Refuses the imports of the grader's packages (the settings' ``blocked``)."""
+class UndeclaredImport(ModuleNotFoundError):
+    """An import, by student code, of a package the assignment does not let it use."""
 
-    def __init__(self, blocked):
+
+ALWAYS = frozenset({"sympy", "mpmath"})
+"""What student code may always import, besides Python's own modules."""
+
+
+class _Imports(importlib.abc.MetaPathFinder):
+    """Refuses the imports of the grader's packages (the settings' ``blocked``), and the
+    imports student code itself makes of any package but Python's own, sympy, the
+    assignment's ``packages`` and the modules beside the file.  What an allowed package
+    imports in turn is its own business (matplotlib imports pyparsing): only the code that
+    asks decides, found on the stack."""
+
+    def __init__(self, blocked, packages, installed):
         self.blocked = frozenset(blocked)
+        self.allowed = ALWAYS | frozenset(packages)
+        self.installed = tuple(os.path.join(os.path.realpath(p), "") for p in installed)
+        self.work = os.path.join(os.path.realpath(os.getcwd()), "")
 
     def find_spec(self, name, path=None, target=None):
-        if name.partition(".")[0] in self.blocked:
+        top = name.partition(".")[0]
+        if top in self.blocked:
             raise ForbiddenImport(
                 f"'{name}' is part of the grader and is not available to submissions")
+        if (path is None and top not in self.allowed and top not in sys.stdlib_module_names
+                and self._asked_by_student()
+                and importlib.machinery.PathFinder.find_spec(top, [self.work]) is None):
+            listed = "".join(f", {p}" for p in sorted(self.allowed - ALWAYS))
+            raise UndeclaredImport(
+                f"import {top}: a hand-in of this assignment may use Python's own modules, "
+                f"sympy{listed} and the files beside it; {top} is not among them", name=top)
         return None
+
+    def _asked_by_student(self):
+        """Whether the code importing is the student's: the first frame on the stack that is
+        not the import system's (nor code made from a string, which answers for whoever ran
+        it; an IPython cell is the student's) is in no installed package, nor Python's own."""
+        frame = sys._getframe(2)
+        while frame is not None:
+            where = frame.f_code.co_filename
+            made = where.startswith("<") and not where.startswith("<ipython-input")
+            if not (made or "importlib" in where.rsplit(os.sep, 2)):
+                return not os.path.realpath(where).startswith(self.installed)
+            frame = frame.f_back
+        return False
+
+
+MAX_FIGURES = 20
+MAX_FIGURE_BYTES = 2 * 1024 * 1024
+MAX_FIGURES_BYTES = 8 * 1024 * 1024  # of one file's figures together
+MAX_FIGURE_PIXELS = 3000  # a side
+FIGURES_TIME_S = 20  # to draw the figures left open when the script ends
+
+
+class Figures:
+    """The figures a script draws with matplotlib, kept as PNG: those open when it calls
+    ``plt.show()`` (which saves them and closes them, instead of opening a window) and those
+    still open when it ends.  At most ``MAX_FIGURES``, each at most ``MAX_FIGURE_PIXELS`` a
+    side and ``MAX_FIGURE_BYTES``, ``MAX_FIGURES_BYTES`` in all; the rest are counted."""
+
+    def __init__(self):
+        self.kept, self.dropped, self.size = [], 0, 0
+
+    def save_open(self):
+        import base64
+        import io
+
+        pyplot = sys.modules.get("matplotlib.pyplot")
+        if pyplot is None:
+            return
+        for number in list(pyplot.get_fignums()):
+            figure = pyplot.figure(number)
+            try:
+                if len(self.kept) >= MAX_FIGURES:
+                    raise ValueError("too many figures")
+                width, height = figure.get_size_inches()
+                dpi = min(100.0, MAX_FIGURE_PIXELS / max(width, height, 0.01))
+                buffer = io.BytesIO()
+                figure.savefig(buffer, format="png", dpi=dpi)
+                data = buffer.getvalue()
+                if len(data) > MAX_FIGURE_BYTES or self.size + len(data) > MAX_FIGURES_BYTES:
+                    raise ValueError("too large")
+                self.kept.append(base64.b64encode(data).decode("ascii"))
+                self.size += len(data)
+            except Exception:  # a figure that cannot be drawn, or one too many: counted
+                self.dropped += 1
+            finally:
+                pyplot.close(figure)
+
+
+class _PyplotShow(importlib.abc.MetaPathFinder):
+    """Makes ``matplotlib.pyplot.show`` save the open figures (:class:`Figures`) once pyplot
+    is imported: a script's ``plt.show()`` then never waits for a window."""
+
+    def __init__(self, figures):
+        self.figures = figures
+
+    def find_spec(self, name, path=None, target=None):
+        if name != "matplotlib.pyplot":
+            return None
+        spec = importlib.machinery.PathFinder.find_spec(name, path)
+        if spec is None or spec.loader is None:
+            return spec
+        run, figures = spec.loader.exec_module, self.figures
+
+        def show(*args, **kwargs):
+            figures.save_open()
+
+        def exec_module(module):
+            run(module)
+            show.__signature__ = inspect.signature(module.show)  # (pyplot reads it)
+            module.show = show
+
+        spec.loader.exec_module = exec_module
+        return spec
 
 
 def _no_input(prompt=""):
@@ -215,7 +323,7 @@ def classify(exc, root, limit_s):
                            + (f" (the limit is {limit >> 20} MiB)"
                               if 0 < limit != resource.RLIM_INFINITY else "")
                            + (f" at line {line}" if line else "")}
-    if isinstance(exc, ForbiddenImport):
+    if isinstance(exc, (ForbiddenImport, UndeclaredImport)):
         return {"kind": "forbidden", "line": line, "message": message}
     if isinstance(exc, SyntaxError) and not line:
         lineno = exc.lineno
@@ -289,22 +397,46 @@ class _Rebinding(ast.NodeTransformer):
         return {n.id for t in found for n in ast.walk(t) if isinstance(n, ast.Name)}
 
 
-def run_statements(source, filename, namespace, overwritten, encode):
-    """Run a script in ``namespace`` as Python would, appending to ``overwritten`` each
-    sympy matrix a later statement replaced (or deleted), encoded at once by ``encode``.
+def squashed(name):
+    """A name as answer names are compared: letters and digits only, lower case."""
+    return "".join(c for c in name if c.isalnum()).lower()
+
+
+def _kept_when_replaced(name, value, answer_names):
+    """Whether a value a later statement replaces is kept as a candidate answer: a sympy
+    matrix under any name, or a number or numpy array under one of the assignment's answer
+    names (``fint = 1.12`` for one part, then ``fint = 1.0`` for the next)."""
+    if name.startswith("_"):
+        return False
+    module = type(value).__module__
+    if hasattr(value, "shape") and module.startswith("sympy"):
+        return True
+    if squashed(name) not in answer_names:
+        return False
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return True
+    return module.startswith("numpy") or module.startswith("sympy") and bool(
+        getattr(value, "is_number", False))
+
+
+def run_statements(source, filename, namespace, overwritten, encode, answer_names=()):
+    """Run a script in ``namespace`` as Python would, appending to ``overwritten`` each value
+    a later statement replaced (or deleted) that :func:`_kept_when_replaced` keeps, encoded
+    at once by ``encode``.
 
     A script edited for the next question often reassigns its answer (``Kbtotal`` for Q1,
-    then for Q2); each value it held is a candidate answer of its own."""
+    then for Q2; ``fint`` for Part 1, then for Part 2); each value it held is a candidate
+    answer of its own."""
     tree = _Rebinding().visit(ast.parse(source, filename))
     code = compile(tree, filename, "exec", dont_inherit=True)
     current = {}
+    answer_names = frozenset(answer_names)
 
     def rebound(names):
         for name in names:
             old, new = current.get(name), namespace.get(name)
             if (old is not None and old is not new and len(overwritten) < MAX_OVERWRITTEN
-                    and not name.startswith("_") and hasattr(old, "shape")
-                    and type(old).__module__.startswith("sympy")):
+                    and _kept_when_replaced(name, old, answer_names)):
                 try:
                     overwritten.extend(encode({name: old}))
                 except Exception:  # a value the codec does not read is no answer
@@ -341,7 +473,8 @@ def _prepare(config):
     """The part of the sandbox a fork server can set up once: import path, blocker, no
     keyboard, and the codec, loaded while the grader's files can still be read."""
     _import_path(config)
-    sys.meta_path.insert(0, _BlockGrader(config["blocked"]))
+    installed = [*config["path"], os.path.dirname(os.__file__), sys.prefix, sys.base_prefix]
+    sys.meta_path.insert(0, _Imports(config["blocked"], config["packages"], installed))
     builtins.input = _no_input
     return _load("codec", config["codec"])
 
@@ -417,12 +550,18 @@ def run_file(config, results_fd, codec):
     sys.modules["__main__"] = module
     sys.argv = [target]
     error = None
+    figures = Figures()
+    sys.meta_path.insert(1, _PyplotShow(figures))
     disarm = _alarm(config["time_limit"])
     harness = os.getpid()
     overwritten = []
+    source = Path(target).read_bytes()
+    if target.lower().endswith((".md", ".markdown")):  # a write-up: its Python blocks
+        source = code_blocks(source.decode("utf-8", "replace")).encode()
     try:
-        run_statements(Path(target).read_bytes(), str(root / target), module.__dict__,
-                       overwritten, lambda found: encode_values(found, codec)[0])
+        run_statements(source, str(root / target), module.__dict__,
+                       overwritten, lambda found: encode_values(found, codec)[0],
+                       config.get("answer_names", ()))
     except SystemExit as exc:
         if exc.code not in (None, 0):
             error = classify(exc, root, config["time_limit"])
@@ -433,6 +572,14 @@ def run_file(config, results_fd, codec):
     if _getpid() != harness:  # a process the student forked, back here: it reports nothing
         _exit(0)
     kill_descendants()  # nothing the student started outlives the run
+    if error is None or error["kind"] not in ("timeout", "memory"):
+        disarm = _alarm(FIGURES_TIME_S)
+        try:
+            figures.save_open()
+        except BaseException:  # drawing the figures ran out of time: they are not kept
+            figures.dropped += 1
+        finally:
+            disarm()
 
     try:
         values, refused = encode_values(module.__dict__, codec)
@@ -441,7 +588,8 @@ def run_file(config, results_fd, codec):
         values, refused = [], []
         error = error or {"kind": "exception", "line": None,
                           "message": f"its values could not be read: {exc!r}"}
-    payload = dumps({"values": values, "refused": refused, "error": error}).encode()
+    payload = dumps({"values": values, "refused": refused, "error": error,
+                     "figures": figures.kept, "figures_dropped": figures.dropped}).encode()
     if len(payload) > MAX_PAYLOAD:
         payload = dumps({"values": [], "error": {
             "kind": "output-limit", "line": None,
@@ -455,8 +603,66 @@ def run_file(config, results_fd, codec):
     _exit(0)
 
 
+MAX_PDF_PAGES = 60
+MAX_PDF_CHARS = 200_000
+
+
+def read_pdf(path):
+    """The text of a PDF write-up, page by page (at most ``MAX_PDF_PAGES`` pages and
+    ``MAX_PDF_CHARS`` characters), read with pypdf inside the sandbox's limits: a hostile
+    PDF costs this process, never the grader."""
+    from pypdf import PdfReader
+
+    reader = PdfReader(path)
+    pages, size = [], 0
+    for page in list(reader.pages)[:MAX_PDF_PAGES]:
+        text = page.extract_text() or ""
+        pages.append(text[:MAX_PDF_CHARS - size])
+        size += len(pages[-1])
+        if size >= MAX_PDF_CHARS:
+            break
+    return pages
+
+
+def read_file(config, results_fd):
+    """Report the text of the write-up ``config["file"]`` (a PDF); never returns."""
+    disarm = _alarm(config["time_limit"])
+    try:
+        payload = {"text": read_pdf(config["file"]), "error": None}
+    except BaseException as exc:  # a PDF pypdf cannot read, or one that takes too long
+        kind = "timeout" if isinstance(exc, GraderTimeout) else "unreadable"
+        payload = {"text": [], "error": {"kind": kind, "line": None, "message": (
+            "reading it took too long" if kind == "timeout" else
+            f"it is no PDF that can be read ({type(exc).__name__}: {str(exc)[:200]})")}}
+    finally:
+        disarm()
+    write_all(results_fd, dumps(payload).encode())
+    _exit(0)
+
+
+def code_blocks(text):
+    """The fenced Python blocks of a Markdown write-up, in order, as one script; its other
+    lines are left blank, so that a line number is the write-up's own."""
+    lines, fenced, python = [], False, False
+    for line in text.splitlines():
+        stripped = line.lstrip()
+        if stripped.startswith(("```", "~~~")):
+            if fenced:
+                fenced = python = False
+            else:
+                fenced = True
+                python = stripped[3:].strip().lower() in ("python", "py", "python3", "")
+            lines.append("")
+            continue
+        lines.append(line if fenced and python else "")
+    return "\n".join(lines) + "\n"
+
+
 def main():
     config = json.loads(sys.argv[1])
+    if config.get("read"):
+        import pypdf  # noqa: F401  -- before the sandbox hides the packages' files
+
     if config["portable"]:
         results_fd = hide_descriptor(os.open(config["results_file"], os.O_WRONLY | os.O_CREAT
                                              | os.O_TRUNC | getattr(os, "O_BINARY", 0), 0o600))
@@ -464,6 +670,8 @@ def main():
     else:
         results_fd = hide_descriptor(config["results_fd"])
         codec = enter_sandbox(config)
+    if config.get("read"):
+        read_file(config, results_fd)
     run_file(config, results_fd, codec)
 
 

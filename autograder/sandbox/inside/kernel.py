@@ -96,6 +96,8 @@ def main():
     child = _load_harness()
     results_fd = child.hide_descriptor(
         os.open(config["results"], os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o600))
+    # a cell may use IPython's own display tools, besides what a script may import
+    config["packages"] = [*config["packages"], "IPython", "ipykernel", "matplotlib_inline"]
     codec = (child.enter_portable if config["portable"] else child.enter_sandbox)(config)
 
     from ipykernel.kernelapp import IPKernelApp
