@@ -208,7 +208,15 @@ class Catalogue:
     @cached_property
     def symbols(self) -> frozenset[str]:
         """Names of every symbol the reference answers use."""
-        return frozenset(s.name for value in self.answers.values() for s in value.free_symbols)
+        return frozenset(s.name for value in self.answers.values() for s in _symbols_of(value))
+
+
+def _symbols_of(value: Any) -> set[sp.Symbol]:
+    """The symbols of a reference answer: an expression, a matrix, a (nested) list of them,
+    or a written part's text (none)."""
+    if isinstance(value, (list, tuple)):
+        return set().union(*(_symbols_of(v) for v in value))
+    return set(getattr(value, "free_symbols", ()))
 
 
 def cache_key(assignment: Assignment) -> str:

@@ -206,7 +206,9 @@ def self_test(built: Path, spec: HandoutSpec, assignment: Assignment) -> list[st
             questions = {q.question.id: q for q in report.questions}
             for qid, q in questions.items():
                 if version == "solution":
-                    if (wanted is None or qid in wanted) and q.verdict != "correct":
+                    written = all(p.part.answer_kind.textual and p.answer for p in q.parts)
+                    if (wanted is None or qid in wanted) and q.verdict != "correct" and \
+                            not written:  # (a written answer, found, is for a person)
                         problems.append(f"{where}: {qid} is {q.verdict}: {q.feedback}")
                     continue
                 missing = [c for c in spec.starter_mistakes.get(qid, ()) if c not in q.mistakes]
@@ -239,4 +241,7 @@ def generate(out: Path, assignment: Assignment, *, solutions: bool = False,
             for file in sorted(p for p in source.iterdir() if p.is_file()):
                 write_atomically(target / file.name, file.read_text(encoding="utf-8"))
                 written.append(target / file.name)
+        for name in assignment.environment.files:  # the course's helper modules and data
+            write_atomically(out / name, (assignment.source.parent / name).read_bytes())
+            written.append(out / name)
     return written

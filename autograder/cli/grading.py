@@ -30,7 +30,7 @@ from autograder.storage import write_atomically
               default="text", show_default=True)
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Write the report to FILE instead of printing it (the figures the "
-                   "hand-in drew go beside it, in STEM.figures/).")
+                   "hand-in drew, and its PDF write-ups, go beside it in STEM.files/).")
 @click.option("--reveal/--no-reveal", default=None,
               help="Show the expected answers next to wrong ones (default: the "
                    "assignment's reveal policy, off for the bundled ones).")
@@ -55,12 +55,12 @@ def grade(path: Path, fmt: str, out: Path | None, reveal: bool | None, executed:
                               reveal=assignment.reveal if reveal is None else reveal)
     # (after the run, not at the top: render imports sympy, 0.3 s that the pipeline spends
     # while the children run)
-    from autograder.report.render import render_report, with_figures
+    from autograder.report.render import render_report, with_files
 
     if out is None:
         click.echo(render_report(report, fmt, color=fmt == "text" and colour()), nl=False)
     else:
-        report = with_figures(report, out.parent, out.stem)
+        report = with_files(report, out.parent, out.stem)
         write_atomically(out, render_report(report, fmt))
         click.echo(f"{printable(report.submission)}: {report.score:g} / {report.max_score:g}"
                    f" -> {out}")

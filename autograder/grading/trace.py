@@ -165,7 +165,8 @@ def trace_all(answers: Answers, judged: tuple[Judged, ...], table: Judgements
         question = found.question
         for part, verdict in zip(question.parts, found.verdicts):
             answer = answers.get(question.id, part.name)
+            value = values[answer.key] if answer is not None and answer.key >= 0 else None
             traces[(question.id, part.name)] = table.within(question.id, lambda: trace(
-                question, part, answer and values[answer.key], verdict, values, answered,
-                table), lambda why: Trace(cut=why))
+                question, part, value, verdict, values, answered, table),
+                lambda why: Trace(cut=why))
     return traces

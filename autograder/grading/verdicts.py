@@ -157,6 +157,8 @@ def _related_errors(question: Question, verdicts: list[Verdict], answers: Answer
     midway leaves half-built values behind).
     """
     errors = [e for e in answers.capture.errors if e.kind != "output-limit"]
+    if all(part.answer_kind.textual for part in question.parts):
+        return ()  # prose: no run of code stood in its way
     mine = [e for e in errors if e.section == question.id
             or e.section is None and question.id in file_questions(e.file, assignment)]
     if mine:

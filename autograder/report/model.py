@@ -75,11 +75,12 @@ class Report:
     pages: tuple[tuple[str, str], ...] = ()  # (what, relative link) of pages beside it
     student: bool = False  # the student view: no expected value is left in it (student_view)
     figures: tuple[Figure, ...] = ()  # the plots the hand-in's files drew
-    figure_folder: str | None = None  # where they are written, relative to the report
+    figure_folder: str | None = None  # where they (and PDF write-ups) are, beside the report
 
     def figure_path(self, index: int) -> str | None:
         """Where figure ``index`` is, relative to the report (None until it is written)."""
-        return None if self.figure_folder is None else f"{self.figure_folder}/{index + 1}.png"
+        return None if self.figure_folder is None else \
+            f"{self.figure_folder}/figure-{index + 1}.png"
 
     @property
     def unplaced_figures(self) -> tuple[int, ...]:

@@ -208,21 +208,30 @@ def self_check_report(report: RenderableReport, fmt: str = "text", *,
     return render_report(report.student_view(), fmt, color=color, self_check=True)
 
 
-def with_figures(report: Any, folder: Path, stem: str) -> Any:
-    """Write ``report``'s figures as ``folder/<stem>.figures/<n>.png`` (in place of an
-    earlier report's), and return the report that links them."""
-    figures = folder / f"{stem}.figures"
-    for old in sorted(figures.glob("*.png")) if figures.is_dir() else ():
+def with_files(report: Any, folder: Path, stem: str) -> Any:
+    """Write what a report shows beside it into ``folder/<stem>.files/`` (in place of an
+    earlier report's): the figures the hand-in drew (``figure-<n>.png``) and its PDF
+    write-ups, and return the report that links them."""
+    files = folder / f"{stem}.files"
+    for old in sorted(files.iterdir()) if files.is_dir() else ():
         old.unlink()
     for index, figure in enumerate(report.figures):
-        write_atomically(figures / f"{index + 1}.png", figure.png)
-    return dataclasses.replace(report, figure_folder=figures.name if report.figures else None)
+        write_atomically(files / f"figure-{index + 1}.png", figure.png)
+    pages = []
+    for run in report.runs:
+        if run.document is not None:
+            name = Path(run.file).name
+            write_atomically(files / name, run.document)
+            pages.append((f"The write-up {run.file} as handed in", f"{files.name}/{name}"))
+    written = report.figures or pages
+    return dataclasses.replace(report, figure_folder=files.name if written else None,
+                               pages=report.pages + tuple(pages))
 
 
 def write_reports(report: Any, folder: Path, suffixes: tuple[str, ...]) -> None:
     """Write ``report`` as ``folder/<submission>.<suffix>`` for each suffix, atomically, with
     its figures beside them."""
-    report = with_figures(report, folder, report.submission)
+    report = with_files(report, folder, report.submission)
     for suffix in suffixes:
         write_atomically(folder / f"{report.submission}.{suffix}",
                          render_report(report, SUFFIXES[suffix]))

@@ -97,6 +97,8 @@ def figures(rel: str, items: object, cell: int | None = None, first: int = 1,
     return found
 
 
+MAX_DOCUMENT_BYTES = 20 * 1024 * 1024
+"""Of a PDF write-up, what is kept to be linked from the report (a larger one is named only)."""
 MAX_TEXT = 20_000
 """Characters of one written passage kept (a written answer longer than that is cut)."""
 
@@ -126,6 +128,7 @@ class FileRun:
     figures: tuple[Figure, ...] = ()
     figures_dropped: int = 0  # figures it drew beyond the limits, not kept
     texts: tuple[Text, ...] = ()  # its prose, by the question it names
+    document: bytes | None = None  # a PDF write-up as handed in, for a person to open
 
 
 @dataclass(frozen=True)

@@ -40,7 +40,7 @@ from autograder.sandbox.ending import KILL_GRACE_S, end_run, new_process_group
 from autograder.sandbox.launch import (BLOCKED, CODEC, HARNESS, confinement, sandbox_config,
                                        sandbox_environment, sandbox_path)
 from autograder.sandbox.platform import this_platform
-from autograder.sandbox.results import (MAX_TEXT, Capture, Decoder, Figure, FileRun, Refusal,
+from autograder.sandbox.results import (MAX_DOCUMENT_BYTES, MAX_TEXT, Capture, Decoder, Figure, FileRun, Refusal,
                                         RunError, Text, Value, figures, refusals)
 from autograder.sandbox.sections import comments, sections
 from autograder.sandbox.submission import Submission
@@ -265,7 +265,8 @@ def run_script(submission: Submission, rel: str, limits: Limits,
                    bytes(output.kept).decode("utf-8", "replace"), output.dropped,
                    time.perf_counter() - started, refused=tuple(outcome.refused),
                    figures=tuple(outcome.figures), figures_dropped=outcome.figures_dropped,
-                   texts=_texts(submission, rel, outcome.pages, questions))
+                   texts=_texts(submission, rel, outcome.pages, questions),
+                   document=_document(submission, rel) if read else None)
 
 
 def _start_confined(config: dict, work: Path, env: dict[str, str], out_write: int,
@@ -384,6 +385,14 @@ MAX_WRITEUP_BYTES = 2 * 1024 * 1024
 def _source(submission: Submission, rel: str) -> str:
     with open(submission.root / rel, "rb") as file:
         return file.read(MAX_WRITEUP_BYTES).decode("utf-8", "replace")
+
+
+def _document(submission: Submission, rel: str) -> bytes | None:
+    """A PDF write-up's bytes, if it is small enough to keep."""
+    path = submission.root / rel
+    if path.is_symlink() or path.stat().st_size > MAX_DOCUMENT_BYTES:
+        return None
+    return path.read_bytes()
 
 
 def _texts(submission: Submission, rel: str, pages: list[str], questions: tuple[str, ...]

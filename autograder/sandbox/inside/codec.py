@@ -84,7 +84,8 @@ class Budget:
 
 
 def encode(value: Any) -> list:
-    """Encode a sympy expression, matrix, number, bool, string or (nested) list/tuple."""
+    """Encode a sympy expression, matrix, number, bool, string, (nested) list/tuple, or a
+    numpy array or number (as lists and numbers)."""
     return _encode(value, 0, Budget())
 
 
@@ -118,6 +119,9 @@ def _encode(value: Any, depth: int, budget: Budget) -> list:
         entries = [_encode(e, down, budget) for row in sp.MatrixBase.tolist(value) for e in row]
         return ["Matrix", rows, cols, entries]
     if str(type(value).__module__).startswith("numpy"):
+        size = getattr(value, "size", 1)  # an array, or a numpy number: read as lists, numbers
+        if not isinstance(size, int) or size > MAX_MATRIX_ENTRIES:
+            raise CodecError(f"array larger than {MAX_MATRIX_ENTRIES} entries")
         return _encode(value.tolist(), depth, budget)
     if isinstance(value, sp.Basic):
         return _encode_basic(value, down, budget)

@@ -76,7 +76,6 @@ class _Imports(importlib.abc.MetaPathFinder):
         self.blocked = frozenset(blocked)
         self.allowed = ALWAYS | frozenset(packages)
         self.installed = tuple(os.path.join(os.path.realpath(p), "") for p in installed)
-        self.work = os.path.join(os.path.realpath(os.getcwd()), "")
 
     def find_spec(self, name, path=None, target=None):
         top = name.partition(".")[0]
@@ -85,7 +84,7 @@ class _Imports(importlib.abc.MetaPathFinder):
                 f"'{name}' is part of the grader and is not available to submissions")
         if (path is None and top not in self.allowed and top not in sys.stdlib_module_names
                 and self._asked_by_student()
-                and importlib.machinery.PathFinder.find_spec(top, [self.work]) is None):
+                and importlib.machinery.PathFinder.find_spec(top, [os.getcwd()]) is None):
             listed = "".join(f", {p}" for p in sorted(self.allowed - ALWAYS))
             raise UndeclaredImport(
                 f"import {top}: a hand-in of this assignment may use Python's own modules, "
@@ -473,7 +472,8 @@ def _prepare(config):
     """The part of the sandbox a fork server can set up once: import path, blocker, no
     keyboard, and the codec, loaded while the grader's files can still be read."""
     _import_path(config)
-    installed = [*config["path"], os.path.dirname(os.__file__), sys.prefix, sys.base_prefix]
+    installed = [*config["path"], os.path.dirname(os.__file__), sys.prefix, sys.base_prefix,
+                 os.path.dirname(os.path.realpath(__file__))]  # (this harness, reading a PDF)
     sys.meta_path.insert(0, _Imports(config["blocked"], config["packages"], installed))
     builtins.input = _no_input
     return _load("codec", config["codec"])
@@ -660,9 +660,6 @@ def code_blocks(text):
 
 def main():
     config = json.loads(sys.argv[1])
-    if config.get("read"):
-        import pypdf  # noqa: F401  -- before the sandbox hides the packages' files
-
     if config["portable"]:
         results_fd = hide_descriptor(os.open(config["results_file"], os.O_WRONLY | os.O_CREAT
                                              | os.O_TRUNC | getattr(os, "O_BINARY", 0), 0o600))
