@@ -4,6 +4,8 @@ import atexit
 import os
 import shutil
 import subprocess
+import sys
+import sysconfig
 import tempfile
 from pathlib import Path
 
@@ -117,6 +119,56 @@ def sealed_table(assignment, key):
     from autograder.judging.sealed_truth import SealedTruth
 
     return Judgements(assignment, SealedTruth(key))
+
+
+# ----------------------------------------------------------------------------- the student kit
+
+def site_packages(python: Path) -> Path:
+    return Path(subprocess.run([str(python), "-c", "import sysconfig; "
+                                "print(sysconfig.get_paths()['purelib'])"],
+                               capture_output=True, text=True, check=True).stdout.strip())
+
+
+def _link_tree(source: Path, target: Path) -> None:
+    """Hard links where the file system allows (fast), copies elsewhere.  Not symbolic links:
+    the sandbox hides the grader's own folders from student code, and a link into them."""
+    def link(src: str, dst: str) -> None:
+        try:
+            os.link(src, dst)
+        except OSError:
+            shutil.copy2(src, dst)
+
+    if source.is_dir():
+        shutil.copytree(source, target, copy_function=link, symlinks=True)
+    else:
+        link(str(source), str(target))
+
+
+OWN = ("autograder", "reference", "assignment", "templates", "graspgrade", "__editable__",
+       "_graspgrade", "pip", "setuptools", "_distutils_hack", "pkg_resources")
+
+
+def install_kit(wheel: Path, venv: Path) -> Path:
+    """A fresh venv at ``venv`` with the student kit installed from its ``wheel`` and nothing
+    of graspgrade's own: its dependencies are linked from this venv (no network), the kit
+    itself pip-installed.  Returns the venv's bin folder."""
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=300)
+    bindir = venv / ("Scripts" if os.name == "nt" else "bin")
+    python = bindir / "python"
+    subprocess.run([str(python), "-m", "pip", "install", "-q", "--no-deps", "--no-index",
+                    str(wheel)], check=True, timeout=300)
+    here, there = Path(sysconfig.get_paths()["purelib"]), site_packages(python)
+    for entry in here.iterdir():
+        if not entry.name.startswith(OWN) and entry.suffix != ".pth" and \
+                not (there / entry.name).exists():
+            _link_tree(entry, there / entry.name)
+    return bindir
+
+
+def kit_run(bindir: Path, *args: str) -> subprocess.CompletedProcess:
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+    return subprocess.run([str(bindir / "graspgrade"), *args], capture_output=True, text=True,
+                          timeout=300, env=env, cwd=bindir.parent)
 
 
 # ----------------------------------------------------------------------------- a TA's batch

@@ -21,13 +21,15 @@ def samples_dir(assignment: Assignment) -> Path:
     return assignment.source.parent / "samples"
 
 
-def run_demo(out: Path, assignment: Assignment, *, color: bool = False) -> str:
-    """Grade every sample, and the handout's unmodified starters (when the assignment has a
-    handout) as a student who changed nothing; write each report into ``out`` and return the
-    one-screen summary."""
-    folder = samples_dir(assignment)
+def run_demo(out: Path, assignment: Assignment, *, color: bool = False,
+             samples: Path | None = None) -> str:
+    """Grade every sample (those in ``samples``, else the assignment's own), and the
+    handout's unmodified starters (when the assignment has a handout) as a student who
+    changed nothing; write each report into ``out`` and return the one-screen summary."""
+    folder = samples or samples_dir(assignment)
     if not folder.is_dir():
-        raise DemoError(f"{assignment.id} has no sample submissions (no {folder})")
+        raise DemoError(f"{assignment.id} has no sample submissions (no {folder}); name a "
+                        "folder of them with --samples")
     expected = load_catalogue(assignment)
     reports = []
     with tempfile.TemporaryDirectory(prefix="graspgrade-demo-") as scratch:

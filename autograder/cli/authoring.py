@@ -95,18 +95,22 @@ def reference(fmt: str, assignment_path: Path | None) -> None:
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path),
               default=Path("graspgrade-demo"), show_default=True,
               help="Folder for the sample reports.")
+@click.option("--samples", type=click.Path(exists=True, file_okay=False, path_type=Path),
+              default=None, help="A folder of sample submissions (default: the samples/ "
+                                 "folder beside the assignment.toml).")
 @ASSIGNMENT_OPTION
 @friendly
-def demo(out: Path, assignment_path: Path | None) -> None:
+def demo(out: Path, samples: Path | None, assignment_path: Path | None) -> None:
     """Grade an assignment's sample submissions and write their reports to OUT.
 
-    The samples (the samples/ folder beside the assignment.toml) include right answers in
-    several styles and the typical mistakes, and the handout's unmodified starters are
-    graded too; each gets an .html, .md, .json and .txt report.
+    The samples (the samples/ folder beside the assignment.toml, or --samples) include right
+    answers in several styles and the typical mistakes, and the handout's unmodified
+    starters are graded too; each gets an .html, .md, .json and .txt report.
     """
     from autograder.authoring.demo import DemoError, run_demo
 
     try:
-        click.echo(run_demo(out, load(assignment_path), color=colour()), nl=False)
+        click.echo(run_demo(out, load(assignment_path), color=colour(), samples=samples),
+                   nl=False)
     except DemoError as exc:
         raise click.ClickException(str(exc)) from None

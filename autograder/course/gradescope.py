@@ -90,9 +90,14 @@ def results_json(report: "Report", assignment: Assignment) -> dict:
             "tags": [NEEDS_REVIEW],
             "extra_data": routed,
         }]
+    drawn = [f"{f.file}" + (f", cell {f.cell + 1}" if f.cell is not None else "")
+             for f in view.figures]
+    figures = (f"Your code drew {len(drawn)} figure{'s' if len(drawn) > 1 else ''} ("
+               f"{'; '.join(dict.fromkeys(drawn))}); Gradescope's results hold no images, "
+               "so course staff see them in the grader's own report." if drawn else "")
     return printable_data({
         "score": round(sum(t["score"] for t in tests), 6),
-        "output": "\n".join(brief(e) for e in view.errors)
+        "output": "\n".join([*(brief(e) for e in view.errors), figures]).strip()
                   or "All your files ran without errors.",
         "output_format": "text",
         "visibility": "visible",

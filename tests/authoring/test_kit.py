@@ -12,10 +12,8 @@ from __future__ import annotations
 import json
 import os
 import shlex
-import shutil
 import subprocess
 import sys
-import sysconfig
 import zipfile
 from pathlib import Path
 
@@ -27,8 +25,8 @@ from autograder.judging.key import KeyDamaged, SealedKey
 from autograder.judging.kinds import as_compared
 from autograder.judging.sealed_truth import KIT_ONLY
 from autograder.report.render import self_check_report
-from conftest import (FIXTURES, TESTS, reference_table, run_once, sealed_graders,
-                      sealed_table)
+from conftest import (FIXTURES, TESTS, install_kit, kit_run, reference_table, run_once,
+                      sealed_graders, sealed_table, site_packages)
 
 
 @pytest.fixture(scope="module")
@@ -185,53 +183,10 @@ def test_the_kit_holds_no_answer(kit_wheel, graders):
 
 # --------------------------------------------------------------------------- installed alone
 
-def _site_packages(python: Path) -> Path:
-    return Path(subprocess.run([str(python), "-c", "import sysconfig; "
-                                "print(sysconfig.get_paths()['purelib'])"],
-                               capture_output=True, text=True, check=True).stdout.strip())
-
-
-def _link_tree(source: Path, target: Path) -> None:
-    """Hard links where the file system allows (fast), copies elsewhere.  Not symbolic links:
-    the sandbox hides the grader's own folders from student code, and a link into them."""
-    def link(src: str, dst: str) -> None:
-        try:
-            os.link(src, dst)
-        except OSError:
-            shutil.copy2(src, dst)
-
-    if source.is_dir():
-        shutil.copytree(source, target, copy_function=link, symlinks=True)
-    else:
-        link(str(source), str(target))
-
-
-OWN = ("autograder", "reference", "assignment", "templates", "graspgrade", "__editable__",
-       "_graspgrade", "pip", "setuptools", "_distutils_hack", "pkg_resources")
-
-
 @pytest.fixture(scope="module")
 def installed_kit(kit_wheel, tmp_path_factory) -> Path:
-    """A fresh venv with the kit installed from its wheel and nothing of graspgrade's own:
-    its dependencies are linked from this venv (no network), the kit itself pip-installed."""
-    venv = tmp_path_factory.mktemp("kitvenv") / "venv"
-    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=300)
-    bindir = venv / ("Scripts" if os.name == "nt" else "bin")
-    python = bindir / "python"
-    subprocess.run([str(python), "-m", "pip", "install", "-q", "--no-deps", "--no-index",
-                    str(kit_wheel)], check=True, timeout=300)
-    here, there = Path(sysconfig.get_paths()["purelib"]), _site_packages(python)
-    for entry in here.iterdir():
-        if not entry.name.startswith(OWN) and entry.suffix != ".pth" and \
-                not (there / entry.name).exists():
-            _link_tree(entry, there / entry.name)
-    return bindir
-
-
-def _kit_run(bindir: Path, *args: str) -> subprocess.CompletedProcess:
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
-    return subprocess.run([str(bindir / "graspgrade"), *args], capture_output=True, text=True,
-                          timeout=300, env=env, cwd=bindir.parent)
+    """A fresh venv with the kit installed from its wheel and nothing of graspgrade's own."""
+    return install_kit(kit_wheel, tmp_path_factory.mktemp("kitvenv") / "venv")
 
 
 def test_the_installed_kit_has_no_reference_and_only_check(installed_kit):
@@ -241,10 +196,10 @@ def test_the_installed_kit_has_no_reference_and_only_check(installed_kit):
         done = subprocess.run([python, "-c", f"import {module}"], capture_output=True,
                               text=True, cwd=installed_kit.parent)
         assert "ModuleNotFoundError" in done.stderr, module
-    helped = _kit_run(installed_kit, "--help")
+    helped = kit_run(installed_kit, "--help")
     assert helped.returncode == 0 and "check" in helped.stdout
     for command in ("reference", "grade", "handout", "demo", "kit"):
-        refused = _kit_run(installed_kit, command)
+        refused = kit_run(installed_kit, command)
         assert refused.returncode != 0 and "No such command" in refused.stderr, command
 
 
@@ -254,7 +209,7 @@ def test_the_installed_kit_has_no_reference_and_only_check(installed_kit):
 def test_the_installed_kit_checks_as_graspgrade_check(installed_kit, hand_in, fmt):
     """The same report, text or JSON (the JSON is what scripts compare)."""
     path = str(FIXTURES / hand_in)
-    kit = _kit_run(installed_kit, "check", path, "--format", fmt)
+    kit = kit_run(installed_kit, "check", path, "--format", fmt)
     full = subprocess.run([sys.executable, "-m", "autograder.cli", "check", path, "--format",
                            fmt], capture_output=True, text=True, timeout=300)
     assert kit.returncode == 0, kit.stderr
@@ -274,7 +229,7 @@ def test_the_installed_kit_checks_every_fixture_as_graspgrade_check(installed_ki
     process, with the corpus's short time limits in a copy of the kit's own toml), is the
     full graspgrade's check of the same hand-in."""
     python = installed_kit / "python"
-    toml = _site_packages(python) / "assignment" / "week3" / "assignment.toml"
+    toml = site_packages(python) / "assignment" / "week3" / "assignment.toml"
     short = tmp_path / "assignment.toml"
     short.write_text(toml.read_text(encoding="utf-8").replace(
         "time_limit = 60 ", "time_limit = 4 ").replace(
@@ -367,7 +322,7 @@ def test_a_damaged_key_is_said_so_not_a_traceback(installed_kit):
     try:
         for damage in (b"{not json", b'{"format": 99}', kept.replace(b'"Q1/', b'"Q9/')):
             key.write_bytes(damage)
-            done = _kit_run(installed_kit, "check", str(FIXTURES / "broken/syntax_error.py"))
+            done = kit_run(installed_kit, "check", str(FIXTURES / "broken/syntax_error.py"))
             assert done.returncode == 1
             assert "sealed key key.json cannot be used" in done.stderr
             assert "install the kit again" in done.stderr and "Traceback" not in done.stderr

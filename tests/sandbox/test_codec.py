@@ -175,3 +175,14 @@ def test_a_matrix_shape_of_booleans_is_refused(shape):
     """(Found by hypothesis.)  A bool is an int to Python, but no matrix has False rows."""
     with pytest.raises(CodecError, match="bad matrix shape"):
         decode(["Matrix", *shape, [] if 0 in shape or False in shape else [["Integer", 1]]])
+
+
+def test_numpy_arrays_and_numbers_come_back_as_lists_and_numbers_within_the_limits():
+    import numpy as np
+
+    assert decode(encode(np.array([[1.5, 2.0], [3.0, 4.0]]))) == [[sp.Float(1.5), sp.Float(2)],
+                                                                  [sp.Float(3), sp.Float(4)]]
+    assert decode(encode(np.float64(1.12))) == sp.Float(1.12)
+    assert decode(encode(np.int64(7))) == 7
+    with pytest.raises(CodecError, match="array larger than 4096 entries"):
+        encode(np.zeros(5000))
