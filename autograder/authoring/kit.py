@@ -32,9 +32,10 @@ MODULES = ("__init__.py", "budget.py", "storage.py", "authoring/__init__.py",
 """The grader's own files the kit carries, as patterns under ``autograder/``."""
 TEMPLATES = ("report",)
 REQUIRES = ("sympy>=1.12", "click>=8.1", "jinja2>=3.1", "nbformat>=5.9", "nbclient>=0.9",
-            "ipykernel>=6.25")
-"""What the kit needs installed: the notebooks' kernel, but no HTML, Markdown or progress;
-and what the assignment lets student code import ([environment] packages)."""
+            "ipykernel>=6.25", "pypdf>=4")
+"""What the kit needs installed: the notebooks' kernel and the PDF reader of write-ups, but
+no HTML, Markdown or progress; and what the assignment lets student code import
+([environment] packages)."""
 
 
 def distribution(assignment: Assignment) -> str:

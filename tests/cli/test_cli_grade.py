@@ -25,8 +25,9 @@ def test_json_report_follows_the_contract():
     q1 = report["questions"][0]
     assert set(q1) == {"id", "title", "verdict", "score", "max_score", "mistakes", "source",
                        "reading", "feedback", "answer", "expected", "first_wrong_step",
-                       "override", "figures"}
+                       "override", "figures", "written"}
     assert q1["override"] is None and report["notices"] == [] and report["figures"] == []
+    assert q1["written"] is None and q1["figures"] == []
     assert q1["verdict"] == "incorrect" and q1["mistakes"] == ["one-finger"]
     assert q1["source"] == {"file": "one_finger.py", "name": "Kbtotal", "cell": None}
     assert q1["expected"] is None and q1["answer"].startswith("\\left[")

@@ -209,7 +209,7 @@ def test_every_kind_coerces_text_and_refuses_what_is_not_of_it(kinds):
     assert coerce(part, "a*b/(a + b)") == a * b / (a + b)
     assert coerce(part, "not an expression (") is None
     assert set(BUILTIN) == {"matrix", "vector", "expression", "equation", "number", "integer",
-                          "table", "checked"}
+                          "table", "checked", "written"}
 
 
 DIRECTION_KIND = '''
