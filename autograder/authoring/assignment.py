@@ -106,6 +106,7 @@ class Question:
     partial: dict[str, float] = field(default_factory=dict)
     chain: Chain | None = None
     output_hints: tuple[str, ...] = ()  # words of a printed line that states the answer
+    bonus: bool = False  # its points add to the score but not to the maximum
 
     def part(self, name: str) -> Part:
         return next(p for p in self.parts if p.name == name)
@@ -221,7 +222,8 @@ class Assignment:
 
     @property
     def max_score(self) -> float:
-        return sum(q.points for q in self.questions)
+        """The points of every question but the bonus ones, which a score may add to it."""
+        return sum(q.points for q in self.questions if not q.bonus)
 
 
 def _step_names(questions: tuple[Question, ...]) -> dict[str, Step]:
@@ -275,7 +277,7 @@ CHAIN = ("id", "instances", "end", "step")
 STEP = ("id", "what", "names", "per_instance", "transpose", "defines")
 PART = ("name", "title", "points", "reference", "kind", "names")
 QUESTION = (*PART, "id", "file_hints", "specialisations", "partial", "chain",
-            "step_suffix", "output_hints", "part")
+            "step_suffix", "output_hints", "bonus", "part")
 MISTAKE = ("text", "switch", "relation")
 """The keys each table of an assignment.toml takes; any other is refused, so that a
 misspelt one (``partail``) cannot be ignored in silence."""
@@ -548,6 +550,7 @@ def _question(table: dict[str, Any], index: int, mistakes: dict[str, Mistake],
         partial={code: float(f) for code, f in partial.items()},
         chain=chain,
         output_hints=_names(table, "output_hints", where),
+        bonus=_need(table, "bonus", bool, where) if "bonus" in table else False,
     )
 
 

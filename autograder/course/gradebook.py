@@ -133,7 +133,8 @@ def grades_json(rows: list["Row"], assignment: Assignment) -> str:
                 "ids": {k: v for k, v in student.items() if k != "name" and v}})
     return json.dumps({"format": GRADES_FORMAT, "assignment": assignment.title,
                        "max_score": assignment.max_score,
-                       "questions": [{"id": q.id, "title": q.title, "points": q.points}
+                       "questions": [{"id": q.id, "title": q.title, "points": q.points,
+                                      "bonus": q.bonus}
                                      for q in assignment.questions],
                        "rows": out}, indent=1, ensure_ascii=False) + "\n"
 

@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING
 
 from autograder import __version__
 from autograder.authoring import wheel
-from autograder.authoring.assignment import Assignment, load_assignment
+from autograder.authoring.assignment import Assignment, Question, load_assignment
 from autograder.grading.pipeline import grade
 from autograder.report.failures import brief
 from autograder.report.render import render
@@ -62,10 +62,11 @@ def results_json(report: "Report", assignment: Assignment) -> dict:
                                  if pending and assignment.needs_review_points == "full"
                                  else 0.0), 6)
         test = {
-            "name": f"{q.question.id}: {q.question.title}" + (" (pending)" if pending else ""),
+            "name": f"{q.question.id}: {q.question.title}" + _bonus(q.question)
+                    + (" (pending)" if pending else ""),
             "number": str(number),
             "score": score,
-            "max_score": q.question.points,
+            "max_score": 0.0 if q.question.bonus else q.question.points,
             "output": render("gradescope/question.txt.j2", q=q, report=view,
                              pending=bool(pending), score=score).strip(),
             "output_format": "text",
@@ -107,6 +108,12 @@ def results_json(report: "Report", assignment: Assignment) -> dict:
     })
 
 
+def _bonus(question: Question) -> str:
+    """A bonus question's test is worth 0 points in Gradescope's sum of the maximum, so that
+    what it scores is extra credit on top of the assignment's points; its name says so."""
+    return f" (bonus, up to {question.points:g} points)" if question.bonus else ""
+
+
 def _pending(q: "QuestionResult") -> list["PartResult"]:
     """The parts of ``q`` that wait for a person: left needs-review, and not decided."""
     if q.override is not None and not q.override.stale:
@@ -116,7 +123,8 @@ def _pending(q: "QuestionResult") -> list["PartResult"]:
 
 def failure_json(message: str, assignment: Assignment | None) -> dict:
     """What Gradescope shows when grading could not run at all."""
-    tests = [{"name": f"{q.id}: {q.title}", "score": 0.0, "max_score": q.points,
+    tests = [{"name": f"{q.id}: {q.title}{_bonus(q)}", "score": 0.0,
+              "max_score": 0.0 if q.bonus else q.points,
               "status": "failed", "output": "not graded", "visibility": "visible"}
              for q in (assignment.questions if assignment else ())]
     return printable_data({

@@ -94,7 +94,18 @@ class Report:
 
     @property
     def max_score(self) -> float:
-        return sum(q.question.points for q in self.questions)
+        """The points of the questions that are not a bonus: a score may be above it."""
+        return sum(q.question.points for q in self.questions if not q.question.bonus)
+
+    @property
+    def bonus_note(self) -> str:
+        """What the score line says of the bonus questions, if there are any."""
+        bonus = [q.question.id for q in self.questions if q.question.bonus]
+        if not bonus:
+            return ""
+        verb = "is a bonus: its points add" if len(bonus) == 1 else \
+            "are bonuses: their points add"
+        return f"{', '.join(bonus)} {verb} to the score, not to the maximum"
 
     def to_json(self) -> dict:
         """The report as JSON: what ``grade --format json`` prints."""
@@ -180,6 +191,7 @@ def _question_json(q: QuestionResult, reveal: bool, student: bool) -> dict:
         "verdict": q.verdict,
         "score": q.score,
         "max_score": q.question.points,
+        "bonus": q.question.bonus,
         "mistakes": list(q.mistakes),
         "source": {"file": source.file, "name": source.name,
                    "cell": None if source.cell is None else source.cell + 1}

@@ -204,12 +204,14 @@ def test_the_complete_example_loads_and_says_what_it_means(example):
     assert "{noun}" not in loaded.sentence("sign-flipped", "matrix")
 
     assert [q.id for q in loaded.questions] == [q["id"] for q in data["question"]]
-    assert loaded.max_score == sum(q["points"] for q in data["question"])
+    assert loaded.max_score == sum(q["points"] for q in data["question"]
+                                   if not q.get("bonus"))
     chains = {c["id"]: c for c in data["chain"]}
     for raw, question in zip(data["question"], loaded.questions):
         assert (question.title, question.points) == (raw["title"], raw["points"])
         assert question.file_hints == tuple(raw.get("file_hints", ()))
         assert question.output_hints == tuple(raw.get("output_hints", ()))
+        assert question.bonus == raw.get("bonus", False)
         assert question.partial == raw.get("partial", {})
         assert question.specialisations == tuple(
             tuple(s.split("=")) for s in raw.get("specialisations", ()))

@@ -25,13 +25,15 @@ def test_json_report_follows_the_contract():
     q1 = report["questions"][0]
     assert set(q1) == {"id", "title", "verdict", "score", "max_score", "mistakes", "source",
                        "reading", "feedback", "answer", "expected", "first_wrong_step",
-                       "override", "figures", "written"}
+                       "override", "figures", "written", "bonus"}
     assert q1["override"] is None and report["notices"] == [] and report["figures"] == []
     assert q1["written"] is None and q1["figures"] == []
     assert q1["verdict"] == "incorrect" and q1["mistakes"] == ["one-finger"]
     assert q1["source"] == {"file": "one_finger.py", "name": "Kbtotal", "cell": None}
     assert q1["expected"] is None and q1["answer"].startswith("\\left[")
     assert [q["id"] for q in report["questions"]] == ["Q1", "Q2", "Q3", "Q4", "Q4r", "Q5"]
+    assert [q["bonus"] for q in report["questions"]] == [False] * 5 + [True]
+    assert sum(q["max_score"] for q in report["questions"][:5]) == report["max_score"]
 
 
 def test_reveal_shows_expected_answers_only_when_asked():
@@ -92,4 +94,4 @@ def test_demo_grades_the_samples_and_writes_their_reports(tmp_path):
     assert len(reports) >= 4
     scores = {p.stem: json.loads(p.read_text(encoding="utf-8"))["score"]
               for p in tmp_path.glob("*.json")}
-    assert max(scores.values()) == 100 and min(scores.values()) < 50
+    assert max(scores.values()) == 110 and min(scores.values()) < 50  # 100 and the bonus

@@ -70,8 +70,9 @@ def test_a_mixed_folder_gives_one_row_each(clean_run):
     out, entries, progress, interrupted = clean_run
     rows = {r["submission"]: r for r in gradebook(out)}
     assert not interrupted and progress.done == len(entries) == len(rows) == 8
-    assert rows["alice"]["total"] == "100" and rows["alice"]["status"] == "graded"
-    assert rows["dave"]["total"] == "100"
+    # every question right: Q1-Q4's 100 points and the bonus Q5's 10 above them
+    assert rows["alice"]["total"] == "110" and rows["alice"]["status"] == "graded"
+    assert rows["dave"]["total"] == "110"
     assert rows["junk"]["status"] == "error" and rows["hang"]["status"] == "error"
     assert rows["nina"]["Q2 verdict"] == "incorrect" and rows["nina"]["Q1 verdict"] == "correct"
     assert rows["zoe"]["Q1 verdict"] == "incorrect"
@@ -135,7 +136,7 @@ def test_a_changed_submission_is_regraded_and_force_regrades_all(classroom, shor
     shutil.copy(FIXTURES / "correct" / "link_general_positive.py", folder / "bob.py")
     _, progress, _ = run_batch(folder, tmp_path / "out", short_assignment)
     assert progress.skipped == 1
-    assert {r["submission"]: r["total"] for r in gradebook(tmp_path / "out")}["bob"] == "100"
+    assert {r["submission"]: r["total"] for r in gradebook(tmp_path / "out")}["bob"] == "110"
     _, progress, _ = run_batch(folder, tmp_path / "out", short_assignment, force=True)
     assert progress.skipped == 0
 
@@ -200,7 +201,7 @@ def test_the_cli_prints_a_summary_line(classroom, short_assignment, tmp_path):
                                        "--assignment", str(short_assignment)])
     assert result.exit_code == 0, result.output
     assert "1 submissions: 1 graded now, 0 unchanged, 0 with errors" in result.stdout
-    assert "[1/1] dave: 100/100 (graded)" in result.stderr
+    assert "[1/1] dave: 110/100 (graded)" in result.stderr  # the bonus Q5 above the 100
 
 
 def test_entries_that_share_a_name_each_keep_their_own_row(short_assignment, tmp_path):
@@ -211,7 +212,7 @@ def test_entries_that_share_a_name_each_keep_their_own_row(short_assignment, tmp
                                        "--assignment", str(short_assignment)])
     assert result.exit_code == 0, result.output
     rows = {r["submission"]: r for r in gradebook(out)}
-    assert rows["carl"]["total"] == "100"
+    assert rows["carl"]["total"] == "110"
     alone = grade(folder / "carl.py", load_assignment(short_assignment))
     assert float(rows["carl.py"]["total"]) == alone.score
     assert rows["carl.py"]["Q1 verdict"] == "incorrect" != rows["carl"]["Q1 verdict"]

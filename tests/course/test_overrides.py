@@ -31,7 +31,7 @@ def test_an_omitted_score_or_verdict_follows_from_the_other(assignment):
         toml(submission="a", question="Q3", verdict="correct")
         + toml(submission="a", question="Q1", score=7.5)
         + toml(submission="a", question="Q2", score=0), assignment)
-    assert (correct.verdict, correct.score) == ("correct", 20)
+    assert (correct.verdict, correct.score) == ("correct", 25)
     assert (partial.verdict, partial.score) == ("partial", 7.5)
     assert (nothing.verdict, nothing.score) == ("incorrect", 0)
 
@@ -41,7 +41,7 @@ def test_an_omitted_score_or_verdict_follows_from_the_other(assignment):
      "unknown key 'partail'"),
     ({"submission": "a", "question": "Q9", "verdict": "correct"}, "not one of Q1, Q2"),
     ({"submission": "a", "question": "Q3", "verdict": "right"}, "'right' is not one of"),
-    ({"submission": "a", "question": "Q3", "score": 25}, "outside 0..20"),
+    ({"submission": "a", "question": "Q3", "score": 26}, "outside 0..25"),
     ({"submission": "a", "question": "Q3", "verdict": "partial"}, "needs its score"),
     ({"submission": "a", "question": "Q3"}, "give a verdict, a score, or both"),
     ({"question": "Q3", "verdict": "correct"}, "'submission' is missing"),
@@ -65,7 +65,7 @@ def test_a_file_that_is_not_toml_or_holds_other_tables_is_refused(assignment):
 
 def test_a_hostile_comment_survives_the_file_unchanged(tmp_path, assignment):
     comment = 'quote " backslash \\ newline\n tab\t bell\x07 del\x7f ünï ☃ 𝔁 """'
-    made = Override("doe (1)", "Q3", "correct", 20.0, comment, "ta", "2026-12-13T12:00:00",
+    made = Override("doe (1)", "Q3", "correct", 25.0, comment, "ta", "2026-12-13T12:00:00",
                     "abc")
     (tmp_path / "overrides.toml").write_text("# my own notes\n[[override]]\n"
                                              'submission = "x"\nquestion = "Q1"\n'
@@ -194,7 +194,7 @@ def test_a_regrade_request_overrides_any_question_and_a_typo_is_reported(graded,
     graspgrade("batch", folder, "--out", out)
     dave = gradebook_rows(out)["dave"]
     assert dave["Q1 score"] == "15" and dave["Q1 verdict"] == "partial"
-    assert float(dave["total"]) == 95
+    assert float(dave["total"]) == 105  # 5 of Q1's 20 taken; the bonus Q5's 10 kept
     summary = (out / "summary.md").read_text(encoding="utf-8")
     assert "name no submission of this batch, not applied: daev, Q1" in summary
 
