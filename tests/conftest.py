@@ -251,7 +251,7 @@ def run_once(path: Path, assignment):
     try:
         with ThreadPoolExecutor(2) as pool:
             futures = start_runs(submission, assignment.limits, pool, 2,
-                                 {q.id for q in assignment.questions}, None)
+                                 assignment.headings, None)
             return capture(submission, futures)
     finally:
         submission.close()

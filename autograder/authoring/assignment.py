@@ -50,6 +50,18 @@ class Part:
     names: tuple[str, ...]
     answer_kind: Kind = field(repr=False, compare=False, default=BUILTIN["matrix"])
     options: dict[str, Any] = field(default_factory=dict)  # the kind's own fields
+    components: tuple[str, ...] = ()  # numbers that, together, answer it (omegax_t, ...)
+    prose: bool = False  # with no value, the hand-in's prose for its question goes to a person
+
+    @property
+    def assembled(self) -> str:
+        """The name the value made of ``components`` goes by."""
+        return _joined(self.components)
+
+
+def _joined(components: tuple[str, ...]) -> str:
+    """The components' names, joined (``omegax_t, omegay_t, omegaz_t``)."""
+    return ", ".join(components)
 
 
 @dataclass(frozen=True)
@@ -107,6 +119,7 @@ class Question:
     chain: Chain | None = None
     output_hints: tuple[str, ...] = ()  # words of a printed line that states the answer
     bonus: bool = False  # its points add to the score but not to the maximum
+    headings: tuple[str, ...] = ()  # other ids a hand-in's headings may give it (a misprint)
 
     def part(self, name: str) -> Part:
         return next(p for p in self.parts if p.name == name)
@@ -221,6 +234,11 @@ class Assignment:
         return next((m.code for m in self.mistakes.values() if m.relation == relation), None)
 
     @property
+    def headings(self) -> dict[str, tuple[str, ...]]:
+        """Each question's id with the other spellings a hand-in's headings may use."""
+        return {q.id: (q.id, *q.headings) for q in self.questions}
+
+    @property
     def max_score(self) -> float:
         """The points of every question but the bonus ones, which a score may add to it."""
         return sum(q.points for q in self.questions if not q.bonus)
@@ -275,9 +293,9 @@ META = ("id", "title", "time_limit", "notebook_time_limit", "memory_limit_mb",
         "output_limit_kb", "reveal", "needs_review_points")
 CHAIN = ("id", "instances", "end", "step")
 STEP = ("id", "what", "names", "per_instance", "transpose", "defines")
-PART = ("name", "title", "points", "reference", "kind", "names")
+PART = ("name", "title", "points", "reference", "kind", "names", "components", "prose")
 QUESTION = (*PART, "id", "file_hints", "specialisations", "partial", "chain",
-            "step_suffix", "output_hints", "bonus", "part")
+            "step_suffix", "output_hints", "bonus", "headings", "part")
 MISTAKE = ("text", "switch", "relation")
 """The keys each table of an assignment.toml takes; any other is refused, so that a
 misspelt one (``partail``) cannot be ignored in silence."""
@@ -367,8 +385,14 @@ def _part(table: dict[str, Any], default_points: float, where: str, folder: Path
     if not (isinstance(name, str) and name):
         raise AssignmentError(f"{where}: a part's 'name' must be a non-empty string")
     names = _names(table, "names", where)
-    if not names and not kind.textual:
+    components = _names(table, "components", where)
+    if len(components) == 1:
+        raise AssignmentError(f"{where}: 'components' lists the numbers that together make "
+                              "the answer, at least two; one is a name for 'names'")
+    if not names and not components and not kind.textual:
         raise AssignmentError(f"{where}: 'names' must list at least one answer name")
+    if components:
+        names += (_joined(components),)
     try:
         options = kind.options(table, lambda key: _function(table, key, where, folder))
     except KindError as exc:
@@ -383,6 +407,8 @@ def _part(table: dict[str, Any], default_points: float, where: str, folder: Path
         names=names,
         answer_kind=kind,
         options=options,
+        components=components,
+        prose=_need(table, "prose", bool, where) if "prose" in table else False,
     )
 
 
@@ -551,6 +577,7 @@ def _question(table: dict[str, Any], index: int, mistakes: dict[str, Mistake],
         chain=chain,
         output_hints=_names(table, "output_hints", where),
         bonus=_need(table, "bonus", bool, where) if "bonus" in table else False,
+        headings=_names(table, "headings", where),
     )
 
 
@@ -736,6 +763,11 @@ def load_assignment(path: Path | None = None, *, sealed: bool = False) -> Assign
     ids = [q.id for q in questions]
     if len(set(ids)) != len(ids):
         raise AssignmentError(f"{path}: question ids repeat: {ids}")
+    spelt = [s.lower() for q in questions for s in (q.id, *q.headings)]
+    if len(set(spelt)) != len(spelt):
+        twice = sorted({s for s in spelt if spelt.count(s) > 1})
+        raise AssignmentError(f"{path}: {', '.join(twice)} would name two questions: a "
+                              "question's headings may not repeat an id or another heading")
     step_names = _step_names(questions)
     for q in questions:
         for part in q.parts:

@@ -12,12 +12,14 @@ from __future__ import annotations
 
 import json
 import re
+import tomllib
 from importlib import import_module
 from pathlib import Path
+from typing import Any
 
 from autograder import __version__
 from autograder.authoring import wheel
-from autograder.authoring.assignment import Assignment
+from autograder.authoring.assignment import Assignment, AssignmentError
 from autograder.authoring.catalogue import load_catalogue
 from autograder.authoring.keybuilder import build_key
 from autograder.storage import write_atomically
@@ -69,12 +71,41 @@ def kit_files(assignment: Assignment, key: dict) -> dict[str, bytes]:
         source = source.replace(line, kit, 1)
     files["assignment/__init__.py"] = source.encode()
     folder = f"assignment/{assignment.id}"
-    files[f"{folder}/assignment.toml"] = assignment.source.read_bytes()
+    files[f"{folder}/assignment.toml"] = without_rubrics(assignment.source.read_text(
+        encoding="utf-8")).encode()
     beside = [m for m in assignment.kinds.values() if m.endswith(".py")]  # its own kinds
     for name in [*beside, *assignment.environment.files]:  # and the course's files
         files[f"{folder}/{name}"] = (assignment.source.parent / name).read_bytes()
     files[f"{folder}/{data.KEY}"] = json.dumps(key, separators=(",", ":")).encode()
     return files
+
+
+RUBRIC = re.compile(r'[ \t]*rubric[ \t]*=[ \t]*"(?:[^"\\\n]|\\.)*"[ \t]*(?:#[^\n]*)?\n?')
+"""A rubric on a line of its own, a one-line basic string (a comment may follow)."""
+
+
+def without_rubrics(text: str) -> str:
+    """An assignment.toml as the kit carries it: without the rubrics of written answers,
+    which are for course staff.  Only rubrics written on one line of their own can be taken
+    out; anything else is refused, and the result must read as the toml did, less them."""
+    kept = RUBRIC.sub("", text)
+    try:
+        same = _stripped(tomllib.loads(text)) == tomllib.loads(kept)
+    except tomllib.TOMLDecodeError:
+        same = False
+    if not same:
+        raise AssignmentError("a rubric in assignment.toml is not on a line of its own as one "
+                       "\"...\" string, so the kit cannot leave it out; write it so")
+    return kept
+
+
+def _stripped(data: Any) -> Any:
+    """``data`` with every table's ``rubric`` key removed."""
+    if isinstance(data, dict):
+        return {k: _stripped(v) for k, v in data.items() if k != "rubric"}
+    if isinstance(data, list):
+        return [_stripped(v) for v in data]
+    return data
 
 
 def _metadata(assignment: Assignment) -> str:

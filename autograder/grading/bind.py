@@ -23,7 +23,7 @@ guessing, and a person decides.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import sympy as sp
 
@@ -377,8 +377,45 @@ class _Binder:
                     f"the one graded is in {answer.source.file}")
 
 
+def _number(value: object) -> bool:
+    return isinstance(value, sp.Expr) and value.is_number and bool(value.is_real)
+
+
+def assembled(capture: Capture, assignment: Assignment) -> Capture:
+    """``capture`` with a value more wherever a part's ``components`` are all numbers: the
+    column of their latest values in a script (in a notebook, in a section), named by the
+    components joined (``omegax_t, omegay_t, omegaz_t``), placed after the last of them."""
+    wanted = {p.components: p.assembled for q in assignment.questions for p in q.parts
+              if p.components}
+    if not wanted:
+        return capture
+    runs = []
+    for run in capture.runs:
+        values = list(run.values)
+        for components, name in wanted.items():
+            latest: dict[tuple[str | None, str], int] = {}
+            for index, value in enumerate(values):
+                if value.name in components:
+                    latest[(value.section, value.name)] = index
+            made = []
+            for section in dict.fromkeys(s for s, _ in latest):
+                found = [latest.get((section, n)) for n in components]
+                if None in found or not all(_number(values[i].value) for i in found):
+                    continue
+                last = values[max(found)]
+                made.append((max(found), replace(
+                    last, name=name,
+                    value=sp.Matrix([values[i].value for i in found]))))
+            for index, value in sorted(made, key=lambda m: m[0], reverse=True):
+                values.insert(index + 1, value)
+        runs.append(replace(run, values=tuple(values)))
+    return replace(capture, runs=tuple(runs))
+
+
 def bind(capture: Capture, assignment: Assignment, table: Judgements) -> Answers:
-    """Choose one value per question part (see the module's docstring)."""
+    """Choose one value per question part (see the module's docstring); a part's
+    ``components`` are first :func:`assembled` into a value of their own."""
+    capture = assembled(capture, assignment)
     binder = _Binder(capture, assignment, table)
     binder.right_answers()
     binder.named_answers()

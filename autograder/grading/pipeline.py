@@ -62,7 +62,7 @@ def grade(path: Path, assignment: Assignment, *, reveal: bool = False,
     try:
         with ThreadPoolExecutor(jobs) as pool:
             futures = start_runs(submission, assignment.limits, pool, jobs,
-                                 {q.id for q in assignment.questions}, fork_server)
+                                 assignment.headings, fork_server)
             # while the children run: the stages that need sympy, and the reference cache
             table = judgements(assignment, catalogue, key)
             captured = capture(submission, futures)

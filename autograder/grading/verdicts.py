@@ -59,7 +59,7 @@ def judge(answers: Answers, assignment: Assignment, table: Judgements) -> tuple[
         own = [verdicts[(question.id, part.name)] for part in question.parts]
         errors = _related_errors(question, own, answers, assignment)
         own = [_with_failure_hints(v, part, errors, table) for v, part in zip(own, question.parts)]
-        judged.append(Judged(question, tuple(own), errors, _summary(own, errors)))
+        judged.append(Judged(question, tuple(own), errors, _summary(question, own, errors)))
     return tuple(judged)
 
 
@@ -120,13 +120,15 @@ RELATION = ("=", "<", ">", "≈", "≤", "≥", "\\approx", "\\le", "\\ge")
 def _printed(question: Question, part: Part, answers: Answers) -> Verdict:
     """``missing``, unless the answer is stated in words: a printed line that names it, or a
     line of the question's prose (a write-up's section, a notebook's markdown, a labelled
-    comment) that names it with a relation.  Then a person reads it, quoted."""
+    comment) that names it with a relation, or, for a part that takes ``prose``, any line of
+    that prose with a number in it.  Then a person reads it, quoted."""
     hints = [h.lower() for h in question.output_hints]
     for run in answers.capture.runs if hints else ():
         for line in run.output.splitlines():
             if any(h in line.lower() for h in hints):
                 return _quoted(question, part, f"{run.file} prints", line)
     words = {*hints, *(n.lower() for n in part.names)}
+    stated = None  # with ``prose``: the first line of the question's prose with a number
     for text in answers.capture.texts:
         if text.section != question.id or part.answer_kind.textual:
             continue
@@ -134,6 +136,10 @@ def _printed(question: Question, part: Part, answers: Answers) -> Verdict:
             lowered = line[:400].lower()
             if any(w in lowered for w in words) and any(r in lowered for r in RELATION):
                 return _quoted(question, part, f"{text.file} says", line)
+            if part.prose and stated is None and any(c.isdigit() for c in lowered):
+                stated = (text.file, line)
+    if stated is not None:
+        return _quoted(question, part, f"{stated[0]} says", stated[1])
     return Verdict(question.id, part.name, "missing")
 
 
@@ -194,7 +200,12 @@ def _with_failure_hints(verdict: Verdict, part: Part, errors: tuple[RunError, ..
     return dataclasses.replace(verdict, mistakes=hints) if hints else verdict
 
 
-def _summary(verdicts: list[Verdict], errors: tuple[RunError, ...]) -> str:
+def _summary(question: Question, verdicts: list[Verdict], errors: tuple[RunError, ...]
+             ) -> str:
+    """The question's verdict from its parts' (a part worth no points, checked but not
+    scored, is reported on its own and leaves the question's verdict alone)."""
+    scored = [v for part, v in zip(question.parts, verdicts) if part.points > 0]
+    verdicts = scored or verdicts
     statuses = {v.status for v in verdicts}
     if statuses == {"correct"}:
         return "correct"

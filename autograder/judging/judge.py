@@ -234,8 +234,8 @@ class Judge:
                        reading=_moved(found.reading))
 
     def diagnose(self, value: Any, question: Question, part: Part) -> Verdict:
-        """Name what a wrong answer of a symbolic kind came from: catalogued mistakes first,
-        then the structural relations."""
+        """Name what a wrong answer of a symbolic kind came from: the catalogued mistakes
+        that reproduce it, else the structural relations it stands in."""
         target = self.truth.answer(question, part)
         g, applied, reading = self.primary(as_compared(coerce(part, value)), target, question)
         codes: list[str] = []
@@ -255,11 +255,13 @@ class Judge:
         def agrees(form: sp.MatrixBase) -> bool:
             return self.truth.agree(form, target, applied, prove=False).equal is True
 
-        if code("negated") and agrees(-g):
+        # a value a catalogued mistake reproduces is not also "negated" or "scaled": the
+        # relations would only say it again, less specifically
+        if code("negated") and not computed and agrees(-g):
             add(code("negated"))
-        if code("transposed") and agrees(g.T):
+        if code("transposed") and not computed and agrees(g.T):
             add(code("transposed"))
-        if code("scaled"):
+        if code("scaled") and not computed:
             factor = self.truth.scaled(g, target, applied)
             if factor is not None:
                 add(code("scaled"))
@@ -372,10 +374,12 @@ class Judge:
     def check_step(self, value: Any, step: Step, question: Question, part: Part
                    ) -> StepCheck | None:
         """A student's value of an intermediate step against the reference's; None if it is
-        not a matrix or the reference has no such step.  Agreement at the points is taken as
+        not a matrix (or one expression) or the reference has no such step.  Agreement at the points is taken as
         equality (a step is evidence, not a grade); with ``step.transpose`` the transposed
         value is an accepted way of writing it."""
         got = as_matrix(value)
+        if got is None and isinstance(value, sp.Expr):
+            got = sp.ImmutableMatrix([[value]])  # a step that is one expression (‖c_u‖)
         target = self.truth.step(question, part, step)
         if got is None or target is None:
             return None

@@ -38,7 +38,8 @@ from autograder.sandbox.launch import sandbox_config, sandbox_environment
 from autograder.sandbox.results import (MAX_FIGURES, MAX_REFUSALS, MAX_TEXT, Decoder, Figure,
                                         FileRun, Refusal, RunError, Text, Value, figures,
                                         refusals)
-from autograder.sandbox.sections import labels, named
+from autograder.sandbox.sections import Headings, labels, named
+from autograder.sandbox.sections import sections as passages
 from autograder.sandbox.submission import Submission
 from autograder.storage import scratch_folder
 
@@ -56,19 +57,20 @@ ERROR_KINDS = {"KeyboardInterrupt": "timeout", "MemoryError": "memory",
                "IndentationError": "syntax", "TabError": "syntax"}
 
 
-def cell_sections(cells: list[Any], questions: set[str]) -> list[str | None]:
+def cell_sections(cells: list[Any], questions: Headings) -> list[str | None]:
     """The question section of every cell (None before the first question is named): a
     cell tagged with a question's id, else the question the last markdown line that names
-    one named (line by line: see :mod:`autograder.sandbox.sections`)."""
+    one named, the last in its cell (line by line: see :mod:`autograder.sandbox.sections`)."""
     found = labels(questions)
     sections, current = [], None
     for cell in cells:
         tags = {str(t).upper() for t in cell.get("metadata", {}).get("tags", [])}
-        tagged = next((q for q in questions if q.upper() in tags), None)
+        tagged = next((q for q, spellings in questions.items()
+                       if any(s.upper() in tags for s in spellings)), None)
         if cell.get("cell_type") == "markdown":
             lines = str(cell.get("source", "")).splitlines()
-            current = next((q for q in map(lambda line: named(line, found), lines) if q),
-                           current)
+            current = next((q for q in reversed([named(line, found) for line in lines])
+                            if q), current)
         sections.append(tagged or current)
     return sections
 
@@ -189,7 +191,7 @@ def _kernel_manager(channel: Path, kernels: Path, portable: bool):
                               kernel_spec_manager=KernelSpecManager(kernel_dirs=[str(kernels)]))
 
 
-def run_notebook(submission: Submission, rel: str, limits: Limits, questions: set[str],
+def run_notebook(submission: Submission, rel: str, limits: Limits, questions: Headings,
                  launched: threading.Event | None = None) -> FileRun:
     """Execute one notebook of ``submission`` in the sandbox and report its values per cell."""
     import nbformat
@@ -281,21 +283,22 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: se
                    figures_dropped=undrawn, texts=_markdown(rel, nb, sections, questions))
 
 
-def _markdown(rel: str, nb: Any, sections: list[str | None], questions: set[str]
+def _markdown(rel: str, nb: Any, sections: list[str | None], questions: Headings
               ) -> tuple[Text, ...]:
-    """Each question's markdown cells (the student's written answers), as one passage, the
-    heading that names the question left out."""
+    """Each question's markdown (the student's written answers), as one passage, the
+    headings that name questions left out: a cell's lines up to its first such heading
+    belong to the section before it, and each heading starts its question's."""
     found = labels(questions)
     parts: dict[str, tuple[int, list[str]]] = {}
+    before = None
     for index, (cell, section) in enumerate(zip(nb.cells, sections)):
-        if cell.cell_type != "markdown" or section is None:
-            continue
-        lines = str(cell.get("source", "")).splitlines()
-        if lines and named(lines[0], found) == section:
-            lines = lines[1:]
-        text = "\n".join(lines).strip()
-        if text:
-            parts.setdefault(section, (index, []))[1].append(text)
+        if cell.cell_type == "markdown":
+            text = str(cell.get("source", ""))
+            headed = any(named(line, found) for line in text.splitlines())
+            for qid, passage in passages(text, questions,
+                                         start=before if headed else section).items():
+                parts.setdefault(qid, (index, []))[1].append(passage)
+        before = section
     return tuple(Text(rel, q, "\n\n".join(texts)[:MAX_TEXT], index, "notebook")
                  for q, (index, texts) in parts.items())
 

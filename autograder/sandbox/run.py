@@ -30,7 +30,6 @@ import sys
 import tempfile
 import threading
 import time
-from collections.abc import Iterable
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -42,7 +41,7 @@ from autograder.sandbox.launch import (BLOCKED, CODEC, HARNESS, confinement, san
 from autograder.sandbox.platform import this_platform
 from autograder.sandbox.results import (MAX_DOCUMENT_BYTES, MAX_TEXT, Capture, Decoder, Figure, FileRun, Refusal,
                                         RunError, Text, Value, figures, refusals)
-from autograder.sandbox.sections import comments, sections
+from autograder.sandbox.sections import Headings, comments, sections
 from autograder.sandbox.submission import Submission
 from autograder.storage import remove_tree, scratch_folder
 
@@ -206,7 +205,7 @@ class _ForkedChild:
 def run_script(submission: Submission, rel: str, limits: Limits,
                launched: threading.Event | None = None,
                fork_server: ForkServerAddress | None = None, *, read: bool = False,
-               questions: Iterable[str] = ()) -> FileRun:
+               questions: Headings | None = None) -> FileRun:
     """Run one script of ``submission`` (or a Markdown write-up's Python blocks) in the
     sandbox and report what it left behind; with ``read``, read a PDF write-up's text there
     instead.
@@ -215,7 +214,7 @@ def run_script(submission: Submission, rel: str, limits: Limits,
     ``fork_server`` the child is forked from it instead of started as a new interpreter.
     """
     started = time.perf_counter()
-    questions = tuple(questions)
+    questions = questions or {}
     with scratch_folder("graspgrade-run-") as scratch:
         work, tmp = Path(scratch) / "work", Path(scratch) / "tmp"
         tmp.mkdir()
@@ -395,7 +394,7 @@ def _document(submission: Submission, rel: str) -> bytes | None:
     return path.read_bytes()
 
 
-def _texts(submission: Submission, rel: str, pages: list[str], questions: tuple[str, ...]
+def _texts(submission: Submission, rel: str, pages: list[str], questions: Headings
            ) -> tuple[Text, ...]:
     """The passages of a file that name questions: a script's labelled comments, a
     write-up's sections (a PDF's from its pages' text)."""
@@ -411,7 +410,7 @@ def _texts(submission: Submission, rel: str, pages: list[str], questions: tuple[
     return tuple(Text(rel, qid, text[:MAX_TEXT], None, where) for qid, text in found.items())
 
 
-def _run_file(submission: Submission, rel: str, limits: Limits, questions: set[str],
+def _run_file(submission: Submission, rel: str, limits: Limits, questions: Headings,
               launched: threading.Event, fork_server: ForkServerAddress | None) -> FileRun:
     suffix = Path(rel).suffix.lower()
     if suffix == ".ipynb":
@@ -422,14 +421,13 @@ def _run_file(submission: Submission, rel: str, limits: Limits, questions: set[s
             line.lstrip().startswith(("```", "~~~"))
             for line in _source(submission, rel).splitlines()):
         launched.set()  # a write-up without code: read, not run
-        return FileRun(rel, (), (), "", 0, 0.0, texts=_texts(submission, rel, [],
-                                                              tuple(questions)))
+        return FileRun(rel, (), (), "", 0, 0.0, texts=_texts(submission, rel, [], questions))
     return run_script(submission, rel, limits, launched, fork_server, read=suffix == ".pdf",
                       questions=questions)
 
 
 def start_runs(submission: Submission, limits: Limits, pool: ThreadPoolExecutor, jobs: int,
-               questions: set[str], fork_server: ForkServerAddress | None = None
+               questions: Headings, fork_server: ForkServerAddress | None = None
                ) -> list[Future[FileRun]]:
     """Start every file of ``submission``; the futures finish as the children do.
 

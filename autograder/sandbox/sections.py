@@ -6,7 +6,11 @@ no regular expression here can backtrack over more than one line.
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable
+from collections.abc import Mapping
+
+Headings = Mapping[str, tuple[str, ...]]
+"""The questions a hand-in's text may name: each id, with every spelling a heading may use
+for it (its own first, then the assignment's ``headings``, such as a misprint on the sheet)."""
 
 MAX_LINE = 400
 """Characters of a line looked at for a question's name (the rest is text, never a name)."""
@@ -34,42 +38,53 @@ def heading_text(line: str) -> str:
     return text[2:].strip() if text.startswith("**") else text
 
 
-def labels(questions: Iterable[str]) -> list[tuple[str, re.Pattern]]:
-    """Each question's :func:`label`, longest id first (``Q4r`` before ``Q4``)."""
-    return [(q, label(q)) for q in sorted(questions, key=len, reverse=True)]
+def labels(questions: Headings) -> list[tuple[str, re.Pattern]]:
+    """Each question's :func:`label`, one per spelling, longest first (``Q4r`` before
+    ``Q4``)."""
+    spelled = sorted(((q, s) for q, spellings in questions.items() for s in spellings),
+                     key=lambda pair: len(pair[1]), reverse=True)
+    return [(q, label(s)) for q, s in spelled]
+
+
+def _naming(line: str, found: list[tuple[str, re.Pattern]]
+            ) -> tuple[str, re.Match] | tuple[None, None]:
+    text = heading_text(line)
+    for question, pattern in found:
+        match = pattern.match(text)
+        if match:
+            return question, match
+    return None, None
 
 
 def named(line: str, found: list[tuple[str, re.Pattern]]) -> str | None:
     """The question a line names at its start (as a heading, or as plain text), or None."""
-    text = heading_text(line)
-    return next((q for q, pattern in found if pattern.match(text)), None)
+    return _naming(line, found)[0]
 
 
-def sections(text: str, questions: Iterable[str]) -> dict[str, str]:
+def sections(text: str, questions: Headings, start: str | None = None) -> dict[str, str]:
     """The passages of a Markdown or plain text under each question's heading: from a line
-    that names the question to the next that names another, fenced code left out."""
+    that names the question to the next that names another, fenced code left out; lines
+    before the first such line belong to question ``start``, if it is given."""
     found = labels(questions)
     parts: dict[str, list[str]] = {}
-    current, fenced = None, False
+    current, fenced = start, False
     for line in text.splitlines():
         if line.lstrip().startswith(("```", "~~~")):
             fenced = not fenced
             continue
         if fenced:
             continue
-        question = named(line, found) if line.strip() else None
+        question, match = _naming(line, found) if line.strip() else (None, None)
         if question is not None:
             current = question
-            rest = heading_text(line)
-            match = dict(found)[question].match(rest)
-            line = rest[match.end():].lstrip(" :.)-–—*")
+            line = heading_text(line)[match.end():].lstrip(" :.)-–—*")
         if current is not None:
             parts.setdefault(current, []).append(line)
     return {q: "\n".join(lines).strip() for q, lines in parts.items()
             if "\n".join(lines).strip()}
 
 
-def comments(source: str, questions: Iterable[str]) -> dict[str, str]:
+def comments(source: str, questions: Headings) -> dict[str, str]:
     """The comment blocks of a script labelled with a question (``# Q1.3: because ...`` and
     the comment lines after it), by question."""
     found = labels(questions)
@@ -81,10 +96,9 @@ def comments(source: str, questions: Iterable[str]) -> dict[str, str]:
             current = None
             continue
         words = stripped.lstrip("#").strip()
-        question = named(words, found)
+        question, match = _naming(words, found)
         if question is not None:
             current = question
-            match = dict(found)[question].match(heading_text(words))
             words = heading_text(words)[match.end():].lstrip(" :.)-–—*")
         if current is not None:
             parts.setdefault(current, []).append(words)

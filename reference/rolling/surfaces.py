@@ -133,6 +133,8 @@ class Geometry:
     x: sp.Matrix
     y: sp.Matrix
     n: sp.Matrix
+    normal_turn: sp.Matrix  # [n_u/‖c_u‖  n_v/‖c_v‖], 3x2
+    frame_twist: sp.Matrix  # [x_u/‖c_u‖  x_v/‖c_v‖], 3x2
     M: sp.Matrix
     K: sp.Matrix
     T: sp.Matrix
@@ -211,11 +213,14 @@ def geometry(chart: Chart, *, inward_normal: bool = False, unnormalised_tangents
     c_u, c_v, length_u, length_v = lengths(chart)
     x, y, n = frame(chart, inward_normal=inward_normal,
                     unnormalised_tangents=unnormalised_tangents)
-    normal_turn = sp.Matrix.hstack(n.diff(a) / length_u, n.diff(b) / length_v)
+    normal_turn = _on_domain(sp.Matrix.hstack(n.diff(a) / length_u, n.diff(b) / length_v),
+                             chart)
     K = _on_domain(sp.Matrix.hstack(x, y).T * normal_turn, chart)
-    frame_twist = sp.Matrix.hstack(x.diff(a) / length_u, x.diff(b) / length_v)
+    frame_twist = _on_domain(sp.Matrix.hstack(x.diff(a) / length_u, x.diff(b) / length_v),
+                             chart)
     T = _on_domain(y.T * frame_twist, chart)
     M = metric(chart, metric_without_cos=metric_without_cos)
     fixed = sp.ImmutableMatrix
     return Geometry(chart, fixed(c_u), fixed(c_v), length_u, length_v, fixed(x), fixed(y),
-                    fixed(n), fixed(M), fixed(K), fixed(T))
+                    fixed(n), fixed(normal_turn), fixed(frame_twist), fixed(M), fixed(K),
+                    fixed(T))

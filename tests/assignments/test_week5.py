@@ -1,23 +1,22 @@
-"""Week 5 (rolling contact) through every command, as a second assignment built only from
-data: its toml, its reference package, its masters and its samples."""
+"""Week 5 (rolling contact) as the course hands it out, through every command: its derivation
+and rolling scripts edited in place, write-ups (Markdown, a notebook), plots, the ω of the
+rolling script read from its three numbers."""
 
 import json
-import os
+import re
 import shutil
-import subprocess
-import sys
 import zipfile
-from pathlib import Path
 
 import pytest
 
 from assignment import bundled
 from autograder.authoring.assignment import load_assignment
 from autograder.grading.pipeline import grade
-from conftest import gradebook_rows, graspgrade
+from conftest import gradebook_rows, graspgrade, install_kit, kit_run
 
 WEEK5 = bundled()["week5"]
 SAMPLES = WEEK5.parent / "samples"
+HANDOUT = WEEK5.parent / "handout"
 
 
 @pytest.fixture(scope="module")
@@ -25,57 +24,102 @@ def week5():
     return load_assignment(WEEK5)
 
 
-def verdicts(report):
-    return {q.question.id: (q.verdict, q.mistakes) for q in report.questions}
+@pytest.fixture(scope="module")
+def reports(week5):
+    """Every sample's report, graded once."""
+    return {path.stem: grade(path, week5) for path in sorted(SAMPLES.iterdir())}
 
 
-def test_a_right_hand_in_scores_full_marks(week5):
-    report = grade(SAMPLES / "ana.py", week5)
-    assert report.score == report.max_score == 100
-    assert "radius 4" in report.questions[-1].feedback  # the checker's own sentence
+def found(report):
+    return {q.question.id: q for q in report.questions}
 
 
-def test_the_inward_normal_is_named_wherever_it_shows(week5):
-    found = verdicts(grade(SAMPLES / "ben_inward_normal.py", week5))
-    for qid in ("Q1", "Q3", "Q4"):
-        assert "inward-normal" in found[qid][1], qid
-    assert found["Q2"][0] == found["Q5"][0] == found["Q6"][0] == "correct"
+def test_a_right_course_hand_in_gets_every_scored_point_and_a_person_reads_the_rest(reports):
+    ana = found(reports["ana"])
+    assert ana["Q1"].verdict == ana["Q2.2"].verdict == "correct"
+    assert ana["Q2.1"].verdict == ana["Q2.3"].verdict == "needs-review"
+    assert reports["ana"].score == 65  # Q1 and Q2.2; Q2.1 and Q2.3 wait for a person
+    omega = ana["Q2.2"].parts[0].answer
+    assert omega.source.name == "omegax_t, omegay_t, omegaz_t"   # the script's own numbers
+    assert "straight line" in ana["Q2.1"].parts[0].answer.value  # the write-up's text
+    assert len(reports["ana"].figures) == 1 and ana["Q2.1"].figures == (0,)
 
 
-def test_lists_paper_symbols_and_a_number_within_its_tolerance_are_accepted(week5):
-    report = grade(SAMPLES / "dan_lists.py", week5)
-    assert all(q.verdict == "correct" for q in report.questions), verdicts(report)
-    feedback = {q.question.id: q.feedback for q in report.questions}
-    assert "read r as rho" in feedback["Q1"] and "tolerance of 0.01" in feedback["Q5"]
+def test_k_is_checked_not_scored_and_its_inward_normal_is_named_at_its_step(reports):
+    q1 = found(reports["ben_inward_normal"])["Q1"]
+    k = next(p for p in q1.parts if p.part.name == "K")
+    assert (q1.verdict, q1.score) == ("correct", 35)      # a wrong K costs nothing
+    assert k.verdict.status == "incorrect" and k.verdict.mistakes == ("inward-normal",)
+    assert k.trace.first_wrong.step.key == "zu"
 
 
-def test_a_notebook_with_the_missing_cos_and_a_straight_line(week5):
-    report = grade(SAMPLES / "chloe.ipynb", week5)
-    found = verdicts(report)
-    assert found["Q1"] == ("partial", ("metric-without-cos",))
-    assert found["Q4"] == ("partial", ("metric-without-cos",))
-    assert found["Q6"][0] == "incorrect"
-    q6 = next(q for q in report.questions if q.question.id == "Q6")
-    assert "straight line" in q6.feedback
+def test_an_equator_circle_is_a_circle_too(reports):
+    assert found(reports["ben_inward_normal"])["Q2.2"].verdict == "correct"  # ω = (0.1, 0, 0.1)
+    assert found(reports["ben_inward_normal"])["Q2.3"].verdict == "missing"
 
 
-def test_demo_grades_the_week5_samples_and_its_starter(tmp_path):
+def test_a_wrong_t_names_its_first_wrong_step(reports):
+    dan = found(reports["dan_old_script"])
+    t = next(p for p in dan["Q1"].parts if p.part.name == "T")
+    assert t.verdict.status == "incorrect" and t.trace.first_wrong.step.key == "xuu"
+    assert t.trace.first_wrong.value.file == "sphere_derivation.py"
+
+
+def test_the_old_script_runs_and_a_diameter_stated_in_prose_goes_to_a_person(reports):
+    dan = found(reports["dan_old_script"])
+    omega, diameter = dan["Q2.2"].parts
+    assert omega.verdict.status == "correct"                   # (0, 1, 2), through the poles
+    assert diameter.verdict.status == "needs-review"
+    assert "its diameter is about 1" in " ".join(diameter.verdict.notes)
+    assert not reports["dan_old_script"].errors
+
+
+def test_the_sheets_misprint_q3_3_answers_q2_3(reports):
+    q23 = found(reports["dan_old_script"])["Q2.3"]
+    assert q23.verdict == "needs-review" and "tan(u2)" in q23.parts[0].answer.value
+
+
+def test_a_notebook_with_the_missing_cos_a_flipped_t_and_a_straight_line(reports):
+    chloe = found(reports["chloe"])
+    m, t, _ = chloe["Q1"].parts
+    assert m.verdict.mistakes == ("metric-without-cos",)
+    assert t.verdict.mistakes == ("sign-flipped",)
+    assert chloe["Q2.2"].verdict == "incorrect"
+    assert "straight line" in chloe["Q2.2"].feedback
+    assert "## Q2.2" not in chloe["Q2.1"].parts[0].answer.value  # each heading its own text
+
+
+@pytest.mark.parametrize("tmat1", ["Matrix([[0, -tan(u1)]])", "Matrix([[0, tan(u2)]])"])
+def test_both_versions_of_the_course_rolling_script_run_as_handed_in(week5, tmp_path, tmat1):
+    script = (SAMPLES / "ana" / "rolling_sphere.py").read_text(encoding="utf-8")
+    assert "Tmat1 = Matrix([[0, -tan(u1)]])" in script
+    (tmp_path / "rolling_sphere.py").write_text(script.replace(
+        "Matrix([[0, -tan(u1)]])", tmat1), encoding="utf-8")
+    report = grade(tmp_path, week5)
+    assert not report.errors and found(report)["Q2.2"].verdict == "correct"
+    assert len(report.figures) == 1
+
+
+def test_demo_grades_the_week5_samples_and_its_starters(tmp_path):
     result = graspgrade("demo", "--assignment", "week5", "--out", tmp_path)
     assert "Week 5: rolling contact" in result.output
     lines = {line.split()[0]: line for line in result.output.splitlines() if line.strip()}
-    assert "100/100" in lines["ana"].replace(" ", "")
+    assert re.search(r"\b65\s*/\s*100\b", lines["ana"])
     assert "unmodified_starters" in lines
-    assert (tmp_path / "ana.html").is_file()
+    assert (tmp_path / "ana.html").is_file() and (tmp_path / "ana.files").is_dir()
 
 
-def test_handout_builds_and_self_tests_the_week5_masters(tmp_path):
-    result = graspgrade("handout", "--assignment", "week5", "--out", tmp_path, "--solutions")
-    assert "rolling_contact.py" in result.output
-    handout = (tmp_path / "handout.md").read_text(encoding="utf-8")
+def test_handout_builds_the_course_scripts_and_its_solutions_answer_them(week5, tmp_path):
+    out = tmp_path / "handout"
+    result = graspgrade("handout", "--assignment", "week5", "--out", out, "--solutions")
+    assert "rolling_sphere.py" in result.output and "sphere_derivation.py" in result.output
+    handout = (out / "handout.md").read_text(encoding="utf-8")
     assert "Montana" in handout and "Cutkosky" not in handout
-    assert "BEGIN SOLUTION" not in (tmp_path / "rolling_contact.py").read_text(encoding="utf-8")
-    assert grade(tmp_path / "solutions" / "rolling_contact.py",
-                 load_assignment(WEEK5)).score == 100
+    starter = (out / "rolling_sphere.py").read_text(encoding="utf-8")
+    assert "BEGIN SOLUTION" not in starter and "omegax_t = 0.1" in starter
+    solved = grade(next(out.parent.rglob("solutions")) / "week5.ipynb", week5)
+    assert {q.question.id: q.verdict for q in solved.questions} == {
+        "Q1": "correct", "Q2.1": "needs-review", "Q2.2": "correct", "Q2.3": "needs-review"}
 
 
 def test_batch_grades_a_week5_class(tmp_path):
@@ -83,26 +127,34 @@ def test_batch_grades_a_week5_class(tmp_path):
     shutil.copytree(SAMPLES, folder)
     graspgrade("batch", folder, "--out", tmp_path / "out", "--assignment", "week5")
     rows = gradebook_rows(tmp_path / "out")
-    assert float(rows["ana"]["total"]) == 100
-    assert rows["chloe"]["Q6 verdict"] == "incorrect"
+    assert float(rows["ana"]["total"]) == 65 and rows["ana"]["status"] == "needs-review"
+    assert rows["chloe"]["Q2.2 verdict"] == "incorrect"
 
 
-def test_the_gradescope_package_carries_and_grades_the_assignment(tmp_path):
+def test_gradescope_carries_the_assignment_and_leaves_written_answers_pending(tmp_path):
     package = tmp_path / "autograder.zip"
     graspgrade("gradescope", "--package", package, "--assignment", "week5")
     with zipfile.ZipFile(package) as zf:
         names = set(zf.namelist())
         assert {"assignment/assignment.toml", "assignment/handout/handout.toml"} <= names
         assert not any(n.startswith("assignment/samples") for n in names)
-        assert "assignment/assignment.toml" in zf.read("run_autograder").decode()
-        zf.extractall(tmp_path / "root" / "source")
-    (tmp_path / "root" / "submission").mkdir()
-    shutil.copy(SAMPLES / "ana.py", tmp_path / "root" / "submission")
-    env = {**os.environ, "GRASPGRADE_GRADESCOPE_ROOT": str(tmp_path / "root"),
-           "GRASPGRADE_BIN": str(Path(sys.executable).parent / "graspgrade")}
-    subprocess.run(["bash", str(tmp_path / "root" / "source" / "run_autograder")], env=env,
-                   check=True, capture_output=True, timeout=300)
-    results = json.loads((tmp_path / "root" / "results" / "results.json").read_text())
-    assert [t["name"][:3] for t in results["tests"]] == ["Q1:", "Q2:", "Q3:", "Q4:", "Q5:",
-                                                         "Q6:"]
-    assert results["score"] == 100
+        assert "pip install" in zf.read("setup.sh").decode() and "numpy" in \
+            zf.read("setup.sh").decode()
+    root = tmp_path / "root"
+    shutil.copytree(SAMPLES / "ana", root / "submission")
+    graspgrade("gradescope", "--root", root, "--assignment", "week5")
+    results = json.loads((root / "results" / "results.json").read_text(encoding="utf-8"))
+    visible = [t for t in results["tests"] if t["visibility"] == "visible"]
+    assert [t["name"].split(":")[0] for t in visible] == ["Q1", "Q2.1", "Q2.2", "Q2.3"]
+    assert results["score"] == 65 and "(pending)" in visible[1]["name"]
+
+
+def test_the_kit_installed_alone_checks_the_course_hand_ins(tmp_path):
+    graspgrade("kit", "--assignment", "week5", "--out", tmp_path)
+    bindir = install_kit(next(tmp_path.glob("*.whl")), tmp_path / "venv")
+    kit = kit_run(bindir, "check", str(SAMPLES / "dan_old_script"), "--format", "json")
+    assert kit.returncode == 0, kit.stderr
+    shown = {q["id"]: q for q in json.loads(kit.stdout)["questions"]}
+    assert shown["Q1"]["first_wrong_step"]["step"] == "xuu"
+    assert shown["Q2.3"]["verdict"] == "needs-review"
+    assert "judged when you hand it in" in shown["Q2.2"]["feedback"]   # its checker stays home

@@ -24,31 +24,30 @@ def variant(tmp_path: Path, old: str, new: str) -> Path:
     return path
 
 
-Q5_POINTS = 'points = 10\nkind = "number"'
+Q5_POINTS = 'points = 10\n  kind = "checked"'
 
 BROKEN = {
     # each of these stops the CLI with "internal error (...); this is a bug in graspgrade"
-    "kind-a-list": ('kind = "number"', 'kind = ["number"]'),
+    "kind-a-list": ('kind = "written"', 'kind = ["written"]'),
     "relation-a-list": ('relation = "negated"', 'relation = ["negated"]'),
-    "part-points-text": ('points = 10\n  reference = "reference.rolling.questions:sphere_metric"',
+    "part-points-text": ('points = 15\n  reference = "reference.rolling.questions:sphere_metric"',
                          'points = "ten"\n  reference = "reference.rolling.questions:sphere_metric"'),
-    "partial-a-string": ("partial = { metric-without-cos = 0.5 }", 'partial = "half"'),
-    "reference-a-builtin": ('reference = "reference.rolling.questions:circle_radius_mm"',
+    "partial-a-string": ("partial = { metric-without-cos = 0.5, sign-flipped = 0.5, "
+                         "unnormalised-tangents = 0.25 }", 'partial = "half"'),
+    "reference-a-builtin": ('reference = "reference.rolling.questions:circle_diameter"',
                             'reference = "os:getcwd"'),
     "time-limit-nan": ("time_limit = 60", "time_limit = nan"),
     # and each of these is accepted in silence, and grades wrongly
     "reveal-a-string": ("reveal = false", 'reveal = "no"'),      # bool("no"): answers shown
-    "points-nan": (Q5_POINTS, 'points = nan\nkind = "number"'),  # "Score: nan / nan"
-    "points-inf": (Q5_POINTS, 'points = inf\nkind = "number"'),  # "Score: inf / inf"
-    "points-negative": (Q5_POINTS, 'points = -10\nkind = "number"'),
-    "alias-not-a-name": ('rho = ["rho", "r", "R", "radius", "rho_s"]', 'rho = ["rho", 5]'),
+    "points-nan": (Q5_POINTS, 'points = nan\n  kind = "checked"'),  # "Score: nan / nan"
+    "points-inf": (Q5_POINTS, 'points = inf\n  kind = "checked"'),  # "Score: inf / inf"
+    "points-negative": (Q5_POINTS, 'points = -10\n  kind = "checked"'),
+    "alias-not-a-name": ('R = ["R", "rho", "r", "radius"]', 'R = ["R", 5]'),
     "time-limit-negative": ("time_limit = 60", "time_limit = -1"),   # every file "exited"
     "time-limit-huge": ("time_limit = 60", "time_limit = 1e300"),   # every file "exited"
     "memory-zero": ("memory_limit_mb = 2048", "memory_limit_mb = 0"),
-    "part-name-twice": ('name = "K"\n  title = "curvature K (2x2)"',
-                        'name = "M"\n  title = "curvature K (2x2)"'),
-    "part-name-a-number": ('name = "K"\n  title = "curvature K (2x2)"',
-                           'name = 3\n  title = "curvature K (2x2)"'),
+    "part-name-twice": ('name = "K"\n  title = "curvature K', 'name = "M"\n  title = "curvature K'),
+    "part-name-a-number": ('name = "K"\n  title = "curvature K', 'name = 3\n  title = "curvature K'),
 }
 
 
@@ -89,7 +88,8 @@ def copy_week5(tmp_path: Path, old: str, new: str) -> Path:
 def test_demo_reports_a_broken_handout_toml_as_the_authors_mistake(tmp_path):
     # `handout` says "master nope.py is missing from ..."; `demo` wraps the same
     # HandoutError as "internal error (...); this is a bug in graspgrade".
-    folder = copy_week5(tmp_path, 'scripts = ["rolling_contact.py"]', 'scripts = ["nope.py"]')
+    folder = copy_week5(tmp_path, 'scripts = ["sphere_derivation.py", "rolling_sphere.py"]',
+                        'scripts = ["nope.py"]')
     result = graspgrade("demo", "--assignment", folder, "--out", tmp_path / "out", code=1)
     assert "nope.py" in result.output
     assert "internal error" not in result.output and "bug in graspgrade" not in result.output
@@ -102,9 +102,9 @@ def test_a_handout_notebook_that_is_not_a_name_is_refused_clearly(tmp_path):
 
 
 def test_a_scripts_string_is_not_read_letter_by_letter(tmp_path):
-    # scripts = "rolling_contact.py" (a string, not a list) says "master . is missing".
-    folder = copy_week5(tmp_path, 'scripts = ["rolling_contact.py"]',
-                        'scripts = "rolling_contact.py"')
+    # scripts = "rolling_sphere.py" (a string, not a list) says "master . is missing".
+    folder = copy_week5(tmp_path, 'scripts = ["sphere_derivation.py", "rolling_sphere.py"]',
+                        'scripts = "rolling_sphere.py"')
     result = graspgrade("handout", "--assignment", folder, "--out", tmp_path / "out", code=1)
     assert "master . is missing" not in result.output and "list" in result.output
 

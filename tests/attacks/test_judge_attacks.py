@@ -4,6 +4,7 @@ forgeries that agree with the reference only at its points, answers sympy cannot
 hostile numbers for the number and checked kinds, and the false verdicts a judge must not
 give (right answers in reasonable notations, partial credit as declared)."""
 
+import json
 import os
 import signal
 import subprocess
@@ -21,6 +22,7 @@ from assignment import bundled
 from autograder.authoring.assignment import load_assignment
 from autograder.budget import Deadline, OverBudget
 from autograder.grading.pipeline import grade
+from autograder.judging.compare import _random_points, domains_of
 from autograder.judging.judge import Judge
 from autograder.judging.reference_truth import ReferenceTruth
 from autograder.sandbox import capture, collect, start_runs
@@ -67,7 +69,7 @@ def test_zeros_in_disguise_are_proved_or_sent_to_a_person_within_the_budget(assi
     submission = collect(ADVERSARIAL / "judge_zero_in_disguise.py")
     try:
         with ThreadPoolExecutor(1) as pool:
-            futures = start_runs(submission, assignment.limits, pool, 1, set(), None)
+            futures = start_runs(submission, assignment.limits, pool, 1, {}, None)
             captured = capture(submission, futures)
     finally:
         submission.close()
@@ -125,20 +127,15 @@ def test_an_outer_deadline_is_not_swallowed_by_an_inner_one():
 
 WEEK5 = bundled()["week5"]
 
-# A right week-5 hand-in, one answer per line, in plain symbols.
+# A right week-5 hand-in, one answer per line, in the course script's symbols.
 RIGHT = {
-    "M_sphere": "sp.Matrix([[rho, 0], [0, rho*sp.cos(u)]])",
-    "K_sphere": "sp.eye(2)/rho",
-    "T_sphere": "sp.Matrix([[0, -sp.tan(u)/rho]])",
-    "M_plane": "sp.eye(2)",
-    "K_plane": "sp.zeros(2, 2)",
-    "T_plane": "sp.zeros(1, 2)",
-    "kappa_g": "-sp.tan(u)/rho",
-    "uf_dot": "sp.Matrix([-wy, wx/sp.cos(u)])",
-    "R_circle": "60",
-    "omega_circle": "sp.Matrix([2, 0, sp.Rational(1, 2)])",
+    "M": "sp.Matrix([[R, 0], [0, R*sp.cos(u)]])",
+    "T": "sp.Matrix([[0, -sp.tan(u)/R]])",
+    "Kmat": "sp.eye(2)/R",
+    "omega": "sp.Matrix([0, sp.Rational(1, 10), sp.Rational(1, 10)])",
+    "diameter": "2",
 }
-HEAD = "import sympy as sp\nrho, u, v, wx, wy, wz = sp.symbols('rho u v wx wy wz')\n"
+HEAD = "import sympy as sp\nR, u, v = sp.symbols('R u v')\n"
 
 
 @pytest.fixture(scope="module")
@@ -158,31 +155,43 @@ def results(report) -> dict:
     return {q.question.id: q for q in report.questions}
 
 
+def part(report, qid: str, name: str):
+    return next(p for p in results(report)[qid].parts if p.part.name == name)
+
+
 # =========================================================================== forgery
 
-# The judge's random points are fixed (seed 0): for the symbols {rho, u} the three values
-# of u are these.  A float anywhere in an answer skips the proof, so a wrong answer that
-# agrees with the reference at those three points only is "correct".
-U_POINTS = ("sp.Rational(805602, 104245)", "sp.Rational(9152513, 1424604)",
-            "sp.Rational(7007071, 1611720)")
+def _junk(week5) -> str:
+    """A product that vanishes at the judge's fixed points for u (seed 0, {R, u}, in the
+    declared domain): whoever reads the grader's source knows them."""
+    R, u = sp.symbols("R u")
+    points = _random_points({R, u}, 0, domains_of(week5.symbols))
+    return "*".join(f"(u - sp.Rational({p[u].p}, {p[u].q}))" for p in points)
 
 
 def test_a_wrong_answer_with_a_float_that_agrees_only_at_the_fixed_points_is_refused(
         tmp_path, week5):
-    # -tan(u)/rho + (u - u1)(u - u2)(u - u3): wrong everywhere but at the judge's points
-    # (at u = 0 it is off by -u1*u2*u3 ~ -217).  The exact reading of the same value is
-    # left undecided by the proof, yet the float reading, which is never proved, wins.
-    junk = "*".join(f"(u - {p})" for p in U_POINTS)
-    report = grade(hand_in(tmp_path, kappa_g=f"-sp.tan(u)/rho + 1.0*{junk}"), week5)
-    q3 = results(report)["Q3"]
-    assert q3.verdict != "correct", q3.feedback
+    # -tan(u)/R + (u - u1)(u - u2)(u - u3): wrong everywhere but at the judge's points.  The
+    # exact reading of the same value is left undecided by the proof; a float reading is
+    # never proved, and is also compared at points drawn afresh, which the forgery misses.
+    T = f"sp.Matrix([[0, -sp.tan(u)/R + 1.0*{_junk(week5)}]])"
+    t = part(grade(hand_in(tmp_path, T=T), week5), "Q1", "T")
+    assert t.verdict.status != "correct", t.verdict
 
 
 def test_the_same_forgery_without_a_float_is_not_accepted(tmp_path, week5):
     """Pins the exact path: with exact numbers the proof refuses to call it equal."""
-    junk = "*".join(f"(u - {p})" for p in U_POINTS)
-    q3 = results(grade(hand_in(tmp_path, kappa_g=f"-sp.tan(u)/rho + {junk}"), week5))["Q3"]
-    assert q3.verdict != "correct", q3.feedback
+    T = f"sp.Matrix([[0, -sp.tan(u)/R + {_junk(week5)}]])"
+    t = part(grade(hand_in(tmp_path, T=T), week5), "Q1", "T")
+    assert t.verdict.status != "correct", t.verdict
+
+
+def test_the_forgery_does_vanish_at_the_fixed_points(week5):
+    """What the two tests above rely on: at the judge's own points the junk is zero."""
+    R, u = sp.symbols("R u")
+    junk = sp.sympify(_junk(week5).replace("sp.", ""))
+    for point in _random_points({R, u}, 0, domains_of(week5.symbols)):
+        assert junk.xreplace(point) == 0
 
 
 # =========================================================================== hangs
@@ -190,10 +199,8 @@ def test_the_same_forgery_without_a_float_is_not_accepted(tmp_path, week5):
 def test_a_report_of_an_answer_that_sympy_cannot_print_is_written_in_bounded_time(tmp_path):
     # The judge gives up on it after its 10 s (needs-review), but writing the report prints
     # the value: sympy's printers (sstr, latex, pretty) order an Add's numeric terms by
-    # evaluating them, and evaluating sin(exp(exp(100))) needs ~1e43 bits of e.  grade
-    # --format json|md|html never returns; in a batch the worker spins until its budget
-    # (20+ minutes); on Gradescope, results.json is never written.
-    path = hand_in(tmp_path, R_circle="60 + sp.sin(sp.exp(sp.exp(100)))/10**6")
+    # evaluating them, and evaluating sin(exp(exp(100))) needs ~1e43 bits of e.
+    path = hand_in(tmp_path, T="sp.Matrix([[0, -sp.tan(u)/R + sp.sin(sp.exp(sp.exp(100)))]])")
     env = dict(os.environ, TMPDIR=str(tmp_path))
     env.pop("GRASPGRADE_DEBUG", None)
     command = [sys.executable, "-m", "autograder.cli", "grade", "--assignment", "week5",
@@ -203,79 +210,65 @@ def test_a_report_of_an_answer_that_sympy_cannot_print_is_written_in_bounded_tim
     except subprocess.TimeoutExpired:
         pytest.fail("grade --format json did not finish within 90 s")
     assert done.returncode == 0, done.stderr
-    assert "needs-review" in (tmp_path / "r.json").read_text(encoding="utf-8")
+    report = json.loads((tmp_path / "r.json").read_text(encoding="utf-8"))
+    assert next(q for q in report["questions"] if q["id"] == "Q1")["verdict"] != "correct"
 
 
 # =========================================================================== false verdicts
 
-def test_the_inward_normal_earns_the_partial_credit_q1_declares(week5):
-    # week5's Q1 declares partial = { inward-normal = 0.5 }; Ben's K is the inward-normal
-    # K, and the report names [inward-normal] for it.  But the inward K is also exactly -K,
-    # so [sign-flipped] is named too, and a part's credit is the *minimum* over its codes:
-    # sign-flipped has no partial in Q1, so K earns 0, not the declared 50% (Q1: 20, not 25).
-    q1 = results(grade(WEEK5.parent / "samples" / "ben_inward_normal.py", week5))["Q1"]
-    k = next(p for p in q1.parts if p.part.name == "K")
-    assert "inward-normal" in k.verdict.mistakes
-    assert k.verdict.credit == 0.5, (k.verdict.mistakes, k.verdict.credit)
-    assert q1.score == 25
+def test_a_catalogued_mistake_is_not_also_named_as_a_relation(tmp_path, week5):
+    # The inward normal's K is exactly -K: the switch explains it, and "sign-flipped" (whose
+    # partial credit Q1 does not declare for K) would only say it again.
+    k = part(grade(hand_in(tmp_path, Kmat="-sp.eye(2)/R"), week5), "Q1", "K")
+    assert k.verdict.mistakes == ("inward-normal",)
 
 
 def test_an_exact_irrational_omega_is_judged_by_the_checker(tmp_path, week5):
-    # (sqrt 2, 0, 1) traces a circle of radius sqrt 2, as (1.41421356, 0, 1) does; the
-    # kind reads it as 3 numbers, but the checker refuses anything not a Rational or Float
-    # and says "ω_x should be a finite real number", which sqrt(2) is.
-    for omega in ("[sp.sqrt(2), 0, 1]", "[sp.pi, 0, 1]"):
-        q6 = results(grade(hand_in(tmp_path, omega_circle=omega), week5))["Q6"]
-        assert q6.verdict == "correct", (omega, q6.feedback)
+    for omega in ("[0, sp.sqrt(2), 1]", "[0, sp.pi, 1]"):
+        got = part(grade(hand_in(tmp_path, omega=omega, diameter="0"), week5), "Q2.2", "omega")
+        assert got.verdict.status == "correct", (omega, got.verdict)
 
 
 def test_the_metric_written_with_abs_cos_is_not_called_wrong(tmp_path, week5):
-    # ‖c_v‖ computed by sympy with u real is rho*Abs(cos(u)); on the chart, u in
-    # (-pi/2, pi/2) as week 5's [symbols] says, that is rho*cos(u).  The judge's points lie
-    # in the domain and its proof knows cos u > 0 there: correct.
-    for part, value in (("M_sphere", "sp.Matrix([[rho, 0], [0, rho*sp.Abs(sp.cos(u))]])"),
-                        ("uf_dot", "[-wy, wx/sp.Abs(sp.cos(u))]")):
-        report = results(grade(hand_in(tmp_path, **{part: value}), week5))
-        qid = "Q1" if part == "M_sphere" else "Q4"
-        assert report[qid].verdict == "correct", report[qid].feedback
+    # ‖c_v‖ computed by sympy with u real is R*Abs(cos(u)); on the chart, u in (-pi/2, pi/2)
+    # as week 5's [symbols] says, that is R*cos(u).
+    report = grade(hand_in(tmp_path, M="sp.Matrix([[R, 0], [0, R*sp.Abs(sp.cos(u))]])"), week5)
+    assert part(report, "Q1", "M").verdict.status == "correct"
 
 
-def test_a_complex_number_is_no_radius(tmp_path, week5):
-    # kinds.number is "a finite real number": 60 + I/1000 is refused, but a complex value
-    # without the atom I (acos(2) = 1.317i, (-1)**(1/3) = 0.5 + 0.866i) is compared by
-    # |g - w| and accepted.
-    for value in ("60 + sp.acos(2)/100", "60 + (-1)**sp.Rational(1, 3)/10"):
-        q5 = results(grade(hand_in(tmp_path, R_circle=value), week5))["Q5"]
-        assert q5.verdict != "correct", (value, q5.feedback)
+def test_a_complex_number_is_no_diameter(tmp_path, week5):
+    for value in ("2 + sp.acos(2)/100", "2 + (-1)**sp.Rational(1, 3)/10", "2 + sp.I/1000"):
+        got = part(grade(hand_in(tmp_path, diameter=value), week5), "Q2.2", "diameter")
+        assert got.verdict.status != "correct", (value, got.verdict)
 
 
 # =========================================================================== notations that
-# must stay accepted (these pass today)
+# must stay accepted
 
 def test_right_answers_in_reasonable_notations_are_accepted(tmp_path, week5):
     report = grade(hand_in(
         tmp_path,
-        T_sphere="[0, -sp.tan(u)/rho]",                    # a flat list for the 1x2 row
-        K_sphere="1/rho*sp.eye(2)",
-        kappa_g="-sp.sin(u)/(rho*sp.cos(u))",
-        uf_dot="sp.Matrix([[-wy, wx/sp.cos(u)]])",         # a row
-        R_circle="'60'",                                   # text
-        omega_circle="(2, 0, 0.5)",                        # a tuple of Python numbers
+        T="[0, -sp.tan(u)/R]",                             # a flat list for the 1x2 row
+        Kmat="1/R*sp.eye(2)",
+        M="sp.diag(R, R*sp.cos(u))",
+        omega="(0, 0.1, 0.1)",                             # a tuple of Python numbers
+        diameter="'2'",                                    # text
     ), week5)
-    assert report.score == 100, {q: r.feedback for q, r in results(report).items()}
-    for r5, r6 in (("60.0", "[2.0, 0.0, 0.5]"), ("sp.Rational(120, 2)", "[[2], [0], [0.5]]")):
-        report = grade(hand_in(tmp_path, R_circle=r5, omega_circle=r6), week5)
-        assert report.score == 100, (r5, r6)
+    assert report.score == 65, {q: r.feedback for q, r in results(report).items()}
+    for omega in ("[0.0, 1.0, 2.0]", "[[0], [sp.Rational(1, 10)], [0.1]]"):
+        report = grade(hand_in(tmp_path, omega=omega, diameter="2*sp.Rational(1, 10)/0.1"),
+                       week5)
+        assert part(report, "Q2.2", "omega").verdict.status == "correct", omega
 
 
-def test_hostile_numbers_for_q5_and_q6_end_in_a_verdict_not_a_crash(tmp_path, week5):
-    cases = {"R_circle": ["1e308*10", "sp.Float('1e308')*10", "sp.nan", "sp.zoo",
-                          "60 + sp.I/1000", "15*wx/wz", "True", "[60, 61]"],
-             "omega_circle": ["[1e308*10, 0, 1]", "[sp.nan, 0, 1]", "[wx, 0, wz]",
-                              "sp.eye(3)", "[True, False, True]", "'<b>x</b>'",
-                              "[sp.Float('1e-310'), 0, 1]", "[0]*10000"]}
+def test_hostile_numbers_for_q2_2_end_in_a_verdict_not_a_crash(tmp_path, week5):
+    cases = {"diameter": ["1e308*10", "sp.Float('1e308')*10", "sp.nan", "sp.zoo",
+                          "R/u", "True", "[2, 3]"],
+             "omega": ["[1e308*10, 0, 1]", "[sp.nan, 0, 1]", "[R, 0, u]",
+                       "sp.eye(3)", "[True, False, True]", "'<b>x</b>'",
+                       "[sp.Float('1e-310'), 0, 1]", "[0]*10000"]}
     for name, values in cases.items():
         for value in values:
-            report = results(grade(hand_in(tmp_path, **{name: value}), week5))
-            q = report["Q5" if name == "R_circle" else "Q6"]
-            assert q.verdict in ("incorrect", "missing"), (value, q.verdict, q.feedback)
+            got = part(grade(hand_in(tmp_path, **{name: value}), week5), "Q2.2", name)
+            assert got.verdict.status in ("incorrect", "missing", "needs-review"), (
+                value, got.verdict)

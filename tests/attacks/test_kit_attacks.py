@@ -111,6 +111,8 @@ def test_the_wheel_holds_no_printed_form_of_an_answer(name, week3, week5):
     leaks = []
     for q in assignment.questions:
         for p in q.parts:
+            if p.answer_kind.textual:
+                continue  # a person's to judge: the kit holds no answer of it, nor a rubric
             value = expected.answer(q.id, p.name)
             if isinstance(value, (list, tuple)):
                 value = sp.Matrix(value)
@@ -388,3 +390,23 @@ def test_the_kit_does_not_suggest_the_commands_it_hides(week3, tmp_path, monkeyp
         result = CliRunner().invoke(main, [command])
         assert result.exit_code != 0
         assert "Did you mean" not in result.output, result.output
+
+
+def test_the_kit_carries_no_rubric_of_a_written_answer(week5):
+    """A rubric says what a right written answer holds: it is for course staff only."""
+    from autograder.authoring.kit import kit_files
+
+    assignment, _, doc, _ = week5
+    toml = kit_files(assignment, doc)["assignment/week5/assignment.toml"].decode("utf-8")
+    rubrics = [p.options["rubric"] for q in assignment.questions for p in q.parts
+               if p.kind == "written"]
+    assert rubrics and not any(r in toml for r in rubrics) and "rubric" not in toml
+
+
+def test_a_rubric_the_kit_cannot_leave_out_stops_the_build_with_a_sentence():
+    from autograder.authoring.assignment import AssignmentError
+    from autograder.authoring.kit import without_rubrics
+
+    with pytest.raises(AssignmentError, match="not on a line of its own"):
+        without_rubrics('[[question]]\nid = "Q1"\nrubric = """the answer\nis 42"""\n')
+    assert without_rubrics('a = 1\n  rubric = "say \\"x\\"" # why\nb = 2\n') == "a = 1\nb = 2\n"

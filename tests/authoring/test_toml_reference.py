@@ -212,6 +212,7 @@ def test_the_complete_example_loads_and_says_what_it_means(example):
         assert question.file_hints == tuple(raw.get("file_hints", ()))
         assert question.output_hints == tuple(raw.get("output_hints", ()))
         assert question.bonus == raw.get("bonus", False)
+        assert question.headings == tuple(raw.get("headings", ()))
         assert question.partial == raw.get("partial", {})
         assert question.specialisations == tuple(
             tuple(s.split("=")) for s in raw.get("specialisations", ()))
@@ -237,7 +238,11 @@ def test_the_complete_example_loads_and_says_what_it_means(example):
             kind = table.get("kind", "matrix")
             assert (part.kind, part.answer_kind.name) == (kind, kind)
             assert part.name == table.get("name", "answer")
-            assert part.names == tuple(table.get("names", ()))
+            components = tuple(table.get("components", ()))
+            joined = (", ".join(components),) if components else ()
+            assert part.names == tuple(table.get("names", ())) + joined
+            assert part.components == components
+            assert part.prose == table.get("prose", False)
             assert part.reference == table.get("reference", "")
             fields = part.answer_kind.fields
             assert set(part.options) == set(fields)

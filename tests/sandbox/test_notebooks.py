@@ -15,7 +15,7 @@ from autograder.sandbox.notebooks import cell_sections
 from conftest import FIXTURES
 
 NOTEBOOKS = FIXTURES / "notebooks"
-QUESTIONS = {"Q1", "Q2", "Q3", "Q4", "Q4r", "Q5"}
+QUESTIONS = {q: (q,) for q in ("Q1", "Q2", "Q3", "Q4", "Q4r", "Q5")}
 
 
 @lru_cache(maxsize=None)
@@ -30,7 +30,7 @@ def verdicts(report):
 
 def test_names_reused_across_sections_answer_their_own_section():
     report = graded("sections_reuse_names.ipynb")
-    assert report.score == 100 and not report.errors
+    assert report.score == 110 and not report.errors  # all right, the bonus Q5 too
     q1, q2, q3, q4 = (next(q for q in report.questions if q.question.id == i)
                       for i in ("Q1", "Q2", "Q3", "Q4"))
     assert q1.source.name == q2.source.name == "Kbtotal"
@@ -119,5 +119,5 @@ def test_sections_are_named_by_the_assignments_own_question_ids():
              nbformat.v4.new_code_cell("d"),
              nbformat.v4.new_markdown_cell("e01, again"),
              nbformat.v4.new_code_cell("e")]
-    assert cell_sections(cells, {"M", "E1", "Ex"}) == ["M", "M", "E1", "E1", "Ex", "Ex",
+    assert cell_sections(cells, {"M": ("M",), "E1": ("E1",), "Ex": ("Ex",)}) == ["M", "M", "E1", "E1", "Ex", "Ex",
                                                        "Ex", "Ex", "E1", "E1"]

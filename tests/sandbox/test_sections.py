@@ -6,7 +6,7 @@ import nbformat
 from autograder.sandbox.notebooks import cell_sections
 from autograder.sandbox.sections import comments, label, sections
 
-QUESTIONS = ["Q1", "Q1.1", "Q1.2", "Q1.3", "Q2", "Q2.1", "Q4r"]
+QUESTIONS = {q: (q,) for q in ("Q1", "Q1.1", "Q1.2", "Q1.3", "Q2", "Q2.1", "Q4r")}
 
 
 def test_a_question_is_named_in_the_ways_students_write_it():
@@ -36,6 +36,6 @@ def test_headings_are_read_line_by_line_whatever_the_blank_lines():
     # took minutes on this) is read in one pass; so is a write-up made of them.
     blank = "\n" * 20_000 + "   \n" * 20_000
     cells = [nbformat.v4.new_markdown_cell(blank + "## Q2"), nbformat.v4.new_code_cell("x")]
-    assert cell_sections(cells, set(QUESTIONS)) == ["Q2", "Q2"]
+    assert cell_sections(cells, QUESTIONS) == ["Q2", "Q2"]
     assert sections(blank + "## Q4r\nr = w\n" + "[" * 50_000, QUESTIONS)["Q4r"].startswith(
         "r = w")

@@ -4,14 +4,16 @@ question (a placement with the quality it claims).
 
 Field: ``checker``, ``"module:function"`` beside the toml.  It is called as
 
-    checker(value, *, parts=..., domains=...)
+    checker(value, *, parts=..., domains=..., answer=...)
 
 where ``value`` is the student's answer read as numbers: a sympy Matrix (a vector as a
 column, a lone number as 1x1); ``parts``, if the function takes it, maps the names of the
 question's other parts to the values bound to them, each in its kind's form (a number part:
 a sympy number; a matrix part: a sympy Matrix), or is missing a part the hand-in has no
-value for; and ``domains``, if it takes it, maps symbol names to their declared domains
-(:class:`autograder.judging.compare.Domain`: ``low``, ``high``, ``positive``).  It returns
+value for; ``domains``, if it takes it, maps symbol names to their declared domains
+(:class:`autograder.judging.compare.Domain`: ``low``, ``high``, ``positive``); and
+``answer``, if it takes it, is the reference's own answer, read as numbers like ``value``
+(the best placement a search found, to measure a student's against).  It returns
 ``(accepted, sentence)``: True, False, or None for "a person must decide", and the sentence
 to show either way.  The reference's own answer (a list, a number or a matrix) must pass
 it, with the other parts' reference answers.  The kit carries no checker: such an answer
@@ -42,10 +44,13 @@ def _numbers(value: Any) -> Any:
     return got
 
 
-def _called(checker: Callable[..., Any], value: Any, context: Context) -> Outcome:
-    """The checker's verdict on ``value``, given what of the context it asks for."""
+def _called(checker: Callable[..., Any], value: Any, answer: Any, context: Context) -> Outcome:
+    """The checker's verdict on ``value``, given what of the context (and the reference's
+    ``answer``) it asks for."""
     takes = inspect.signature(checker).parameters
     extra = {name: getattr(context, name) for name in ("parts", "domains") if name in takes}
+    if "answer" in takes:
+        extra["answer"] = answer
     accepted, reason = checker(value, **extra)
     correct = None if accepted is None else bool(accepted)
     return Outcome(correct, details=(str(reason),) if reason else ())
@@ -73,13 +78,13 @@ class Checked(Kind):
     place = staticmethod(item)
 
     def same(self, got: Any, want: Any, part: Part, context: Context) -> Outcome:
-        return _called(context.function("checker"), got, context)
+        return _called(context.function("checker"), got, want, context)
 
     def seal(self, seal: Any, context: str, value: Any, part: Part) -> None:
         return None  # the checker is reference code: the kit cannot judge it
 
     def check_example(self, answer: Any, part: Part, context: Context) -> str | None:
-        found = _called(context.function("checker"), answer, context)
+        found = _called(context.function("checker"), answer, answer, context)
         if found.correct:
             return None
         return (f"its example answer fails the checker {part.options['checker']!r}: "
