@@ -206,9 +206,10 @@ def self_test(built: Path, spec: HandoutSpec, assignment: Assignment) -> list[st
             questions = {q.question.id: q for q in report.questions}
             for qid, q in questions.items():
                 if version == "solution":
-                    written = all(p.part.answer_kind.textual and p.answer for p in q.parts)
-                    if (wanted is None or qid in wanted) and q.verdict != "correct" and \
-                            not written:  # (a written answer, found, is for a person)
+                    # every part right, or a written one found (that is for a person)
+                    done = all(p.verdict.status == "correct"
+                               or p.part.answer_kind.textual and p.answer for p in q.parts)
+                    if (wanted is None or qid in wanted) and not done:
                         problems.append(f"{where}: {qid} is {q.verdict}: {q.feedback}")
                     continue
                 missing = [c for c in spec.starter_mistakes.get(qid, ()) if c not in q.mistakes]

@@ -178,6 +178,8 @@ class _Binder:
                     continue  # a value the student named for this question comes first
                 if not self._current(i, question, right=True):
                     continue  # an earlier value of a name whose last value is the answer given
+                if self._flow(i) not in (None, question.id):
+                    continue  # the script's flow gives it to another part of the sheet
                 if self.table.correct(i, self.values[i].value, question, part):
                     offers.append(((rank is None, rank or (9, 0), self.latest[i] != i, -i),
                                    question, part, i))
@@ -215,25 +217,29 @@ class _Binder:
             if self.free(question, part) and i not in self.used:
                 self.take(i, question, part, "name")
 
-    def _in_flow(self, i: int, question: Question) -> bool:
-        """Whether candidate ``i`` answers ``question`` by the script's flow: when a script
-        assigns one name several times and several questions accept that name, its values
-        answer them in the sheet's order (``fint = 1.12`` for Part 1, then ``fint = 1.0``
-        for Part 2); earlier values beyond the questions' count were steps on the way.  Only
-        for kinds that are not symbolic: a matrix built up in a loop (``Kb += ...``) passes
-        through values that answer nothing."""
+    def _flow(self, i: int) -> str | None:
+        """The question candidate ``i`` answers by the script's flow, or None if the flow
+        says nothing of it: when a script assigns one name several times and several
+        questions accept that name for a part that is not symbolic, its values answer them
+        in the sheet's order (``fint = 1.12`` for Part 1, then ``fint = 1.0`` for Part 2);
+        earlier values beyond the questions' count were steps on the way.  (A matrix built
+        up in a loop, ``Kb += ...``, passes through values that answer nothing; a notebook
+        says by its sections.)"""
         v = self.values[i]
-        if v.cell is not None or not any(
-                not p.answer_kind.symbolic and _name_rank(p, v.name) is not None
-                for p in question.parts):
-            return False  # a notebook says by its sections
-        series = self.series.get((v.file, v.name), [])
+        if v.cell is not None:
+            return None
         claimants = [q.id for q in self.assignment.questions
-                     if any(_name_rank(p, v.name) is not None for p in q.parts)]
+                     if any(not p.answer_kind.symbolic and _name_rank(p, v.name) is not None
+                            for p in q.parts)]
+        series = self.series.get((v.file, v.name), [])
         if len(series) < 2 or len(claimants) < 2:
-            return False
+            return None
         position = series.index(i) - max(0, len(series) - len(claimants))
-        return 0 <= position < len(claimants) and claimants[position] == question.id
+        return claimants[position] if 0 <= position < len(claimants) else ""
+
+    def _in_flow(self, i: int, question: Question) -> bool:
+        """Whether candidate ``i`` answers ``question`` by the script's flow."""
+        return self._flow(i) == question.id
 
     def _unexplained(self, i: int, question: Question, part: Part) -> bool:
         """Whether a named value is wrong for ``part`` for no known reason: a value that is a

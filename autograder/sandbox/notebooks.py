@@ -38,7 +38,7 @@ from autograder.sandbox.launch import sandbox_config, sandbox_environment
 from autograder.sandbox.results import (MAX_FIGURES, MAX_REFUSALS, MAX_TEXT, Decoder, Figure,
                                         FileRun, Refusal, RunError, Text, Value, figures,
                                         refusals)
-from autograder.sandbox.sections import Headings, labels, named
+from autograder.sandbox.sections import Headings, ends_section, labels, named
 from autograder.sandbox.sections import sections as passages
 from autograder.sandbox.submission import Submission
 from autograder.storage import scratch_folder
@@ -60,7 +60,8 @@ ERROR_KINDS = {"KeyboardInterrupt": "timeout", "MemoryError": "memory",
 def cell_sections(cells: list[Any], questions: Headings) -> list[str | None]:
     """The question section of every cell (None before the first question is named): a
     cell tagged with a question's id, else the question the last markdown line that names
-    one named, the last in its cell (line by line: see :mod:`autograder.sandbox.sections`)."""
+    one named (line by line: see :mod:`autograder.sandbox.sections`), or None after a
+    heading of a question the assignment does not have."""
     found = labels(questions)
     sections, current = [], None
     for cell in cells:
@@ -69,8 +70,8 @@ def cell_sections(cells: list[Any], questions: Headings) -> list[str | None]:
                        if any(s.upper() in tags for s in spellings)), None)
         if cell.get("cell_type") == "markdown":
             lines = str(cell.get("source", "")).splitlines()
-            current = next((q for q in reversed([named(line, found) for line in lines])
-                            if q), current)
+            for line in lines:
+                current = named(line, found) or (None if ends_section(line) else current)
         sections.append(tagged or current)
     return sections
 

@@ -61,6 +61,16 @@ def named(line: str, found: list[tuple[str, re.Pattern]]) -> str | None:
     return _naming(line, found)[0]
 
 
+QUESTION_LIKE = re.compile(r"(?:q|question|exercise|problem|part)[ \t]{0,3}\d", re.I)
+"""How a heading starts that names some question, known to the assignment or not."""
+
+
+def ends_section(line: str) -> bool:
+    """Whether ``line`` is a Markdown heading of a question the assignment does not have
+    (``## Q2: the trapezoid`` above Q2.1 and Q2.2): the section before it ends there."""
+    return line.lstrip().startswith("#") and bool(QUESTION_LIKE.match(heading_text(line)))
+
+
 def sections(text: str, questions: Headings, start: str | None = None) -> dict[str, str]:
     """The passages of a Markdown or plain text under each question's heading: from a line
     that names the question to the next that names another, fenced code left out; lines
@@ -78,6 +88,8 @@ def sections(text: str, questions: Headings, start: str | None = None) -> dict[s
         if question is not None:
             current = question
             line = heading_text(line)[match.end():].lstrip(" :.)-–—*")
+        elif ends_section(line):
+            current = None
         if current is not None:
             parts.setdefault(current, []).append(line)
     return {q: "\n".join(lines).strip() for q, lines in parts.items()

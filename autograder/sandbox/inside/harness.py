@@ -434,7 +434,10 @@ def run_statements(source, filename, namespace, overwritten, encode, answer_name
     def rebound(names):
         for name in names:
             old, new = current.get(name), namespace.get(name)
-            if (old is not None and old is not new and len(overwritten) < MAX_OVERWRITTEN
+            # (a number assigned again is a value of its own even when it is the same
+            # object: ``fint = 1.12`` in Part 1 and again in Part 2 share one constant)
+            again = old is not new or isinstance(old, (int, float))
+            if (old is not None and again and len(overwritten) < MAX_OVERWRITTEN
                     and _kept_when_replaced(name, old, answer_names)):
                 try:
                     overwritten.extend(encode({name: old}))
