@@ -97,16 +97,6 @@ def least_wrench(wrenches: np.ndarray) -> float:
     return max(0.0, float(distances.min()))
 
 
-def facet_distances(wrenches: np.ndarray) -> np.ndarray:
-    """The signed distance from the origin to each facet's plane, positive inside: the
-    course's ``hullwrenchmags``.
-
-    >>> facet_distances(np.array(list(itertools.product((-1.0, 1.0), repeat=3)))).min()
-    np.float64(1.0)
-    """
-    return -ConvexHull(wrenches).equations[:, 3]
-
-
 def union_quality(frames: Sequence[Frame], mu: float, **mistakes: bool) -> float:
     """The least wrench of the union hull of the fingers' cones."""
     return least_wrench(primitive_wrenches(frames, mu, **mistakes))

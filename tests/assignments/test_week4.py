@@ -1,0 +1,145 @@
+"""Week 4 (grasp metrics) as the course hands it out, through every command: its three
+scripts edited in place with numpy, scipy, matplotlib and the course's WrenchUtils.py, the
+internal force reassigned between the two parts, write-ups in Markdown and PDF, a notebook."""
+
+import json
+import shutil
+
+import pytest
+
+from assignment import bundled
+from autograder.authoring.assignment import load_assignment
+from autograder.grading.pipeline import grade
+from conftest import gradebook_rows, graspgrade, install_kit, kit_run
+
+WEEK4 = bundled()["week4"]
+SAMPLES = WEEK4.parent / "samples"
+
+
+@pytest.fixture(scope="module")
+def week4():
+    return load_assignment(WEEK4)
+
+
+@pytest.fixture(scope="module")
+def reports(week4):
+    """Every sample's report, graded once."""
+    return {path.stem: grade(path, week4) for path in sorted(SAMPLES.iterdir())}
+
+
+def found(report):
+    return {q.question.id: q for q in report.questions}
+
+
+def parts(question):
+    return {p.part.name: p for p in question.parts}
+
+
+def test_the_course_scripts_finished_in_place_answer_each_part_in_turn(reports):
+    ana = found(reports["ana"])
+    assert {q: ana[q].verdict for q in ("Q1.1", "Q1.2", "Q2.2")} == dict.fromkeys(
+        ("Q1.1", "Q1.2", "Q2.2"), "correct")
+    q11, q12 = parts(ana["Q1.1"]), parts(ana["Q1.2"])
+    assert q11["fint"].answer.value == pytest.approx(1.12)    # fint = 1.12, then 1.0
+    assert q12["fint"].answer.value == pytest.approx(1.0)
+    assert q11["fint"].answer.source.file == "Left-Right-GraspMatrix.py"
+    assert reports["ana"].score == 80   # the written parts wait for a person
+    assert any("WrenchUtils.py: the course's own file" in n for n in reports["ana"].notices)
+    assert len(reports["ana"].figures) == 3 and not reports["ana"].errors
+
+
+def test_the_written_answers_are_read_from_the_write_up(reports):
+    ana = found(reports["ana"])
+    assert ana["Q1.3"].verdict == "needs-review"
+    assert "about to slip" in ana["Q1.3"].parts[0].answer.value
+    meaning = parts(ana["Q2.1"])["meaning"]
+    assert meaning.verdict.status == "needs-review" and "force" in meaning.answer.value
+    assert ana["Q2.3"].question.bonus and ana["Q2.3"].verdict == "needs-review"
+
+
+def test_each_course_mistake_is_named(reports):
+    ben = found(reports["ben_slips"])
+    assert parts(ben["Q1.1"])["fxmax"].verdict.mistakes == ("critical-angle",)
+    assert parts(ben["Q1.1"])["fint"].verdict.status == "correct"
+    assert parts(ben["Q1.2"])["fint"].verdict.mistakes == ("mean-in-part-2",)
+    assert parts(ben["Q2.1"])["mu"].verdict.mistakes == ("cone-half-angle",)
+    frames, quality = parts(ben["Q2.2"]).values()
+    assert "below the best placement's" in " ".join(frames.verdict.details)
+    assert "half-angle" in " ".join(quality.verdict.details)
+
+
+def test_a_placement_pointing_into_the_body_is_refused_with_its_reason(reports):
+    chloe = found(reports["chloe"])
+    frames = parts(chloe["Q2.2"])["frames"]
+    assert frames.verdict.status == "incorrect"
+    assert "finger 2's angle points into the body" in " ".join(frames.verdict.details)
+    assert "trapezoid" not in chloe["Q1.3"].parts[0].answer.value  # Q2's intro ends Q1.3
+
+
+def test_numbers_stated_only_in_the_write_up_go_to_a_person_quoted(reports):
+    dan = found(reports["dan_prose"])
+    for qid in ("Q1.1", "Q1.2"):
+        assert dan[qid].verdict == "needs-review"
+        assert all(p.verdict.status == "needs-review" for p in dan[qid].parts)
+    assert "1.12 N" in " ".join(parts(dan["Q1.1"])["fint"].verdict.notes)
+
+
+def test_a_pdf_write_up_is_read(reports):
+    eve = found(reports["eve_pdf"])
+    mu, meaning = parts(eve["Q2.1"]).values()
+    assert mu.verdict.status == "needs-review" and "mu > 1.0" in " ".join(mu.verdict.notes)
+    assert "force closure" in meaning.answer.value
+    assert eve["Q2.2"].verdict == "correct"
+
+
+def test_demo_grades_the_week4_samples_and_its_starters(tmp_path):
+    result = graspgrade("demo", "--assignment", "week4", "--out", tmp_path)
+    assert "Week 4: grasp metrics" in result.output
+    lines = {line.split()[0]: line for line in result.output.splitlines() if line.strip()}
+    assert "80/100" in lines["ana"].replace(" ", "") and "unmodified_starters" in lines
+    assert (tmp_path / "eve_pdf.files" / "writeup.pdf").is_file()
+
+
+def test_handout_gives_the_course_scripts_and_helper_and_its_solutions_answer(week4, tmp_path):
+    out = tmp_path / "handout"
+    result = graspgrade("handout", "--assignment", "week4", "--out", out, "--solutions")
+    assert "Left-Right-GraspMatrix.py" in result.output
+    assert (out / "WrenchUtils.py").is_file()
+    assert "BEGIN SOLUTION" not in (out / "ConvexHullUnion.py").read_text(encoding="utf-8")
+    solved = grade(next(tmp_path.rglob("solutions")) / "week4.ipynb", week4)
+    assert {q.question.id: q.verdict for q in solved.questions} == {
+        "Q1.1": "correct", "Q1.2": "correct", "Q1.3": "needs-review", "Q2.1": "partial",
+        "Q2.2": "correct", "Q2.3": "needs-review"}
+
+
+def test_batch_grades_a_week4_class(tmp_path):
+    folder = tmp_path / "class"
+    shutil.copytree(SAMPLES, folder)
+    graspgrade("batch", folder, "--out", tmp_path / "out", "--assignment", "week4")
+    rows = gradebook_rows(tmp_path / "out")
+    assert float(rows["ana"]["total"]) == 80 and rows["ana"]["status"] == "needs-review"
+    assert rows["ben_slips"]["Q2.2 verdict"] == "incorrect"
+    summary = (tmp_path / "out" / "summary.md").read_text(encoding="utf-8")
+    assert "critical-angle" in summary
+
+
+def test_gradescope_grades_a_course_hand_in(tmp_path):
+    root = tmp_path / "root"
+    shutil.copytree(SAMPLES / "ana", root / "submission")
+    graspgrade("gradescope", "--root", root, "--assignment", "week4")
+    results = json.loads((root / "results" / "results.json").read_text(encoding="utf-8"))
+    visible = {t["name"].split(":")[0]: t for t in results["tests"]
+               if t["visibility"] == "visible"}
+    assert visible["Q2.2"]["score"] == 30 and visible["Q2.3"]["max_score"] == 0
+    assert "(pending)" in visible["Q1.3"]["name"] and results["score"] == 80
+
+
+def test_the_kit_installed_alone_checks_a_course_hand_in(tmp_path):
+    graspgrade("kit", "--assignment", "week4", "--out", tmp_path)
+    bindir = install_kit(next(tmp_path.glob("*.whl")), tmp_path / "venv")
+    kit = kit_run(bindir, "check", str(SAMPLES / "ben_slips"), "--format", "json")
+    assert kit.returncode == 0, kit.stderr
+    shown = {q["id"]: q for q in json.loads(kit.stdout)["questions"]}
+    assert shown["Q1.1"]["mistakes"] == ["critical-angle"]
+    assert shown["Q2.1"]["mistakes"] == ["cone-half-angle"]
+    assert "judged when you hand it in" in shown["Q2.2"]["feedback"]
