@@ -211,7 +211,8 @@ HAND_INS = sorted(
     [(entry, "week3") for group in ("admin", "broken", "correct", "course", "mistakes",
                                     "notebooks") for entry in (FIXTURES / group).iterdir()]
     + [(entry, "week3") for entry in SAMPLES.iterdir()]
-    + [(entry, "week5") for entry in (SAMPLES.parent.parent / "week5" / "samples").iterdir()])
+    + [(entry, week) for week in ("week4", "week5")
+       for entry in (SAMPLES.parent.parent / week / "samples").iterdir()])
 """Every fixture submission (fixtures/nonsymmetric is an assignment, not a submission) and
 every bundled sample, with the assignment it answers."""
 
@@ -229,7 +230,7 @@ def sealed_graders() -> dict:
         from autograder.authoring.keybuilder import build_key
         from autograder.judging.key import SealedKey
 
-        for name in ("week3", "week5"):
+        for name in ("week3", "week4", "week5"):
             assignment = load_assignment(SAMPLES.parent.parent / name / "assignment.toml")
             assignment = dataclasses.replace(assignment, limits=dataclasses.replace(
                 assignment.limits, time_s=4, notebook_s=60))

@@ -46,7 +46,8 @@ def graded(data: bytes, name: str, fork_server=None):
         report = grade(path, ASSIGNMENT,
                        fork_server=fork_server.live_address() if fork_server else None)
     assert {e.kind for e in report.errors} <= KINDS
-    assert 0 <= report.score <= report.max_score == sum(q.points for q in ASSIGNMENT.questions)
+    assert 0 <= report.score <= sum(q.points for q in ASSIGNMENT.questions)  # bonus included
+    assert report.max_score == sum(q.points for q in ASSIGNMENT.questions if not q.bonus)
     for fmt in SUFFIXES.values():
         assert render_report(report, fmt)
     return report

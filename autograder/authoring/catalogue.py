@@ -31,6 +31,8 @@ import sympy as sp
 
 from autograder import __version__
 from autograder.authoring.assignment import Assignment, AssignmentError, Mistake, Part
+from autograder.authoring import masters as masters_module
+from autograder.authoring.masters import course_text, default_masters
 from autograder.authoring.references import ReferenceProblem, locate, resolve
 from autograder.judging.compare import domains_of
 from autograder.judging.kinds import Context, coerce, shape_words
@@ -157,8 +159,10 @@ class Catalogue:
     def __init__(self, answers: dict[str, Any], catalog_trees: dict[str, list[dict]],
                  failures: dict[str, dict[str, str]],
                  step_trees: dict[str, dict[str, list[dict]]] | None = None,
-                 warnings: tuple[str, ...] = (), assignment: Assignment | None = None) -> None:
+                 warnings: tuple[str, ...] = (), assignment: Assignment | None = None,
+                 course_text: tuple[str, ...] = ()) -> None:
         self.answers = answers
+        self.course_text = frozenset(course_text)  # the handout's prose, in normal form
         self._catalog_trees = catalog_trees
         self.failures = failures
         self._step_trees = step_trees or {}
@@ -220,14 +224,19 @@ def _symbols_of(value: Any) -> set[sp.Symbol]:
 
 
 def cache_key(assignment: Assignment) -> str:
-    """A hash of everything the answers follow from: this module, the codec, the toml, and
-    every source file of the modules its references are in."""
+    """A hash of everything the answers follow from: this module, the codec, the masters'
+    reader, the toml, every source file of the modules its references are in, and the
+    handout's masters (whose prose the cache keeps)."""
     digest = hashlib.sha256(__version__.encode())
     folder = assignment.source.parent
     references = {part.reference for q in assignment.questions for part in q.parts
                   if part.reference}
     homes = {path for spec in references for path in locate(spec, folder).home}
-    for path in [Path(__file__), Path(codec.__file__), assignment.source, *sorted(homes)]:
+    masters = default_masters(assignment)
+    handout = sorted(masters.iterdir()) if (masters / "handout.toml").is_file() else []
+    for path in [Path(__file__), Path(codec.__file__), Path(masters_module.__file__),
+                 assignment.source, *sorted(homes),
+                 *(p for p in handout if p.is_file())]:
         digest.update(path.name.encode() + b"\0")  # (not where: a rerun from elsewhere)
         digest.update(path.read_bytes())
     return digest.hexdigest()[:20]
@@ -263,7 +272,8 @@ def build_cache(assignment: Assignment) -> dict:
             effective |= done.effective
     return {"key": cache_key(assignment), "answers": answers, "catalog": catalogs,
             "failures": failures, "steps": steps,
-            "warnings": undetectable(assignment, effective)}
+            "warnings": undetectable(assignment, effective),
+            "course_text": course_text(assignment)}
 
 
 def _problem(assignment: Assignment, question: Any, part: Part,
@@ -321,4 +331,5 @@ def load_catalogue(assignment: Assignment, directory: Path | None = None) -> Cat
             pass  # a read-only cache location only costs the recomputation next time
     answers = {k: codec.decode(tree) for k, tree in document["answers"].items()}
     return Catalogue(answers, document["catalog"], document["failures"],
-                    document.get("steps", {}), tuple(document.get("warnings", ())), assignment)
+                    document.get("steps", {}), tuple(document.get("warnings", ())), assignment,
+                    tuple(document.get("course_text", ())))

@@ -7,7 +7,8 @@ from pathlib import Path
 
 from autograder.authoring.assignment import Assignment
 from autograder.authoring.catalogue import load_catalogue
-from autograder.authoring.handout import HandoutError, default_masters, load_spec, write_version
+from autograder.authoring.handout import write_version
+from autograder.authoring.masters import HandoutError, default_masters, load_spec
 from autograder.grading.pipeline import grade
 from autograder.report.render import render, write_reports
 

@@ -1,10 +1,7 @@
 """`graspgrade handout`: the students' starters and the instructor's solutions, from one
-master per file.
+master per file (:mod:`autograder.authoring.masters`).
 
-A master is a percent-format Python file (``# %%`` starts a code cell, ``# %% [markdown]`` a
-markdown cell) with two kinds of blocks: ``# BEGIN SOLUTION`` … ``# END SOLUTION`` is kept
-only in the solution, ``# BEGIN STARTER`` … ``# END STARTER`` only in the starter.  The
-scripts are the masters with their blocks resolved; the notebook is the cells of several
+The scripts are the masters with their blocks resolved; the notebook is the cells of several
 masters in a row.  Before anything is written, the generated files are graded as handout.toml's
 ``[expect]`` says: the solutions must be fully correct (the scripts for the questions they
 answer, the notebook for all), and each question of the unmodified starters must be
@@ -15,133 +12,16 @@ from __future__ import annotations
 
 import shutil
 import tempfile
-import tomllib
-from dataclasses import dataclass, field
 from pathlib import Path
 
 from autograder.authoring.assignment import Assignment
 from autograder.authoring.catalogue import load_catalogue
+from autograder.authoring.masters import (HandoutError, HandoutSpec, default_masters, load_spec,
+                                          percent_cells, resolve)
 from autograder.authoring.kit import build_kit, kit_wheel
 from autograder.grading.pipeline import grade
 from autograder.report.render import render
 from autograder.storage import write_atomically
-
-BLOCKS = {"SOLUTION", "STARTER"}
-VERSIONS = {"starter": "STARTER", "solution": "SOLUTION"}
-
-
-class HandoutError(ValueError):
-    """A master is malformed, or what it generates fails the self-test."""
-
-
-@dataclass(frozen=True)
-class HandoutSpec:
-    """What handout.toml says: the masters, the handout's text, and what the self-test
-    expects of the generated files."""
-
-    masters: Path
-    scripts: tuple[str, ...]
-    notebook: str
-    notebook_parts: tuple[str, ...]
-    texts: dict[str, str]  # each question's text, by id
-    introduction: str = ""  # Markdown, before the file table
-    files: tuple[tuple[str, str], ...] = ()  # (file, what it does now), for the table
-    script_questions: tuple[str, ...] | None = None  # the questions the scripts answer
-    starter_mistakes: dict[str, tuple[str, ...]] = field(default_factory=dict)
-
-
-def default_masters(assignment: Assignment) -> Path:
-    """The masters of an assignment: the handout/ folder beside its assignment.toml."""
-    return assignment.source.parent / "handout"
-
-
-SPEC_KEYS = {"scripts", "notebook", "notebook_parts", "questions", "introduction", "files",
-             "expect"}
-
-
-def _file_name(name: object) -> bool:
-    """A plain file name: no folder, so nothing is written outside the handout's folder."""
-    return isinstance(name, str) and bool(name) and Path(name).name == name \
-        and name not in (".", "..")
-
-
-def load_spec(masters: Path) -> HandoutSpec:
-    where = masters / "handout.toml"
-    try:
-        data = tomllib.loads(where.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise HandoutError(f"{where} is unusable: {exc}") from None
-    unknown = sorted(set(data) - SPEC_KEYS)
-    if unknown:
-        raise HandoutError(f"{where}: unknown keys {', '.join(unknown)} (it takes "
-                           f"{', '.join(sorted(SPEC_KEYS))})")
-    expect = data.get("expect", {})
-    if not isinstance(expect, dict) or set(expect) - {"scripts", "starter"}:
-        raise HandoutError(f"{where}: [expect] takes scripts and starter only")
-    for key in ("scripts", "notebook_parts"):
-        if not (isinstance(data.get(key), list) and all(_file_name(n) for n in data[key])):
-            raise HandoutError(f"{where}: '{key}' must be a list of file names beside it")
-    if not (isinstance(data.get("notebook"), str) and _file_name(data["notebook"])
-            and data["notebook"].endswith(".ipynb")):
-        raise HandoutError(f"{where}: 'notebook' must be the notebook's file name, such as "
-                           "homework.ipynb")
-    texts = data.get("questions", {})
-    if not isinstance(texts, dict) or not all(isinstance(v, str) for v in texts.values()):
-        raise HandoutError(f"{where}: [questions] gives each question's text as a string")
-    try:
-        spec = HandoutSpec(
-            masters, tuple(data["scripts"]), data["notebook"], tuple(data["notebook_parts"]),
-            {k: v.strip() for k, v in data.get("questions", {}).items()},
-            data.get("introduction", "").strip(),
-            tuple((f["name"], f["does"]) for f in data.get("files", [])),
-            tuple(expect["scripts"]) if "scripts" in expect else None,
-            {q: tuple(codes) for q, codes in expect.get("starter", {}).items()})
-    except (KeyError, TypeError, AttributeError) as exc:
-        raise HandoutError(f"{where} is unusable: missing or malformed {exc}") from None
-    for name in {*spec.scripts, *spec.notebook_parts}:
-        if not (masters / name).is_file():
-            raise HandoutError(f"master {name} is missing from {masters}")
-    return spec
-
-
-def resolve(text: str, version: str, name: str) -> str:
-    """The ``version`` ("starter" or "solution") of a master's text, markers removed."""
-    keep = VERSIONS[version]
-    out: list[str] = []
-    inside: tuple[str, int] | None = None
-    for number, line in enumerate(text.splitlines(keepends=True), start=1):
-        marker = line.strip()
-        if marker.startswith("# BEGIN ") and marker[8:] in BLOCKS:
-            if inside:
-                raise HandoutError(f"{name}:{number}: '{marker}' inside the {inside[0]} block "
-                                   f"opened at line {inside[1]}")
-            inside = (marker[8:], number)
-            continue
-        if marker.startswith("# END ") and marker[6:] in BLOCKS:
-            if not inside or inside[0] != marker[6:]:
-                raise HandoutError(f"{name}:{number}: '{marker}' closes no open block")
-            inside = None
-            continue
-        if inside is None or inside[0] == keep:
-            out.append(line)
-    if inside:
-        raise HandoutError(f"{name}:{inside[1]}: the {inside[0]} block is never closed")
-    return "".join(out)
-
-
-def percent_cells(text: str) -> list[tuple[str, str]]:
-    """Split percent-format source into (kind, source) cells."""
-    cells: list[tuple[str, list[str]]] = [("code", [])]
-    for line in text.splitlines():
-        if line.startswith("# %%"):
-            cells.append(("markdown" if "[markdown]" in line else "code", []))
-        elif cells[-1][0] == "markdown":
-            cells[-1][1].append(line[2:] if line.startswith("# ") else line.lstrip("#"))
-        else:
-            cells[-1][1].append(line)
-    return [(kind, "\n".join(lines).strip("\n")) for kind, lines in cells
-            if "\n".join(lines).strip()]
-
 
 def build_notebook(spec: HandoutSpec, version: str):
     import nbformat

@@ -34,7 +34,8 @@ def build_key(assignment: Assignment, expected: Catalogue) -> dict:
                  for q in assignment.questions for p in q.parts}
         if not any(near_rounding_edge(v) for v in seal.evaluated()):
             return {"format": FORMAT, "assignment": assignment.id, "salt": seal.salt,
-                    "symbols": sorted(expected.symbols), "parts": parts}
+                    "symbols": sorted(expected.symbols), "parts": parts,
+                    "course_text": sorted(expected.course_text)}
     raise ValueError(f"no salt in {ATTEMPTS} puts every reference value away from a pole "
                      "and a rounding edge")
 

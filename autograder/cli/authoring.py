@@ -35,7 +35,8 @@ def handout(out: Path, solutions: bool, masters: Path | None,
     must score full marks and the unmodified starters must be recognised as the mistakes it
     names, or nothing is written.
     """
-    from autograder.authoring.handout import HandoutError, generate
+    from autograder.authoring.handout import generate
+    from autograder.authoring.masters import HandoutError
 
     try:
         assignment = load(assignment_path)

@@ -9,13 +9,13 @@ import importlib.util
 import os
 import shlex
 import sys
-import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import click
 
 from assignment import DEFAULT, KIT, bundled
+from autograder import quiet_libraries
 from autograder.authoring.assignment import (
     Assignment,
     AssignmentError,
@@ -47,11 +47,6 @@ ASSIGNMENT_OPTION = click.option(
     callback=_assignment_path, help=_assignment_help())
 
 
-def _quiet_libraries() -> None:
-    """Library deprecation chatter is for developers, not for a student's report."""
-    warnings.simplefilter("ignore")
-
-
 def load(assignment_path: Path | None):
     try:
         return load_assignment(assignment_path, sealed=KIT)
@@ -65,7 +60,7 @@ def friendly(command):
 
     @functools.wraps(command)
     def wrapper(*args, **kwargs):
-        _quiet_libraries()
+        quiet_libraries()
         try:
             return command(*args, **kwargs)
         except click.ClickException as exc:  # it may quote a student's name or file

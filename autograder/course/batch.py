@@ -25,7 +25,7 @@ from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
-from autograder import __version__
+from autograder import __version__, quiet_libraries
 from autograder.authoring.assignment import Assignment, load_assignment
 from autograder.course.downloads import Entry, canvas_original, discover, renames
 from autograder.course.gradebook import Row, gradebook_csv, grades_json, summarise
@@ -276,6 +276,8 @@ def grade_entry(job: Job, out: Path, assignment_path: str | None, fork_server, r
     # a batch's workers have it preloaded)
     from autograder.authoring.catalogue import load_catalogue
     from autograder.report.render import write_reports
+
+    quiet_libraries()
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides when workers stop
     tempfile.tempdir = scratch_root

@@ -170,7 +170,7 @@ def summarise(rows: list["Row"], assignment: Assignment, renamed: Iterable[str] 
         "max_score": maximum, "bins": bins, "peak": max(bins + [1]),
         "per_question": per_question, "verdicts": VERDICT_ORDER, "mistakes": common,
         "review": [r for r in ordered if r.status == "needs-review"],
-        "errors": [r for r in ordered if r.status == "error"],
+        "errors": [r for r in ordered if r.errors],  # whatever else they wait for
         "decided": [(r, lines) for r in ordered if (lines := decision_notes(r))],
         "notices": [(r, list(r.notices)) for r in ordered if r.notices],
         "unmatched": [f"{o.submission}, {o.question}" for o in unmatched],

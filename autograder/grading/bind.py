@@ -33,6 +33,7 @@ from autograder.judging.chain import agreement
 from autograder.judging.judge import Judgements, Verdict
 from autograder.judging.kinds import shape_words
 from autograder.sandbox import Capture, Text, Value
+from autograder.sandbox.sections import students_own
 
 GUESS_LIMIT = 3
 """Unnamed variants of one answer (itself, negated, scaled, transposed, a few entries off)
@@ -418,10 +419,25 @@ def assembled(capture: Capture, assignment: Assignment) -> Capture:
     return replace(capture, runs=tuple(runs))
 
 
+def own_words(capture: Capture, course: frozenset[str]) -> Capture:
+    """``capture`` with its prose left as the student wrote it: the handout's own lines (its
+    prompts, in a notebook or a script made from it) taken out, and a passage with nothing
+    else left out altogether, so that a prompt is never read as a written answer."""
+    if not course:
+        return capture
+    runs = []
+    for run in capture.runs:
+        texts = tuple(replace(t, text=own) for t in run.texts
+                      if (own := students_own(t.text, course)))
+        runs.append(replace(run, texts=texts))
+    return replace(capture, runs=tuple(runs))
+
+
 def bind(capture: Capture, assignment: Assignment, table: Judgements) -> Answers:
-    """Choose one value per question part (see the module's docstring); a part's
-    ``components`` are first :func:`assembled` into a value of their own."""
-    capture = assembled(capture, assignment)
+    """Choose one value per question part (see the module's docstring); the hand-in's prose is
+    first its :func:`own_words`, and a part's ``components`` are :func:`assembled` into a
+    value of their own."""
+    capture = assembled(own_words(capture, table.truth.course_text), assignment)
     binder = _Binder(capture, assignment, table)
     binder.right_answers()
     binder.named_answers()

@@ -209,10 +209,10 @@ def _summary(question: Question, verdicts: list[Verdict], errors: tuple[RunError
     statuses = {v.status for v in verdicts}
     if statuses == {"correct"}:
         return "correct"
+    if "needs-review" in statuses:
+        return "needs-review"  # a person still decides a part: the question waits for them
     if any(v.credit > 0 for v in verdicts):
         return "partial"
-    if "needs-review" in statuses:
-        return "needs-review"
     if statuses == {"missing"}:
         return "error" if errors else "missing"
     return "incorrect"

@@ -98,6 +98,7 @@ class SealedKey:
         self.document = document
         self.seal = Seal(document["salt"], domains_of(assignment.symbols) if assignment else {})
         self.symbols = frozenset(document["symbols"])
+        self.course_text = frozenset(document.get("course_text", ()))  # the handout's prose
         self.failures = {k: p.get("failures", {}) for k, p in document["parts"].items()}
         self.warnings: tuple[str, ...] = ()
         self._stand_ins: dict[tuple, Any] = {}

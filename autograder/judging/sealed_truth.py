@@ -46,6 +46,7 @@ class SealedTruth:
     def __init__(self, key: SealedKey) -> None:
         self.key, self.seal = key, key.seal
         self.symbols = key.symbols
+        self.course_text = key.course_text
 
     # ----------------------------------------------------------------- targets
 

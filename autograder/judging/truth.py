@@ -38,6 +38,7 @@ class Truth(Protocol):
     symbols: frozenset[str]  # every symbol of the reference's answers
     reveals: bool  # whether it can say what an expected entry is (the kit cannot)
     unjudged: str  # why an answer it cannot judge (:meth:`outcome` is None) waits
+    course_text: frozenset[str]  # the handout's own prose, in normal form: not an answer
 
     def stand_in(self, question: Question, part: Part) -> Any:
         """A value with the answer's shape and zeros (for wording and for pruning)."""

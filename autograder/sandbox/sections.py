@@ -61,7 +61,7 @@ def named(line: str, found: list[tuple[str, re.Pattern]]) -> str | None:
     return _naming(line, found)[0]
 
 
-QUESTION_LIKE = re.compile(r"(?:q|question|exercise|problem|part)[ \t]{0,3}\d", re.I)
+QUESTION_LIKE = re.compile(r"(?:q|question|exercise|problem)[ \t]{0,3}\d", re.I)
 """How a heading starts that names some question, known to the assignment or not."""
 
 
@@ -116,3 +116,27 @@ def comments(source: str, questions: Headings) -> dict[str, str]:
             parts.setdefault(current, []).append(words)
     return {q: "\n".join(lines).strip() for q, lines in parts.items()
             if "\n".join(lines).strip()}
+
+
+COURSE_LINE = 20
+"""Characters a line of prose needs (in its normal form) to be told apart as the course's."""
+
+
+def normal_form(line: str) -> str:
+    """A line of prose as it is compared with the course's own: lower case, letters and
+    digits only, one space between words."""
+    return " ".join("".join(c if c.isalnum() else " " for c in line[:MAX_LINE].lower()).split())
+
+
+def students_own(text: str, course: frozenset[str]) -> str:
+    """``text`` without the lines the course wrote (the handout's prompts, which a notebook or
+    a script made from it still holds): a line is the course's when its normal form is one
+    of ``course``'s, or a long enough piece of one."""
+    kept = []
+    for line in text.splitlines():
+        form = normal_form(line)
+        if form and (form in course or len(form) >= COURSE_LINE
+                     and any(form in c for c in course)):
+            continue
+        kept.append(line)
+    return "\n".join(kept).strip()

@@ -31,8 +31,9 @@ Q2_MU = 0.5
 Q2_FINGERS = 4
 WITHIN = 0.10
 """Q2.2 accepts a placement whose least wrench is within this fraction of the search's best."""
-QUALITY_TOLERANCE = 0.02
-"""Q2.2: the least wrench a student states must be within this fraction of their placement's."""
+QUALITY_TOLERANCE = 1e-3
+"""Q2.2: the least wrench a student states must be their placement's, to this fraction (the
+same hull, computed twice, differs only by rounding)."""
 
 
 def _number(value: float) -> sp.Float:
@@ -171,13 +172,14 @@ def _read_placement(value: Any) -> list[tuple[float, float, float]] | str:
 def placement_holds(value: Any, *, answer: Any) -> tuple[bool, str]:
     """Q2.2's checker of the placement: four fingers on the body's sides, with the sides'
     outward normals, whose union hull's least wrench (μ = 0.5) is within 10% of that of
-    ``answer``, the search's best.
+    ``answer``, the search's best.  Its sentences hold no least wrench, the student's or
+    the best: the one is the next part's answer, and the other would follow from it.
 
-    >>> placement_holds(best_placement(), answer=best_placement())[0]
-    True
+    >>> placement_holds(best_placement(), answer=best_placement())
+    (True, "the placement's least wrench is within 10% of the best placement's")
     >>> placement_holds(sp.Matrix([THREE[0], THREE[1], THREE[2], THREE[0]]),
     ...                 answer=best_placement())
-    (False, 'the placement does not hold the body against every wrench: its least wrench is 0')
+    (False, 'the placement does not hold the body against every wrench')
     """
     frames = _read_placement(value)
     if isinstance(frames, str):
@@ -185,17 +187,16 @@ def placement_holds(value: Any, *, answer: Any) -> tuple[bool, str]:
     quality = hulls.union_quality(frames, Q2_MU)
     best = hulls.union_quality(_frames(answer), Q2_MU)
     if quality <= 0:
-        return False, ("the placement does not hold the body against every wrench: "
-                       "its least wrench is 0")
+        return False, "the placement does not hold the body against every wrench"
     if quality < (1 - WITHIN) * best:
-        return False, (f"the placement's least wrench, {quality:.3g}, is "
-                       f"{100 * (1 - quality / best):.0f}% below the best placement's")
-    return True, f"the placement's least wrench is {quality:.3g}"
+        return False, ("the placement's least wrench is more than 10% below the best "
+                       "placement's: the search can do better")
+    return True, "the placement's least wrench is within 10% of the best placement's"
 
 
 def quality_matches(value: Any, *, parts: Mapping[str, Any]) -> tuple[bool | None, str]:
     """Q2.2's checker of the least wrench the student states: it must be the least wrench
-    of their own placement (part ``frames``), within 2%.
+    of their own placement (part ``frames``), to rounding.
 
     >>> quality_matches(sp.Matrix([[best_quality()]]), parts={"frames": best_placement()})
     (True, "it is your placement's least wrench")
@@ -215,4 +216,4 @@ def quality_matches(value: Any, *, parts: Mapping[str, Any]) -> tuple[bool | Non
     if math.isclose(stated, cone, rel_tol=QUALITY_TOLERANCE):
         return False, ("it is your placement's least wrench with cones of half-angle μ; "
                        "the half-angle is atan μ")
-    return False, (f"your placement's least wrench is {quality:.3g}, not {stated:.3g}")
+    return False, "it is not your placement's least wrench"

@@ -291,7 +291,7 @@ def diameter_matches(value: Any, *, parts: Mapping[str, Any]) -> tuple[bool | No
         return None, "no ω was found, so the diameter cannot be checked against its circle"
     path = path_of(parts["omega"])
     if path.radius is None:
-        return False, f"your ω draws no circle ({path.reason}), so it has no diameter"
+        return False, f"your ω draws no circle, so it has no diameter: {path.reason}"
     stated = float(value[0])
     if math.isclose(stated, 2 * path.radius, rel_tol=DIAMETER_TOLERANCE):
         return True, "it is the diameter of the circle your ω draws"

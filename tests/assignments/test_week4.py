@@ -108,7 +108,7 @@ def test_handout_gives_the_course_scripts_and_helper_and_its_solutions_answer(we
     assert "BEGIN SOLUTION" not in (out / "ConvexHullUnion.py").read_text(encoding="utf-8")
     solved = grade(next(tmp_path.rglob("solutions")) / "week4.ipynb", week4)
     assert {q.question.id: q.verdict for q in solved.questions} == {
-        "Q1.1": "correct", "Q1.2": "correct", "Q1.3": "needs-review", "Q2.1": "partial",
+        "Q1.1": "correct", "Q1.2": "correct", "Q1.3": "needs-review", "Q2.1": "needs-review",
         "Q2.2": "correct", "Q2.3": "needs-review"}
 
 

@@ -47,6 +47,10 @@ BROKEN = {
     "time-limit-huge": ("time_limit = 60", "time_limit = 1e300"),   # every file "exited"
     "memory-zero": ("memory_limit_mb = 2048", "memory_limit_mb = 0"),
     "part-name-twice": ('name = "K"\n  title = "curvature K', 'name = "M"\n  title = "curvature K'),
+    "heading-of-another-question": ('headings = ["Q3.3"]', 'headings = ["Q2.1"]'),
+    "one-component": ('components = ["omegax_t", "omegay_t", "omegaz_t"]',
+                      'components = ["omegax_t"]'),
+    "prose-a-string": ("prose = true", 'prose = "yes"'),               # bool("yes")
     "part-name-a-number": ('name = "K"\n  title = "curvature K', 'name = 3\n  title = "curvature K'),
 }
 

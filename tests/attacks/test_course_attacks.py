@@ -123,7 +123,7 @@ def klass(tmp_path_factory):
 def test_a_canvas_zip_hand_in_is_graded_like_the_same_zip_handed_in_directly(klass):
     _, out, _ = klass
     book = gradebook_rows(out)
-    assert book["plainzip"]["total"] == "90"
+    assert book["plainzip"]["total"] == "100"   # the course's Q1-Q4, right
     assert book["zed_5"]["status"] != "error", book["zed_5"]["notes"]
     assert book["zed_5"]["total"] == book["plainzip"]["total"]
 

@@ -56,6 +56,11 @@ def week3():
 
 
 @pytest.fixture(scope="module")
+def week4():
+    return _graders("week4")
+
+
+@pytest.fixture(scope="module")
 def week5():
     return _graders("week5")
 
@@ -99,13 +104,13 @@ def _printed_forms(value) -> set[str]:
     return {f for f in found if len(f) >= 4}
 
 
-@pytest.mark.parametrize("name", ["week3", "week5"])
-def test_the_wheel_holds_no_printed_form_of_an_answer(name, week3, week5):
+@pytest.mark.parametrize("name", ["week3", "week4", "week5"])
+def test_the_wheel_holds_no_printed_form_of_an_answer(name, week3, week4, week5):
     """Every file the kit ships, the key included, is free of every answer's printed
     forms (str, latex, srepr, expanded, factored; the number as written)."""
     from autograder.authoring.kit import kit_files
 
-    assignment, expected, doc, _ = week3 if name == "week3" else week5
+    assignment, expected, doc, _ = {"week3": week3, "week4": week4, "week5": week5}[name]
     files = {path: data.decode("utf-8", "replace")
              for path, data in kit_files(assignment, doc).items()}
     leaks = []

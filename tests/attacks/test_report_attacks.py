@@ -165,7 +165,8 @@ def test_the_terminal_report_keeps_its_colours_and_no_control_of_the_students():
     assert not UNSAFE.search(GRADER_SGR.sub("", text)), repr(UNSAFE.findall(GRADER_SGR.sub("", text)))
     assert "\\x1b[2J\\x1b[H" in text and "\\u202e" in text and "got \\r\\x9b2J" in text
     assert [line for line in text.splitlines() if line.startswith("Score:")] == \
-        ["Score: \x1b[1m10 / 100\x1b[0m"]
+        ["Score: \x1b[1m10 / 100\x1b[0m (Q5 is a bonus: its points add to the score, not to "
+         "the maximum)"]
 
 
 def no_unsafe_strings(value) -> bool:

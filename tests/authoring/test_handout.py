@@ -6,14 +6,9 @@ import nbformat
 import pytest
 from click.testing import CliRunner
 
-from autograder.authoring.handout import (
-    HandoutError,
-    default_masters,
-    generate,
-    load_spec,
-    percent_cells,
-    resolve,
-)
+from autograder.authoring.handout import generate
+from autograder.authoring.masters import (HandoutError, default_masters, load_spec,
+                                          percent_cells, resolve)
 from autograder.cli.main import main
 
 

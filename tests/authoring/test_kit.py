@@ -66,8 +66,9 @@ def test_the_kit_decides_as_the_full_grader_on_every_fixture_and_sample(corpus):
         full, kit = summary(full_report), summary(kit_report)
         for question in assignment.questions:
             if any(p.kind == "checked" for p in question.parts):
-                if not all(part[0] == "needs-review" and KIT_ONLY in part[4]
-                           for part in kit[question.id][3] if part[0] != "missing"):
+                pairs = zip(kit[question.id][3], full[question.id][3])
+                if not all(part[0] == "needs-review" and KIT_ONLY in part[4] or part == whole
+                           for part, whole in pairs if part[0] != "missing"):
                     disagreements[(name, question.id)] = ("a checked part judged", kit)
             elif kit[question.id] != full[question.id]:
                 disagreements[(name, question.id)] = (full[question.id], kit[question.id])
@@ -113,14 +114,15 @@ def test_the_kit_names_the_same_mistake_for_the_reference_answer_changed(name, g
                                            (60.61, "incorrect"), (-60, "incorrect"),
                                            (6, "incorrect"), (0, "incorrect")])
 def test_a_number_is_judged_within_its_tolerance(given, verdict, graders):
-    """Week 5's radius is 60 within 1%: the grid of cells finds the edges of the band."""
-    assignment, expected, key = graders["week5"]
+    """Week 4's internal force, within 1% (scaled to 60 here): the grid of cells finds the
+    edges of the band."""
+    assignment, expected, key = graders["week4"]
     question = next(q for q in assignment.questions
                     if any(p.kind == "number" for p in q.parts))
     part = next(p for p in question.parts if p.kind == "number")
-    radius = expected.answer(question.id, part.name)
+    answer = expected.answer(question.id, part.name)
     value = sp.Float(given) if isinstance(given, float) else sp.Integer(given)
-    value = value * radius / 60  # the bands above are for a radius of 60
+    value = value * answer / 60  # the bands above are for an answer of 60
     full = reference_table(assignment, expected).verdict(0, value, question, part)
     kit = sealed_table(assignment, key).verdict(0, value, question, part)
     assert (kit.status, kit.mistakes) == (full.status, full.mistakes)

@@ -325,7 +325,7 @@ def parser_keys() -> set[str]:
 
 
 def test_every_key_the_code_takes_is_documented():
-    from autograder.authoring.handout import SPEC_KEYS
+    from autograder.authoring.masters import SPEC_KEYS
 
     text = re.sub(r"^```.*?^```", "", doc(), flags=re.MULTILINE | re.DOTALL)
     spans = set(re.findall(r"`([^`]+)`", text))
@@ -348,7 +348,7 @@ def test_every_key_the_code_takes_is_documented():
 
 
 def test_the_handout_example_is_a_handout_of_the_complete_example(tmp_path):
-    from autograder.authoring.handout import load_spec, percent_cells, resolve
+    from autograder.authoring.masters import load_spec, percent_cells, resolve
 
     text = section(doc(), HANDOUT_SECTION)
     [toml], [master] = blocks(text, "toml"), blocks(text, "python")

@@ -3,6 +3,7 @@ mistake switches, the hulls against hand-checked cases, and the Q2.2 checkers.""
 
 import itertools
 import math
+import re
 
 import numpy as np
 import pytest
@@ -114,11 +115,11 @@ def test_the_best_placement_and_one_within_ten_percent_are_accepted():
     quality = hulls.union_quality(q._frames(near), 0.5)
     assert quality >= 0.9 * float(q.best_quality())
     assert q.placement_holds(near, answer=best) == (
-        True, f"the placement's least wrench is {quality:.3g}")
+        True, "the placement's least wrench is within 10% of the best placement's")
 
 
 @pytest.mark.parametrize("frames, reason", [
-    (STARTER, "47% below the best placement's"),
+    (STARTER, "more than 10% below the best placement's"),
     (sp.Matrix([[0, 0, 0]] * 4), "finger 1 at (0, 0) is not on a side of the body"),
     (sp.Matrix([[0, -1, math.pi / 2], *STARTER.tolist()[1:]]),
      "finger 1's angle points into the body"),
@@ -132,12 +133,23 @@ def test_a_placement_is_refused_with_its_reason(frames, reason):
     assert not accepted and reason in said
 
 
+def test_no_sentence_of_the_checkers_holds_a_least_wrench():
+    """The student sees them: the placement's least wrench is the next part's answer, and
+    the best one's would tell how far to search."""
+    best = q.best_placement()
+    for frames in (best, STARTER, STARTER[:3, :]):
+        for _, said in (q.placement_holds(frames, answer=best),
+                        q.quality_matches(sp.Matrix([[0.5]]), parts={"frames": frames})):
+            assert not re.search(r"\d\.\d|\d+%", said.replace("10%", "")), said
+
+
 def test_the_stated_least_wrench_must_be_the_placements_own():
     best = q.best_placement()
     own = hulls.union_quality(q._frames(STARTER), 0.5)
     assert q.quality_matches(sp.Matrix([[own]]), parts={"frames": STARTER})[0] is True
     assert q.quality_matches(sp.Matrix([[q.best_quality()]]), parts={"frames": STARTER}) == (
-        False, f"your placement's least wrench is {own:.3g}, not 0.755")
+        False, "it is not your placement's least wrench")
+    assert q.quality_matches(sp.Matrix([[own * 1.002]]), parts={"frames": STARTER})[0] is False
     mistaken = hulls.union_quality(q._frames(best), 0.5, half_angle_is_mu=True)
     said = q.quality_matches(sp.Matrix([[mistaken]]), parts={"frames": best})
     assert said[0] is False and "half-angle" in said[1]

@@ -94,8 +94,9 @@ def test_sections_follow_headings_and_tags():
              nbformat.v4.new_code_cell("e", metadata={"tags": ["q5"]}),
              nbformat.v4.new_markdown_cell("## Q9 (not a question of this assignment)"),
              nbformat.v4.new_code_cell("f")]
+    # a heading of a question the assignment lacks ends the section before it
     assert cell_sections(cells, QUESTIONS) == [None, "Q1", "Q1", "Q1", "Q1", "Q2", "Q2",
-                                               "Q4r", "Q4r", "Q5", "Q4r", "Q4r"]
+                                               "Q4r", "Q4r", "Q5", None, None]
 
 
 def test_grade_can_write_the_executed_notebook(tmp_path):

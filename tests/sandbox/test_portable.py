@@ -25,7 +25,7 @@ from conftest import ADVERSARIAL, FIXTURES, SAMPLES, TESTS
 
 WITHOUT_LINUX = TESTS / "without_linux.py"
 GRADE_EACH = TESTS / "grade_each.py"
-WEEK5_SAMPLES = SAMPLES.parents[1] / "week5" / "samples"
+WEEKS = SAMPLES.parents[1]
 LOOPING = {"notebooks/magics_input_loop.ipynb"}
 """Fixtures graded under the short time limits (a loop would otherwise take 60 s), like
 these hostile hand-ins:"""
@@ -38,7 +38,7 @@ REPRESENTATIVE = {
     *(f"notebooks/{name}" for name in ("magics_input_loop.ipynb", "q2_raises.ipynb",
                                        "sections_reuse_names.ipynb", "truncated.ipynb")),
     "correct/floats_and_strings.py", "mistakes/one_finger.py", "course/complete",
-    "week3/carol.py", "week5/ana.py"}
+    "week3/carol.py", "week4/ana", "week5/dan_old_script", "week5/chloe.ipynb"}
 """Every way a run fails, every notebook, and one hand-in of each other kind (the sandbox
 path decides how code runs, not how values are judged)."""
 
@@ -73,9 +73,8 @@ def _jobs(short_assignment):
     found = [(f"{group}/{entry.name}", entry, "week3")
              for group in ("broken", "correct", "mistakes", "course", "notebooks", "admin")
              for entry in sorted((FIXTURES / group).iterdir())]
-    found += [(f"week{week}/{entry.name}", entry, f"week{week}")
-              for week, folder in ((3, SAMPLES), (5, WEEK5_SAMPLES))
-              for entry in sorted(folder.iterdir())]
+    found += [(f"{week}/{entry.name}", entry, week) for week in ("week3", "week4", "week5")
+              for entry in sorted((WEEKS / week / "samples").iterdir())]
     assert REPRESENTATIVE <= {name for name, _, _ in found}
     jobs = [[str(entry), str(short_assignment) if name in LOOPING else assignment]
             for name, entry, assignment in found if EVERY_HAND_IN or name in REPRESENTATIVE]
@@ -106,7 +105,8 @@ def both_paths(without_linux, short_assignment, tmp_path_factory, expected):
     from assignment import bundled
     from autograder.authoring.catalogue import load_catalogue
 
-    load_catalogue(load_assignment(bundled()["week5"]))
+    for week in ("week4", "week5"):
+        load_catalogue(load_assignment(bundled()[week]))
     jobs_file = tmp_path_factory.mktemp("jobs") / "jobs.json"
     jobs_file.write_text(json.dumps(_jobs(short_assignment)), encoding="utf-8")
     command, env = without_linux

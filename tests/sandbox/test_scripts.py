@@ -59,9 +59,9 @@ def test_the_report_says_how_an_answer_was_read():
     ("mistakes/one_finger.py", "Q1", {"one-finger"}),
     ("mistakes/one_finger.py", "Q3", {"one-finger"}),
     ("mistakes/paper_typo.py", "Q1", {"paper-typo"}),
-    ("mistakes/geometric_mistakes.py", "Q3", {"transposed-deltaA", "sign-flipped"}),
+    ("mistakes/geometric_mistakes.py", "Q3", {"transposed-deltaA"}),   # (which is -Kj too)
     ("mistakes/geometric_mistakes.py", "Q4", {"rolling-sign"}),
-    ("mistakes/geometric_mistakes.py", "Q4r", {"rolling-sign", "sign-flipped"}),
+    ("mistakes/geometric_mistakes.py", "Q4r", {"rolling-sign"}),
     ("mistakes/hard_contact_q2.py", "Q2", {"hard-contact-H"}),
     ("mistakes/kq_for_joints.py", "Q2", {"symbol-substitution"}),
     ("mistakes/no_tip_compliance.py", "Q2", {"no-tip-compliance"}),
@@ -95,7 +95,7 @@ def test_transposed_is_named_where_the_answer_is_not_symmetric():
 def test_partial_credit_follows_the_assignment_rules():
     report = graded("mistakes/structural.py")
     assert question(report, "Q1").verdict == "partial" and question(report, "Q1").score == 10
-    assert question(report, "Q3").score == 5  # scaled earns a quarter
+    assert question(report, "Q3").score == 6.25  # scaled earns a quarter of 25
     assert question(graded("mistakes/one_finger.py"), "Q1").score == 0
 
 

@@ -81,6 +81,7 @@ class Kind:
 
     name: str = ""
     noun: str = "value"  # "your {noun}" in a report
+    refused: str = "Not the expected answer"  # what a report says of a wrong one
     symbolic: bool = False
     structured: bool = False
     signed: bool = False

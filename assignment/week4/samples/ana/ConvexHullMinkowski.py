@@ -3,10 +3,10 @@ from scipy.spatial import ConvexHull
 from WrenchUtils import Cartesmap, Rotz
 
 mu = 0.5
-frames = np.array([[1.1, -0.9, -np.pi / 4],
-                   [2.5, 1, np.pi / 2],
-                   [-1.4, 1, np.pi / 2],
-                   [-1.3, -0.7, -3 * np.pi / 4]])
+fingers = np.array([[1.1, -0.9, -np.pi / 4],
+                    [2.5, 1, np.pi / 2],
+                    [-1.4, 1, np.pi / 2],
+                    [-1.3, -0.7, -3 * np.pi / 4]])
 
 
 def finger_wrenches(x, y, angle, mu):
@@ -25,7 +25,7 @@ def ConvexSum(A, B):
     return np.array([a + b for a in A for b in B])
 
 
-sets = [finger_wrenches(*frame, mu) for frame in frames]
+sets = [finger_wrenches(*finger, mu) for finger in fingers]
 csum12 = ConvexSum(sets[0], sets[1])
 msumwrenches = ConvexSum(ConvexSum(csum12, sets[2]), sets[3])
 hull = ConvexHull(msumwrenches)
