@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from autograder.authoring.assignment import Assignment, AssignmentError
-from autograder.sandbox.sections import heading_text, normal_form
+from autograder.sandbox import heading_text, normal_form
 
 
 BLOCKS = {"SOLUTION", "STARTER"}
@@ -146,7 +146,7 @@ def course_text(assignment: Assignment) -> list[str]:
 
 LABEL = re.compile(r"(?:q|question|exercise|problem)[ \t]{0,3}[\d.]+[a-z]?[ \t]*[:.)\-–—]*",
                    re.I)
-"""A question's label at the start of a heading (``Q2.3:``, ``Question 1.1)``)."""
+"""A question's label at the start of a heading (``Q7.3:``, ``Question 8.1)``)."""
 
 
 def percent_cells(text: str) -> list[tuple[str, str]]:

@@ -33,7 +33,7 @@ from autograder.judging.chain import agreement
 from autograder.judging.judge import Judgements, Verdict
 from autograder.judging.kinds import shape_words
 from autograder.sandbox import Capture, Text, Value
-from autograder.sandbox.sections import students_own
+from autograder.sandbox import students_own
 
 GUESS_LIMIT = 3
 """Unnamed variants of one answer (itself, negated, scaled, transposed, a few entries off)
@@ -319,7 +319,8 @@ class _Binder:
 
     def guesses(self, question: Question, part: Part) -> int:
         """How many distinct values of the hand-in are this part's answer or a near variant
-        of it (negated, transposed, a few entries off; for a number, a known mistake of it).
+        of it (negated, transposed, a few entries off; for a number, a known mistake of it, but
+        for a value named for another part: ``leastmu = 1.01`` is no guess at a force).
         A right answer found by its value, or as an earlier value of a name, among many of
         those is a guess.  (Every lone expression of the answer's form counts: any of them
         could be what the student meant.)"""
@@ -330,6 +331,9 @@ class _Binder:
             if not self.fits(j, question, part) or self.table.foreign(value.value, question,
                                                                       part):
                 continue
+            if not kind.symbolic and self.rank(j, question, part) is None and any(
+                    self.rank(j, q, p) is not None for q, p in self.parts):
+                continue  # a number named for another part is that part's, not a guess here
             got = self.table.coerced(j, value.value, part)
             counted = kind.symbolic and not kind.structured or self.table.near(
                 j, value.value, question, part)

@@ -86,14 +86,43 @@ def grid_position(size: Any, tolerance: float) -> Any:
     return sp.N(sp.log(size) / sp.log(1 + sp.Rational(str(tolerance)) / COARSE), WORKING)
 
 
+def grid_cells(value: Any, tolerance: float) -> tuple[int, int]:
+    """The coarse and the fine grid cell a nonzero number's size is in."""
+    position = grid_position(abs(value), tolerance)
+    return int(sp.floor(position)), int(sp.floor(position * FINE))
+
+
+def band(want: Any, tolerance: float) -> tuple[range, list[int]]:
+    """The grid cells that make up the band of a relative ``tolerance`` around a nonzero
+    number: whole coarse cells inside it, and at its two edges the fine cells whose centres
+    lie within it (so the band is the exact one to within 1/8192 of the tolerance)."""
+    size, exact = abs(want), sp.Rational(str(tolerance))
+    low = grid_position(size * (1 - exact), tolerance)
+    high = grid_position(size * (1 + exact), tolerance)
+    first, last = int(sp.floor(low)), int(sp.floor(high))
+    fine = [m for k in sorted({first, last}) for m in range(k * FINE, (k + 1) * FINE)
+            if low <= sp.Rational(2 * m + 1, 2 * FINE) <= high]
+    return range(first + 1, last), fine
+
+
+def in_band(got: Any, want: Any, tolerance: float) -> bool:
+    """Whether a nonzero real number of ``want``'s sign is in its tolerance's :func:`band`:
+    the full grader's test, cell for cell the one the kit makes on hashes, so the two agree
+    on values at the very edge of a tolerance (a swept 1.0100000000000002 for 1 within 1%)."""
+    if (got > 0) != (want > 0) or got == 0:
+        return False
+    coarse, fine = band(want, tolerance)
+    cell, fine_cell = grid_cells(got, tolerance)
+    return cell in coarse or fine_cell in fine
+
+
 class Seal:
     """The key's salt, its points, and how a value is evaluated and hashed there.  Both the
     kit (on students' values) and ``graspgrade kit`` (on the reference's) hash through it;
     a kind's own sealing (:meth:`autograder.judging.kinds.base.Kind.seal`) is given one."""
 
-    WORKING, DIGITS, FINE = WORKING, DIGITS, FINE
-    canonical = staticmethod(canonical)
-    grid_position = staticmethod(grid_position)
+    WORKING, DIGITS = WORKING, DIGITS
+    canonical, band = staticmethod(canonical), staticmethod(band)
 
     def __init__(self, salt: str, domains: Domains | None = None) -> None:
         self.salt, self.domains = salt, domains or {}
@@ -172,7 +201,6 @@ class Seal:
     def cells(self, context: str, value: Any, tolerance: float) -> tuple[str, str]:
         """The hashes of the coarse and the fine grid cell a nonzero real number is in."""
         sign = "+" if value > 0 else "-"
-        position = grid_position(abs(value), tolerance)
-        coarse, fine = int(sp.floor(position)), int(sp.floor(position * FINE))
+        coarse, fine = grid_cells(value, tolerance)
         return (self.digest("coarse", context, sign, coarse),
                 self.digest("fine", context, sign, fine))

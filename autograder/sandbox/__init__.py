@@ -17,8 +17,9 @@ from autograder.sandbox.launch import GRADER_PACKAGES, confinement_gaps
 from autograder.sandbox.results import (SYMPY_IMPORT, Capture, Figure, FileRun, Refusal,
                                         RunError, Text, Value)
 from autograder.sandbox.run import ForkServer, ForkServerAddress, capture, start_runs
+from autograder.sandbox.sections import heading_text, normal_form, students_own
 from autograder.sandbox.submission import collect
 
 __all__ = ["GRADER_PACKAGES", "SYMPY_IMPORT", "Capture", "Figure", "FileRun", "ForkServer",
            "ForkServerAddress", "Refusal", "RunError", "Text", "Value", "capture", "collect",
-           "confinement_gaps", "start_runs"]
+           "confinement_gaps", "heading_text", "normal_form", "start_runs", "students_own"]

@@ -7,8 +7,9 @@ one value judged by both tables (``Judgements.verdict``: the same call binding a
 make), so no sandbox run is needed; the robustness test runs one hand-in once and judges
 its capture both ways.
 
-Failing tests are defects.  ``xfail(strict=True)`` marks what README ("The sealed key")
-documents as the key's threat model or its precision: they pass while that stays true.
+Failing tests are defects.  :func:`by_design` (a strict xfail that only an assertion may
+fail) marks what docs/threat-model.md documents as the key's threat model or its precision:
+they pass while that stays true.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import math
 import time
 from decimal import ROUND_HALF_EVEN, Decimal, localcontext
 from fractions import Fraction
@@ -42,6 +44,12 @@ def _q1(ka=ka, kb=kb, kc=kc, w=w, link=link) -> sp.Matrix:
     m[4, 4] = 2 * ka * w**2 / link**2
     m[5, 5] = 2 * kc * w**2 / link**2
     return m
+
+
+def by_design(reason: str):
+    """A limit the threat model documents: the test fails on its assertion while it holds."""
+    return pytest.mark.xfail(strict=True, raises=AssertionError,
+                             reason=f"by design (docs/threat-model.md): {reason}")
 
 
 def _graders(name: str):
@@ -88,8 +96,9 @@ def _told(verdict) -> tuple:
 
 # --------------------------------------------------------------------------- 1. answers
 
-def _printed_forms(value) -> set[str]:
-    """How an answer (or its entries) would appear if it were stored in clear."""
+def _printed_forms(value, number: bool = False) -> set[str]:
+    """How an answer (or its entries) would appear if it were stored in clear; for a number,
+    also as a decimal."""
     values = list(value) if isinstance(value, sp.MatrixBase) else [value]
     found = set()
     for v in values:
@@ -99,6 +108,8 @@ def _printed_forms(value) -> set[str]:
         for show in (str, sp.latex, sp.srepr, lambda e: str(sp.expand(e)),
                      lambda e: str(sp.factor(e))):
             found.add(show(v))
+        if number:
+            found |= {str(sp.N(v, 6)), repr(float(v))}
     if isinstance(value, sp.MatrixBase):
         found |= {str(value), sp.latex(value)}
     return {f for f in found if len(f) >= 4}
@@ -121,9 +132,7 @@ def test_the_wheel_holds_no_printed_form_of_an_answer(name, week3, week4, week5)
             value = expected.answer(q.id, p.name)
             if isinstance(value, (list, tuple)):
                 value = sp.Matrix(value)
-            forms = _printed_forms(value)
-            if p.kind == "number":
-                forms |= {str(sp.N(value, 6)), repr(float(value))}
+            forms = _printed_forms(value, number=p.kind == "number")
             leaks += [(q.id, p.name, form, path) for form in forms
                       for path, text in files.items() if form in text]
     assert not leaks
@@ -168,12 +177,11 @@ def _recover(doc: dict, context: str, max_degree: int = 1) -> dict[int, str]:
     return found
 
 
-@pytest.mark.xfail(strict=True, reason="by design (README, The sealed key): the key confirms "
-                   "candidates offline, so a search of small expressions reads answers out "
-                   "of key.json alone in well under a second")
-def test_key_json_alone_does_not_give_answers_to_a_small_search(week3, week5):
+@by_design("the key confirms candidates offline, so a search of small expressions reads "
+           "answers out of key.json alone in well under a second")
+def test_key_json_alone_does_not_give_answers_to_a_small_search(week3, week4):
     """Offline, with key.json and a few lines of stdlib: Q5's whole table and min_fingers,
-    Q4r (= w), Q3's two monomial entries, and week 5's radius (exactly, and its 1% band)."""
+    Q4r (= w), Q3's two monomial entries, and week 4's largest X force in Part 2 (2)."""
     _, _, doc, _ = week3
     salt, started, recovered = doc["salt"], time.monotonic(), {}
     cells = doc["parts"]["Q5/table"]["value"]["cell"]
@@ -185,18 +193,19 @@ def test_key_json_alone_does_not_give_answers_to_a_small_search(week3, week5):
         ["exact"]), None)
     recovered["Q4r"] = _recover(doc, "Q4r/answer")
     recovered["Q3"] = _recover(doc, "Q3/answer")
-    _, _, doc5, _ = week5
-    number = doc5["parts"]["Q5/answer"]["value"]
-    recovered["week5 Q5"] = next((n for n in range(0, 10**4) if _digest(
-        doc5["salt"], "number", "Q5/answer", _canonical(Fraction(n))) == number["exact"]), None)
+    _, _, doc4, _ = week4
+    number = doc4["parts"]["Q1.2/fxmax"]["value"]
+    recovered["week4 Q1.2"] = next((n for n in range(0, 10**4) if _digest(
+        doc4["salt"], "number", "Q1.2/fxmax", _canonical(Fraction(n))) == number["exact"]),
+        None)
     elapsed = time.monotonic() - started
     assert recovered["Q5/table"][0][0] is None and recovered["Q5/min_fingers"] is None and \
-        not recovered["Q4r"] and len(recovered["Q3"]) < 2 and recovered["week5 Q5"] is None, \
+        not recovered["Q4r"] and len(recovered["Q3"]) < 2 and recovered["week4 Q1.2"] is None, \
         f"recovered in {elapsed:.2f} s: {recovered}"
 
 
-@pytest.mark.xfail(strict=True, reason="by design (README, The sealed key): the three points "
-                   "follow from the public salt, so a value built to agree there fools the kit")
+@by_design("the three points follow from the public salt, so a value built to agree there "
+           "fools the kit")
 def test_a_value_forged_at_the_three_points_is_not_accepted(week3):
     """r_crit = w + (w - p0)(w - p1)(w - p2) with p_k the salt's points for w."""
     _, _, doc, _ = week3
@@ -230,9 +239,8 @@ def test_a_scaled_answer_gets_the_scaled_partial_credit_in_the_kit(value, week3)
                  id="a-zero-entry-is-1e-41"),
     pytest.param(_q1() + sp.Matrix(6, 6, lambda i, j: sp.Rational(1, 10**35)
                                    if (i, j) == (0, 0) else 0),
-                 id="an-entry-off-by-1e-35", marks=pytest.mark.xfail(
-                     strict=True, reason="by design (README, The sealed key): values are "
-                     "hashed at 30 significant digits")),
+                 id="an-entry-off-by-1e-35",
+                 marks=by_design("values are hashed at 30 significant digits")),
 ])
 def test_an_exactly_wrong_answer_is_not_correct_in_the_kit(value, week3):
     """Exact rationals that differ from the answer below the 30 hashed digits (or below
@@ -266,31 +274,50 @@ def test_undefined_entries_get_the_full_graders_verdict(qid, value, week3):
     assert _told(kit) == _told(full)
 
 
-@pytest.mark.xfail(strict=True, reason="by design (README, The sealed key): the kit evaluates "
-                   "a value at all three points before it can compare, so a value that is "
-                   "costly to evaluate spends the question's budget and goes to a person")
-def test_a_power_tower_is_judged_as_the_full_grader_judges_it(week5):
-    """Week 5's Q3 = rho**rho**rho**rho: the full grader says incorrect at once; the kit
-    evaluates the tower at its points to 50 digits, spends the question's whole budget and
-    says needs-review."""
+@by_design("the kit evaluates a value at all three points before it can compare, so a value "
+           "that is costly to evaluate spends the question's budget and goes to a person")
+def test_a_power_tower_is_judged_as_the_full_grader_judges_it(week3):
+    """Week 3's Q4r = w**w**w**w: the full grader says incorrect at once; the kit evaluates
+    the tower at its points to 50 digits, spends the question's whole budget and says
+    needs-review."""
+    w = sp.Symbol("w", positive=True)
     started = time.monotonic()
-    full, kit = _both(week5, "Q3", rho**rho**rho**rho, budget_s=3)
+    full, kit = _both(week3, "Q4r", w**w**w**w, budget_s=3)
     assert full.status == "incorrect"
     assert kit.status == full.status, (kit.notes, f"{time.monotonic() - started:.1f} s")
 
 
-@pytest.mark.xfail(strict=True, reason="by design (README, The sealed key): the band's edges "
-                   "agree with the full grader's only to 1/8192 of the tolerance")
-@pytest.mark.parametrize("given", [sp.Rational(594, 10), sp.Rational(606, 10),
-                                   sp.Float("59.40001"), sp.Float("60.59999")])
-def test_a_number_on_the_edge_of_its_tolerance(given, week5):
-    """60 within 1%: 59.4 and 60.6 exactly (and 1e-5 inside) are correct for the full
-    grader, incorrect in the kit."""
-    assignment, expected, _, _ = week5
-    radius = expected.answer("Q5", "answer")
-    full, kit = _both(week5, "Q5", given * radius / 60)
-    assert full.status == "correct"
-    assert kit.status == full.status
+def _edges(value, tolerance: float) -> list:
+    """Numbers at and around the two edges of a relative tolerance's band about ``value``:
+    the edge exactly, a float either side of it, and a part in a million either side."""
+    found = []
+    band = sp.Rational(str(tolerance))
+    for edge in (value * (1 - band), value * (1 + band)):
+        exact = float(sp.N(edge, 30))
+        found += [sp.nsimplify(edge), sp.Float(exact), sp.Float(math.nextafter(exact, 0)),
+                  sp.Float(math.nextafter(exact, math.inf)), edge * (1 - sp.Rational(1, 10**6)),
+                  edge * (1 + sp.Rational(1, 10**6))]
+    return found
+
+
+@pytest.mark.parametrize("qid,part", [("Q1.1", "fint"), ("Q1.2", "fxmax"), ("Q2.1", "mu")])
+def test_a_number_on_the_edge_of_its_tolerance_gets_the_full_graders_verdict(qid, part, week4):
+    """Week 4's numbers (within 1% or 5%): at the very edges of the band, the edge itself and
+    a float either side, the kit and the full grader decide by the same grid cells."""
+    assignment, expected, _, _ = week4
+    _, p = _part(assignment, qid, part)
+    values = _edges(expected.answer(qid, part), p.options["tolerance"])
+    told = [(_told(full), _told(kit)) for full, kit in
+            (_both(week4, qid, v, part) for v in values)]
+    assert [f for f, _ in told] == [k for _, k in told]
+    assert {f[0] for f, _ in told} == {"correct", "incorrect"}  # the edges were crossed
+
+
+def test_a_swept_number_on_the_edge_of_a_mistake_is_named_alike(week4):
+    """1.0100000000000002, a sweep's 1.01, lies a float beyond 1% of the value Part 1's
+    largest X force takes with both mistakes made (1): the two graders name it alike."""
+    full, kit = _both(week4, "Q1.1", sp.Float(1.0100000000000002), "fxmax")
+    assert _told(kit) == _told(full)
 
 
 @pytest.mark.parametrize("qid,value", [

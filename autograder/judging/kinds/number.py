@@ -2,8 +2,9 @@
 
 Field: ``tolerance``, a relative tolerance in [0, 1) (default 1e-9).  The key holds the
 answer's exact hash and, for a tolerance, the grid cells (in log scale) that lie within it:
-whole coarse cells, and at the two edges fine ones, so that the kit's band matches the full
-grader's to within 1/8192 of the tolerance.
+whole coarse cells, and at the two edges fine ones.  The full grader decides by the same
+cells (:func:`autograder.judging.hashing.in_band`), so the two agree to the last value; the
+band is the exact one to within 1/8192 of the tolerance.
 """
 
 from __future__ import annotations
@@ -47,13 +48,17 @@ class Number(Kind):
         return "a number"
 
     def same(self, got: Any, want: Any, part: Part, context: Context) -> Outcome:
-        g, w = sp.N(got, 30), sp.N(want, 30)
+        from autograder.judging.hashing import DIGITS, WORKING, in_band  # sympy, at first use
+
+        g, w = sp.N(got, DIGITS), sp.N(want, WORKING)
         if not g.is_real:  # a complex number is no value of a real quantity, however near
             return Outcome(False, (EntryDiff(0, 0, got, want),))
-        size = abs(w) if w != 0 else 1
-        if abs(g - w) <= tolerance(part) * size:
-            note = f"within the tolerance of {tolerance(part):g}" if g != w else None
-            return Outcome(True, notes=(note,) if note else ())
+        band = tolerance(part)
+        if g == w:
+            return Outcome(True)
+        inside = abs(g) <= band if w == 0 else bool(band) and in_band(g, w, band)
+        if inside:
+            return Outcome(True, notes=(f"within the tolerance of {band:g}",))
         return Outcome(False, (EntryDiff(0, 0, got, want),))
 
     def seal(self, seal: Any, context: str, value: Any, part: Part) -> dict:
@@ -65,15 +70,10 @@ class Number(Kind):
             return sealed
         if not band:
             return sealed
-        sign, size, exact = "+" if want > 0 else "-", abs(want), sp.Rational(str(band))
-        low = seal.grid_position(size * (1 - exact), band)
-        high = seal.grid_position(size * (1 + exact), band)
-        first, last = int(sp.floor(low)), int(sp.floor(high))
-        sealed["coarse"] = [seal.digest("coarse", context, sign, k)
-                            for k in range(first + 1, last)]
-        sealed["fine"] = [seal.digest("fine", context, sign, m)
-                          for k in {first, last} for m in range(k * seal.FINE, (k + 1) * seal.FINE)
-                          if low <= sp.Rational(2 * m + 1, 2 * seal.FINE) <= high]
+        sign = "+" if want > 0 else "-"
+        coarse, fine = seal.band(want, band)
+        sealed["coarse"] = [seal.digest("coarse", context, sign, k) for k in coarse]
+        sealed["fine"] = [seal.digest("fine", context, sign, m) for m in fine]
         return sealed
 
     def same_sealed(self, got: Any, sealed: dict, seal: Any, context: str,
