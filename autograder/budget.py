@@ -8,8 +8,9 @@ take minutes.  Two defences, both on the grader's side:
 - :func:`oversized` refuses, before any work, a value with too many nodes, an integer with too
   many digits, or too large an exponent (work that no alarm could interrupt, since Python's
   big-integer arithmetic does not return to the interpreter until it is done);
-- :class:`Deadline` bounds the wall-clock time of everything else with ``SIGALRM``.  Deadlines
-  nest: an inner one (a proof's own few seconds) never outlives the outer (the question's).
+- :class:`Deadline` bounds the CPU time of everything else with ``SIGPROF``, and its wall-clock
+  time, as a generous backstop, with ``SIGALRM``.  Deadlines nest: an inner one (a proof's own
+  few seconds) never outlives the outer (the question's).
 
 Alarms exist only in the main thread, and only where the platform has ``signal.setitimer``
 (Windows has not); elsewhere a deadline does not interrupt, and only the size limits hold.
@@ -22,7 +23,7 @@ import threading
 import time
 from typing import Any
 
-import sympy as sp
+from autograder.judging.lazy import sympy as sp
 
 MAX_NODES = 20_000  # per value
 MAX_DIGITS = 400  # per integer, numerator or denominator
@@ -62,9 +63,45 @@ def oversized(value: Any) -> str | None:
     return None
 
 
+WALL_FACTOR, WALL_EXTRA_S = 5, 10.0
+"""A budget of CPU seconds is also bounded in wall-clock time, as a backstop for work that
+waits rather than computes: ``WALL_FACTOR`` times it plus ``WALL_EXTRA_S`` (room for a machine
+busy with other work, on which the same CPU time takes longer)."""
+
+
+def wall_backstop(cpu_s: float) -> float:
+    """The wall-clock time a budget of ``cpu_s`` CPU seconds may take in all."""
+    return WALL_FACTOR * cpu_s + WALL_EXTRA_S
+
+
+class _Timer:
+    """One interval timer (``ITIMER_PROF``: this process's CPU time; ``ITIMER_REAL``: wall
+    time) armed for a deadline, nested inside whatever deadline armed it before."""
+
+    def __init__(self, which: int, signum: int, clock: Any) -> None:
+        self.which, self.signum, self.clock = which, signum, clock
+
+    def arm(self, seconds: float, expire: Any) -> None:
+        now = self.clock()
+        outer_left = signal.getitimer(self.which)[0]
+        self.outer_end = now + outer_left if outer_left > 0 else None
+        end = now + seconds
+        self.cut = self.outer_end is not None and self.outer_end < end
+        self.previous = signal.signal(self.signum, lambda *args: expire(self, args))
+        signal.setitimer(self.which, max(min(end, self.outer_end or end) - now, 1e-3))
+
+    def disarm(self) -> None:
+        signal.setitimer(self.which, 0)
+        signal.signal(self.signum, self.previous)
+        if self.outer_end is not None:  # hand the rest of its time back to the outer one
+            signal.setitimer(self.which, max(self.outer_end - self.clock(), 1e-3))
+
+
 class Deadline:
-    """``with Deadline(s):`` raises :class:`OverBudget` after ``s`` seconds (main thread,
-    where the platform has alarms)."""
+    """``with Deadline(s):`` raises :class:`OverBudget` once the block has used ``s`` seconds
+    of this process's CPU time, or :func:`wall_backstop` of it in wall-clock time, whichever
+    comes first (main thread, where the platform has interval timers).  Counting CPU time
+    makes a verdict the same on a busy machine as on a quiet one."""
 
     def __init__(self, seconds: float) -> None:
         self.seconds = seconds
@@ -74,27 +111,22 @@ class Deadline:
     def __enter__(self) -> "Deadline":
         if not self._active:
             return self
-        now = time.monotonic()
-        outer_left = signal.getitimer(signal.ITIMER_REAL)[0]
-        self._outer_end = now + outer_left if outer_left > 0 else None
-        end = now + self.seconds
-        self._cut = self._outer_end is not None and self._outer_end < end
-        self._previous = signal.signal(signal.SIGALRM, self._expire)
-        signal.setitimer(signal.ITIMER_REAL, max(min(end, self._outer_end or end) - now, 1e-3))
+        self._timers = (_Timer(signal.ITIMER_PROF, signal.SIGPROF, time.process_time),
+                        _Timer(signal.ITIMER_REAL, signal.SIGALRM, time.monotonic))
+        for timer, seconds in zip(self._timers, (self.seconds, wall_backstop(self.seconds))):
+            timer.arm(seconds, self._expire)
         return self
 
-    def _expire(self, *args: Any) -> None:
-        if self._cut and callable(self._previous):
-            self._previous(*args)  # the time that ran out was the outer deadline's
+    def _expire(self, timer: _Timer, args: tuple) -> None:
+        if timer.cut and callable(timer.previous):
+            timer.previous(*args)  # the time that ran out was the outer deadline's
         raise OverBudget(self)
 
     def __exit__(self, *exc: object) -> None:
         if not self._active:
             return
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, self._previous)
-        if self._outer_end is not None:  # hand the rest of its time back to the outer one
-            signal.setitimer(signal.ITIMER_REAL, max(self._outer_end - time.monotonic(), 1e-3))
+        for timer in reversed(self._timers):
+            timer.disarm()
 
     def expired(self, error: OverBudget) -> bool:
         """Whether ``error`` is this deadline's own (not an outer one's) to handle."""
@@ -116,7 +148,7 @@ def printed(show: Any, value: Any, seconds: float = PRINT_BUDGET_S) -> Any:
     except TypeError:  # a list, a mutable matrix: tried each time
         key = None
     if key in _UNPRINTABLE:
-        return f"(not shown: printing it took longer than {seconds:g} s)"
+        return f"(not shown: printing it took more than {seconds:g} s of computing)"
     deadline = Deadline(seconds)
     try:
         with deadline:
@@ -126,4 +158,4 @@ def printed(show: Any, value: Any, seconds: float = PRINT_BUDGET_S) -> Any:
             raise
         if key is not None:
             _UNPRINTABLE.add(key)
-        return f"(not shown: printing it took longer than {seconds:g} s)"
+        return f"(not shown: printing it took more than {seconds:g} s of computing)"

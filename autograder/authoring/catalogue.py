@@ -181,6 +181,14 @@ class Catalogue:
             self._functions[key] = resolve(spec, self._assignment.source.parent)
         return self._functions[key]
 
+    def load_functions(self) -> None:
+        """Import every function the parts name, now: the reference's modules (numpy, scipy)
+        take seconds to import, which no question's budget must be charged for."""
+        for question in self._assignment.questions if self._assignment else ():
+            for part in question.parts:
+                for field in part.answer_kind.functions:
+                    self.function(question.id, part.name, field)
+
     def __getstate__(self) -> dict[str, Any]:
         return {**self.__dict__, "_functions": {}}  # loaded functions stay in their process
 

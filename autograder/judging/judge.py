@@ -439,7 +439,7 @@ class Judgements:
         left = self.budget_s - self._spent.get(qid, 0.0)
         if left <= 0:
             return fallback(self._late)
-        deadline, started = Deadline(left), time.monotonic()
+        deadline, started = Deadline(left), time.process_time()
         try:
             with deadline:
                 return work()
@@ -454,11 +454,12 @@ class Judgements:
                 sp.PolynomialError, MemoryError) as error:
             return fallback(f"sympy could not work on it ({type(error).__name__})")
         finally:
-            self._spent[qid] = self._spent.get(qid, 0.0) + time.monotonic() - started
+            self._spent[qid] = self._spent.get(qid, 0.0) + time.process_time() - started
 
     @property
     def _late(self) -> str:
-        return f"judging it took longer than the {self.budget_s:g} s this question may take"
+        return (f"judging it took more than the {self.budget_s:g} s of computing this question "
+                "may take")
 
     def _over(self, question: Question, part: Part, why: str) -> Verdict:
         return Verdict(question.id, part.name, "needs-review",

@@ -48,6 +48,7 @@ class ReferenceTruth:
 
     def __init__(self, assignment: Assignment, catalogue: Catalogue) -> None:
         self.assignment, self.catalogue = assignment, catalogue
+        catalogue.load_functions()
         self.symbols = catalogue.symbols
         self.course_text = catalogue.course_text
         self.domains = domains_of(assignment.symbols)

@@ -2,9 +2,10 @@
 
 The kernel is an ordinary ipykernel started through a private kernelspec whose command is
 ``inside/kernel.py`` (the script sandbox around IPython), in a temporary copy of the
-submission with the scrubbed environment of scripts.  Each cell has the per-file time limit
-(interrupted on timeout, then the next cell runs); the whole notebook has its own limit,
-after which the kernel's processes are killed.  Cells that raise do not stop the run.
+submission with the scrubbed environment of scripts.  Each cell has the per-file time limit,
+in CPU time (interrupted when it is used up, then the next cell runs); the whole notebook has
+its own limit, a CPU-time limit on the kernel, after which it ends.  Wall-clock timeouts
+(:func:`autograder.budget.wall_backstop` of each) are the backstops for cells that wait.  Cells that raise do not stop the run.
 Output is kept up to the same cap as for scripts: the kernel drops what is printed past it
 (and says how much), and the grader refuses any message larger than ``MAX_MESSAGE_BYTES``
 and queues few, so that its own memory stays bounded whatever the kernel sends.
@@ -33,6 +34,7 @@ from pathlib import Path
 from typing import Any
 
 from autograder.authoring.assignment import Limits
+from autograder.budget import wall_backstop
 from autograder.sandbox.ending import end_run
 from autograder.sandbox.launch import sandbox_config, sandbox_environment
 from autograder.sandbox.results import (MAX_FIGURES, MAX_REFUSALS, MAX_TEXT, Decoder, Figure,
@@ -220,7 +222,7 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: He
         shutil.copytree(submission.root, work, symlinks=True)
         results = Path(scratch) / "values.jsonl"
         config = {"results": str(results), "output_bytes": limits.output_kb * 1024,
-                  **sandbox_config(limits, limits.notebook_s)}
+                  "cell_seconds": limits.time_s, **sandbox_config(limits, limits.notebook_s)}
         if not config["portable"]:
             config["confine"]["channel"] = [str(channel)]
         spec_dir = kernels / KERNEL_NAME
@@ -235,7 +237,8 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: He
         km = _kernel_manager(channel, kernels, config["portable"])
         client = _client_class()(nb, output_cap=limits.output_kb * 1024, km=km,
                                  link=None if config["portable"] else Path(scratch) / "k",
-                                 timeout=int(limits.time_s), interrupt_on_timeout=True,
+                                 timeout=int(wall_backstop(limits.time_s)),
+                                 interrupt_on_timeout=True,
                                  allow_errors=True, startup_timeout=60,
                                  shutdown_kernel="immediate", record_timing=False)
         expired = threading.Event()
@@ -247,7 +250,7 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: He
             for pid in kernel_pid:
                 end_run(pid)
 
-        watchdog = threading.Timer(limits.notebook_s, stop_everything)
+        watchdog = threading.Timer(wall_backstop(limits.notebook_s), stop_everything)
         watchdog.start()
         if launched:
             launched.set()
@@ -258,8 +261,9 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: He
             errors.append(RunError(rel, "timeout" if expired.is_set() else "memory",
                                    f"the notebook was stopped after {limits.notebook_s:g} s in all"
                                    if expired.is_set() else
-                                   "the kernel died (most often: out of memory); cells after "
-                                   "that point did not run"))
+                                   "the kernel died (most often: out of memory, or past the "
+                                   f"notebook's {limits.notebook_s:g} s of computing in all); "
+                                   "cells after that point did not run"))
         except Exception as exc:  # the kernel did not start, or nbclient gave up on it
             errors.append(RunError(rel, "exception", f"the notebook could not be run: {exc}"))
         finally:

@@ -35,6 +35,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from autograder.authoring.assignment import Limits
+from autograder.budget import wall_backstop
 from autograder.sandbox.ending import KILL_GRACE_S, end_run, new_process_group
 from autograder.sandbox.launch import (BLOCKED, CODEC, HARNESS, confinement, sandbox_config,
                                        sandbox_environment, sandbox_path)
@@ -177,6 +178,7 @@ class _ForkedChild:
         except OSError:  # gone already (or a kernel without pidfds): the server's word only
             self._ended = None
         self.returncode: int | None = None
+        self.cpu_s = 0.0  # the CPU time the child used, as the server reports it
         self.server_lost = False  # the server died before it could report the exit status
 
     def wait(self, timeout: float | None = None) -> int:
@@ -188,7 +190,8 @@ class _ForkedChild:
                     raise subprocess.TimeoutExpired("forked child", timeout)
             self._connection.settimeout(timeout if self._ended is None else KILL_GRACE_S)
             try:
-                status = int(json.loads(self._reader.readline())["status"])
+                report = json.loads(self._reader.readline())
+                status, self.cpu_s = int(report["status"]), float(report["cpu"])
             except (TimeoutError, socket.timeout):
                 if self._ended is None:
                     raise subprocess.TimeoutExpired("forked child", timeout) from None
@@ -221,6 +224,7 @@ def run_script(submission: Submission, rel: str, limits: Limits,
         shutil.copytree(submission.root, work, symlinks=True)
         out_read, out_write = os.pipe()
         config = {"file": rel, "time_limit": limits.time_s, "read": read,
+                  "wall_limit": wall_backstop(limits.time_s),
                   **sandbox_config(limits, limits.time_s)}
         env = sandbox_environment(work, tmp)
         values_file = Path(scratch) / "values.json"
@@ -237,9 +241,10 @@ def run_script(submission: Submission, rel: str, limits: Limits,
                 launched.set()
         output = _Drain(out_read, limits.output_kb * 1024)
         results = None if results_fd is None else _Drain(results_fd, RESULTS_CAP)
-        killed = False
+        killed, cpu_s = False, 0.0
         try:
-            proc.wait(timeout=limits.time_s + KILL_GRACE_S)
+            cpu_s = _reaped(proc, wall_backstop(limits.time_s) + KILL_GRACE_S,
+                            usage=not config["portable"])
         except subprocess.TimeoutExpired:
             killed = True
         finally:
@@ -253,7 +258,7 @@ def run_script(submission: Submission, rel: str, limits: Limits,
         # The fork server died under this run (another script may have killed it): run the
         # file again in a fresh interpreter, so that only the culprit is left to fail.
         return run_script(submission, rel, limits, read=read, questions=questions)
-    outcome = _interpret(rel, proc.returncode, killed, payload, limits)
+    outcome = _interpret(rel, proc.returncode, killed, payload, limits, cpu_s)
     errors = outcome.errors
     if output.dropped:
         errors.append(RunError(rel, "output-limit",
@@ -266,6 +271,24 @@ def run_script(submission: Submission, rel: str, limits: Limits,
                    figures=tuple(outcome.figures), figures_dropped=outcome.figures_dropped,
                    texts=_texts(submission, rel, outcome.pages, questions),
                    document=_document(submission, rel) if read else None)
+
+
+def _reaped(proc: subprocess.Popen | _ForkedChild, timeout: float, usage: bool) -> float:
+    """Wait for the run's child to end, at most ``timeout`` seconds on the clock; with
+    ``usage`` (the confined path, whose CPU-time backstop ends a run that ignores the alarm),
+    return the CPU time it used, its waited-for descendants' included; else 0."""
+    if isinstance(proc, _ForkedChild) or not usage:
+        proc.wait(timeout=timeout)
+        return getattr(proc, "cpu_s", 0.0)
+    stop = time.monotonic() + timeout
+    while True:
+        pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
+        if pid:
+            proc.returncode = os.waitstatus_to_exitcode(status)
+            return usage.ru_utime + usage.ru_stime
+        if time.monotonic() > stop:
+            raise subprocess.TimeoutExpired(proc.args, timeout)
+        time.sleep(0.02)
 
 
 def _start_confined(config: dict, work: Path, env: dict[str, str], out_write: int,
@@ -310,8 +333,10 @@ def _read_values(path: Path) -> bytes:
         return b""
 
 
-def _death(rel: str, number: int) -> RunError:
+def _death(rel: str, number: int, limits: Limits) -> RunError:
     """The error for a process that a signal ended before it could report."""
+    if number == getattr(signal, "SIGXCPU", None):  # the CPU-time backstop: the alarm failed
+        return RunError(rel, "timeout", _unanswered_alarm(limits))
     if number == signal.SIGSEGV:
         return RunError(rel, "memory", "the process crashed with a segmentation fault, most "
                                        "often from recursion too deep for the stack (after "
@@ -321,6 +346,11 @@ def _death(rel: str, number: int) -> RunError:
         return RunError(rel, "memory", f"the process was killed ({name}), probably for "
                                        "using too much memory")
     return RunError(rel, "exception", f"the process died with signal {name}")
+
+
+def _unanswered_alarm(limits: Limits) -> str:
+    return (f"stopped after {limits.time_s:g} s without finishing, and did not respond to the "
+            "alarm")
 
 
 @dataclass(frozen=True)
@@ -335,20 +365,22 @@ class _Outcome:
     pages: list[str] = ()  # a PDF write-up's text, page by page
 
 
-def _interpret(rel: str, returncode: int, killed: bool, payload: bytes, limits: Limits
-               ) -> _Outcome:
+def _interpret(rel: str, returncode: int, killed: bool, payload: bytes, limits: Limits,
+               cpu_s: float = 0.0) -> _Outcome:
     """What a run's exit and payload mean: its errors, its values, the values refused (by
-    the sandbox, or by the grader's own decoder), and its figures."""
+    the sandbox, or by the grader's own decoder), and its figures.  ``killed``: it outlived
+    the clock's backstop; ``cpu_s``: the CPU time it used (a run that used up its time and
+    left no payload was ended by the CPU-time backstop)."""
     if killed:
-        return _Outcome([RunError(rel, "timeout", f"stopped after {limits.time_s:g} s without "
-                                                  "finishing, and did not respond to the "
-                                                  "alarm")])
+        return _Outcome([RunError(rel, "timeout", _unanswered_alarm(limits))])
     try:
         document = json.loads(payload)
         trees, error = document.get("values", []), document["error"]
     except (ValueError, KeyError, TypeError):
+        if cpu_s >= limits.time_s:
+            return _Outcome([RunError(rel, "timeout", _unanswered_alarm(limits))])
         if returncode and returncode < 0:
-            return _Outcome([_death(rel, -returncode)])
+            return _Outcome([_death(rel, -returncode, limits)])
         if payload:
             return _Outcome([RunError(rel, "exception", "its values could not be read: "
                                       "something in the script wrote into the grader's "

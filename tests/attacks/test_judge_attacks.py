@@ -20,7 +20,8 @@ from sympy.core.cache import clear_cache
 
 from assignment import bundled
 from autograder.authoring.assignment import load_assignment
-from autograder.budget import Deadline, OverBudget
+from autograder import budget
+from autograder.budget import Deadline, OverBudget, wall_backstop
 from autograder.grading.pipeline import grade
 from autograder.judging.compare import _random_points, domains_of
 from autograder.judging.judge import Judge
@@ -105,12 +106,31 @@ def spin_inside(outer: Deadline, inner: Deadline) -> None:
         except OverBudget as error:
             if not inner.expired(error):
                 raise
-        assert 0 < signal.getitimer(signal.ITIMER_REAL)[0] <= outer.seconds
+        assert 0 < signal.getitimer(signal.ITIMER_PROF)[0] <= outer.seconds
+        assert 0 < signal.getitimer(signal.ITIMER_REAL)[0] <= wall_backstop(outer.seconds)
 
 
 def test_an_inner_deadline_handles_its_own_expiry_and_hands_the_rest_back():
     spin_inside(Deadline(5.0), Deadline(0.05))  # returns: the inner one expired, and only it
-    assert signal.getitimer(signal.ITIMER_REAL)[0] == 0
+    assert signal.getitimer(signal.ITIMER_PROF)[0] == signal.getitimer(signal.ITIMER_REAL)[0] == 0
+
+
+def test_a_deadline_counts_cpu_time_not_waiting():
+    """Time the process spends not computing (a machine busy with other work, here a sleep)
+    is not charged: 0.3 s asleep inside a budget of 0.1 s of CPU is not over it."""
+    with Deadline(0.1):
+        time.sleep(0.3)
+
+
+def test_a_deadline_has_a_wall_clock_backstop(monkeypatch):
+    """Work that waits rather than computes is still stopped, at the wall-clock backstop."""
+    monkeypatch.setattr(budget, "WALL_FACTOR", 1)
+    monkeypatch.setattr(budget, "WALL_EXTRA_S", 0.1)
+    deadline = Deadline(0.05)
+    with pytest.raises(OverBudget) as raised:
+        with deadline:
+            time.sleep(5)
+    assert deadline.expired(raised.value)
 
 
 def test_an_outer_deadline_is_not_swallowed_by_an_inner_one():

@@ -250,7 +250,7 @@ def _limits(config):
              ("a limit on the size of files written", "RLIMIT_FSIZE", (size, size))]
     cpu = int(config.get("cpu_seconds", 0))
     if cpu:  # a backstop for when nothing outside is left to stop the process
-        found.append(("a CPU-time backstop", "RLIMIT_CPU", (cpu, cpu + 5)))
+        found.append(("a CPU-time backstop", "RLIMIT_CPU", (cpu, cpu + 1)))
     return found
 
 
@@ -524,15 +524,24 @@ def _timeout(*_):
     raise GraderTimeout()
 
 
-def _alarm(seconds):
-    """Raise :class:`GraderTimeout` in this, the main, thread after ``seconds``; returns what
-    disarms it.  With SIGALRM where the platform has it; elsewhere (Windows) a timer thread
-    interrupts the main thread, whose SIGINT handler raises it instead (a Ctrl-C never
-    reaches a run: it has a process group of its own)."""
+def _alarm(seconds, wall=None):
+    """Raise :class:`GraderTimeout` in this, the main, thread once the run has used
+    ``seconds`` of CPU time, or ``wall`` seconds (default: ``seconds``) have passed on the
+    clock, whichever comes first; returns what disarms it.  CPU time is what makes a verdict
+    the same on a busy machine; the clock is the backstop for a run that waits rather than
+    computes.  With interval timers where the platform has them; elsewhere (Windows) a timer
+    thread interrupts the main thread after ``seconds`` on the clock, whose SIGINT handler
+    raises it instead (a Ctrl-C never reaches a run: it has a process group of its own)."""
     if hasattr(signal, "setitimer"):
+        signal.signal(signal.SIGPROF, _timeout)
         signal.signal(signal.SIGALRM, _timeout)
-        signal.setitimer(signal.ITIMER_REAL, seconds)
-        return lambda: signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.setitimer(signal.ITIMER_PROF, seconds)
+        signal.setitimer(signal.ITIMER_REAL, wall or seconds)
+
+        def disarm():
+            signal.setitimer(signal.ITIMER_PROF, 0)
+            signal.setitimer(signal.ITIMER_REAL, 0)
+        return disarm
     import _thread
     import threading
 
@@ -555,7 +564,7 @@ def run_file(config, results_fd, codec):
     error = None
     figures = Figures()
     sys.meta_path.insert(1, _PyplotShow(figures))
-    disarm = _alarm(config["time_limit"])
+    disarm = _alarm(config["time_limit"], config["wall_limit"])
     harness = os.getpid()
     overwritten = []
     source = Path(target).read_bytes()
@@ -629,7 +638,7 @@ def read_pdf(path):
 
 def read_file(config, results_fd):
     """Report the text of the write-up ``config["file"]`` (a PDF); never returns."""
-    disarm = _alarm(config["time_limit"])
+    disarm = _alarm(config["time_limit"], config["wall_limit"])
     try:
         payload = {"text": read_pdf(config["file"]), "error": None}
     except BaseException as exc:  # a PDF pypdf cannot read, or one that takes too long

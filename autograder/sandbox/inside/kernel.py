@@ -3,7 +3,8 @@
 Started by the kernel manager of :mod:`autograder.sandbox.notebooks` as
 ``python -I -S kernel.py CONFIG -f CONNECTION_FILE``.  It enters the same sandbox as a
 script (``harness.py``, loaded by path: limits, confinement, import path without the grader, no
-keyboard), then starts IPython's kernel and registers a ``post_run_cell`` hook.  After every cell
+keyboard), then starts IPython's kernel, bounds each cell's CPU time, and registers a
+``post_run_cell`` hook.  After every cell
 the hook encodes the values the cell bound or rebound and appends them, keyed by the cell's
 execution count, as one JSON line to the results file; the grader maps execution counts to
 cells and cells to question sections.  The kernel talks to the grader over UNIX sockets
@@ -16,6 +17,7 @@ as Jupyter does by default.
 import importlib.util
 import json
 import os
+import signal
 import sys
 from pathlib import Path
 
@@ -75,6 +77,30 @@ class CellRecorder:
         self.child.write_all(self.fd, line.encode())
 
 
+class CellClock:
+    """Stops a cell that has used ``seconds`` of CPU time with a KeyboardInterrupt, as the
+    grader's interrupt would: armed before each cell runs, disarmed after.  CPU time, not the
+    clock, so a cell's verdict is the same on a busy machine; the grader's own wall-clock
+    timeout stays as the backstop for a cell that waits."""
+
+    def __init__(self, seconds):
+        self.seconds = seconds
+        if hasattr(signal, "setitimer"):
+            signal.signal(signal.SIGPROF, self._expire)
+
+    @staticmethod
+    def _expire(*_):
+        raise KeyboardInterrupt("the cell used up its computing time")
+
+    def start(self, *_):
+        if hasattr(signal, "setitimer"):
+            signal.setitimer(signal.ITIMER_PROF, self.seconds)
+
+    def stop(self, *_):
+        if hasattr(signal, "setitimer"):
+            signal.setitimer(signal.ITIMER_PROF, 0)
+
+
 def tolerate_missing_matplotlib(shell):
     """``%matplotlib inline`` in a setup cell must not fail that whole cell (and with it the
     imports after it) where matplotlib is not installed: it becomes a note instead."""
@@ -110,6 +136,9 @@ def main():
         output.wrap(stream)
     recorder = CellRecorder(app.shell, child, codec, results_fd, output)
     recorder.seen = dict(app.shell.user_ns)  # what IPython put there is not the student's
+    clock = CellClock(config["cell_seconds"])
+    app.shell.events.register("pre_run_cell", clock.start)
+    app.shell.events.register("post_run_cell", clock.stop)
     app.shell.events.register("post_run_cell", recorder)
     app.start()
 
