@@ -270,6 +270,26 @@ def _graded_both_ways(item: tuple[Path, str]) -> tuple:
             judged(captured, assignment, sealed_table(assignment, key)))
 
 
+def summary(report) -> dict[str, tuple]:
+    """What the student is told about each question, but the wording: verdicts, points,
+    mistakes, details, readings, differing entries (the student's side) and the steps."""
+    found = {}
+    for q in report.questions:
+        parts = []
+        for p in q.parts:
+            v, t = p.verdict, p.trace
+            steps = None if t is None else (
+                t.first_wrong and (t.first_wrong.step.id, t.first_wrong.value.name,
+                                   t.first_wrong.check.entries,
+                                   tuple(map(str, t.first_wrong.check.got))),
+                t.chain_break, tuple(f.step.id for f in t.harmless), t.cut)
+            parts.append((v.status, v.credit, v.mistakes, v.details, v.notes, v.reading,
+                          tuple((d.row, d.col, str(d.got), d.place) for d in v.diff),
+                          v.shape_problem, steps))
+        found[q.question.id] = (q.verdict, q.score, q.mistakes, tuple(parts))
+    return found
+
+
 @pytest.fixture(scope="session")
 def corpus() -> dict[str, tuple]:
     """Every hand-in of HAND_INS graded once, by the full grader and by the kit, in as many

@@ -26,33 +26,13 @@ from autograder.judging.kinds import as_compared
 from autograder.judging.sealed_truth import KIT_ONLY
 from autograder.report.render import self_check_report
 from conftest import (FIXTURES, TESTS, install_kit, kit_run, reference_table, run_once,
-                      sealed_graders, sealed_table, site_packages)
+                      sealed_graders, sealed_table, site_packages, summary)
 
 
 @pytest.fixture(scope="module")
 def graders() -> dict[str, tuple]:
     """Per assignment: the assignment, the full grader's answers and a sealed key."""
     return sealed_graders()
-
-
-def summary(report) -> dict[str, tuple]:
-    """What the student is told about each question, but the wording: verdicts, points,
-    mistakes, details, readings, differing entries (the student's side) and the steps."""
-    found = {}
-    for q in report.questions:
-        parts = []
-        for p in q.parts:
-            v, t = p.verdict, p.trace
-            steps = None if t is None else (
-                t.first_wrong and (t.first_wrong.step.id, t.first_wrong.value.name,
-                                   t.first_wrong.check.entries,
-                                   tuple(map(str, t.first_wrong.check.got))),
-                t.chain_break, tuple(f.step.id for f in t.harmless), t.cut)
-            parts.append((v.status, v.credit, v.mistakes, v.details, v.notes, v.reading,
-                          tuple((d.row, d.col, str(d.got), d.place) for d in v.diff),
-                          v.shape_problem, steps))
-        found[q.question.id] = (q.verdict, q.score, q.mistakes, tuple(parts))
-    return found
 
 
 def test_the_kit_decides_as_the_full_grader_on_every_fixture_and_sample(corpus):

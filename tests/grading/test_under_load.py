@@ -1,0 +1,35 @@
+"""Grading beside CPU hogs decides as grading on a quiet machine.
+
+Budgets count CPU time (the judge's per question, a script's alarm, a notebook cell's), so a
+busy machine makes grading slower, never different.  The hand-ins chosen spend their budgets
+in several ways: a notebook cell that never ends, the week 5 checker rolling a sphere,
+week 4's hulls, a notebook and a week 3 folder.  The whole corpus,
+quiet and loaded side by side with the times, is ``benchmarks/under_load.py``.
+"""
+
+from __future__ import annotations
+
+import pytest
+from conftest import HAND_INS, _graded_both_ways, summary
+
+from benchmarks.under_load import cpu_hogs
+
+CHOSEN = ("week3/magics_input_loop.ipynb", "week5/ana",
+          "week5/chloe.ipynb", "week4/ana", "week3/alice")
+
+
+@pytest.fixture(scope="module")
+def loaded() -> dict:
+    items = {f"{week}/{path.name}": (path, week) for path, week in HAND_INS}
+    chosen = [items[name] for name in CHOSEN if name in items]
+    assert len(chosen) == len(CHOSEN), sorted(set(CHOSEN) - set(items))
+    with cpu_hogs(4):
+        return {name: _graded_both_ways(item) for name, item in zip(CHOSEN, chosen)}
+
+
+@pytest.mark.parametrize("name", CHOSEN)
+def test_a_busy_machine_changes_no_verdict(name, corpus, loaded):
+    quiet_full, quiet_kit = corpus[name][2:]
+    loaded_full, loaded_kit = loaded[name]
+    assert summary(loaded_full) == summary(quiet_full)
+    assert summary(loaded_kit) == summary(quiet_kit)
