@@ -219,9 +219,22 @@ every bundled sample, with the assignment it answers."""
 _GRADERS: dict = {}
 
 
+def every_part_checked(assignment):
+    """``assignment`` with every part the key can hold set to ``kit = "check"`` (a number
+    within a tolerance is hidden by default), so that the kit judges all it can."""
+    import dataclasses
+
+    questions = tuple(dataclasses.replace(q, parts=tuple(
+        dataclasses.replace(p, kit="check") if p.answer_kind.sealable else p
+        for p in q.parts)) for q in assignment.questions)
+    return dataclasses.replace(assignment, questions=questions)
+
+
 def sealed_graders() -> dict:
     """Per assignment: the assignment, the full grader's answers and a sealed key of them,
-    once per process.  A notebook's endless cell ends in 4 s, not 60."""
+    once per process.  The key holds every part it can (:func:`every_part_checked`), so
+    the kit's verdicts can be held to the full grader's.  A notebook's endless cell ends in
+    4 s, not 60."""
     if not _GRADERS:
         import dataclasses
 
@@ -232,8 +245,9 @@ def sealed_graders() -> dict:
 
         for name in ("week3", "week4", "week5"):
             assignment = load_assignment(SAMPLES.parent.parent / name / "assignment.toml")
-            assignment = dataclasses.replace(assignment, limits=dataclasses.replace(
-                assignment.limits, time_s=4, notebook_s=60))
+            assignment = every_part_checked(dataclasses.replace(
+                assignment, limits=dataclasses.replace(assignment.limits, time_s=4,
+                                                       notebook_s=60)))
             expected = load_catalogue(assignment)
             _GRADERS[name] = (assignment, expected,
                               SealedKey(build_key(assignment, expected), assignment))

@@ -52,6 +52,7 @@ class Part:
     options: dict[str, Any] = field(default_factory=dict)  # the kind's own fields
     components: tuple[str, ...] = ()  # numbers that, together, answer it (omegax_t, ...)
     prose: bool = False  # with no value, the hand-in's prose for its question goes to a person
+    kit: str = "check"  # "hidden": the student kit's key leaves it out (judged at hand-in)
 
     @property
     def assembled(self) -> str:
@@ -293,7 +294,7 @@ META = ("id", "title", "time_limit", "notebook_time_limit", "memory_limit_mb",
         "output_limit_kb", "reveal", "needs_review_points")
 CHAIN = ("id", "instances", "end", "step")
 STEP = ("id", "what", "names", "per_instance", "transpose", "defines")
-PART = ("name", "title", "points", "reference", "kind", "names", "components", "prose")
+PART = ("name", "title", "points", "reference", "kind", "names", "components", "prose", "kit")
 QUESTION = (*PART, "id", "file_hints", "specialisations", "partial", "chain",
             "step_suffix", "output_hints", "bonus", "headings", "part")
 MISTAKE = ("text", "switch", "relation")
@@ -399,6 +400,7 @@ def _part(table: dict[str, Any], default_points: float, where: str, folder: Path
         raise AssignmentError(f"{where}: {exc}") from None
     return Part(
         name=name,
+        kit=_kit(table, kind, options, where),
         title=str(table.get("title", "")),
         points=_points(table, where, default_points),
         reference=_function(table, "reference", where, folder)
@@ -410,6 +412,23 @@ def _part(table: dict[str, Any], default_points: float, where: str, folder: Path
         components=components,
         prose=_need(table, "prose", bool, where) if "prose" in table else False,
     )
+
+
+def _kit(table: dict[str, Any], kind: Kind, options: dict[str, Any], where: str) -> str:
+    """Whether the student kit's key holds the part (``"check"``) or leaves it to be judged
+    at hand-in (``"hidden"``); by default its kind's choice (a number within a tolerance is
+    hidden: its band's cells can be searched for)."""
+    kit = table.get("kit", kind.kit_default(options))
+    if kit not in ("check", "hidden"):
+        raise AssignmentError(f"{where}: 'kit' must be \"check\" or \"hidden\", not {kit!r}")
+    if kit == "hidden" and kind.symbolic:
+        raise AssignmentError(f"{where}: kit = \"hidden\" is for answers that are not "
+                              "symbolic (numbers, integers, tables); the key holds a symbolic "
+                              "answer only as hashes at three points")
+    if kit == "check" and not kind.sealable:
+        raise AssignmentError(f"{where}: a {kind.name} part is judged at hand-in: the kit "
+                              "cannot carry what judges it, so kit = \"check\" cannot hold")
+    return kit
 
 
 def _kinds(table: Any, where: str, folder: Path) -> dict[str, Kind]:

@@ -51,7 +51,7 @@ def _part(seal: Seal, question: Question, part: Part, assignment: Assignment,
     if not kind.symbolic:
         got = coerce(part, answer)
         sealed["shape"] = kind.outline(got)
-        value = kind.seal(seal, context, got, part)
+        value = None if part.kit == "hidden" else kind.seal(seal, context, got, part)
         if value is not None:
             sealed["value"] = value
             sealed["catalog"] = [{"codes": list(e.codes),

@@ -23,8 +23,8 @@ from autograder.judging.hashing import DIGITS, canonical
 from autograder.judging.key import Sealed, SealedKey
 from autograder.judging.kinds import Outcome
 
-KIT_ONLY = ("this answer is judged when you hand it in: judging it needs the reference, "
-            "which the kit does not carry")
+KIT_ONLY = ("this answer is judged when you hand it in: the kit does not carry what judging "
+            "it needs")
 
 
 @dataclass(frozen=True)

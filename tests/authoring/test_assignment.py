@@ -53,6 +53,11 @@ def test_bundled_assignment_has_the_six_questions(assignment):
     (GOOD_QUESTION + 'checker = "reference.grasp.example2:w"\n',
      "'checker' applies to kind 'checked' only"),
     (GOOD_QUESTION + 'kind = "checked"\n', "question Q1: missing 'checker'"),
+    (GOOD_QUESTION + 'kit = "maybe"\n', "'kit' must be \"check\" or \"hidden\""),
+    (GOOD_QUESTION + 'kit = "hidden"\n', "kit = \"hidden\" is for answers that are not "
+                                          "symbolic"),
+    (GOOD_QUESTION + 'kind = "checked"\nchecker = "reference.rolling.questions:traces_circle"'
+                     '\nkit = "check"\n', "a checked part is judged at hand-in"),
     ('[mistakes]\ntypo = "A typo."\n' + GOOD_QUESTION, "must be a table with 'text'"),
     ('[mistakes.typo]\ntext = "A typo."\n' + GOOD_QUESTION, "say how it is recognised"),
     ('[mistakes.typo]\ntext = "A typo."\nrelation = "negatd"\n' + GOOD_QUESTION,

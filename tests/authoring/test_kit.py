@@ -2,9 +2,10 @@
 
 Parity is checked on every fixture and bundled sample (the shared ``corpus``: each is run
 once, and its capture judged by the full grader and by the sealed key); verdicts, scores,
-mistakes, diagnoses, differing entries and traced steps must agree.  The one designed
-difference: a *checked* part (judged by a reference function the kit cannot carry) is
-needs-review in the kit.
+mistakes, diagnoses, differing entries and traced steps must agree, with every part the key
+can hold in it.  The designed differences: a *checked* part (judged by a reference function
+the kit cannot carry), and a part the key leaves out (``kit = "hidden"``, the default for a
+number within a tolerance), are needs-review in the kit.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from autograder.judging.key import KeyDamaged, SealedKey
 from autograder.judging.kinds import as_compared
 from autograder.judging.sealed_truth import KIT_ONLY
 from autograder.report.render import self_check_report
-from conftest import (FIXTURES, TESTS, install_kit, kit_run, reference_table, run_once,
+from conftest import (FIXTURES, SAMPLES, TESTS, install_kit, kit_run, reference_table, run_once,
                       sealed_graders, sealed_table, site_packages, summary)
 
 
@@ -33,6 +34,27 @@ from conftest import (FIXTURES, TESTS, install_kit, kit_run, reference_table, ru
 def graders() -> dict[str, tuple]:
     """Per assignment: the assignment, the full grader's answers and a sealed key."""
     return sealed_graders()
+
+
+def test_a_number_within_a_tolerance_is_left_out_of_the_key_by_default():
+    """Week 4 as bundled: its numbers within 1% or 5% are hidden, so the key holds no hash of
+    them (their band's cells could be searched for), and the kit says such an answer is
+    judged at hand-in, even when it is right."""
+    from autograder.authoring.assignment import load_assignment
+    from autograder.authoring.catalogue import load_catalogue
+    from autograder.authoring.keybuilder import build_key
+
+    assignment = load_assignment(SAMPLES.parent.parent / "week4" / "assignment.toml")
+    expected = load_catalogue(assignment)
+    document = build_key(assignment, expected)
+    hidden = {f"{q.id}/{p.name}" for q in assignment.questions for p in q.parts
+              if p.kit == "hidden"}
+    assert {"Q1.1/fint", "Q1.1/fxmax", "Q2.1/mu", "Q2.2/frames"} <= hidden
+    assert all("value" not in document["parts"][name] for name in hidden)
+    question = assignment.question("Q1.1")
+    verdict = sealed_table(assignment, SealedKey(document, assignment)).verdict(
+        0, expected.answer("Q1.1", "fint"), question, question.part("fint"))
+    assert verdict.status == "needs-review" and verdict.notes == (KIT_ONLY,)
 
 
 def test_the_kit_decides_as_the_full_grader_on_every_fixture_and_sample(corpus):

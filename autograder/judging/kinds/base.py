@@ -129,6 +129,13 @@ class Kind:
         """Compare a coerced value with the reference's answer (or a catalogued mistake)."""
         raise NotImplementedError
 
+    sealable = True  # the key can hold its answers (:meth:`seal`)
+
+    def kit_default(self, options: Mapping[str, Any]) -> str:
+        """Whether the student kit checks a part of this kind (``"check"``) or leaves it to
+        be judged at hand-in (``"hidden"``) when the toml does not say."""
+        return "check" if self.sealable else "hidden"
+
     def seal(self, seal: Any, context: str, value: Any, part: Part) -> dict | None:
         """What the kit's key holds of a reference value (``seal`` hashes, see
         :class:`autograder.judging.hashing.Seal`), or None when the kit cannot judge the

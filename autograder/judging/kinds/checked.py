@@ -58,6 +58,7 @@ def _called(checker: Callable[..., Any], value: Any, answer: Any, context: Conte
 
 class Checked(Kind):
     name, fields, functions, joint = "checked", ("checker",), ("checker",), True
+    sealable = False
     refused = "Not accepted"  # there are many right answers, not one expected
 
     def options(self, table: Mapping[str, Any], function: Callable[[str], str]

@@ -41,6 +41,11 @@ class Number(Kind):
             raise KindError("'tolerance' must be a relative tolerance in [0, 1)")
         return {"tolerance": float(value)}
 
+    def kit_default(self, options: Mapping[str, Any]) -> str:
+        """Hidden within a tolerance: the band's cells, hashed with the key's public salt, can
+        be searched for, which gives the answer to within the tolerance."""
+        return "hidden" if options["tolerance"] else "check"
+
     def coerce(self, value: Any, part: Part) -> Any:
         return as_number(value)
 
