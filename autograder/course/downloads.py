@@ -10,20 +10,24 @@ for two export layouts that are regrouped per student:
   graded, and the entry says which one it took;
 - Gradescope exports one ``submission_NNN/`` folder per submission, with the students'
   names, ids, emails and the upload time in a ``submission_metadata.yml`` (top-level, or
-  inside each folder).
+  inside each folder), read by PyYAML's safe loader with its size bounded, before and
+  after aliases are written out.  A file or a submission's part of it that cannot be read
+  is a notice of each submission it leaves without its students.
 
-Light on purpose (standard library only): the batch's parent process lists the folder
-before any worker starts.
+Light on purpose (the standard library and PyYAML): the batch's parent process lists the
+folder before any worker starts.
 """
 
 from __future__ import annotations
 
 import re
 from collections import Counter
-from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
 from datetime import datetime
 from pathlib import Path
+from typing import Any
+
+import yaml
 
 CANVAS = re.compile(r"^(?P<login>[a-z0-9]+)_(?P<late>late_)?(?P<uid>\d+)_(?P<fid>\d+)_"
                     r"(?P<file>.+)$", re.I)
@@ -86,74 +90,182 @@ class Entry:
 
 # ----------------------------------------------------------------------------- Gradescope
 
+METADATA = "submission_metadata.yml"
+MAX_METADATA_BYTES = 1_000_000
+"""The most of a ``submission_metadata.yml`` that is read (a class's is a few KB)."""
+MAX_METADATA_NODES = 100_000
+"""The most values (mappings, lists and scalars) a metadata file may hold, each alias counted
+as the values it names (a class's file holds a few dozen per submission).  Counted on the
+parser's events, which stop there, before anything is built: PyYAML builds an alias as the
+one object it names, but whatever walks the result follows every alias, and PyYAML's own
+cost grows with the values, some ten microseconds each."""
+MAX_METADATA_DEPTH = 100
+"""The deepest a metadata file may nest its values (Gradescope's nest six deep): PyYAML's
+pure-Python scanner takes time growing with the square of the depth."""
+MAX_PROBLEMS = 5
+"""The most values of the wrong shape a submission's notices name one by one."""
+
+_SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml's, where PyYAML has it
+
+
+class _MetadataLoader(_SAFE_LOADER):
+    """PyYAML's safe loader, reading every plain scalar as the text it is: a name, an id or
+    an upload time is kept as Gradescope wrote it (an SID ``0042`` is no octal 34, a
+    ``created_at`` no datetime cut to microseconds, a nil the empty text), and ``<<`` is no
+    merge key.  A tag PyYAML does not know (Ruby's ``!ruby/object:...``) is read as the plain
+    mapping, list or text it tags, so that one odd value costs nothing else."""
+
+    yaml_implicit_resolvers: dict = {}
+
+
+def _untagged(loader: _MetadataLoader, node: yaml.Node):
+    if isinstance(node, yaml.MappingNode):
+        return loader.construct_yaml_map(node)
+    if isinstance(node, yaml.SequenceNode):
+        return loader.construct_yaml_seq(node)
+    return loader.construct_scalar(node)
+
+
+_MetadataLoader.add_constructor(None, _untagged)
+
+
+class MetadataError(ValueError):
+    """A ``submission_metadata.yml`` says nothing usable; the message says why, completing
+    a sentence about the file."""
+
+
 @dataclass
 class _Upload:
     students: list[dict[str, str]] = field(default_factory=list)
     created: str = ""
+    problems: list[str] = field(default_factory=list)  # what of it could not be read, and why
 
 
-def _unquote(text: str) -> str:
-    text = text.strip()
-    if len(text) >= 2 and text[0] == text[-1] and text[0] in "'\"":
-        text = text[1:-1]
-    return text
+def _check_size(data: str | bytes) -> None:
+    """Refuse a document holding more than :data:`MAX_METADATA_NODES` values once its
+    aliases are written out, nesting them deeper than :data:`MAX_METADATA_DEPTH`, or with an
+    alias inside the value it names (a loop), reading no further than that many events of
+    the parser."""
+    loader = _MetadataLoader(data)
+    total, sizes, started, open_anchors = 0, {}, [], set()
+    try:
+        while loader.check_event():
+            event = loader.get_event()
+            if isinstance(event, yaml.AliasEvent):
+                if event.anchor in open_anchors:
+                    raise MetadataError("has an alias inside the value it names (a loop): "
+                                        "not read")
+                total += sizes.get(event.anchor, 1)  # (an unknown one: the composer says)
+            elif isinstance(event, yaml.ScalarEvent):
+                total += 1
+                if event.anchor:
+                    sizes[event.anchor] = 1
+            elif isinstance(event, yaml.CollectionStartEvent):
+                started.append((event.anchor, total))
+                if len(started) > MAX_METADATA_DEPTH:
+                    raise MetadataError(f"nests values more than {MAX_METADATA_DEPTH} deep: "
+                                        "not read")
+                if event.anchor:
+                    open_anchors.add(event.anchor)
+                total += 1
+            elif isinstance(event, yaml.CollectionEndEvent):
+                anchor, before = started.pop()
+                if anchor:
+                    open_anchors.discard(anchor)
+                    sizes[anchor] = total - before
+            if total > MAX_METADATA_NODES:
+                raise MetadataError(f"holds more than {MAX_METADATA_NODES:,} values, each alias "
+                                    "counted as the values it names: not read")
+    finally:
+        loader.dispose()
 
 
-def _scalars(text: str) -> Iterator[tuple[int, bool, str, str]]:
-    """The ``:key: value`` lines of a Gradescope YAML file as (indent, list item, key,
-    value), with a value written over several lines read whole: a block (``|-``, ``>``),
-    whose lines are the value whatever they look like, or a quoted string left open.  A
-    name holding newlines is written as a block, so its lines never read as keys."""
-    lines = text.splitlines()
-    i = 0
-    while i < len(lines):
-        pair = re.match(r"^(\s*)(-\s*)?:([a-z_]+):[ \t]*(.*?)\s*$", lines[i])
-        i += 1
-        if not pair:
+def _document(data: str | bytes) -> Any:
+    """The one YAML document in ``data``, built by :class:`_MetadataLoader` once
+    :func:`_check_size` has found it of bounded size."""
+    try:
+        _check_size(data)
+        loader = _MetadataLoader(data)
+        try:
+            return loader.get_single_data()
+        finally:
+            loader.dispose()
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        problem = getattr(exc, "problem", None) or str(exc).strip().splitlines()[0]
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        raise MetadataError(f"is not valid YAML ({problem}{where}): not read") from None
+
+
+def _kind(value: Any) -> str:
+    return {dict: "a mapping", list: "a list", str: "text"}.get(
+        type(value), "empty" if value is None else f"of type {type(value).__name__}")
+
+
+def _submission(value: Any, where: str) -> _Upload:
+    """The submitters and upload time in ``value``, the mapping Gradescope writes for one
+    submission (``:submitters:``, a list of mappings with ``:name:``, ``:sid:`` and
+    ``:email:``, and ``:created_at:``); what is not of that shape is a problem, in words."""
+    upload = _Upload()
+    if not isinstance(value, dict):
+        upload.problems.append(f"{where} is {_kind(value)}, not a mapping")
+        return upload
+    submitters = value.get(":submitters")
+    if submitters is not None and not isinstance(submitters, list):
+        upload.problems.append(f"{where}'s :submitters: is {_kind(submitters)}, not a list")
+    for n, submitter in enumerate(submitters if isinstance(submitters, list) else (), 1):
+        if not isinstance(submitter, dict):
+            upload.problems.append(f"{where}'s submitter {n} is {_kind(submitter)}, "
+                                   "not a mapping")
             continue
-        column = len(pair.group(1)) + len(pair.group(2) or "")
-        value = pair.group(4)
-        if re.fullmatch(r"[|>][+-]?\d?", value):
-            block = []
-            while i < len(lines) and (not lines[i].strip() or
-                                      len(lines[i]) - len(lines[i].lstrip()) > column):
-                block.append(lines[i].strip())
-                i += 1
-            value = ("\n" if value[0] == "|" else " ").join(block).strip()
-        elif value[:1] in ("'", '"'):
-            while not _closed(value) and i < len(lines):
-                value += " " + lines[i].strip()
-                i += 1
-        yield len(pair.group(1)), bool(pair.group(2)), pair.group(3), _unquote(value)
+        student = {}
+        for key in ("name", "sid", "email"):
+            text = _text(submitter.get(f":{key}"), f"{where}'s submitter {n}'s :{key}:",
+                         upload.problems)
+            if text:
+                student[key] = text
+        upload.students.append(student)
+    upload.created = _text(value.get(":created_at"), f"{where}'s :created_at:",
+                           upload.problems)
+    return upload
 
 
-def _closed(quoted: str) -> bool:
-    return len(quoted) >= 2 and quoted[-1] == quoted[0]
+def _text(value: Any, what: str, problems: list[str]) -> str:
+    if value is None or isinstance(value, str):
+        return (value or "").strip()
+    problems.append(f"{what} is {_kind(value)}, not text")
+    return ""
 
 
-def gradescope_metadata(text: str) -> dict[str, _Upload]:
+def gradescope_metadata(data: str | bytes) -> dict[str, _Upload]:
     """Submission folder ("" for a folder's own file) -> its submitters and upload time,
     read from a Gradescope ``submission_metadata.yml`` (only the keys used here: each
-    submitter's name, sid and email, and the submission's own created_at)."""
-    uploads: dict[str, _Upload] = {}
-    chunks = re.split(r"^(submission_\d+):[ \t]*$", text, flags=re.M)
-    for folder, body in zip([""] + chunks[1::2], chunks[0::2]):
-        upload = _Upload()
-        submitters = None  # the indent of the open `:submitters:` list
-        for indent, item, key, value in _scalars(body):
-            if submitters is not None and indent <= submitters and not item:
-                submitters = None
-            if key == "submitters":
-                submitters = indent
-            elif submitters is not None and key in ("name", "sid", "email"):
-                if item or not upload.students:
-                    upload.students.append({})
-                upload.students[-1][key] = value
-            elif key == "created_at" and submitters is None and not item and indent <= 2:
-                upload.created = value
-        if folder or upload.students or upload.created:
-            uploads[folder] = upload
+    submitter's name, sid and email, and the submission's own created_at).  A file that
+    says nothing usable raises :class:`MetadataError`."""
+    document = _document(data)
+    if not isinstance(document, dict):
+        raise MetadataError(f"is {_kind(document)}, not a mapping of submissions: not read")
+    uploads = {str(key): _submission(value, str(key)) for key, value in document.items()
+               if GRADESCOPE_FOLDER.match(str(key))}
+    if ":submitters" in document or ":created_at" in document:
+        uploads[""] = _submission(document, "the file")
     return uploads
+
+
+def read_metadata(path: Path) -> dict[str, _Upload]:
+    """:func:`gradescope_metadata` of the file at ``path`` (none: no submissions), read no
+    further than :data:`MAX_METADATA_BYTES`."""
+    try:
+        with path.open("rb") as file:
+            data = file.read(MAX_METADATA_BYTES + 1)
+    except FileNotFoundError:
+        return {}
+    except OSError as exc:
+        raise MetadataError(f"cannot be read ({exc.strerror or exc})") from None
+    if len(data) > MAX_METADATA_BYTES:
+        raise MetadataError(f"is larger than {MAX_METADATA_BYTES // 1_000_000} MB (an export's "
+                            "is a few KB): not read")
+    return gradescope_metadata(data)
 
 
 def _when(text: str) -> datetime | None:
@@ -169,13 +281,33 @@ def _when(text: str) -> datetime | None:
         return None
 
 
-def _gradescope_entry(path: Path, top: dict[str, _Upload]) -> Entry:
-    upload = top.get(path.name) or gradescope_metadata(_read(path / "submission_metadata.yml")
-                                                       ).get("", _Upload())
+def _gradescope_entry(path: Path, top: dict[str, _Upload], top_problem: str) -> Entry:
+    """The submission folder ``path``, with its students and upload time from the download's
+    metadata file (``top``; ``top_problem`` says why it could not be read), else from the
+    folder's own; each problem on the way is a notice."""
+    upload, source, problems = top.get(path.name), METADATA, []
+    if upload is None:
+        source = f"{path.name}/{METADATA}"
+        try:
+            upload = read_metadata(path / METADATA).get("")
+        except MetadataError as exc:
+            problems.append(f"Gradescope's {source} {exc}")
+        if upload is None and top_problem:
+            problems.insert(0, top_problem)
+    upload = upload or _Upload()
+    problems += [f"in Gradescope's {source}, {problem}"
+                 for problem in upload.problems[:MAX_PROBLEMS]]
+    if len(upload.problems) > MAX_PROBLEMS:
+        problems.append(f"and {len(upload.problems) - MAX_PROBLEMS} more values of it are not "
+                        "of the shape Gradescope writes")
     students = tuple(Student(s.get("name", "") or path.name, sid=s.get("sid", ""),
                              email=s.get("email", "")) for s in upload.students)
+    if problems and not students:
+        problems.append("no student of this submission is known from Gradescope's metadata: it "
+                        "is named by its folder, with no id an LMS export could match")
     return Entry(path.name, students or (Student(path.name),), (path,),
-                 submitted=_when(upload.created), uploaded=upload.created)
+                 submitted=_when(upload.created), uploaded=upload.created,
+                 notices=tuple(problems))
 
 
 # ----------------------------------------------------------------------------- Canvas
@@ -223,17 +355,20 @@ def canvas_original(path: Path) -> str:
 
 def discover(folder: Path) -> list[Entry]:
     """The submissions in ``folder``, one entry each."""
-    top = gradescope_metadata(_read(folder / "submission_metadata.yml"))
+    try:
+        top, top_problem = read_metadata(folder / METADATA), ""
+    except MetadataError as exc:
+        top, top_problem = {}, f"Gradescope's {METADATA} {exc}"
     canvas: dict[str, list[Path]] = {}
     entries = []
     for path in sorted(folder.iterdir()):
-        if path.name.startswith(".") or path.name == "submission_metadata.yml":
+        if path.name.startswith(".") or path.name == METADATA:
             continue
         match = CANVAS.match(path.name) if path.is_file() else None
         if match:
             canvas.setdefault(f"{match['login']}_{match['uid']}", []).append(path)
         elif path.is_dir() and GRADESCOPE_FOLDER.match(path.name):
-            entries.append(_gradescope_entry(path, top))
+            entries.append(_gradescope_entry(path, top, top_problem))
         elif path.is_dir() or path.suffix.lower() in (".py", ".ipynb", ".zip"):
             entries.append(Entry(path.stem if path.is_file() else path.name,
                                  (Student(path.stem),), (path,)))
@@ -276,10 +411,3 @@ def renames(entries: list[Entry]) -> list[str]:
         notes.append(f"{len(group)} entries are named {name!r}: "
                      + ", ".join(f"{e.origin} → {e.name!r}" for e in group))
     return notes
-
-
-def _read(path: Path) -> str:
-    try:
-        return path.read_text(encoding="utf-8", errors="replace")
-    except OSError:
-        return ""
