@@ -185,6 +185,37 @@ def test_submissions_still_needing_review_are_left_out_until_decided(tmp_path):
         in result.stderr
 
 
+def waiting_row(submission, name, ids):
+    return row(submission, name, ids, 20.0, status="needs-review",
+               questions={"Q1": question(20.0), "Q2": question(0.0, "needs-review")})
+
+
+def test_canvas_roster_students_waiting_for_review_are_not_said_to_have_no_submission(
+        tmp_path):
+    roster = canvas_roster(tmp_path, ["Doe, John", "23456", "S-1", "jdoe", "A"],
+                           ["Chen, Li", "11111", "S-11", "lchen", "A"],
+                           ["Gojkovic, Marko", "22222", "S-22", "mgojkovic", "B"],
+                           ["Nobody, Ann", "33333", "S-33", "anobody", "B"])
+    chen = waiting_row("chenli_11111", "chenli", {"canvas": "11111"})
+    marko = waiting_row("submission_9", "Marko Gojkovic", {"sid": "S-22"})  # by SIS id
+    result = export(tmp_path, gradebook(DOE, chen, marko), "--to", "canvas", "--column",
+                    "Week 3 (12345)", "--roster", roster)
+    assert [r[1] for r in table(result.stdout)[1:]] == ["23456"]
+    assert ("note: left out 1 roster student with no submission (their LMS grade stays as it "
+            "is): Nobody, Ann\n") in result.stderr
+    assert ("note: left out 2 roster students whose submission still needs a person: "
+            "Chen, Li; Gojkovic, Marko\n") in result.stderr
+
+
+def test_canvas_roster_student_claimed_by_two_submissions_is_not_said_to_have_none(tmp_path):
+    roster = canvas_roster(tmp_path, ["Doe, John", "23456", "S-1", "jdoe", "A"])
+    again = row("doejohn_23456.zip", "doejohn", {"canvas": "23456"}, 10.0)
+    result = export(tmp_path, gradebook(DOE, again), "--to", "canvas", "--column", "W (1)",
+                    "--roster", roster)
+    assert "all are Canvas user 23456" in result.stderr
+    assert "roster student" not in result.stderr
+
+
 # ----------------------------------------------------------------------------- Gradescope
 
 def test_gradescope_file_is_keyed_by_email_else_sid(tmp_path):
@@ -224,6 +255,25 @@ def test_gradescope_roster_fills_email_and_sid_by_id_or_name(tmp_path):
                                         ["Omar Haddad", "6161", "omar@uni.edu", "70"]]
     assert "left out 1 roster student with no submission" in result.stderr
     assert "Ann Smith" in result.stderr and "Tess" not in result.stderr
+
+
+def test_gradescope_roster_students_waiting_for_review_are_counted_apart(tmp_path):
+    roster = tmp_path / "roster.csv"
+    roster.write_text("Name,SID,Email,Role\n"
+                      "\"Chen, Li\",11,li@uni.edu,Student\n"
+                      "\"Gojkovic, Marko\",22,marko@uni.edu,Student\n"
+                      "\"Nobody, Ann\",33,ann@uni.edu,Student\n"
+                      "\"Wei, Bo\",44,bo@uni.edu,Student\n", encoding="utf-8")
+    chen = waiting_row("submission_1", "Li Chen", {"email": "LI@uni.edu"})
+    marko = waiting_row("submission_2", "Marko Gojkovic", {})  # by name, Last, First
+    bo = row("submission_3", "Bo Wei", {"sid": "44"}, 80.0)
+    result = export(tmp_path, gradebook(chen, marko, bo), "--to", "gradescope",
+                    "--roster", str(roster))
+    assert table(result.stdout)[1:] == [["Wei, Bo", "44", "bo@uni.edu", "80"]]
+    assert ("note: left out 1 roster student with no submission (their LMS grade stays as it "
+            "is): Nobody, Ann\n") in result.stderr
+    assert ("note: left out 2 roster students whose submission still needs a person: "
+            "Chen, Li; Gojkovic, Marko\n") in result.stderr
 
 
 # ----------------------------------------------------------------------------- csv

@@ -21,13 +21,13 @@ from autograder.course.lms.grades import (
     ExportError,
     Gradebook,
     GradeRow,
-    absent,
     cell,
     column,
     decided,
     late_note,
     one_line,
     read_table,
+    roster_left_out,
     unique,
 )
 from autograder.report.safetext import csv_text
@@ -86,18 +86,29 @@ def read_canvas_roster(path: Path) -> CanvasRoster:
 
 # ----------------------------------------------------------------------------- Canvas
 
+def _canvas_id(row: GradeRow) -> str:
+    """The row's Canvas user id, if it is one (all digits)."""
+    canvas_id = row.ids.get("canvas", "")
+    return canvas_id if DIGITS.fullmatch(canvas_id) else ""
+
+
+def _in_roster(row: GradeRow, roster: CanvasRoster) -> CanvasStudent | None:
+    """The roster's student ``row`` is: by its Canvas user id, else by its SIS id."""
+    canvas_id, sid = _canvas_id(row), row.ids.get("sid", "")
+    return (roster.by_id(canvas_id) if canvas_id else None) or (
+        roster.by_sis(sid) if sid and not canvas_id else None)
+
+
 def _canvas_student(row: GradeRow, roster: CanvasRoster | None,
                     notes: list[str]) -> CanvasStudent | None:
     """Who ``row`` is in Canvas: by its Canvas user id, else (with a roster) by its SIS id;
     ``None``, with a note, when Canvas could not tell."""
-    canvas_id = row.ids.get("canvas", "")
-    if canvas_id and not DIGITS.fullmatch(canvas_id):
-        notes.append(f"{row.submission}: {canvas_id!r} is not a Canvas user id; ignored")
-        canvas_id = ""
+    canvas_id = _canvas_id(row)
+    if row.ids.get("canvas") and not canvas_id:
+        notes.append(f"{row.submission}: {row.ids['canvas']!r} is not a Canvas user id; ignored")
     sid = row.ids.get("sid", "")
     if roster is not None:
-        found = (roster.by_id(canvas_id) if canvas_id else None) or (
-            roster.by_sis(sid) if sid and not canvas_id else None)
+        found = _in_roster(row, roster)
         if found is not None:
             return found
         if canvas_id:
@@ -157,13 +168,17 @@ def canvas_csv(book: Gradebook, column: str | None = None,
         student = _canvas_student(row, roster, notes)
         if student is not None:
             keyed.append((student.id, row, student))
+    claimed = {key for key, _, _ in keyed}  # (by a submission, exported or not)
     keyed = unique(keyed, "Canvas user", notes)
     table: list[list[Any]] = [[*CANVAS_HEADER, title]]
     if column is None:
         table.append([POINTS_POSSIBLE, "", "", "", "", book.max_score])
     table += [[*_canvas_name(student, notes), row.total] for _, row, student in keyed]
     if roster is not None:
-        graded = {key for key, _, _ in keyed}
-        notes += absent([s.name or s.id for s in roster.students if s.id not in graded])
+        waiting = {found.id for row in book.rows
+                   if row.undecided and (found := _in_roster(row, roster)) is not None}
+        left = [s for s in roster.students if s.id not in claimed]
+        notes += roster_left_out([s.name or s.id for s in left if s.id not in waiting],
+                                 [s.name or s.id for s in left if s.id in waiting])
     notes += late_note([row for _, row, _ in keyed])
     return Export(csv_text(table), len(keyed), tuple(notes))

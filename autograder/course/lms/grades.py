@@ -274,14 +274,20 @@ def unique(keyed: list[tuple[str, GradeRow, Any]], what: str,
     return [entry for entry in keyed if counts[entry[0].casefold()] == 1]
 
 
-def absent(names: list[str]) -> list[str]:
-    """The note for roster students with no submission: left blank, not given 0, because a
-    blank cell leaves the LMS grade as it is (an extension, an excused student, a grade
-    entered by hand), while a 0 would overwrite it."""
-    if not names:
-        return []
-    return [f"left out {count(len(names), 'roster student')} with no submission (their LMS "
-            f"grade stays as it is): {', '.join(names)}"]
+def roster_left_out(missing: list[str], waiting: list[str]) -> list[str]:
+    """The notes for roster students left out of an export: those with no submission (blank,
+    not 0, because a blank cell leaves the LMS grade as it is: an extension, an excused
+    student, a grade entered by hand, while a 0 would overwrite it), and those whose
+    submission still waits for a person.  Names are separated by ``; `` (a roster writes
+    names ``Last, First``), each on one line."""
+    notes = []
+    if missing:
+        notes.append(f"left out {count(len(missing), 'roster student')} with no submission "
+                     f"(their LMS grade stays as it is): {'; '.join(map(one_line, missing))}")
+    if waiting:
+        notes.append(f"left out {count(len(waiting), 'roster student')} whose submission still "
+                     f"needs a person: {'; '.join(map(one_line, waiting))}")
+    return notes
 
 
 def late_note(rows: list[GradeRow]) -> list[str]:

@@ -14,7 +14,6 @@ from autograder.course.lms.grades import (
     ExportError,
     Gradebook,
     GradeRow,
-    absent,
     cell,
     column,
     decided,
@@ -22,6 +21,7 @@ from autograder.course.lms.grades import (
     name_keys,
     one_line,
     read_table,
+    roster_left_out,
     unique,
 )
 from autograder.report.safetext import csv_text
@@ -63,22 +63,17 @@ def read_gradescope_roster(path: Path) -> tuple[GradescopeStudent, ...]:
 
 # ----------------------------------------------------------------------------- Gradescope
 
-def _gradescope_match(row: GradeRow, roster: tuple[GradescopeStudent, ...],
-                      notes: list[str]) -> GradescopeStudent | None:
-    """The roster student ``row`` is: by email, else SID, else name (a name two students
-    share matches neither)."""
+def _in_roster(row: GradeRow,
+               roster: tuple[GradescopeStudent, ...]) -> list[GradescopeStudent]:
+    """The roster students ``row`` may be: by email, else SID, else name (one of them, or it
+    is none of them)."""
     email, sid = row.ids.get("email", ""), row.ids.get("sid", "")
     if email:
-        found = [s for s in roster if s.email.casefold() == email.casefold()]
-    elif sid:
-        found = [s for s in roster if s.sid == sid]
-    else:
-        keys = name_keys(row.name)
-        found = [s for s in roster if keys & s.names]
-        if len(found) > 1:
-            notes.append(f"{row.submission}: {len(found)} roster students are named "
-                         f"{one_line(row.name)!r}; not matched by name")
-    return found[0] if len(found) == 1 else None
+        return [s for s in roster if s.email.casefold() == email.casefold()]
+    if sid:
+        return [s for s in roster if s.sid == sid]
+    keys = name_keys(row.name)
+    return [s for s in roster if keys & s.names]
 
 
 def gradescope_csv(book: Gradebook,
@@ -91,7 +86,11 @@ def gradescope_csv(book: Gradebook,
     for row in decided(book, notes):
         name = one_line(row.name or row.student)
         sid, email = row.ids.get("sid", ""), row.ids.get("email", "")
-        found = _gradescope_match(row, roster, notes) if roster is not None else None
+        candidates = _in_roster(row, roster) if roster is not None else []
+        if len(candidates) > 1 and not (email or sid):
+            notes.append(f"{row.submission}: {len(candidates)} roster students are named "
+                         f"{one_line(row.name)!r}; not matched by name")
+        found = candidates[0] if len(candidates) == 1 else None
         if found is not None:
             name, sid, email = found.name or name, sid or found.sid, email or found.email
         if not (email or sid):
@@ -104,13 +103,16 @@ def gradescope_csv(book: Gradebook,
             notes.append(f"{row.submission} ({email or sid}) is not in the roster; kept by its "
                          + ("email" if email else "SID"))
         keyed.append((email or sid, row, (name, sid, email)))
+    emails = {email.casefold() for _, _, (_, _, email) in keyed if email}
+    sids = {sid for _, _, (_, sid, _) in keyed if sid}  # (by a submission, exported or not)
     keyed = unique(keyed, "the student", notes)
     table: list[list[Any]] = [list(GRADESCOPE_HEADER)]
     table += [[*student, row.total] for _, row, student in keyed]
     if roster is not None:
-        emails = {email.casefold() for _, _, (_, _, email) in keyed if email}
-        sids = {sid for _, _, (_, sid, _) in keyed if sid}
-        notes += absent([s.name or s.email or s.sid for s in roster
-                          if s.email.casefold() not in emails and s.sid not in sids])
+        waiting = {found[0] for row in book.rows
+                   if row.undecided and len(found := _in_roster(row, roster)) == 1}
+        left = [s for s in roster if s.email.casefold() not in emails and s.sid not in sids]
+        notes += roster_left_out([s.name or s.email or s.sid for s in left if s not in waiting],
+                                 [s.name or s.email or s.sid for s in left if s in waiting])
     notes += late_note([row for _, row, _ in keyed])
     return Export(csv_text(table), len(keyed), tuple(notes))
