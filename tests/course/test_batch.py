@@ -2,7 +2,10 @@
 
 import csv
 import io
+import json
 import shutil
+import subprocess
+import sys
 import tempfile
 import zipfile
 from pathlib import Path
@@ -241,3 +244,28 @@ def test_submission_ids_are_unique_and_the_same_on_every_run(tmp_path):
         "2 entries are named 'carl.py': carl.py → 'carl.py', carl.py.zip → 'carl.py~2'",
         "2 entries are named 'smithjo_1234': smithjo_1234/ → 'smithjo_1234', "
         "the Canvas files of smithjo (1234) → 'smithjo_1234~2'"]
+
+
+def test_a_notebook_without_cell_ids_is_graded_and_nbformat_says_nothing(short_assignment,
+                                                                       tmp_path):
+    """A notebook of format 4.5 whose cells lack ids (written by an older tool): nbformat
+    warns about it each time it validates one, and that warning would land in the middle of
+    the batch's progress lines.  The command runs as a TA runs it, its own process."""
+    folder, out = tmp_path / "class", tmp_path / "out"
+    folder.mkdir()
+    pasted = FIXTURES / "course" / "pasted_notebook" / "week3.ipynb"
+    shutil.copy(pasted, folder / "with_ids.ipynb")
+    notebook = json.loads(pasted.read_text(encoding="utf-8"))
+    assert (notebook["nbformat"], notebook["nbformat_minor"]) == (4, 5)
+    for cell in notebook["cells"]:
+        del cell["id"]
+    (folder / "without_ids.ipynb").write_text(json.dumps(notebook), encoding="utf-8")
+    done = subprocess.run([sys.executable, "-m", "autograder.cli", "batch", str(folder),
+                           "--out", str(out), "--assignment", str(short_assignment)],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert "Warning" not in done.stderr and "missing an id" not in done.stderr, done.stderr
+    assert "[2/2]" in done.stderr  # (the progress lines are there to be spoiled)
+    rows = {r["submission"]: r for r in gradebook(out)}
+    assert rows["without_ids"]["status"] == "graded"
+    assert rows["without_ids"]["total"] == rows["with_ids"]["total"] == "100"
