@@ -98,9 +98,9 @@ MAX_METADATA_NODES = 100_000
 as the values it names (a class's file holds a few dozen per submission).  Counted on the
 parser's events, which stop there, before anything is built: PyYAML builds an alias as the
 one object it names, but whatever walks the result follows every alias, and PyYAML's own
-cost grows with the values, some ten microseconds each."""
+cost grows with the values, tens of microseconds each."""
 MAX_METADATA_DEPTH = 100
-"""The deepest a metadata file may nest its values (Gradescope's nest six deep): PyYAML's
+"""The deepest a metadata file may nest its values (Gradescope's nest a few deep): PyYAML's
 pure-Python scanner takes time growing with the square of the depth."""
 MAX_PROBLEMS = 5
 """The most values of the wrong shape a submission's notices name one by one."""
@@ -119,6 +119,7 @@ class _MetadataLoader(_SAFE_LOADER):
 
 
 def _untagged(loader: _MetadataLoader, node: yaml.Node):
+    """A value under a tag PyYAML does not know, as the plain value it tags."""
     if isinstance(node, yaml.MappingNode):
         return loader.construct_yaml_map(node)
     if isinstance(node, yaml.SequenceNode):

@@ -159,8 +159,8 @@ def test_a_submission_of_the_wrong_shape_costs_only_itself(tmp_path):
         "submission_2:\n  :submitters:\n  - Bo Li\n  - :name: [Cy]\n    :sid: !!int 5\n"
         "    :email: cy@uni.edu\n"
         "submission_3:\n  :submitters:\n  - :name: Di Ng\n    :sid: 0042\n"
-        "  :created_at: 2026-10-03 01:30:00 -07:00\n"), "submission_1", "submission_2",
-        "submission_3", "submission_4")
+        "  :created_at: 2026-10-03 01:30:00 -07:00\n  :grader: !ruby/object:User {id: 3}\n"),
+        "submission_1", "submission_2", "submission_3", "submission_4")
     one, two, three, four = discover(tmp_path)
     assert one.notices == (
         "in Gradescope's submission_metadata.yml, submission_1's :submitters: is a mapping, "
@@ -174,7 +174,8 @@ def test_a_submission_of_the_wrong_shape_costs_only_itself(tmp_path):
         "submission_2's submitter 1 is text, not a mapping",
         "submission_2's submitter 2's :name: is a list, not text",
         "submission_2's submitter 2's :sid: is of type int, not text"]
-    # the rest as written: an SID is no octal number, an upload time no YAML timestamp
+    # the rest as written: an SID is no octal number, an upload time no YAML timestamp, and
+    # a Ruby object elsewhere is no error
     assert three.students == (Student("Di Ng", sid="0042"),) and not three.notices
     assert three.uploaded == "2026-10-03 01:30:00 -07:00"
     assert four.students == (Student("submission_4"),) and not four.notices  # not in the file
