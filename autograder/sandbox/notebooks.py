@@ -38,7 +38,7 @@ from autograder.sandbox.launch import sandbox_config, sandbox_environment
 from autograder.sandbox.results import (MAX_FIGURES, MAX_REFUSALS, MAX_TEXT, Decoder, Figure,
                                         FileRun, Refusal, RunError, Text, Value, figures,
                                         refusals)
-from autograder.sandbox.sections import Headings, ends_section, labels, named
+from autograder.sandbox.sections import MAX_PROSE, Headings, ends_section, labels, named
 from autograder.sandbox.sections import sections as passages
 from autograder.sandbox.submission import Submission
 from autograder.storage import scratch_folder
@@ -63,17 +63,25 @@ def cell_sections(cells: list[Any], questions: Headings) -> list[str | None]:
     one named (line by line: see :mod:`autograder.sandbox.sections`), or None after a
     heading of a question the assignment does not have."""
     found = labels(questions)
-    sections, current = [], None
+    sections, current, read = [], None, [0]
     for cell in cells:
         tags = {str(t).upper() for t in cell.get("metadata", {}).get("tags", [])}
         tagged = next((q for q, spellings in questions.items()
                        if any(s.upper() in tags for s in spellings)), None)
-        if cell.get("cell_type") == "markdown":
-            lines = str(cell.get("source", "")).splitlines()
-            for line in lines:
-                current = named(line, found) or (None if ends_section(line) else current)
+        for line in _prose(cell, read).splitlines():
+            current = named(line, found) or (None if ends_section(line) else current)
         sections.append(tagged or current)
     return sections
+
+
+def _prose(cell: Any, read: list[int]) -> str:
+    """A markdown cell's text as far as the notebook's first :data:`MAX_PROSE` characters of
+    markdown reach (``read``: how many the cells before it used); "" for other cells."""
+    if cell.get("cell_type") != "markdown":
+        return ""
+    text = str(cell.get("source", ""))[:max(0, MAX_PROSE - read[0])]
+    read[0] += len(text)
+    return text
 
 
 def _client_class():
@@ -291,10 +299,10 @@ def _markdown(rel: str, nb: Any, sections: list[str | None], questions: Headings
     belong to the section before it, and each heading starts its question's."""
     found = labels(questions)
     parts: dict[str, tuple[int, list[str]]] = {}
-    before = None
+    before, read = None, [0]
     for index, (cell, section) in enumerate(zip(nb.cells, sections)):
-        if cell.cell_type == "markdown":
-            text = str(cell.get("source", ""))
+        text = _prose(cell, read)
+        if text:
             headed = any(named(line, found) for line in text.splitlines())
             for qid, passage in passages(text, questions,
                                          start=before if headed else section).items():

@@ -41,7 +41,7 @@ from autograder.sandbox.launch import (BLOCKED, CODEC, HARNESS, confinement, san
 from autograder.sandbox.platform import this_platform
 from autograder.sandbox.results import (MAX_DOCUMENT_BYTES, MAX_TEXT, Capture, Decoder, Figure, FileRun, Refusal,
                                         RunError, Text, Value, figures, refusals)
-from autograder.sandbox.sections import Headings, comments, sections
+from autograder.sandbox.sections import MAX_PROSE, Headings, comments, sections
 from autograder.sandbox.submission import Submission
 from autograder.storage import remove_tree, scratch_folder
 
@@ -377,13 +377,9 @@ def _interpret(rel: str, returncode: int, killed: bool, payload: bytes, limits: 
                     [p[:MAX_TEXT] for p in pages])
 
 
-MAX_WRITEUP_BYTES = 2 * 1024 * 1024
-"""Of a Markdown write-up or a script, what is read for the passages naming questions."""
-
-
 def _source(submission: Submission, rel: str) -> str:
     with open(submission.root / rel, "rb") as file:
-        return file.read(MAX_WRITEUP_BYTES).decode("utf-8", "replace")
+        return file.read(MAX_PROSE).decode("utf-8", "replace")
 
 
 def _document(submission: Submission, rel: str) -> bytes | None:

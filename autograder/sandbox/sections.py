@@ -14,6 +14,9 @@ for it (its own first, then the assignment's ``headings``, such as a misprint on
 
 MAX_LINE = 400
 """Characters of a line looked at for a question's name (the rest is text, never a name)."""
+MAX_PROSE = 2 * 1024 * 1024
+"""Of a write-up, a script, or all of a notebook's markdown, the characters (bytes, of a
+file) read for the passages naming questions; the rest is never read as naming one."""
 
 
 def label(qid: str) -> re.Pattern:
