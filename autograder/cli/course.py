@@ -79,11 +79,10 @@ def batch(folder: Path, out: Path, jobs: int | None, force: bool,
                        assignment_path=assignment_path)
     with batch_progress() as show:
         entries, progress, interrupted = runner.run(show)
-    graded = progress.done - progress.skipped
     rows = runner.rows(entries)
     failed = sum(row.status == "error" for row in rows)
-    click.echo(f"{len(entries)} submissions: {graded} graded now, {progress.skipped} unchanged, "
-               f"{failed} with errors -> {out / 'gradebook.csv'}, {out / 'summary.html'}")
+    click.echo(f"{len(entries)} submissions: {progress.graded} graded now, {progress.skipped} "
+               f"unchanged, {failed} with errors -> {out / 'gradebook.csv'}, {out / 'summary.html'}")
     note_waiting(out, rows, runner.unmatched)
     if interrupted:
         click.echo("interrupted: the gradebook holds every finished submission; run the same "
@@ -173,7 +172,7 @@ def regrade(out: Path, origin, assignment) -> None:
                        assignment_path=origin.assignment)
     with batch_progress() as show:
         _, progress, _ = runner.run(show)
-    click.echo(f"applied: {progress.done - progress.skipped} submission(s) graded again -> "
+    click.echo(f"applied: {progress.graded} submission(s) graded again -> "
                f"{printable(str(out / 'gradebook.csv'))}")
 
 

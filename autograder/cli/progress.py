@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 
 from autograder.course.batch import Progress
 from autograder.course.gradebook import Row, final_total
@@ -18,23 +18,52 @@ from autograder.report.safetext import one_line
 def batch_progress(interactive: bool | None = None) -> Iterator[Callable[[Progress, Row | None],
                                                                          None]]:
     """A callback for :meth:`autograder.course.batch.Batch.run` that shows count, ETA and
-    failures."""
+    failures.
+
+    The count is of the submissions this run grades, not of the folder: a rerun that grades
+    2 of 8 shows 2/2, as the line after it says "2 graded now" (and ``review``, "2 graded
+    again"); with nothing to grade, no bar is shown."""
     interactive = sys.stderr.isatty() if interactive is None else interactive
     if not interactive:
         def plain(progress: Progress, row: Row | None) -> None:
             if row is None:
                 for note in progress.renamed:
                     print(f"note: {one_line(note)}", file=sys.stderr)
-                print(f"{progress.total} submissions" + (
-                    f", {progress.skipped} unchanged since the last run" if progress.skipped
-                    else ""), file=sys.stderr, flush=True)
+                unchanged = (f", {progress.skipped} unchanged since the last run: grading "
+                             f"{progress.to_grade}") if progress.skipped else ""
+                print(f"{progress.total} submissions{unchanged}", file=sys.stderr, flush=True)
             else:
-                print(f"[{progress.done}/{progress.total}] {one_line(row.submission)}: "
+                print(f"[{progress.graded}/{progress.to_grade}] {one_line(row.submission)}: "
                       f"{final_total(row):g}/{row.max:g} ({row.status})", file=sys.stderr,
                       flush=True)
         yield plain
         return
 
+    with ExitStack() as stack:
+        shown = []  # the bar and its task, once there is something to grade
+
+        def live(progress: Progress, row: Row | None) -> None:
+            if row is None:
+                for note in progress.renamed:
+                    print(f"note: {one_line(note)}", flush=True)
+                if progress.to_grade:
+                    bar = stack.enter_context(_bar())
+                    shown.extend((bar, bar.add_task("grading", total=progress.to_grade,
+                                                    failed=0)))
+                return
+            bar, task = shown
+            bar.update(task, completed=progress.graded, failed=progress.failed)
+            if row.status == "error":
+                from rich.text import Text
+
+                bar.console.print(Text.assemble((one_line(row.submission), "red"),
+                                                f": {one_line('; '.join(row.errors))}"))
+        yield live
+
+
+def _bar():
+    """rich's bar of count, failures, time and ETA.  (rich is imported here, not at the top:
+    it takes 0.1 s, which a rerun with nothing to grade would spend for no bar.)"""
     from rich.progress import (
         BarColumn,
         MofNCompleteColumn,
@@ -43,20 +72,7 @@ def batch_progress(interactive: bool | None = None) -> Iterator[Callable[[Progre
         TimeRemainingColumn,
     )
     from rich.progress import Progress as Bar
-    from rich.text import Text
 
-    with Bar(TextColumn("grading"), BarColumn(), MofNCompleteColumn(),
-             TextColumn("[red]{task.fields[failed]} failed"), TimeElapsedColumn(),
-             TextColumn("ETA"), TimeRemainingColumn(), transient=False) as bar:
-        task = bar.add_task("grading", total=None, failed=0)
-
-        def live(progress: Progress, row: Row | None) -> None:
-            bar.update(task, total=progress.total, completed=progress.done,
-                       failed=progress.failed)
-            if row is None:
-                for note in progress.renamed:
-                    bar.console.print(Text(f"note: {one_line(note)}"))
-            elif row.status == "error":
-                bar.console.print(Text.assemble((one_line(row.submission), "red"),
-                                                f": {one_line('; '.join(row.errors))}"))
-        yield live
+    return Bar(TextColumn("grading"), BarColumn(), MofNCompleteColumn(),
+               TextColumn("[red]{task.fields[failed]} failed"), TimeElapsedColumn(),
+               TextColumn("ETA"), TimeRemainingColumn(), transient=False)

@@ -308,6 +308,16 @@ class Progress:
     skipped: int = 0
     renamed: list[str] = field(default_factory=list)  # renames(): shown before grading starts
 
+    @property
+    def to_grade(self) -> int:
+        """The submissions this run grades: all but those unchanged since the last run."""
+        return self.total - self.skipped
+
+    @property
+    def graded(self) -> int:
+        """The submissions this run has graded so far (the unchanged ones are not graded)."""
+        return self.done - self.skipped
+
 
 class Batch:
     """Grade ``folder`` into ``out``; ``on_progress`` is called after every submission.

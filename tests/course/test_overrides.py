@@ -222,6 +222,15 @@ def test_review_stops_on_quit_and_keeps_what_was_decided(graded, tmp_path):
     assert kept.files == json.loads((out / "state" / "rows" / "dave.json").read_text())["files"]
 
 
+def test_review_counts_the_submissions_it_grades_again_as_its_line_does(graded, tmp_path):
+    folder, out = copy_of_batch(*graded, tmp_path)
+    result = graspgrade("review", out, "--submission", "pat", "--question", "Q4r", "--verdict",
+                        "correct")
+    assert "4 submissions, 3 unchanged since the last run: grading 1" in result.stderr
+    assert "[1/1] pat: " in result.stderr and "/4]" not in result.stderr
+    assert "applied: 1 submission(s) graded again" in result.stdout
+
+
 @pytest.mark.parametrize("args, complaint", [
     (("--question", "Q1"), "--question needs --submission"),
     (("--submission", "nobody"), "no submission 'nobody'"),
