@@ -6,6 +6,9 @@ masters in a row.  Before anything is written, the generated files are graded as
 ``[expect]`` says: the solutions must be fully correct (the scripts for the questions they
 answer, the notebook for all), and each question of the unmodified starters must be
 recognised as the mistakes listed for it.
+
+The students' folder is handed out whole (often zipped), so the solutions are never written
+into it: they go into a folder of their own beside it, ``OUT-solutions/`` by default.
 """
 
 from __future__ import annotations
@@ -100,10 +103,42 @@ def self_test(built: Path, spec: HandoutSpec, assignment: Assignment) -> list[st
     return problems
 
 
-def generate(out: Path, assignment: Assignment, *, solutions: bool = False,
+def solutions_beside(out: Path) -> Path:
+    """Where the solutions go when no folder is named: ``OUT-solutions/``, beside ``out``."""
+    folder = out if out.name not in ("", "..") else out.resolve()  # ".", "a/..": no name
+    if not folder.name:
+        raise HandoutError(f"{out} has no folder beside it for the solutions: give "
+                           "--solutions DIR")
+    return folder.with_name(f"{folder.name}-solutions")
+
+
+def check_apart(out: Path, solutions: Path | None) -> None:
+    """Refuse to write where the students' folder ``out`` would hold solutions: the solutions
+    folder inside it (or it inside the solutions folder, or the two one folder), or a
+    ``solutions/`` folder that an older graspgrade wrote into it."""
+    if solutions is not None:
+        students, staff = out.resolve(), solutions.resolve()
+        if staff == students or staff.is_relative_to(students):
+            raise HandoutError(f"the solutions folder {solutions} is inside {out}, the folder "
+                               "for students, who would get the solutions with it: give "
+                               "--solutions a folder outside it (or no folder: "
+                               f"{out}-solutions beside it)")
+        if students.is_relative_to(staff):
+            raise HandoutError(f"the folder for students {out} is inside the solutions folder "
+                               f"{solutions}: give --solutions a folder beside it, not around "
+                               "it")
+    if (out / "solutions").is_dir():
+        raise HandoutError(f"{out / 'solutions'} exists: graspgrade once wrote the solutions "
+                           f"there, inside the folder for students. Move it out of {out} (or "
+                           "delete it) and run again")
+
+
+def generate(out: Path, assignment: Assignment, *, solutions: Path | None = None,
              masters: Path | None = None) -> list[Path]:
     """Build, self-test, and only then write the handout into ``out``, with the student kit
-    beside it; returns the files."""
+    beside it, and (when ``solutions`` names a folder, apart from ``out``) the completed
+    files into ``solutions``; returns the files."""
+    check_apart(out, solutions)
     spec = load_spec(masters or default_masters(assignment))
     with tempfile.TemporaryDirectory(prefix="graspgrade-handout-") as scratch:
         built = Path(scratch)
@@ -116,13 +151,13 @@ def generate(out: Path, assignment: Assignment, *, solutions: bool = False,
                                + "\n  - ".join(problems))
         written = [build_kit(out, assignment)]
         sources = [(built / "starter", out)]
-        if solutions:
-            sources.append((built / "solution", out / "solutions"))
+        if solutions is not None:
+            sources.append((built / "solution", solutions))
         for source, target in sources:
             for file in sorted(p for p in source.iterdir() if p.is_file()):
                 write_atomically(target / file.name, file.read_text(encoding="utf-8"))
                 written.append(target / file.name)
-        for name in assignment.environment.files:  # the course's helper modules and data
-            write_atomically(out / name, (assignment.source.parent / name).read_bytes())
-            written.append(out / name)
+            for name in assignment.environment.files:  # the course's helpers, which both use
+                write_atomically(target / name, (assignment.source.parent / name).read_bytes())
+                written.append(target / name)
     return written

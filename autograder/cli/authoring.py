@@ -17,35 +17,43 @@ from autograder.report.safetext import printable
 
 @click.command()
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
-              help="Folder to write the handout into.")
-@click.option("--solutions", is_flag=True,
-              help="Also write the completed scripts and notebook into OUT/solutions/.")
+              help="Folder to write the handout into: what students get, as it is.")
+@click.option("--solutions", metavar="[DIR]", is_flag=False, flag_value="", default=None,
+              help="Also write the completed scripts and notebook, into DIR (alone: "
+                   "OUT-solutions/ beside OUT). Never inside OUT, nor around it.")
 @click.option("--masters", type=click.Path(exists=True, file_okay=False, path_type=Path),
               default=None, help="A folder of master files with its handout.toml (default: "
                                  "the handout/ folder beside the assignment.toml).")
 @ASSIGNMENT_OPTION
 @friendly
-def handout(out: Path, solutions: bool, masters: Path | None,
+def handout(out: Path, solutions: str | None, masters: Path | None,
             assignment_path: Path | None) -> None:
     """Generate the students' starter files and the handout (for instructors).
 
-    Writes the starter scripts and notebook (a section per question) and handout.md/.html;
-    with --solutions also the completed versions.  Everything is built from master files
-    with solution markers and graded first, as handout.toml's [expect] says: the solutions
-    must score full marks and the unmodified starters must be recognised as the mistakes it
-    names, or nothing is written.
+    Writes the starter scripts and notebook (a section per question), handout.md/.html and
+    the student kit into OUT, the folder to hand out; with --solutions also the completed
+    versions, into a folder apart (week3/ gets week3-solutions/ beside it), so that OUT can
+    be zipped as it is.  Everything is built from master files with solution markers and
+    graded first, as handout.toml's [expect] says: the solutions must score full marks and
+    the unmodified starters must be recognised as the mistakes it names, or nothing is
+    written.
     """
-    from autograder.authoring.handout import generate
+    from autograder.authoring.handout import generate, solutions_beside
     from autograder.authoring.masters import HandoutError
 
     try:
+        folder = None if solutions is None else Path(solutions) if solutions else \
+            solutions_beside(out)
         assignment = load(assignment_path)
         catalogue(assignment)
-        written = generate(out, assignment, solutions=solutions, masters=masters)
+        written = generate(out, assignment, solutions=folder, masters=masters)
     except HandoutError as exc:
         raise click.ClickException(str(exc)) from None
     for path in written:
         click.echo(str(path))
+    click.echo(f"for students: {printable(str(out))} (hand it out as it is)")
+    if folder is not None:
+        click.echo(f"solutions, for staff only: {printable(str(folder))}")
 
 
 @click.command()

@@ -106,7 +106,8 @@ def test_handout_gives_the_course_scripts_and_helper_and_its_solutions_answer(we
     assert "Left-Right-GraspMatrix.py" in result.output
     assert (out / "WrenchUtils.py").is_file()
     assert "BEGIN SOLUTION" not in (out / "ConvexHullUnion.py").read_text(encoding="utf-8")
-    solved = grade(next(tmp_path.rglob("solutions")) / "week4.ipynb", week4)
+    assert (tmp_path / "handout-solutions" / "WrenchUtils.py").is_file()  # they run there
+    solved = grade(tmp_path / "handout-solutions" / "week4.ipynb", week4)
     assert {q.question.id: q.verdict for q in solved.questions} == {
         "Q1.1": "correct", "Q1.2": "correct", "Q1.3": "needs-review", "Q2.1": "needs-review",
         "Q2.2": "correct", "Q2.3": "needs-review"}

@@ -117,7 +117,7 @@ def test_handout_builds_the_course_scripts_and_its_solutions_answer_them(week5, 
     assert "Montana" in handout and "Cutkosky" not in handout
     starter = (out / "rolling_sphere.py").read_text(encoding="utf-8")
     assert "BEGIN SOLUTION" not in starter and "omegax_t = 0.1" in starter
-    solved = grade(next(out.parent.rglob("solutions")) / "week5.ipynb", week5)
+    solved = grade(tmp_path / "handout-solutions" / "week5.ipynb", week5)
     assert {q.question.id: q.verdict for q in solved.questions} == {
         "Q1": "correct", "Q2.1": "needs-review", "Q2.2": "correct", "Q2.3": "needs-review"}
 

@@ -13,23 +13,81 @@ from autograder.cli.main import main
 
 
 @pytest.fixture(scope="module")
-def handout(tmp_path_factory):
-    out = tmp_path_factory.mktemp("handout")
+def built(tmp_path_factory):
+    """``handout --out week3 --solutions``: the folder for students, and what it printed."""
+    out = tmp_path_factory.mktemp("handout") / "week3"
     result = CliRunner().invoke(main, ["handout", "--out", str(out), "--solutions"])
     assert result.exit_code == 0, result.output
-    return out
+    return out, result.output
 
 
-def test_starters_solutions_notebooks_handout_and_kit_are_written(handout):
+@pytest.fixture(scope="module")
+def handout(built):
+    return built[0]
+
+
+@pytest.fixture(scope="module")
+def solutions(handout):
+    return handout.parent / "week3-solutions"
+
+
+def test_starters_solutions_notebooks_handout_and_kit_are_written(handout, solutions):
     assert sorted(p.name for p in handout.iterdir()) == [
         "Kb_left-finger.py", "Kj_left-finger.py", "graspgrade_kit_week3-0.1.0-py3-none-any.whl",
-        "handout.html", "handout.md", "solutions", "week3.ipynb"]
-    assert sorted(p.name for p in (handout / "solutions").iterdir()) == [
+        "handout.html", "handout.md", "week3.ipynb"]
+    assert sorted(p.name for p in solutions.iterdir()) == [
         "Kb_left-finger.py", "Kj_left-finger.py", "week3.ipynb"]
 
 
-def test_generated_notebooks_validate_and_have_a_section_per_question(handout):
-    for path in (handout / "week3.ipynb", handout / "solutions" / "week3.ipynb"):
+def test_the_solutions_go_beside_the_students_folder_and_the_output_says_where(built):
+    out, printed = built
+    assert sorted(p.name for p in out.parent.iterdir()) == ["week3", "week3-solutions"]
+    assert not any("BEGIN SOLUTION" in p.read_text(encoding="utf-8") or "Jb_right = Jbtran"
+                   in p.read_text(encoding="utf-8") for p in out.rglob("*.py"))
+    assert f"for students: {out} (hand it out as it is)" in printed
+    assert f"solutions, for staff only: {out.parent / 'week3-solutions'}" in printed
+
+
+def test_solutions_go_into_the_folder_named(tmp_path, assignment):
+    written = generate(tmp_path / "out", assignment, solutions=tmp_path / "staff" / "key")
+    assert tmp_path / "staff" / "key" / "week3.ipynb" in written
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
+        "Kb_left-finger.py", "Kj_left-finger.py", "graspgrade_kit_week3-0.1.0-py3-none-any.whl",
+        "handout.html", "handout.md", "week3.ipynb"]
+
+
+@pytest.mark.parametrize("out, solutions, complaint", [
+    ("week3", "week3/solutions", "is inside week3, the folder for students"),
+    ("week3", "week3", "is inside week3, the folder for students"),
+    ("week3", "week3/../week3/key", "is inside week3, the folder for students"),
+    ("staff/week3", "staff", "is inside the solutions folder staff"),
+])
+def test_solutions_inside_the_students_folder_or_around_it_are_refused(
+        tmp_path, monkeypatch, out, solutions, complaint):
+    monkeypatch.chdir(tmp_path)
+    result = CliRunner().invoke(main, ["handout", "--out", out, "--solutions", solutions])
+    assert result.exit_code == 1 and complaint in result.output, result.output
+    assert "Traceback" not in result.output and list(tmp_path.iterdir()) == []
+
+
+def test_a_solutions_folder_linked_into_the_students_folder_is_refused(tmp_path, assignment):
+    (tmp_path / "week3" / "private").mkdir(parents=True)
+    (tmp_path / "week3-solutions").symlink_to(tmp_path / "week3" / "private")
+    with pytest.raises(HandoutError, match="is inside .*week3, the folder for students"):
+        generate(tmp_path / "week3", assignment, solutions=tmp_path / "week3-solutions")
+    assert list((tmp_path / "week3" / "private").iterdir()) == []
+
+
+def test_solutions_an_older_graspgrade_wrote_inside_the_students_folder_are_refused(
+        tmp_path, assignment):
+    (tmp_path / "week3" / "solutions").mkdir(parents=True)
+    with pytest.raises(HandoutError, match="week3/solutions exists: graspgrade once wrote"):
+        generate(tmp_path / "week3", assignment)
+    assert [p.name for p in (tmp_path / "week3").iterdir()] == ["solutions"]
+
+
+def test_generated_notebooks_validate_and_have_a_section_per_question(handout, solutions):
+    for path in (handout / "week3.ipynb", solutions / "week3.ipynb"):
         notebook = nbformat.read(path, as_version=4)
         nbformat.validate(notebook)
         headings = [c.source.splitlines()[0] for c in notebook.cells if c.cell_type == "markdown"]
@@ -37,9 +95,9 @@ def test_generated_notebooks_validate_and_have_a_section_per_question(handout):
             assert any(h.startswith(f"## {qid} ") for h in headings), qid
 
 
-def test_no_marker_and_no_solution_reaches_the_starters(handout):
+def test_no_marker_and_no_solution_reaches_the_starters(handout, solutions):
     starter = (handout / "Kb_left-finger.py").read_text(encoding="utf-8")
-    solution = (handout / "solutions" / "Kb_left-finger.py").read_text(encoding="utf-8")
+    solution = (solutions / "Kb_left-finger.py").read_text(encoding="utf-8")
     for text in (starter, solution):
         assert "BEGIN SOLUTION" not in text and "BEGIN STARTER" not in text
     assert "Jb_right = Jbtran" in solution and "Jb_right = Jbtran" not in starter
@@ -71,8 +129,9 @@ def test_the_starters_run_cleanly_and_answer_q1_with_the_left_finger(handout, as
 
 
 def test_without_solutions_none_are_written(tmp_path, assignment):
-    generate(tmp_path, assignment)
-    assert not (tmp_path / "solutions").exists()
+    generate(tmp_path / "week3", assignment)
+    assert [p.name for p in tmp_path.iterdir()] == ["week3"]
+    assert not (tmp_path / "week3" / "solutions").exists()
 
 
 def broken_masters(tmp_path, assignment, old, new, name="Kj_left-finger.py"):
@@ -89,10 +148,10 @@ def test_the_self_test_refuses_a_wrong_solution_and_writes_nothing(tmp_path, ass
                              "-radius * dtheta[1], radius * dtheta[0]")
     out = tmp_path / "out"
     with pytest.raises(HandoutError) as failure:
-        generate(out, assignment, solutions=True, masters=masters)
+        generate(out, assignment, solutions=tmp_path / "out-solutions", masters=masters)
     assert "the solution scripts: Q4 is incorrect" in str(failure.value)
     assert "rolling-sign" in str(failure.value)
-    assert not out.exists()
+    assert not out.exists() and not (tmp_path / "out-solutions").exists()
 
 
 def test_the_self_test_refuses_a_starter_that_already_answers_q1(tmp_path, assignment):
