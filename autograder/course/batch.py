@@ -45,6 +45,7 @@ from autograder.storage import scratch_folder, write_atomically
 PINS = "overrides-pinned.json"  # in state/: the files each hand-written decision was made on
 ORIGIN = "batch.json"  # in state/: the folder and assignment of the last run, for `review`
 ROWS = "rows"  # in state/: one file per submission, so that no id can name the files above
+VALUES = "values"  # in state/: one file per submission, its report's values for `review`
 WORKER_GRACE_S = 120.0
 
 
@@ -292,6 +293,7 @@ def grade_entry(job: Job, out: Path, assignment_path: str | None, fork_server, r
                      + ((late.notice,) if late.notice else ())).decided(job.decisions)
     pages = _notebook_pages(report, out / "reports")
     write_reports(replace(report, pages=pages), out / "reports", ("html", "md", "json"))
+    write_atomically(out / "state" / VALUES / f"{entry.name}.json", json.dumps(report.values()))
     write_reports(report.student_view(), out / "feedback", ("html", "md"))
     results.send(asdict(_row_of(report, job, late)))
 

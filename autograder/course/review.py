@@ -22,7 +22,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from autograder.authoring.assignment import Assignment
-from autograder.course.batch import ORIGIN, ROWS, LastRun, last_run
+from autograder.course.batch import ORIGIN, ROWS, VALUES, LastRun, last_run
 from autograder.course.overrides import (
     MAX_TEXT,
     Override,
@@ -32,7 +32,7 @@ from autograder.course.overrides import (
 )
 from autograder.report.safetext import one_line
 
-ANSWER_WIDTH = 300  # characters of an answer's LaTeX shown in the terminal
+ANSWER_WIDTH = 300  # characters of the LaTeX shown of an older report, which has no values
 MAX_WRITTEN = 20_000  # characters of a written answer shown in the terminal
 
 
@@ -55,6 +55,7 @@ class Item:
     question: dict | None
     report: Path  # the full HTML report, for a closer look
     notices: tuple[str, ...] = ()  # what the batch said of the submission (its lateness)
+    values: Path | None = None  # the report's values (state/values/), to show in 2-D
 
     @property
     def what(self) -> str:
@@ -95,7 +96,8 @@ def items(out: Path, submission: str | None = None, questions: tuple[str, ...] =
         named = _named(questions, [q["id"] for q in report])
         here = functools.partial(Item, row["submission"], str(row.get("student", "")),
                                  str(row.get("files", "")), report=report_json.with_suffix(
-                                     ".html"), notices=tuple(map(str, row.get("notices", []))))
+                                     ".html"), notices=tuple(map(str, row.get("notices", []))),
+                                 values=out / "state" / VALUES / f"{row['submission']}.json")
         if late:
             found.append(here(None))
             continue
@@ -238,8 +240,9 @@ def ask_in_terminal(item: Item, *, color: bool, max_score: float) -> dict | None
     # once it shows an item)
     from autograder.report.render import render
 
-    click.echo(render("review/item.txt.j2", item=item, width=ANSWER_WIDTH, color=color),
-               nl=False)
+    click.echo(render("review/item.txt.j2", item=item,
+                      values=_values(item) if item.question else [], width=ANSWER_WIDTH,
+                      color=color), nl=False)
     try:
         if item.question is None:
             penalty = _points(f"  points to take for lateness (0-{max_score:g}), [s]kip, "
@@ -260,6 +263,27 @@ def ask_in_terminal(item: Item, *, color: bool, max_score: float) -> dict | None
         return {"verdict": verdict, "score": score, "comment": _comment()}
     except click.Abort:  # Ctrl-C or the end of input
         raise StopReview from None
+
+
+def _values(item: Item) -> list[dict]:
+    """The answer and expected value of each part of ``item``'s question, read back from the
+    batch's value trees (as the grader reads a submission's: whitelisted nodes, bounded), to
+    be printed in 2-D as the text report prints them; [] where the batch kept none (one of an
+    older graspgrade: then the report's LaTeX is shown)."""
+    from autograder.sandbox.inside import codec
+
+    def read(tree: object) -> object:
+        try:
+            return None if tree is None else codec.decode(tree)
+        except codec.CodecError as exc:
+            return f"(not shown: {exc})"
+
+    try:
+        parts = json.loads(item.values.read_text(encoding="utf-8"))[item.question["id"]]
+        return [{"part": str(v["part"]), "answer": read(v["answer"]),
+                 "expected": read(v["expected"])} for v in parts]
+    except (OSError, ValueError, TypeError, KeyError, AttributeError):
+        return []
 
 
 def _points(prompt: str, low: float, high: float, *, strictly: bool = False,

@@ -27,6 +27,7 @@ from autograder.judging.truth import Truth
 from autograder.report.failures import brief
 from autograder.report.render import render
 from autograder.sandbox import Figure, FileRun, RunError
+from autograder.sandbox.inside import codec
 
 
 @dataclass(frozen=True)
@@ -123,6 +124,16 @@ class Report:
                         for i, f in enumerate(self.figures)],
         }
 
+    def values(self) -> dict[str, list[dict]]:
+        """Each question's parts (but written ones) with their answer and, revealed, expected
+        value as value trees (see :mod:`~autograder.sandbox.inside.codec`), None where there
+        is none: what ``graspgrade review`` prints in 2-D, as the text report prints them.
+        (The JSON's LaTeX cannot be read back, and a matrix cannot be read on one line.)"""
+        return {q.question.id: [
+            {"part": p.part.name, "answer": _tree(p.answer.value) if p.answer else None,
+             "expected": _tree(p.expected) if self.reveal else None}
+            for p in q.parts if not p.part.answer_kind.textual] for q in self.questions}
+
     def student_view(self) -> "Report":
         """The report as a student may see it, wherever a student looks (``check``, the
         student kit, Gradescope's results.json, a batch's ``feedback/``): each verdict, where
@@ -210,6 +221,15 @@ def _question_json(q: QuestionResult, reveal: bool, student: bool) -> dict:
         "figures": [i + 1 for i in q.figures],
     }
     return _without_expected(shown) if student else shown
+
+
+def _tree(value: Any) -> list | None:
+    if value is None:
+        return None
+    try:
+        return codec.encode(value)
+    except codec.CodecError as exc:  # said in its place, as an answer too large to show is
+        return codec.encode(f"(not shown: {exc})")
 
 
 def override_json(q: QuestionResult) -> dict | None:

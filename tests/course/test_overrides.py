@@ -222,6 +222,47 @@ def test_review_stops_on_quit_and_keeps_what_was_decided(graded, tmp_path):
     assert kept.files == json.loads((out / "state" / "rows" / "dave.json").read_text())["files"]
 
 
+def _block(text, heading):
+    """The indented lines under ``heading`` (a line of its own) in ``text``."""
+    lines = text.splitlines()
+    start = lines.index(heading) + 1
+    width = len(heading) - len(heading.lstrip()) + 2
+    block = []
+    for line in lines[start:]:
+        if not line.startswith(" " * width):
+            break
+        block.append(line[width:])
+    return block
+
+
+def test_review_shows_the_answer_and_expected_matrix_in_2d_as_the_text_report(graded):
+    _, out = graded
+    shown = graspgrade("review", out, "--submission", "dave", "--question", "Q1",
+                       "--no-regrade", input="s\n").output
+    assert "(LaTeX)" not in shown and "…" not in shown
+    answer, expected = _block(shown, "  answer:"), _block(shown, "  expected:")
+    for matrix in (answer, expected):  # 6x6, rows of fractions: one line per row at least
+        assert matrix[0].startswith("⎡") and matrix[-1].startswith("⎣") and len(matrix) > 6
+    report = graspgrade("grade", FIXTURES / "mistakes" / "one_finger.py", "--reveal").output
+    assert expected == _block(report, "      expected:")  # Q1's, printed by the same filter
+
+
+def test_review_without_the_batchs_values_shows_the_reports_latex(graded, tmp_path):
+    _, out = copy_of_batch(*graded, tmp_path)
+    path = out / "state" / "values" / "dave.json"
+    values = json.loads(path.read_text(encoding="utf-8"))
+    del values["Q1"]  # as an older graspgrade kept them: not at all
+    values["Q2"][0]["answer"] = ["Nope", 1]  # a damaged tree
+    path.write_text(json.dumps(values), encoding="utf-8")
+    shown = graspgrade("review", out, "--submission", "dave", "--question", "Q1", "--question",
+                       "Q2", "--no-regrade", input="s\ns\n").output
+    q1_shown, q2_shown = shown.split("dave · Q2")
+    report = json.loads((out / "reports" / "dave.json").read_text(encoding="utf-8"))
+    assert f"answer (LaTeX):   {report['questions'][0]['answer'][:40]}" in q1_shown
+    assert "(not shown: unknown or malformed node 'Nope')" in q2_shown
+    assert "(LaTeX)" not in q2_shown and "    ⎡" in q2_shown  # its expected value still
+
+
 def test_review_counts_the_submissions_it_grades_again_as_its_line_does(graded, tmp_path):
     folder, out = copy_of_batch(*graded, tmp_path)
     result = graspgrade("review", out, "--submission", "pat", "--question", "Q4r", "--verdict",
