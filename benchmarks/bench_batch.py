@@ -8,7 +8,7 @@ notebooks, right and wrong; N copies of each, at least 40 in all), then measures
   `jupyter nbconvert --to notebook --execute`, one after another (what a TA would do by hand);
 - batch: `graspgrade batch` of the whole folder (fresh output folder, warm reference cache);
 - rerun: the same batch again with nothing changed.
-Prints the ratio batch / bare (target <= 0.5 on 2 cores) and the rerun time (target <= 2 s).
+Prints the ratio batch / bare (target <= 0.5 on 2 cores) and the rerun time (target <= 1 s).
 """
 
 from __future__ import annotations
@@ -86,7 +86,7 @@ def main() -> None:
     print(f"{submissions} submissions ({len(files)} files), 2 cores")
     print(f"bare, one after another   {bare:7.1f} s")
     print(f"graspgrade batch          {batch:7.1f} s   ratio {batch / bare:.2f} (target 0.5)")
-    print(f"rerun, nothing changed    {rerun:7.2f} s   (target 2 s)")
+    print(f"rerun, nothing changed    {rerun:7.2f} s   (target 1 s)")
 
 
 if __name__ == "__main__":

@@ -11,14 +11,13 @@ optionally, ``terms`` (the summands of the answer) and ``steps()`` (its intermed
 id, one value per instance).  A mistake's switch is passed as a keyword, ``switch=True``, to
 the functions whose signature names it (or takes ``**switches``).
 
-The cache is keyed by the package version and a hash of the reference modules' sources,
-this module, the codec and the assignment file, so it is recomputed only when one of them
-changes.
+The cache is keyed by :func:`~autograder.authoring.cachekey.cache_key` (the package version
+and a hash of the reference modules' sources, this module, the codec and the assignment
+file), so it is recomputed only when one of them changes.
 """
 
 from __future__ import annotations
 
-import hashlib
 import inspect
 import json
 from dataclasses import dataclass
@@ -29,11 +28,10 @@ from typing import Any
 
 import sympy as sp
 
-from autograder import __version__
 from autograder.authoring.assignment import Assignment, AssignmentError, Mistake, Part
-from autograder.authoring import masters as masters_module
-from autograder.authoring.masters import course_text, default_masters
-from autograder.authoring.references import ReferenceProblem, locate, resolve
+from autograder.authoring.cachekey import cache_key
+from autograder.authoring.masters import course_text
+from autograder.authoring.references import ReferenceProblem, resolve
 from autograder.judging.compare import domains_of
 from autograder.judging.kinds import Context, coerce, shape_words
 from autograder.sandbox.inside import codec
@@ -221,25 +219,6 @@ def _symbols_of(value: Any) -> set[sp.Symbol]:
     if isinstance(value, (list, tuple)):
         return set().union(*(_symbols_of(v) for v in value))
     return set(getattr(value, "free_symbols", ()))
-
-
-def cache_key(assignment: Assignment) -> str:
-    """A hash of everything the answers follow from: this module, the codec, the masters'
-    reader, the toml, every source file of the modules its references are in, and the
-    handout's masters (whose prose the cache keeps)."""
-    digest = hashlib.sha256(__version__.encode())
-    folder = assignment.source.parent
-    references = {part.reference for q in assignment.questions for part in q.parts
-                  if part.reference}
-    homes = {path for spec in references for path in locate(spec, folder).home}
-    masters = default_masters(assignment)
-    handout = sorted(masters.iterdir()) if (masters / "handout.toml").is_file() else []
-    for path in [Path(__file__), Path(codec.__file__), Path(masters_module.__file__),
-                 assignment.source, *sorted(homes),
-                 *(p for p in handout if p.is_file())]:
-        digest.update(path.name.encode() + b"\0")  # (not where: a rerun from elsewhere)
-        digest.update(path.read_bytes())
-    return digest.hexdigest()[:20]
 
 
 def build_cache(assignment: Assignment) -> dict:

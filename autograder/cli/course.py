@@ -71,18 +71,22 @@ def batch(folder: Path, out: Path, jobs: int | None, force: bool,
     if note:
         click.echo(f"note: {note}", err=True)
     assignment = load(assignment_path)
-    note_unconfined(confinement_gaps(assignment.limits))
     note_environment(assignment)
-    catalogue(assignment)  # builds the cache the workers share, and warns the author
+
+    def before_grading() -> None:  # (the probe and sympy, which a rerun with nothing new skips)
+        note_unconfined(confinement_gaps(assignment.limits))
+        catalogue(assignment)  # builds the cache the workers share, and warns the author
+
     with overrides_checked():
         runner = Batch(folder, out, assignment, jobs=jobs or default_jobs(), force=force,
                        assignment_path=assignment_path)
     with batch_progress() as show:
-        entries, progress, interrupted = runner.run(show)
+        entries, progress, interrupted = runner.run(show, before_grading)
+    graded = progress.graded
     rows = runner.rows(entries)
     failed = sum(row.status == "error" for row in rows)
-    click.echo(f"{len(entries)} submissions: {progress.graded} graded now, {progress.skipped} "
-               f"unchanged, {failed} with errors -> {out / 'gradebook.csv'}, {out / 'summary.html'}")
+    click.echo(f"{len(entries)} submissions: {graded} graded now, {progress.skipped} unchanged, "
+               f"{failed} with errors -> {out / 'gradebook.csv'}, {out / 'summary.html'}")
     note_waiting(out, rows, runner.unmatched)
     if interrupted:
         click.echo("interrupted: the gradebook holds every finished submission; run the same "

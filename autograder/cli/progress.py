@@ -29,8 +29,10 @@ def batch_progress(interactive: bool | None = None) -> Iterator[Callable[[Progre
             if row is None:
                 for note in progress.renamed:
                     print(f"note: {one_line(note)}", file=sys.stderr)
-                unchanged = (f", {progress.skipped} unchanged since the last run: grading "
-                             f"{progress.to_grade}") if progress.skipped else ""
+                unchanged = ("" if not progress.skipped else
+                             ", all unchanged since the last run" if not progress.to_grade else
+                             f", {progress.skipped} unchanged since the last run: grading "
+                             f"{progress.to_grade}")
                 print(f"{progress.total} submissions{unchanged}", file=sys.stderr, flush=True)
             else:
                 print(f"[{progress.graded}/{progress.to_grade}] {one_line(row.submission)}: "

@@ -27,6 +27,7 @@ from pathlib import Path
 
 from autograder import __version__, quiet_libraries
 from autograder.authoring.assignment import Assignment, load_assignment
+from autograder.authoring.cachekey import cache_key
 from autograder.course.downloads import Entry, canvas_original, discover, renames
 from autograder.course.gradebook import Row, gradebook_csv, grades_json, summarise
 from autograder.course.overrides import (
@@ -46,6 +47,7 @@ PINS = "overrides-pinned.json"  # in state/: the files each hand-written decisio
 ORIGIN = "batch.json"  # in state/: the folder and assignment of the last run, for `review`
 ROWS = "rows"  # in state/: one file per submission, so that no id can name the files above
 VALUES = "values"  # in state/: one file per submission, its report's values for `review`
+SUMMARY = "summary.sha256"  # in state/: a hash of what summary.html and .md show
 WORKER_GRACE_S = 120.0
 
 
@@ -370,14 +372,15 @@ class Batch:
             return {}
 
     # the run ---------------------------------------------------------------------------
-    def run(self, on_progress: Callable[[Progress, Row | None], None] = lambda p, r: None
+    def run(self, on_progress: Callable[[Progress, Row | None], None] = lambda p, r: None,
+            before_grading: Callable[[], None] = lambda: None
             ) -> tuple[list[Entry], Progress, bool]:
         """Grade what is new or changed; returns the entries, the tally, and whether the
-        batch was interrupted (Ctrl-C) before it finished."""
-        # (here, not at the top: it imports sympy, 0.3 s every command would spend at start)
-        from autograder.authoring.catalogue import cache_key, load_catalogue
+        batch was interrupted (Ctrl-C) before it finished.  ``before_grading`` is called
+        once there is something to grade, before it starts.
 
-        load_catalogue(self.assignment)  # build the cache once, before the workers need it
+        A rerun with nothing new imports no sympy: what changed is decided from files and
+        hashes, and the summary is drawn again only when what it shows changed."""
         key = cache_key(self.assignment)
         entries = discover(self.folder)
         write_atomically(self.state / ORIGIN, json.dumps(
@@ -400,6 +403,12 @@ class Batch:
                 continue
             todo.append(job)
         write_atomically(self.state / PINS, json.dumps(pins, indent=1, sort_keys=True))
+        if todo:
+            before_grading()
+            # (here, not at the top: it imports sympy, 0.5 s that a rerun need not spend)
+            from autograder.authoring.catalogue import load_catalogue
+
+            load_catalogue(self.assignment)  # build the cache once, before the workers need it
         on_progress(progress, None)
         interrupted = False
         try:
@@ -482,14 +491,25 @@ class Batch:
 
     # outputs ---------------------------------------------------------------------------
     def write_outputs(self, entries: list[Entry]) -> None:
-        """gradebook.csv, grades.json and the summary, from the rows kept so far."""
+        """gradebook.csv, grades.json and the summary, from the rows kept so far.  The
+        summary is drawn again only when what it shows changed (or with ``force``): drawing
+        it imports sympy and jinja2, most of a rerun's time when nothing is new."""
         rows = self.rows(entries)
         write_atomically(self.out / "gradebook.csv", gradebook_csv(rows, self.assignment))
         write_atomically(self.out / "grades.json", grades_json(rows, self.assignment))
         summary = summarise(rows, self.assignment, renames(entries), self.unmatched)
+        drawn = hashlib.sha256(json.dumps([__version__, summary], sort_keys=True,
+                                          default=asdict).encode()).hexdigest()
+        pages = [self.out / f"summary.{suffix}" for suffix in ("html", "md")]
+        try:
+            unchanged = (self.state / SUMMARY).read_text(encoding="utf-8") == drawn
+        except OSError:
+            unchanged = False
+        if unchanged and not self.force and all(page.is_file() for page in pages):
+            return
         # (here, not at the top: it imports sympy, 0.3 s every command would spend at start)
         from autograder.report.render import render
 
-        for suffix in ("html", "md"):
-            write_atomically(self.out / f"summary.{suffix}",
-                             render(f"batch/summary.{suffix}.j2", **summary))
+        for page in pages:
+            write_atomically(page, render(f"batch/{page.name}.j2", **summary))
+        write_atomically(self.state / SUMMARY, drawn)

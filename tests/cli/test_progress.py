@@ -52,3 +52,6 @@ def test_plain_lines_count_only_the_submissions_graded_now(capsys):
     lines = capsys.readouterr().err.splitlines()
     assert lines == ["8 submissions, 6 unchanged since the last run: grading 2",
                      "[1/2] s0: 10/100 (error)", "[2/2] s1: 10/100 (graded)"]
+    with batch_progress(interactive=False) as show:
+        rerun(show, unchanged=8)
+    assert capsys.readouterr().err == "8 submissions, all unchanged since the last run\n"

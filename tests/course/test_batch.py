@@ -3,6 +3,8 @@
 import csv
 import io
 import shutil
+import subprocess
+import sys
 import tempfile
 import zipfile
 from pathlib import Path
@@ -104,6 +106,34 @@ def test_a_rerun_with_nothing_new_grades_nothing(clean_run, classroom, short_ass
     _, progress, _ = run_batch(classroom, out, short_assignment)
     assert progress.skipped == progress.total == 8
     assert (out / "gradebook.csv").read_text(encoding="utf-8") == before
+
+
+RERUN = """import sys
+from autograder.cli.main import main
+try:
+    main(sys.argv[1:])
+except SystemExit:
+    pass
+print(sorted(m for m in ("sympy.core", "jinja2", "nbformat", "rich") if m in sys.modules))
+"""
+
+
+def test_a_rerun_with_nothing_new_imports_no_sympy_and_redraws_only_a_missing_summary(
+        clean_run, classroom, short_assignment, tmp_path):
+    out = tmp_path / "out"
+    shutil.copytree(clean_run[0], out)
+    summary = {p: p.read_bytes() for p in (out / "summary.html", out / "summary.md")}
+    (out / "summary.md").unlink()
+    run_batch(classroom, out, short_assignment)  # nothing new, but a summary to draw again
+    assert {p: p.read_bytes() for p in summary} == summary
+    drawn = (out / "summary.html").stat().st_mtime_ns
+    rerun = subprocess.run([sys.executable, "-c", RERUN, "batch", str(classroom), "--out",
+                            str(out), "--assignment", str(short_assignment)],
+                           cwd=Path(__file__).parents[2], capture_output=True, text=True,
+                           timeout=120)
+    assert "8 submissions, all unchanged since the last run" in rerun.stderr, rerun.stderr
+    assert rerun.stdout.splitlines()[-1] == "[]"  # none of sympy, jinja2, nbformat, rich
+    assert (out / "summary.html").stat().st_mtime_ns == drawn  # not written again
 
 
 def test_an_interrupted_batch_resumes_to_the_clean_gradebook(clean_run, classroom,
