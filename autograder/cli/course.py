@@ -71,15 +71,18 @@ def batch(folder: Path, out: Path, jobs: int | None, force: bool,
     if note:
         click.echo(f"note: {note}", err=True)
     assignment = load(assignment_path)
-    note_unconfined(confinement_gaps(assignment.limits))
     note_environment(assignment)
-    catalogue(assignment)  # builds the cache the workers share, and warns the author
+
+    def before_grading() -> None:  # (the probe and sympy, which a rerun with nothing new skips)
+        note_unconfined(confinement_gaps(assignment.limits))
+        catalogue(assignment)  # builds the cache the workers share, and warns the author
+
     with overrides_checked():
         runner = Batch(folder, out, assignment, jobs=jobs or default_jobs(), force=force,
                        assignment_path=assignment_path)
     with batch_progress() as show:
-        entries, progress, interrupted = runner.run(show)
-    graded = progress.done - progress.skipped
+        entries, progress, interrupted = runner.run(show, before_grading)
+    graded = progress.graded
     rows = runner.rows(entries)
     failed = sum(row.status == "error" for row in rows)
     click.echo(f"{len(entries)} submissions: {graded} graded now, {progress.skipped} unchanged, "
@@ -173,7 +176,7 @@ def regrade(out: Path, origin, assignment) -> None:
                        assignment_path=origin.assignment)
     with batch_progress() as show:
         _, progress, _ = runner.run(show)
-    click.echo(f"applied: {progress.done - progress.skipped} submission(s) graded again -> "
+    click.echo(f"applied: {progress.graded} submission(s) graded again -> "
                f"{printable(str(out / 'gradebook.csv'))}")
 
 

@@ -27,6 +27,7 @@ from pathlib import Path
 
 from autograder import __version__, quiet_libraries
 from autograder.authoring.assignment import Assignment, load_assignment
+from autograder.authoring.cachekey import cache_key
 from autograder.course.downloads import Entry, canvas_original, discover, renames
 from autograder.course.gradebook import Row, gradebook_csv, grades_json, summarise
 from autograder.course.overrides import (
@@ -45,6 +46,8 @@ from autograder.storage import scratch_folder, write_atomically
 PINS = "overrides-pinned.json"  # in state/: the files each hand-written decision was made on
 ORIGIN = "batch.json"  # in state/: the folder and assignment of the last run, for `review`
 ROWS = "rows"  # in state/: one file per submission, so that no id can name the files above
+VALUES = "values"  # in state/: one file per submission, its report's values for `review`
+SUMMARY = "summary.sha256"  # in state/: a hash of what summary.html and .md show
 WORKER_GRACE_S = 120.0
 
 
@@ -292,6 +295,7 @@ def grade_entry(job: Job, out: Path, assignment_path: str | None, fork_server, r
                      + ((late.notice,) if late.notice else ())).decided(job.decisions)
     pages = _notebook_pages(report, out / "reports")
     write_reports(replace(report, pages=pages), out / "reports", ("html", "md", "json"))
+    write_atomically(out / "state" / VALUES / f"{entry.name}.json", json.dumps(report.values()))
     write_reports(report.student_view(), out / "feedback", ("html", "md"))
     results.send(asdict(_row_of(report, job, late)))
 
@@ -307,6 +311,16 @@ class Progress:
     failed: int = 0
     skipped: int = 0
     renamed: list[str] = field(default_factory=list)  # renames(): shown before grading starts
+
+    @property
+    def to_grade(self) -> int:
+        """The submissions this run grades: all but those unchanged since the last run."""
+        return self.total - self.skipped
+
+    @property
+    def graded(self) -> int:
+        """The submissions this run has graded so far (the unchanged ones are not graded)."""
+        return self.done - self.skipped
 
 
 class Batch:
@@ -358,14 +372,15 @@ class Batch:
             return {}
 
     # the run ---------------------------------------------------------------------------
-    def run(self, on_progress: Callable[[Progress, Row | None], None] = lambda p, r: None
+    def run(self, on_progress: Callable[[Progress, Row | None], None] = lambda p, r: None,
+            before_grading: Callable[[], None] = lambda: None
             ) -> tuple[list[Entry], Progress, bool]:
         """Grade what is new or changed; returns the entries, the tally, and whether the
-        batch was interrupted (Ctrl-C) before it finished."""
-        # (here, not at the top: it imports sympy, 0.3 s every command would spend at start)
-        from autograder.authoring.catalogue import cache_key, load_catalogue
+        batch was interrupted (Ctrl-C) before it finished.  ``before_grading`` is called
+        once there is something to grade, before it starts.
 
-        load_catalogue(self.assignment)  # build the cache once, before the workers need it
+        A rerun with nothing new imports no sympy: what changed is decided from files and
+        hashes, and the summary is drawn again only when what it shows changed."""
         key = cache_key(self.assignment)
         entries = discover(self.folder)
         write_atomically(self.state / ORIGIN, json.dumps(
@@ -388,6 +403,12 @@ class Batch:
                 continue
             todo.append(job)
         write_atomically(self.state / PINS, json.dumps(pins, indent=1, sort_keys=True))
+        if todo:
+            before_grading()
+            # (here, not at the top: it imports sympy, 0.5 s that a rerun need not spend)
+            from autograder.authoring.catalogue import load_catalogue
+
+            load_catalogue(self.assignment)  # build the cache once, before the workers need it
         on_progress(progress, None)
         interrupted = False
         try:
@@ -470,14 +491,25 @@ class Batch:
 
     # outputs ---------------------------------------------------------------------------
     def write_outputs(self, entries: list[Entry]) -> None:
-        """gradebook.csv, grades.json and the summary, from the rows kept so far."""
+        """gradebook.csv, grades.json and the summary, from the rows kept so far.  The
+        summary is drawn again only when what it shows changed (or with ``force``): drawing
+        it imports sympy and jinja2, most of a rerun's time when nothing is new."""
         rows = self.rows(entries)
         write_atomically(self.out / "gradebook.csv", gradebook_csv(rows, self.assignment))
         write_atomically(self.out / "grades.json", grades_json(rows, self.assignment))
         summary = summarise(rows, self.assignment, renames(entries), self.unmatched)
+        drawn = hashlib.sha256(json.dumps([__version__, summary], sort_keys=True,
+                                          default=asdict).encode()).hexdigest()
+        pages = [self.out / f"summary.{suffix}" for suffix in ("html", "md")]
+        try:
+            unchanged = (self.state / SUMMARY).read_text(encoding="utf-8") == drawn
+        except OSError:
+            unchanged = False
+        if unchanged and not self.force and all(page.is_file() for page in pages):
+            return
         # (here, not at the top: it imports sympy, 0.3 s every command would spend at start)
         from autograder.report.render import render
 
-        for suffix in ("html", "md"):
-            write_atomically(self.out / f"summary.{suffix}",
-                             render(f"batch/summary.{suffix}.j2", **summary))
+        for page in pages:
+            write_atomically(page, render(f"batch/{page.name}.j2", **summary))
+        write_atomically(self.state / SUMMARY, drawn)
