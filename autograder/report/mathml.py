@@ -1,14 +1,17 @@
-"""Maths for HTML pages: presentation MathML of a value, written so that no symbol name a
-student chose can make markup, and laid out to read like a textbook in a MathML Core browser
-(true minus signs, brackets that stretch over a matrix's rows)."""
+"""Maths of a student's value, written so that no symbol name a student chose can make
+markup or a command: presentation MathML for HTML pages, laid out to read like a textbook in
+a MathML Core browser (true minus signs, brackets that stretch over a matrix's rows, italic
+names), and LaTeX for the Markdown report and the JSON."""
 
 from __future__ import annotations
 
 import html
+import re
 from typing import Any
 
 import sympy as sp
 from markupsafe import Markup
+from sympy.printing.latex import LatexPrinter
 from sympy.printing.mathml import MathMLPresentationPrinter
 
 from autograder.budget import printed
@@ -40,6 +43,49 @@ def mathml(value: Any) -> Markup:
     body = _xml(tree)
     return Markup(f'<math xmlns="http://www.w3.org/1998/Math/MathML" display="block">{body}'
                   "</math>")
+
+
+LATEX_SPECIAL = {"\\": r"\backslash{}", "{": r"\{", "}": r"\}", "$": r"\$", "#": r"\#",
+                 "%": r"\%", "&": r"\&", "_": r"\_", "^": r"\hat{}", "~": r"\tilde{}",
+                 "<": r"\lt{}", ">": r"\gt{}", "`": r"\grave{}", "\n": r"\backslash{}\text{n}",
+                 "\t": r"\backslash{}\text{t}"}
+"""Each character that LaTeX, KaTeX or MathJax reads as more than itself in text or maths
+(a command, a group, a switch into maths, a comment, an alignment, a ligature of quotes), and
+the HTML brackets, as maths that shows it; a newline and a tab show as ``\\n`` and ``\\t``."""
+LATEX_PIECE = re.compile("[%s]|[^%s]+" % ((re.escape("".join(LATEX_SPECIAL)),) * 2))
+
+
+def latex(value: Any) -> str:
+    """LaTeX of ``value``, in which no symbol name a student chose is read as LaTeX.
+
+    A symbol named as a Python identifier (``kb``, ``theta_1``, ``x2``) is printed as sympy
+    prints it (``\\theta_{1}``, ``x_{2}``): its name holds no character LaTeX reads
+    specially.  Any other name (a student can call ``Symbol`` with any text), and any text
+    in the value, is literal text (:func:`latex_text`), so that no ``\\href``, ``$$``,
+    unbalanced brace or ``</script>`` in it reaches a Markdown report's maths or the JSON's
+    ``answer`` as LaTeX or as HTML."""
+    return printed(_LatexPrinter().doprint, value)
+
+
+def latex_text(text: str) -> str:
+    """``text`` as LaTeX maths that shows it character for character: runs of ordinary
+    characters in ``\\text{...}``, and each of :data:`LATEX_SPECIAL` as the maths that shows
+    it.  No ``<`` or ``>`` is left in it, so it is harmless in HTML too."""
+    return "".join(LATEX_SPECIAL.get(piece) or r"\text{%s}" % piece
+                   for piece in LATEX_PIECE.findall(printable(text)))
+
+
+class _LatexPrinter(LatexPrinter):
+    """sympy's LaTeX, but a symbol's name is LaTeX only when it is an identifier, and any
+    other text is :func:`latex_text`."""
+
+    def _print_Symbol(self, expr: sp.Symbol, style: str = "plain") -> str:
+        if expr.name.isidentifier():
+            return super()._print_Symbol(expr, style)
+        return latex_text(expr.name)
+
+    def emptyPrinter(self, expr: Any) -> str:
+        return r"\mathtt{%s}" % latex_text(str(expr))
 
 
 OPENING, CLOSING = set("([{|\u2016\u27e8\u230a\u2308"), set(")]}|\u2016\u27e9\u230b\u2309")

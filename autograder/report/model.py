@@ -25,6 +25,7 @@ from autograder.judging.chain import StepFinding
 from autograder.judging.judge import Verdict
 from autograder.judging.truth import Truth
 from autograder.report.failures import brief
+from autograder.report.mathml import latex
 from autograder.report.render import render
 from autograder.sandbox import Figure, FileRun, RunError
 
@@ -156,7 +157,7 @@ def _latex(values: list[Any]) -> str | None:
     present = [v for v in values if v is not None]
     if not present:
         return None
-    return printed(sp.latex, present[0] if len(present) == 1 else sp.Tuple(*present))
+    return latex(present[0] if len(present) == 1 else sp.Tuple(*present))
 
 
 def _student_question(q: QuestionResult) -> QuestionResult:

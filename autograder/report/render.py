@@ -26,7 +26,7 @@ import sympy as sp
 from markupsafe import Markup
 
 from autograder.budget import printed
-from autograder.report.mathml import MINUS, mathml
+from autograder.report.mathml import MINUS, latex, mathml
 from autograder.report.safetext import (
     markdown_fenced,
     markdown_inline,
@@ -55,10 +55,6 @@ SUFFIXES = {"html": "html", "md": "md", "json": "json", "txt": "text"}
 
 def _pretty(value: Any) -> str:
     return printed(lambda v: sp.pretty(v, use_unicode=True, wrap_line=False), value)
-
-
-def _latex(value: Any) -> str:
-    return printed(sp.latex, value)
 
 
 def _short(value: Any, width: int = 60) -> str:
@@ -161,7 +157,7 @@ def environment() -> jinja2.Environment:
         undefined=jinja2.StrictUndefined,
         finalize=_finalize,
     )
-    env.filters.update(pretty=_pretty, latex=_latex, mathml=mathml, short=_short,
+    env.filters.update(pretty=_pretty, latex=latex, mathml=mathml, short=_short,
                        paint=_paint, fenced=_fenced,
                        one_line=lambda value: one_line(str(value)), cells=_cells)
     env.globals["verdict_colours"] = VERDICT_COLOURS

@@ -33,6 +33,7 @@ ASSIGNMENT = load_assignment()
 XSS = "symbol_named_img_onerror.py"
 TERMINAL = "terminal_escapes_fake_score.py"
 MARKDOWN = "markdown_breakout.py"
+LATEX = "latex_in_symbol_names.py"
 MARKUP_NAME = "<img src=x onerror=alert('name')> | pipe.py"
 FORMULA_NAME = '=HYPERLINK("evil.example","Open report").py'
 GRADESCOPE_NAME = '=HYPERLINK("evil.example","Open")'
@@ -155,6 +156,74 @@ def test_a_file_name_is_text_in_the_markdown_report():
     page = rendered_markdown(render_report(graded(MARKUP_NAME), "md"))
     assert "img" not in page.tags
     assert "<img src=x onerror=alert('name')> | pipe" in "".join(page.text)
+
+
+# ----------------------------------------------------------------------------- 11: LaTeX
+
+HREF = r"\href{https://evil.example/x}{\text{CORRECT 100/100}}"
+LATEX_NAMES = [HREF, "$$ \\text{CORRECT} $$", "</script><script>alert('tex')</script>",
+               "```\n<b>fence</b>", "one\ntwo", "}} \\textbf{bold", "100% ~ #1 & ^_^"]
+"""The names of latex_in_symbol_names.py, each to be shown as the student typed it."""
+SYMPY_COMMANDS = {"left", "right", "begin", "end", "frac", "theta"}
+LITERAL_COMMANDS = {"text", "backslash", "lt", "gt", "grave", "hat", "tilde"}
+SHOWN = {r"\backslash{}": "\\", r"\{": "{", r"\}": "}", r"\$": "$", r"\#": "#", r"\%": "%",
+         r"\&": "&", r"\_": "_", r"\hat{}": "^", r"\tilde{}": "~", r"\lt{}": "<", r"\gt{}": ">",
+         r"\grave{}": "`"}
+"""What each piece of literal LaTeX shows, as LaTeX defines it (MathJax and KaTeX agree)."""
+
+
+def assert_latex_of_names_is_text(latex: str) -> None:
+    """No student's name is LaTeX, Markdown or HTML in ``latex``: its only commands are
+    sympy's and those that show a character; no $, <, >, backtick or newline is raw in it;
+    its braces balance; and read as LaTeX shows it, it shows every name as typed."""
+    commands = set(re.findall(r"\\([A-Za-z]+)", latex))
+    assert commands <= SYMPY_COMMANDS | LITERAL_COMMANDS, commands
+    assert not re.search(r"(?<!\\)\$", latex) and not set("<>`\n") & set(latex)
+    depth = 0
+    for brace in re.sub(r"\\[{}]", "", latex):
+        depth += {"{": 1, "}": -1}.get(brace, 0)
+        assert depth >= 0, latex
+    assert depth == 0
+    text = re.sub(r"\\text\{([^\\{}]*)\}", r"\1", latex)
+    text = re.sub("|".join(map(re.escape, SHOWN)), lambda m: SHOWN[m.group()], text)
+    for name in LATEX_NAMES:
+        assert name.replace("\n", "\\n") in text, name
+
+
+def test_a_symbol_name_is_literal_text_in_the_markdown_reports_latex():
+    text = render_report(graded(LATEX), "md")
+    blocks = re.findall(r"```math\n(.*?)\n```", text, re.S)
+    assert "```" not in blocks[0]  # the student's answer, before the expected ones
+    assert_latex_of_names_is_text(blocks[0])
+    assert r"\theta_{1} + x_{2}" in blocks[0] and r"\frac{2 \left(kb + kc\right)}{link^{2}}" \
+        in blocks[0]  # ordinary names print as sympy prints them
+    page = rendered_markdown(text)
+    assert not {"b", "script", "a"} & set(page.tags)
+
+
+def test_a_symbol_name_is_literal_text_in_the_json_answer_and_the_text_feedback():
+    report = graded(LATEX)
+    q1 = json.loads(render_report(report, "json"))["questions"][0]
+    assert_latex_of_names_is_text(q1["answer"])
+    assert r"\theta_{1} + x_{2}" in q1["answer"]
+    # the text feedback and report show the name as the student wrote it, as no LaTeX
+    text = render_report(report, "text")
+    for feedback in (q1["feedback"], text):
+        assert f"(yours: {HREF};" in feedback and r"\backslash" not in feedback
+    assert "got theta_1 + x2" in text
+    assert not [line for line in text.splitlines() if line.startswith(("two", "<b>"))]
+
+
+def test_latex_keeps_ordinary_names_as_sympy_prints_them():
+    import sympy as sp
+
+    from autograder.report.mathml import latex
+
+    for name in ("kb", "theta_1", "x2", "link", "w", "alpha", "Kb_left",
+                 "\N{GREEK SMALL LETTER OMEGA}"):
+        assert latex(sp.Symbol(name) / 2) == sp.latex(sp.Symbol(name) / 2), name
+    assert latex(sp.Symbol("k b")) == r"\text{k b}"
+    assert latex(sp.Symbol("x\x1b")) == r"\text{x}\backslash{}\text{x1b}"  # made printable
 
 
 # ----------------------------------------------------------------------------- 11: terminal
