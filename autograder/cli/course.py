@@ -22,6 +22,7 @@ from autograder.cli.progress import batch_progress
 from autograder.course.batch import Batch, BatchError, assignment_for
 from autograder.course.gradebook import waiting
 from autograder.course.lms import EXPORTERS, ExportError, export_grades, load_grades
+from autograder.course.lms.grades import count
 from autograder.course.overrides import FILE
 from autograder.course.review import ReviewError, ask_in_terminal, batch_origin, items, walk
 from autograder.grading.pipeline import default_jobs
@@ -82,8 +83,8 @@ def batch(folder: Path, out: Path, jobs: int | None, force: bool,
     graded = progress.done - progress.skipped
     rows = runner.rows(entries)
     failed = sum(row.status == "error" for row in rows)
-    click.echo(f"{len(entries)} submissions: {graded} graded now, {progress.skipped} unchanged, "
-               f"{failed} with errors -> {out / 'gradebook.csv'}, {out / 'summary.html'}")
+    click.echo(f"{count(len(entries), 'submission')}: {graded} graded now, "
+               f"{progress.skipped} unchanged, {failed} with errors -> {out / 'gradebook.csv'}, {out / 'summary.html'}")
     note_waiting(out, rows, runner.unmatched)
     if interrupted:
         click.echo("interrupted: the gradebook holds every finished submission; run the same "
@@ -153,7 +154,7 @@ def review(out: Path, submission: str | None, questions: tuple[str, ...], verdic
         answers = functools.partial(ask_in_terminal, color=colour(),
                                     max_score=assignment.max_score)
     decided, stopped = walk(out, found, assignment, answers, by, click.echo)
-    click.echo(f"{len(decided)} decision(s) recorded in {printable(str(out / FILE))}")
+    click.echo(f"{count(len(decided), 'decision')} recorded in {printable(str(out / FILE))}")
     if decided and not no_regrade:
         regrade(out, origin, assignment)
     if stopped is not None:
@@ -173,8 +174,8 @@ def regrade(out: Path, origin, assignment) -> None:
                        assignment_path=origin.assignment)
     with batch_progress() as show:
         _, progress, _ = runner.run(show)
-    click.echo(f"applied: {progress.done - progress.skipped} submission(s) graded again -> "
-               f"{printable(str(out / 'gradebook.csv'))}")
+    again = count(progress.done - progress.skipped, "submission")
+    click.echo(f"applied: {again} graded again -> {printable(str(out / 'gradebook.csv'))}")
 
 
 @click.command()

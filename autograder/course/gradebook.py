@@ -14,8 +14,9 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from autograder.authoring.assignment import Assignment
+from autograder.course.lms.grades import count
 from autograder.course.overrides import Override, signed
-from autograder.report.safetext import csv_text
+from autograder.report.safetext import clause, csv_text
 
 
 @dataclass
@@ -57,7 +58,7 @@ def decision_notes(row: "Row") -> list[str]:
         if not decided:
             continue
         who = signed(decided.get("by") or "", decided.get("at") or "")
-        why = f": {decided['comment']}" if decided.get("comment") else ""
+        why = f": {clause(decided['comment'])}" if decided.get("comment") else ""
         if decided.get("stale"):
             notes.append(f"{qid}: the decision by {who} ({decided['verdict']}, "
                          f"{decided['score']:g}) was made on other files and is not applied; "
@@ -82,12 +83,14 @@ def waiting(rows: list["Row"], unmatched: Iterable[Override]) -> list[str]:
     stale = [f"{r.submission} {what}" for r in rows for what in r.stale]
     late = [r.submission for r in rows if r.penalty is None]
     lost = [f"{o.submission} ({o.about})" for o in unmatched]
-    said = [(review, "need review"), (stale, "decisions are stale (the files changed since)"),
-            (late, "late penalties to decide"),
-            (lost, "decisions in overrides.toml name no submission of this batch")]
-    return [f"{len(names)} {why}: {', '.join(names[:10])}" + (", ..." if len(names) > 10
-                                                              else "")
-            for names, why in said if names]
+    said = [(review, "submission needs review", "submissions need review"),
+            (stale, "decision is stale (the files changed since)",
+             "decisions are stale (the files changed since)"),
+            (late, "late penalty to decide", "late penalties to decide"),
+            (lost, "decision in overrides.toml names no submission of this batch",
+             "decisions in overrides.toml name no submission of this batch")]
+    return [f"{count(len(names), one, many)}: {', '.join(names[:10])}"
+            + (", ..." if len(names) > 10 else "") for names, one, many in said if names]
 
 
 def gradebook_csv(rows: list["Row"], assignment: Assignment) -> str:

@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING
 from autograder import __version__
 from autograder.authoring import wheel
 from autograder.authoring.assignment import Assignment, Question, load_assignment
+from autograder.course.lms.grades import count
 from autograder.grading.pipeline import grade
 from autograder.report.failures import brief
 from autograder.report.render import render
@@ -93,7 +94,7 @@ def results_json(report: "Report", assignment: Assignment) -> dict:
         }]
     drawn = [f"{f.file}" + (f", cell {f.cell + 1}" if f.cell is not None else "")
              for f in view.figures]
-    figures = (f"Your code drew {len(drawn)} figure{'s' if len(drawn) > 1 else ''} ("
+    figures = (f"Your code drew {count(len(drawn), 'figure')} ("
                f"{'; '.join(dict.fromkeys(drawn))}); Gradescope's results hold no images, "
                "so course staff see them in the grader's own report." if drawn else "")
     return printable_data({

@@ -296,7 +296,8 @@ def specialisation(rules: tuple[tuple[str, str], ...],
 
 
 def rule_notes(rules: tuple[tuple[str, str], ...], applied: tuple[int, ...]) -> list[str]:
-    return [f"{rules[k][0]} = {rules[k][1]}" for k in applied]
+    """What a report says of the specialisations ``applied``: "the special case link = 1"."""
+    return [f"the special case {rules[k][0]} = {rules[k][1]}" for k in applied]
 
 
 def names(value: sp.MatrixBase) -> set[str]:

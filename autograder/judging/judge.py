@@ -64,6 +64,7 @@ class Verdict:
     reading: dict[str, str] = field(default_factory=dict)
     diff: tuple[EntryDiff, ...] = ()
     shape_problem: str | None = None
+    special: tuple[int, ...] = ()  # the question's specialisations compared under, by index
 
 
 @dataclass(frozen=True)
@@ -86,12 +87,13 @@ class CheckerFailed(ValueError):
 @dataclass(frozen=True)
 class Found:
     """What an equality search found: agreed (True) or undecided (None), under which
-    reading, with what notes, and the undecided cells."""
+    reading, with what notes, the undecided cells, and the specialisations applied."""
 
     equal: bool | None
     reading: dict[str, str]
     notes: list[str]
     undecided: tuple[tuple[int, int], ...] = ()
+    applied: tuple[int, ...] = ()
 
 
 def places(part: Part, cells: Any) -> str:
@@ -185,13 +187,12 @@ class Judge:
             for candidate, float_note in candidates:
                 g, applied = self._special(apply_reading(candidate, reading), target, question)
                 result = self.truth.agree(g, target, applied, prove=prove)
-                notes = reading_note(reading) + [
-                    f"accepted {a}" for a in rule_notes(question.specialisations, applied)]
+                notes = reading_note(reading) + rule_notes(question.specialisations, applied)
                 notes += [float_note] if has_float(got) else []
                 if result.equal:
-                    return Found(True, reading, notes)
+                    return Found(True, reading, notes, applied=applied)
                 if result.equal is None and found is None:
-                    found = Found(None, reading, notes, result.undecided)
+                    found = Found(None, reading, notes, result.undecided, applied)
         return found
 
     def primary(self, got: sp.MatrixBase, target: Target, question: Question
@@ -231,7 +232,7 @@ class Judge:
         if found.equal is None:
             return undecided(question, part, found.undecided)
         return Verdict(question.id, part.name, "correct", 1.0, notes=tuple(found.notes),
-                       reading=_moved(found.reading))
+                       reading=_moved(found.reading), special=found.applied)
 
     def diagnose(self, value: Any, question: Question, part: Part) -> Verdict:
         """Name what a wrong answer of a symbolic kind came from: the catalogued mistakes
@@ -278,9 +279,10 @@ class Judge:
         if code("numbers-for-symbols") and not codes and missing and numbers:
             add(code("numbers-for-symbols"))
             details.append("missing symbols: " + ", ".join(missing))
+        notes = reading_note(reading) + rule_notes(question.specialisations, applied)
         return Verdict(question.id, part.name, "incorrect", _credit(question, computed or codes),
-                       tuple(codes), tuple(details), revealing, tuple(reading_note(reading)),
-                       _moved(reading), self._diff(g, target, applied, part))
+                       tuple(codes), tuple(details), revealing, tuple(notes), _moved(reading),
+                       self._diff(g, target, applied, part), special=applied)
 
     def _substitution(self, got: sp.MatrixBase, target: Target,
                       applied: tuple[int, ...]) -> tuple[str, str] | None:

@@ -26,8 +26,10 @@ import sympy as sp
 from markupsafe import Markup
 
 from autograder.budget import printed
+from autograder.report.failures import CODE_INDENT
 from autograder.report.mathml import MINUS, latex, mathml
 from autograder.report.safetext import (
+    clause,
     markdown_fenced,
     markdown_inline,
     one_line,
@@ -92,8 +94,27 @@ def _paint(context: jinja2.runtime.Context, text: str, style: str) -> Rendered:
     return Rendered(f"\x1b[{STYLES.get(style, '0')}m{text}\x1b[0m")
 
 
-def _fenced(text: str, info: str = "") -> Rendered:
-    return Rendered(markdown_fenced(str(text), info))
+def _fenced(text: str, info: str = "", indent: int = 0) -> Rendered:
+    """A Markdown fence around ``text``, each line indented by ``indent`` spaces (to stand in
+    a list item)."""
+    lines = markdown_fenced(str(text), info).split("\n")
+    return Rendered("\n".join(" " * indent + line for line in lines))
+
+
+def _feedback_items(q: Any) -> list[dict[str, Any]]:
+    """A question's feedback as the HTML and Markdown reports list it, in the order of its
+    text: one item a line, with ``mistake`` the code of a catalogued mistake's line
+    (``[code] sentence``, whose text is then the sentence) and ``code`` the line of code
+    that a syntax error's message has under it."""
+    mistakes = {f"[{code}] {sentence}": (code, sentence) for code, sentence in q.sentences}
+    items: list[dict[str, Any]] = []
+    for line in q.feedback.splitlines():
+        if line.startswith(CODE_INDENT) and line.strip() and items and not items[-1]["code"]:
+            items[-1]["code"] = line.strip()
+        elif line.strip():
+            code, sentence = mistakes.get(line, (None, line))
+            items.append({"text": sentence, "mistake": code, "code": None})
+    return items
 
 
 TABLE_LIMIT = 30
@@ -159,7 +180,8 @@ def environment() -> jinja2.Environment:
     )
     env.filters.update(pretty=_pretty, latex=latex, mathml=mathml, short=_short,
                        paint=_paint, fenced=_fenced,
-                       one_line=lambda value: one_line(str(value)), cells=_cells)
+                       one_line=lambda value: one_line(str(value)), cells=_cells,
+                       clause=lambda value: clause(str(value)), feedback_items=_feedback_items)
     env.globals["verdict_colours"] = VERDICT_COLOURS
     env.tests["math"] = lambda value: isinstance(value, (sp.Basic, sp.MatrixBase))
     return env

@@ -10,7 +10,8 @@ what it may contain there:
   or reorder what a reader sees;
 - :func:`markdown_inline` and :func:`markdown_fenced` (Markdown reports): no markup, link,
   table cell or code fence can come from the text;
-- :func:`csv_text` (every CSV written): no cell is read as a formula by a spreadsheet.
+- :func:`csv_text` (every CSV written): no cell is read as a formula by a spreadsheet;
+- :func:`clause` (a comment or note inside the grader's sentence): no doubled period.
 
 HTML is escaped by jinja2's autoescape (and MathML in :mod:`autograder.report.render`).  Standard
 library only: the batch's progress display imports it.
@@ -80,6 +81,13 @@ def markdown_fenced(text: str, info: str = "") -> str:
     longest = max((len(run) for run in re.findall(r"`+", text)), default=0)
     fence = "`" * max(3, longest + 1)
     return f"{fence}{info}\n{text}\n{fence}"
+
+
+def clause(text: str) -> str:
+    """``text`` as a clause inside one of the grader's sentences, which end it themselves:
+    without the final period it may have (a TA's comment "sign convention accepted."), so
+    that no sentence ends in ".." and no list of clauses reads ".;"."""
+    return text.rstrip().rstrip(".").rstrip()
 
 
 FORMULA_START = ("=", "+", "-", "@", "\t", "\r", "\uff1d", "\uff0b", "\uff0d", "\uff20")

@@ -243,9 +243,9 @@ def collect(path: Path, course: dict[str, Path] | None = None) -> Submission:
             writeups.append(rel)
         else:
             notices.append(_not_graded(rel))
-    if len(notices) > MAX_NOTICES:
-        notices = notices[:MAX_NOTICES] + [f"and {len(notices) - MAX_NOTICES} other files, "
-                                           "not graded"]
+    if len(notices) > MAX_NOTICES:  # the last line counts at least two files
+        notices = notices[:MAX_NOTICES - 1] + [f"and {len(notices) - MAX_NOTICES + 1} other "
+                                               "files, not graded"]
     if not files and not writeups and not problems:
         problems.append(RunError(path.name, "unreadable",
                                  "no Python files (.py), notebooks (.ipynb) or write-ups (.md, "

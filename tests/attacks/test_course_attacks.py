@@ -288,7 +288,7 @@ def test_review_by_and_comment_with_controls_stay_inert_everywhere(klass, tmp_pa
     comment = '=HYPERLINK("http://x")\n<script>alert(1)</script> [x](javascript:alert(1)) \u202e'
     result = graspgrade("review", out, "--submission", "pat", "--question", "Q4r", "--verdict",
                     "correct", "--by", by, "--comment", comment)
-    assert "1 submission(s) graded again" in result.output  # only the decided one
+    assert "1 submission graded again" in result.output  # only the decided one
     [made] = parse_overrides((out / "overrides.toml").read_text(encoding="utf-8"),
                              load_assignment(klass[2]))
     assert (made.by, made.comment) == (by, comment)
@@ -393,7 +393,7 @@ def test_a_file_named_batch_py_does_not_break_review_of_the_class(tmp_path):
     result = CliRunner().invoke(main, ["review", str(out), "--submission", "pat",
                                        "--question", "Q4r", "--verdict", "correct",
                                        "--no-regrade"])
-    if result.exit_code != 0 or "1 decision(s) recorded" not in result.output:
+    if result.exit_code != 0 or "1 decision recorded" not in result.output:
         problems.append(f"review refuses: {result.output.strip()}")
     assert not problems, problems
 

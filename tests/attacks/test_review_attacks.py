@@ -146,7 +146,7 @@ def test_thousands_of_waiting_items_make_short_notes():
 
     lines = waiting([R(n) for n in range(5000)], [])
     assert len(lines) == 3 and all(len(line) < 400 for line in lines), lines
-    assert lines[0].startswith("5000 need review") and lines[0].endswith(", ...")
+    assert lines[0].startswith("5000 submissions need review") and lines[0].endswith(", ...")
 
 
 def test_an_unknown_submission_suggestion_prints_no_escape_codes(klass, tmp_path):
@@ -166,7 +166,7 @@ def test_a_nan_typed_as_partial_points_is_asked_again(klass, tmp_path):
     result = invoke("review", out, "--submission", "pat", "--no-regrade",
                     input="p\nnan\n5\n\n")
     no_crash(result)
-    assert result.exit_code == 0 and "1 decision(s) recorded" in result.output, \
+    assert result.exit_code == 0 and "1 decision recorded" in result.output, \
         result.output[-1500:]
     [made] = parse_overrides(read(out / "overrides.toml"), load_assignment(klass[2]))
     assert (made.submission, made.verdict, made.score) == ("pat", "partial", 5)
@@ -188,8 +188,8 @@ def test_an_overlong_comment_does_not_end_the_walk_and_earlier_decisions_are_app
 def test_quitting_keeps_earlier_decisions_and_regrades_only_those(klass, tmp_path):
     _, out = copy_of_batch(*klass[:2], tmp_path)
     result = graspgrade("review", out, input="c\n\x1b[2J\u202e\x00ctl\nq\n")
-    assert "1 decision(s) recorded" in result.output
-    assert "1 submission(s) graded again" in result.output
+    assert "1 decision recorded" in result.output
+    assert "1 submission graded again" in result.output
     book = gradebook_rows(out)
     assert book["pat"]["Q4r verdict"] == "correct" and "\x1b" not in book["pat"]["notes"]
     assert book[printable(EVIL)]["Q4r verdict"] == "needs-review"
@@ -205,7 +205,7 @@ def test_eof_in_the_middle_of_a_decision_records_nothing_and_no_traceback(klass,
     for text in ("", "c\n", "p\n", "p\n3\n"):
         result = invoke("review", out, "--no-regrade", input=text)
         no_crash(result)
-        assert result.exit_code == 0 and "0 decision(s) recorded" in result.output, text
+        assert result.exit_code == 0 and "0 decisions recorded" in result.output, text
     assert not (out / "overrides.toml").exists()
 
 
@@ -216,7 +216,7 @@ def test_garbage_and_huge_answers_to_the_lateness_prompt_are_asked_again(klass, 
     result = invoke("review", out, "--submission", "submission_2", "--no-regrade",
                     input="\n".join(answers) + "\n")
     no_crash(result)
-    assert result.exit_code == 0 and "0 decision(s) recorded" in result.output
+    assert result.exit_code == 0 and "0 decisions recorded" in result.output
     assert result.output.count("a number from 0 to 100, s or q") == len(answers) - 1
     assert "points to take for lateness" in result.output
 

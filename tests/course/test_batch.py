@@ -200,7 +200,7 @@ def test_the_cli_prints_a_summary_line(classroom, short_assignment, tmp_path):
     result = CliRunner().invoke(main, ["batch", str(one), "--out", str(tmp_path / "out"),
                                        "--assignment", str(short_assignment)])
     assert result.exit_code == 0, result.output
-    assert "1 submissions: 1 graded now, 0 unchanged, 0 with errors" in result.stdout
+    assert "1 submission: 1 graded now, 0 unchanged, 0 with errors" in result.stdout
     assert "[1/1] dave: 110/100 (graded)" in result.stderr  # the bonus Q5 above the 100
 
 

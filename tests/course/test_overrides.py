@@ -149,7 +149,7 @@ def test_a_decision_made_with_review_survives_batch_and_force(graded, tmp_path):
     assert gradebook_rows(out)["pat"]["Q4r verdict"] == "needs-review"
     result = graspgrade("review", out, "--by", "tara", input="c\nprinted value accepted\n")
     assert "pat · Q4r" in result.output and "critical radius: r = w" in result.output
-    assert "1 decision(s) recorded" in result.output
+    assert "1 decision recorded" in result.output
     for rerun in ((), ("--force",)):
         graspgrade("batch", folder, "--out", out, *rerun)
         pat = gradebook_rows(out)["pat"]
@@ -214,7 +214,7 @@ def test_review_stops_on_quit_and_keeps_what_was_decided(graded, tmp_path):
     folder, out = copy_of_batch(*graded, tmp_path)
     result = graspgrade("review", out, "--submission", "dave", "--question", "Q1",
                     "--question", "Q2", "--no-regrade", input="p\n12\nclose enough\nq\n")
-    assert "1 decision(s) recorded" in result.output
+    assert "1 decision recorded" in result.output
     [kept] = parse_overrides((out / "overrides.toml").read_text(encoding="utf-8"),
                              load_assignment())
     assert (kept.submission, kept.question, kept.verdict, kept.score, kept.comment) == (
@@ -292,7 +292,7 @@ def late_class(tmp_path_factory):
 
 def test_a_late_penalty_to_decide_is_said_at_the_end_of_the_batch(late_class):
     _, out, result = late_class
-    assert "note: 1 late penalties to decide: bob_3" in result.stderr
+    assert "note: 1 late penalty to decide: bob_3" in result.stderr
     assert f"decide them with `graspgrade review {out}`" in result.stderr
     assert gradebook_rows(out)["bob_3"]["notes"].endswith("late penalty to decide by hand")
 
@@ -336,8 +336,30 @@ def test_review_walks_stale_decisions_and_finds_submissions_by_a_near_name(grade
     with (folder / "dave.py").open("a", encoding="utf-8") as script:
         script.write("\n# edited after the decision\n")
     rerun = graspgrade("batch", folder, "--out", out)
-    assert "1 decisions are stale (the files changed since): dave Q1" in rerun.stderr
+    assert "1 decision is stale (the files changed since): dave Q1" in rerun.stderr
     walked = graspgrade("review", out, "--submission", "dave", input="s\n")
     assert "dave · Q1" in walked.output
     near = graspgrade("review", out, "--submission", "doejohn", code=1)
     assert "did you mean doejohn_23456?" in near.output
+
+
+def test_the_gradebooks_notes_end_a_comment_once_and_count_in_the_singular():
+    from autograder.course.gradebook import Row, notes, waiting
+
+    decided = {"verdict": "correct", "score": 20, "comment": "sign convention accepted.",
+               "by": "tara", "at": "2026-12-13", "graded": {"verdict": "incorrect", "score": 0}}
+    row = Row("amy", "amy", 20, 100, "needs-review", questions={
+        "Q1": {"score": 20, "verdict": "correct", "override": decided},
+        "Q3": {"score": 20, "verdict": "correct", "override": decided}},
+        stale=["Q2"], penalty=None)
+    said = "; ".join(notes(row))
+    assert "accepted; Q3: overridden" in said and ".;" not in said and ".." not in said
+    unmatched = [Override("zed", "Q1", "correct", 20)]
+    assert waiting([row], unmatched) == [
+        "1 submission needs review: amy",
+        "1 decision is stale (the files changed since): amy Q2",
+        "1 late penalty to decide: amy",
+        "1 decision in overrides.toml names no submission of this batch: zed (Q1)"]
+    two = waiting([row, Row("bob", "bob", 0, 100, "needs-review")], unmatched * 2)
+    assert two[0] == "2 submissions need review: amy, bob"
+    assert two[-1].startswith("2 decisions in overrides.toml name no submission")

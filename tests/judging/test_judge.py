@@ -92,7 +92,7 @@ def test_specialisations_are_applied_only_where_the_student_dropped_the_symbol(
         assignment, expected):
     K = expected.answer("Q1", "answer")
     paper = judge(K.subs(link, 1), "Q1", assignment, expected)
-    assert paper.status == "correct" and "accepted link = 1" in paper.notes
+    assert paper.status == "correct" and "the special case link = 1" in paper.notes
     # keeping link but getting its power wrong is not excused by link = 1
     wrong = K.applyfunc(lambda e: sp.cancel(e * link))
     assert judge(wrong, "Q1", assignment, expected).status == "incorrect"
@@ -107,7 +107,8 @@ def test_q2_may_keep_three_joint_springs(assignment, expected):
                  for f in fingers()), sp.zeros(6, 6))
     verdict = judge(three, "Q2", assignment, expected)
     assert verdict.status == "correct"
-    assert "accepted kb = ka" in verdict.notes and "accepted kc = ka" in verdict.notes
+    assert "the special case kb = ka" in verdict.notes
+    assert "the special case kc = ka" in verdict.notes
 
 
 def test_floats_are_rationalised_or_compared_within_tolerance(assignment, expected):

@@ -47,7 +47,8 @@ def test_the_report_says_how_an_answer_was_read():
     report = graded("correct/paper_notation")
     q4 = question(report, "Q4")
     assert q4.reading == {"R": "r", "f": "fn", "r": "w"}
-    assert "read R as r, f as fn, r as w" in q4.feedback and "accepted link = 1" in q4.feedback
+    assert "read R as r, f as fn, r as w" in q4.feedback
+    assert "the special case link = 1" in q4.feedback
     assert q4.source.file == "Kj_paper.py" and q4.source.name == "Kj_roll"
     floats = question(graded("correct/floats_and_strings.py"), "Q1")
     assert "floats" in floats.feedback

@@ -234,9 +234,10 @@ def name_keys(*names: str) -> set[str]:
 
 # ----------------------------------------------------------------------------- shared rules
 
-def count(n: int, thing: str) -> str:
-    """``1 submission``, ``2 submissions``."""
-    return f"{n} {thing}" + ("" if n == 1 else "s")
+def count(n: int, thing: str, things: str = "") -> str:
+    """``1 submission``, ``2 submissions``: ``things`` is the plural when it is not ``thing``
+    and an s (``1 late penalty``, ``2 late penalties``; a verb agrees the same way)."""
+    return f"{n} {thing if n == 1 else things or thing + 's'}"
 
 
 def one_line(text: str) -> str:
