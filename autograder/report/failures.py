@@ -6,6 +6,9 @@ import re
 
 from autograder.sandbox import RunError
 
+CODE_INDENT = "    "
+"""How a syntax error's line of code stands under its message: the text report shows it so,
+and the HTML and Markdown reports show the lines so indented as code."""
 SCRIPT_SYNTAX = re.compile(r"(?P<message>.*) \(line (?P<line>\d+)(?:, column \d+)?\)")
 """A script's syntax error as the sandbox words it: "invalid syntax (line 12, column 5)"."""
 CELL_LINE = re.compile(r"\s*Cell In\[\d+\], line (?P<line>\d+)")
@@ -25,7 +28,7 @@ def brief(error: RunError) -> str:
         line, text, code = _syntax(lines, line, text)
     where = error.file if error.cell is None else f"{error.file}, cell {error.cell + 1}"
     head = f"{where}{f', line {line}' if line else ''}: {error.kind}: {text}"
-    return head if code is None else f"{head}\n    {code.strip()}"
+    return head if code is None else f"{head}\n{CODE_INDENT}{code.strip()}"
 
 
 def _syntax(lines: list[str], line: int | None, text: str) -> tuple[int | None, str, str | None]:

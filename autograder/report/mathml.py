@@ -33,11 +33,13 @@ def mathml(value: Any) -> Markup:
     and its magnitude), brackets around a matrix stretch over all its rows, and sympy's
     older ``<mfenced>``, which MathML Core lacks, becomes the same brackets.  Only the
     printer's own ``<mo>`` and ``<mn>`` change: a symbol's name is an ``<mi>``, never one.
+    Every name of a symbol is italic, ``kb`` and ``link`` like ``w`` (see
+    :class:`_MathMLPrinter`).
     """
     expr = sp.sympify(value)
     escaped = expr.xreplace({s: sp.Symbol(html.escape(printable(s.name), quote=False))
                              for s in expr.atoms(sp.Symbol)})
-    tree = printed(MathMLPresentationPrinter()._print, escaped)
+    tree = printed(_MathMLPrinter()._print, escaped)
     if isinstance(tree, str):  # not shown: printing it ran out of time
         return Markup(f"<p>{html.escape(tree)}</p>")
     body = _xml(tree)
@@ -86,6 +88,22 @@ class _LatexPrinter(LatexPrinter):
 
     def emptyPrinter(self, expr: Any) -> str:
         return r"\mathtt{%s}" % latex_text(str(expr))
+
+
+class _MathMLPrinter(MathMLPresentationPrinter):
+    """sympy's presentation MathML, with every ``<mi>`` of a symbol's name italic: MathML
+    shows an ``<mi>`` of one letter italic and one of several upright, so ``kb`` and ``link``
+    would stand upright beside an italic ``w``.  A function's name (``sin``) stays upright.
+    (MathML Core browsers honour only ``mathvariant="normal"``: the report's style sheet
+    makes the others italic.)"""
+
+    def _print_Symbol(self, sym: sp.Symbol, style: str = "plain") -> Any:
+        element = super()._print_Symbol(sym, style)
+        names = [element] if element.tagName == "mi" else element.getElementsByTagName("mi")
+        for name in names:
+            if len(_plain(name)) > 1 and not name.hasAttribute("mathvariant"):
+                name.setAttribute("mathvariant", "italic")
+        return element
 
 
 OPENING, CLOSING = set("([{|\u2016\u27e8\u230a\u2308"), set(")]}|\u2016\u27e9\u230b\u2309")

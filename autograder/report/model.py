@@ -22,6 +22,7 @@ from autograder.grading.bind import Answer, Answers, Source
 from autograder.grading.trace import Trace
 from autograder.grading.verdicts import Judged
 from autograder.judging.chain import StepFinding
+from autograder.judging.compare import specialised
 from autograder.judging.judge import Verdict
 from autograder.judging.truth import Truth
 from autograder.report.failures import brief
@@ -267,7 +268,8 @@ def assemble(answers: Answers, judged: tuple[Judged, ...], traces: dict[tuple[st
             too_big = oversized(answer.value) if answer is not None else None
             if too_big:
                 answer = dataclasses.replace(answer, value=f"(not shown: {too_big})")
-            parts.append(PartResult(part, verdict, answer, truth.shown(question, part),
+            parts.append(PartResult(part, verdict, answer, _compared(truth.shown(question, part),
+                                                                     question, verdict),
                                     answers.unused.get((question.id, part.name), ())
                                     if verdict.status == "missing" else (),
                                     traces.get((question.id, part.name))))
@@ -280,6 +282,15 @@ def assemble(answers: Answers, judged: tuple[Judged, ...], traces: dict[tuple[st
     return Report(answers.submission, assignment.title, tuple(results),
                   tuple(answers.capture.errors), answers.capture.runs, reveal,
                   notices=answers.capture.notices, figures=drawn)
+
+
+def _compared(expected: Any, question: Question, verdict: Verdict) -> Any:
+    """The reference's answer in the form the student's was compared with: with the
+    specialisations (``link = 1``) that the comparison applied, so that an answer written
+    with link = 1 is shown beside the expected one with link = 1 too."""
+    if expected is None or not verdict.special:
+        return expected
+    return specialised(expected, question.specialisations, verdict.special)
 
 
 def _drawn_for(question: Question, parts: list[PartResult], drawn: tuple[Figure, ...],

@@ -174,3 +174,104 @@ def test_in_chromium_the_brackets_span_all_six_rows_and_the_rows_are_even(tmp_pa
         assert len(matrix["brackets"]) == 2
         assert all(h >= 0.98 * matrix["table"] for h in matrix["brackets"]), matrix
         assert max(matrix["rows"]) - min(matrix["rows"]) < 1, matrix  # one row pitch
+
+
+def test_a_multi_letter_name_is_italic_like_a_one_letter_one_and_a_function_upright():
+    kb, link, w = sp.symbols("kb link w")
+    root = tree(sp.sin(kb) * w / link**2 + sp.Symbol("theta_1"))
+    variants = {mi.text: mi.get("mathvariant") for mi in elements(root, "mi")}
+    assert variants["kb"] == variants["link"] == "italic"
+    assert variants["w"] is None and variants["sin"] is None  # MathML's own: italic, upright
+    page = render_report(grade(FIXTURES / "mistakes" / "kq_for_joints.py", ASSIGNMENT,
+                               reveal=True), "html")
+    assert 'mi[mathvariant="italic"] { font-style: italic; }' in page  # for MathML Core
+
+
+def report_section(page: str, qid: str) -> str:
+    return re.search(rf'<section id="{qid}">.*?</section>', page, re.S).group()
+
+
+def test_a_syntax_errors_line_of_code_is_code_under_its_message_in_html_and_markdown():
+    report = grade(FIXTURES.parent.parent / "assignment" / "week3" / "samples" /
+                   "erin_unfinished.py", ASSIGNMENT)
+    items = re.findall(r"<li>(.*?)</li>", report_section(render_report(report, "html"), "Q1"),
+                       re.S)
+    assert items[-1] == ("erin_unfinished.py, line 3: syntax: &#39;(&#39; was never closed"
+                         '<pre class="code"><code>Kbtotal = sp.Matrix([[1, 0], [0, 1]]'
+                         "</code></pre>")
+    markdown = render_report(report, "md")
+    assert ("- erin\\_unfinished.py, line 3: syntax: '(' was never closed\n\n  ```python\n"
+            "  Kbtotal = sp.Matrix([[1, 0], [0, 1]]\n  ```\n") in markdown
+
+
+def test_a_mistakes_detail_follows_its_code_in_html_as_in_markdown():
+    report = grade(FIXTURES / "mistakes" / "kq_for_joints.py", ASSIGNMENT)
+    items = re.findall(r"<li[^>]*>(.*?)</li>", report_section(render_report(report, "html"),
+                                                              "Q2"), re.S)
+    code = items.index("<code>symbol-substitution</code> A symbol stands where another "
+                       "belongs (for example kq used for the joint springs, which are ka).")
+    assert items[code + 1] == "(kq stands where ka belongs)"
+    markdown = render_report(report, "md")
+    assert markdown.index("\\[symbol-substitution\\]") < markdown.index(
+        "(kq stands where ka belongs)")
+
+
+def test_badges_and_points_do_not_wrap_and_table_maths_is_left_aligned():
+    page = render_report(grade(FIXTURES / "mistakes" / "kq_for_joints.py", ASSIGNMENT,
+                               reveal=True), "html")
+    style = re.search(r"<style>(.*?)</style>", page, re.S).group(1)
+    assert re.search(r"\.badge \{[^}]*white-space: nowrap", style)
+    assert "td.points { white-space: nowrap; }" in style
+    assert "td > math { display: inline math; }" in style  # block maths is centred
+    assert re.findall(r'<td class="points">0 / 20</td>', page)
+    assert re.search(r"<td><math [^>]*display=\"block\"", page)  # Got and Expected cells
+
+
+def test_the_expected_answer_is_shown_with_the_special_case_it_was_compared_in(tmp_path):
+    sample = FIXTURES.parent.parent / "assignment" / "week3" / "samples" / \
+        "dave_paper_notation.py"
+    wrong = tmp_path / "dave_paper_notation.py"  # unit links (link = 1), and Kb doubled
+    wrong.write_text(sample.read_text(encoding="utf-8") + "\nKb = 2 * Kb\n", encoding="utf-8")
+    report = grade(wrong, ASSIGNMENT, reveal=True)
+    q1 = report.questions[0]
+    assert q1.verdict != "correct" and "the special case link = 1" in q1.feedback
+    assert "link" not in {s.name for s in q1.parts[0].expected.free_symbols}
+    expected = render_report(report, "md").split("Expected:")[1].split("```")[1]
+    assert "link" not in expected and "kb" in expected
+    assert "link" not in report_section(render_report(report, "html"), "Q1").split(
+        "Expected")[-1]
+
+
+LOOKS = """<script>
+addEventListener("load", () => {
+  const lines = e => { const r = document.createRange(); r.selectNodeContents(e);
+                       return new Set([...r.getClientRects()].map(c => Math.round(c.top))).size; };
+  const found = {
+    badges: [...document.querySelectorAll("td .badge")].map(lines),
+    points: [...document.querySelectorAll("td.points")].map(lines),
+    offsets: [...document.querySelectorAll("td > math")].map(m =>
+      m.getBoundingClientRect().left - m.parentElement.getBoundingClientRect().left),
+    italic: [...document.querySelectorAll("mi")].filter(mi => mi.textContent == "link")
+      .map(mi => getComputedStyle(mi).fontStyle)};
+  document.body.setAttribute("data-looks", JSON.stringify(found));
+});
+</script>"""
+"""What a TA sees: each badge and score on one line, the maths of a table cell at its left
+edge, and ``link`` in italics."""
+
+
+@pytest.mark.skipif(not CHROMIUM, reason="no headless Chromium on this machine")
+def test_in_chromium_badges_and_scores_keep_to_one_line_and_cell_maths_starts_left(tmp_path):
+    page = render_report(grade(FIXTURES / "mistakes" / "kq_for_joints.py", ASSIGNMENT,
+                               reveal=True), "html")
+    page = re.sub(r'<meta http-equiv="Content-Security-Policy"[^>]*>', "", page)
+    page = page.replace('<td><span class="badge missing">missing</span></td>',
+                        '<td><span class="badge needs-review">needs-review</span></td>', 1)
+    assert "badge needs-review" in page  # the longest verdict, in the table's narrow column
+    (tmp_path / "report.html").write_text(page.replace("</body>", LOOKS + "</body>"))
+    dom = chromium_dom(tmp_path / "report.html", tmp_path / "profile")
+    found = json.loads(html.unescape(re.search(r'data-looks="([^"]*)"', dom).group(1)))
+    assert found["badges"] and set(found["badges"]) == {1}, found
+    assert found["points"] and set(found["points"]) == {1}, found
+    assert found["offsets"] and max(found["offsets"]) < 20, found  # the cell's padding
+    assert found["italic"] and set(found["italic"]) == {"italic"}, found
