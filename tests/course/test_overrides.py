@@ -269,7 +269,7 @@ def test_review_counts_the_submissions_it_grades_again_as_its_line_does(graded, 
                         "correct")
     assert "4 submissions, 3 unchanged since the last run: grading 1" in result.stderr
     assert "[1/1] pat: " in result.stderr and "/4]" not in result.stderr
-    assert "applied: 1 submission(s) graded again" in result.stdout
+    assert "applied: 1 submission graded again" in result.stdout
 
 
 @pytest.mark.parametrize("args, complaint", [
