@@ -304,11 +304,7 @@ def summary(report) -> dict[str, tuple]:
     return found
 
 
-@pytest.fixture(scope="session")
-def corpus() -> dict[str, tuple]:
-    """Every hand-in of HAND_INS graded once, by the full grader and by the kit, in as many
-    worker processes as there are cores: ``"week3/name"`` -> (path, assignment, full report
-    (revealed), kit report).  The tests of the student view and of the kit share it."""
+def _graded_corpus() -> list[tuple]:
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
@@ -317,7 +313,29 @@ def corpus() -> dict[str, tuple]:
     context = multiprocessing.get_context(
         "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
     with ProcessPoolExecutor(default_jobs(), mp_context=context) as pool:
-        reports = list(pool.map(_graded_both_ways, HAND_INS))
+        return list(pool.map(_graded_both_ways, HAND_INS))
+
+
+@pytest.fixture(scope="session")
+def corpus(tmp_path_factory) -> dict[str, tuple]:
+    """Every hand-in of HAND_INS graded once, by the full grader and by the kit, in as many
+    worker processes as there are cores: ``"week3/name"`` -> (path, assignment, full report
+    (revealed), kit report).  The tests of the student view and of the kit share it; under
+    pytest-xdist the first worker to ask grades it and the others read its pickle (the
+    session's base folder is theirs alike)."""
+    if os.environ.get("PYTEST_XDIST_WORKER") and hasattr(os, "fork"):
+        import fcntl
+        import pickle
+
+        shared = tmp_path_factory.getbasetemp().parent
+        with open(shared / "corpus.lock", "w") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            stored = shared / "corpus.pickle"
+            if not stored.exists():
+                stored.write_bytes(pickle.dumps(_graded_corpus()))
+            reports = pickle.loads(stored.read_bytes())
+    else:
+        reports = _graded_corpus()
     graders = sealed_graders()
     return {f"{name}/{path.name}": (path, graders[name][0], full, kit)
             for (path, name), (full, kit) in zip(HAND_INS, reports)}

@@ -320,7 +320,8 @@ class _Binder:
     def guesses(self, question: Question, part: Part) -> int:
         """How many distinct values of the hand-in are this part's answer or a near variant
         of it (negated, transposed, a few entries off; for a number, a known mistake of it, but
-        for a value named for another part: ``leastmu = 1.01`` is no guess at a force).
+        not a value named for another part or standing in another question's section or
+        file: ``leastmu = 1.01`` is no guess at a force).
         A right answer found by its value, or as an earlier value of a name, among many of
         those is a guess.  (Every lone expression of the answer's form counts: any of them
         could be what the student meant.)"""
@@ -331,15 +332,23 @@ class _Binder:
             if not self.fits(j, question, part) or self.table.foreign(value.value, question,
                                                                       part):
                 continue
-            if not kind.symbolic and self.rank(j, question, part) is None and any(
-                    self.rank(j, q, p) is not None for q, p in self.parts):
-                continue  # a number named for another part is that part's, not a guess here
+            if not kind.symbolic and self._elsewhere(j, question, part):
+                continue  # that one's, not a guess here
             got = self.table.coerced(j, value.value, part)
             counted = kind.symbolic and not kind.structured or self.table.near(
                 j, value.value, question, part)
             if counted and all(got != s for s in seen):
                 seen.append(got)
         return len(seen)
+
+    def _elsewhere(self, i: int, question: Question, part: Part) -> bool:
+        """Whether candidate ``i`` is named for another part and not for ``part``, or stands
+        in another question's section or file."""
+        home = _points_at(self.values[i], self.assignment)
+        if home and question.id not in home:
+            return True
+        return self.rank(i, question, part) is None and any(
+            self.rank(i, q, p) is not None for q, p in self.parts)
 
     def moves(self) -> None:
         """Say where a named value went to another question than its name points at, unless
