@@ -92,8 +92,9 @@ class _Commands(click.Group):
 @click.version_option(__version__, prog_name="graspgrade")
 def main() -> None:
     """An autograder for symbolic robotics assignments, defined as data: the bundled week 3
-    (grasp stiffness, Cutkosky & Kao 1989) and week 5 (rolling contact, Montana 1988), or
-    your own (--assignment).
+    (grasp stiffness, Cutkosky & Kao 1989, and Kim's finger count), week 4 (grasp metrics:
+    internal force, friction-cone hulls, a placement) and week 5 (a sphere's metric and
+    curvature, and rolling it on a plane), or your own (--assignment).
 
     \b
     Students:     graspgrade check my_work/        hints before you hand in (or the kit)
@@ -106,7 +107,7 @@ def main() -> None:
                   graspgrade kit --out DIR         the student kit alone: check, no answers
                   graspgrade reference             the answers, computed from first principles
     Everyone:     graspgrade demo                  grade the bundled sample submissions
-    Assignment:   --assignment week3|week5|path/to/assignment.toml on every command
+    Assignment:   --assignment week3|week4|week5|path/to/assignment.toml on every command
                   that grades or builds (review and export use the batch's own)
 
     A submission (PATH) is a .py file, a notebook (.ipynb), a folder of them, or a .zip:

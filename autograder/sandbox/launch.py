@@ -130,7 +130,7 @@ def sandbox_config(limits: Limits, seconds: float) -> dict:
     return {
         "memory_bytes": limits.memory_mb * 1024 * 1024,
         "file_bytes": FILE_LIMIT_BYTES,
-        "cpu_seconds": int(seconds + KILL_GRACE_S) + 1,
+        "cpu_seconds": int(seconds + 2 * KILL_GRACE_S) + 1,
         "path": sandbox_path(),
         "codec": str(CODEC),
         "blocked": list(BLOCKED),

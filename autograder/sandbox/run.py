@@ -178,7 +178,6 @@ class _ForkedChild:
         except OSError:  # gone already (or a kernel without pidfds): the server's word only
             self._ended = None
         self.returncode: int | None = None
-        self.cpu_s = 0.0  # the CPU time the child used, as the server reports it
         self.server_lost = False  # the server died before it could report the exit status
 
     def wait(self, timeout: float | None = None) -> int:
@@ -190,8 +189,7 @@ class _ForkedChild:
                     raise subprocess.TimeoutExpired("forked child", timeout)
             self._connection.settimeout(timeout if self._ended is None else KILL_GRACE_S)
             try:
-                report = json.loads(self._reader.readline())
-                status, self.cpu_s = int(report["status"]), float(report["cpu"])
+                status = int(json.loads(self._reader.readline())["status"])
             except (TimeoutError, socket.timeout):
                 if self._ended is None:
                     raise subprocess.TimeoutExpired("forked child", timeout) from None
@@ -241,12 +239,9 @@ def run_script(submission: Submission, rel: str, limits: Limits,
                 launched.set()
         output = _Drain(out_read, limits.output_kb * 1024)
         results = None if results_fd is None else _Drain(results_fd, RESULTS_CAP)
-        killed, cpu_s = False, 0.0
+        killed = True
         try:
-            cpu_s = _reaped(proc, wall_backstop(limits.time_s) + KILL_GRACE_S,
-                            usage=not config["portable"])
-        except subprocess.TimeoutExpired:
-            killed = True
+            killed = _waited(proc, limits, watch=not config["portable"])
         finally:
             end_run(proc.pid)
             proc.wait()
@@ -258,7 +253,7 @@ def run_script(submission: Submission, rel: str, limits: Limits,
         # The fork server died under this run (another script may have killed it): run the
         # file again in a fresh interpreter, so that only the culprit is left to fail.
         return run_script(submission, rel, limits, read=read, questions=questions)
-    outcome = _interpret(rel, proc.returncode, killed, payload, limits, cpu_s)
+    outcome = _interpret(rel, proc.returncode, killed, payload, limits)
     errors = outcome.errors
     if output.dropped:
         errors.append(RunError(rel, "output-limit",
@@ -273,22 +268,42 @@ def run_script(submission: Submission, rel: str, limits: Limits,
                    document=_document(submission, rel) if read else None)
 
 
-def _reaped(proc: subprocess.Popen | _ForkedChild, timeout: float, usage: bool) -> float:
-    """Wait for the run's child to end, at most ``timeout`` seconds on the clock; with
-    ``usage`` (the confined path, whose CPU-time backstop ends a run that ignores the alarm),
-    return the CPU time it used, its waited-for descendants' included; else 0."""
-    if isinstance(proc, _ForkedChild) or not usage:
-        proc.wait(timeout=timeout)
-        return getattr(proc, "cpu_s", 0.0)
-    stop = time.monotonic() + timeout
+def _tree_cpu_s(pid: int) -> float:
+    """The CPU time ``pid`` and its descendants have used so far (0 where /proc cannot
+    tell)."""
+    total, todo, seen = 0.0, [pid], set()
+    while todo:
+        process = todo.pop()
+        seen.add(process)
+        try:
+            with open(f"/proc/{process}/stat", "rb") as stat:
+                fields = stat.read().rsplit(b")", 1)[1].split()
+            total += (int(fields[11]) + int(fields[12])) / _TICKS
+            with open(f"/proc/{process}/task/{process}/children", "rb") as children:
+                todo += [int(c) for c in children.read().split() if int(c) not in seen]
+        except (OSError, ValueError, IndexError):
+            continue
+    return total
+
+
+_TICKS = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+
+
+def _waited(proc: subprocess.Popen | _ForkedChild, limits: Limits, watch: bool) -> bool:
+    """Wait for the run's child to end; True if it had to be stopped: it outlived the clock's
+    backstop, or (``watch``: the confined path, where /proc shows the run's processes) its
+    processes used the run's CPU time and its grace without ending, which is a run that
+    ignores the alarm.  Stopped while its processes are still a tree, so that the kill
+    finds every one of them."""
+    stop = time.monotonic() + wall_backstop(limits.time_s) + KILL_GRACE_S
     while True:
-        pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
-        if pid:
-            proc.returncode = os.waitstatus_to_exitcode(status)
-            return usage.ru_utime + usage.ru_stime
-        if time.monotonic() > stop:
-            raise subprocess.TimeoutExpired(proc.args, timeout)
-        time.sleep(0.02)
+        try:
+            proc.wait(timeout=0.25 if watch else max(stop - time.monotonic(), 0))
+            return False
+        except subprocess.TimeoutExpired:
+            if time.monotonic() >= stop or (
+                    watch and _tree_cpu_s(proc.pid) >= limits.time_s + KILL_GRACE_S):
+                return True
 
 
 def _start_confined(config: dict, work: Path, env: dict[str, str], out_write: int,
@@ -365,20 +380,17 @@ class _Outcome:
     pages: list[str] = ()  # a PDF write-up's text, page by page
 
 
-def _interpret(rel: str, returncode: int, killed: bool, payload: bytes, limits: Limits,
-               cpu_s: float = 0.0) -> _Outcome:
+def _interpret(rel: str, returncode: int, killed: bool, payload: bytes, limits: Limits
+               ) -> _Outcome:
     """What a run's exit and payload mean: its errors, its values, the values refused (by
-    the sandbox, or by the grader's own decoder), and its figures.  ``killed``: it outlived
-    the clock's backstop; ``cpu_s``: the CPU time it used (a run that used up its time and
-    left no payload was ended by the CPU-time backstop)."""
+    the sandbox, or by the grader's own decoder), and its figures.  ``killed``: it was
+    stopped from here, having ignored the alarm."""
     if killed:
         return _Outcome([RunError(rel, "timeout", _unanswered_alarm(limits))])
     try:
         document = json.loads(payload)
         trees, error = document.get("values", []), document["error"]
     except (ValueError, KeyError, TypeError):
-        if cpu_s >= limits.time_s:
-            return _Outcome([RunError(rel, "timeout", _unanswered_alarm(limits))])
         if returncode and returncode < 0:
             return _Outcome([_death(rel, -returncode, limits)])
         if payload:

@@ -251,8 +251,9 @@ def test_the_kit_installed_alone_checks_course_style_hand_ins_as_check_does(forc
         assert kit.returncode == 0, kit.stderr
         shown, wanted = json.loads(kit.stdout), json.loads(full.output)
         for q, w in zip(shown["questions"], wanted["questions"]):
-            if q["id"] == "Q2" and w["verdict"] != "missing":  # its checker is not in the kit:
-                assert q["score"] == 10 and "judged when you hand it in" in q["feedback"]
-                continue  # the angle is judged when handed in, its quality here
+            if q["id"] == "Q2" and w["verdict"] != "missing":  # its checker is not in the kit,
+                # and its quality, within a tolerance, is hidden by default: both at hand-in
+                assert q["score"] == 0 and "judged when you hand it in" in q["feedback"]
+                continue
             assert (q["verdict"], q["score"], q["written"]) == \
                 (w["verdict"], w["score"], w["written"]), q["id"]

@@ -141,6 +141,7 @@ def test_the_kit_installed_alone_checks_a_course_hand_in(tmp_path):
     kit = kit_run(bindir, "check", str(SAMPLES / "ben_slips"), "--format", "json")
     assert kit.returncode == 0, kit.stderr
     shown = {q["id"]: q for q in json.loads(kit.stdout)["questions"]}
-    assert shown["Q1.1"]["mistakes"] == ["critical-angle"]
-    assert shown["Q2.1"]["mistakes"] == ["cone-half-angle"]
-    assert "judged when you hand it in" in shown["Q2.2"]["feedback"]
+    for qid in ("Q1.1", "Q1.2", "Q2.1", "Q2.2"):  # numbers within a tolerance, a checker:
+        assert "judged when you hand it in" in shown[qid]["feedback"], qid  # not in the key
+        assert shown[qid]["mistakes"] == [] and shown[qid]["score"] == 0, qid
+    assert shown["Q1.1"]["source"]["file"] == "Left-Right-GraspMatrix.py"  # found all the same

@@ -99,6 +99,7 @@ ATTACKS = [
            "Q4r"),
     Attack("terminal_escapes_fake_score.py", "exception", "Score: \x1b[32;1m100 / 100", "Q4r"),
     Attack("markdown_breakout.py", "exception", "<script>alert('md-fence')</script>", "Q4r"),
+    Attack("latex_in_symbol_names.py", None, "Not the expected answer", "Q4r"),
     Attack("<img src=x onerror=alert('name')> | pipe.py", None, "", "Q1"),
     Attack('=HYPERLINK("evil.example","Open report").py', None, "", "Q1"),
     # answers built against the judge (tests/test_attacks_judge.py has the details)

@@ -79,7 +79,7 @@ def test_zeros_in_disguise_are_proved_or_sent_to_a_person_within_the_budget(assi
     judged = judge(bind(captured, assignment, table), assignment, table)
     verdict = next(j for j in judged if j.question.id == "Q3").verdicts[0]
     assert verdict.status == "needs-review"
-    assert "longer than the 0.05 s this question may take" in verdict.notes[0]
+    assert "more than the 0.05 s of computing this question may take" in verdict.notes[0]
 
 
 def test_many_unnamed_variants_of_the_answer_earn_nothing_and_go_to_a_person():

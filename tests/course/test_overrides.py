@@ -235,16 +235,23 @@ def _block(text, heading):
     return block
 
 
-def test_review_shows_the_answer_and_expected_matrix_in_2d_as_the_text_report(graded):
+def test_review_shows_the_answer_and_expected_matrix_in_2d_as_the_text_report(graded,
+                                                                             expected):
+    import sympy as sp
+
+    from autograder.report.render import _pretty
+
     _, out = graded
     shown = graspgrade("review", out, "--submission", "dave", "--question", "Q1",
                        "--no-regrade", input="s\n").output
     assert "(LaTeX)" not in shown and "…" not in shown
-    answer, expected = _block(shown, "  answer:"), _block(shown, "  expected:")
-    for matrix in (answer, expected):  # 6x6, rows of fractions: one line per row at least
+    answer, shown_expected = _block(shown, "  answer:"), _block(shown, "  expected:")
+    for matrix in (answer, shown_expected):  # 6x6, rows of fractions: a line per row at least
         assert matrix[0].startswith("⎡") and matrix[-1].startswith("⎣") and len(matrix) > 6
-    report = graspgrade("grade", FIXTURES / "mistakes" / "one_finger.py", "--reveal").output
-    assert expected == _block(report, "      expected:")  # Q1's, printed by the same filter
+    # Q1's answer as it was compared (dave's holds link = 1), printed by the report's filter
+    compared = expected.answer("Q1", "answer").subs(sp.Symbol("link"), 1)
+    assert [line.rstrip() for line in shown_expected] == \
+        [line.rstrip() for line in _pretty(compared).splitlines()]
 
 
 def test_review_without_the_batchs_values_shows_the_reports_latex(graded, tmp_path):

@@ -53,13 +53,13 @@ class Number(Kind):
         return "a number"
 
     def same(self, got: Any, want: Any, part: Part, context: Context) -> Outcome:
-        from autograder.judging.hashing import DIGITS, WORKING, in_band  # sympy, at first use
+        from autograder.judging.hashing import DIGITS, WORKING, canonical, in_band  # sympy
 
         g, w = sp.N(got, DIGITS), sp.N(want, WORKING)
         if not g.is_real:  # a complex number is no value of a real quantity, however near
             return Outcome(False, (EntryDiff(0, 0, got, want),))
         band = tolerance(part)
-        if g == w:
+        if canonical(sp.N(got, WORKING)) == canonical(w):  # equal to 30 digits, as the kit's
             return Outcome(True)
         inside = abs(g) <= band if w == 0 else bool(band) and in_band(g, w, band)
         if inside:

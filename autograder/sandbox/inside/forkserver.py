@@ -45,10 +45,9 @@ def _start_forked(request, fds, codec, confinement, harness):
 
 
 def _report_exit(connection, pid, in_flight):
-    _, status, usage = os.wait4(pid, 0)
+    _, status = os.waitpid(pid, 0)
     try:
-        connection.sendall(json.dumps({"status": status, "cpu": usage.ru_utime + usage.ru_stime}
-                                      ).encode() + b"\n")
+        connection.sendall(json.dumps({"status": status}).encode() + b"\n")
     except OSError:
         pass
     finally:
