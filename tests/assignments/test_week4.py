@@ -145,3 +145,15 @@ def test_the_kit_installed_alone_checks_a_course_hand_in(tmp_path):
         assert "judged when you hand it in" in shown[qid]["feedback"], qid  # not in the key
         assert shown[qid]["mistakes"] == [] and shown[qid]["score"] == 0, qid
     assert shown["Q1.1"]["source"]["file"] == "Left-Right-GraspMatrix.py"  # found all the same
+
+
+def test_reference_shows_a_written_part_as_written_with_its_rubric():
+    """A written part has no reference answer: the listing says a person reads it and gives
+    the rubric, rather than printing its title as if it were the answer; the JSON has null."""
+    text = graspgrade("reference", "--assignment", "week4").output
+    q13 = text.split("Q1.3", 1)[1].split("Q2.1", 1)[0]
+    assert "(written: a person reads it; rubric: The min rule" in q13
+    assert q13.count("Why the min rule is preferable") == 1  # the heading only
+    rows = {row["id"]: row for row in json.loads(
+        graspgrade("reference", "--assignment", "week4", "--format", "json").output)}
+    assert rows["Q1.3"]["sympy"] is None and rows["Q2.1"]["parts"]["meaning"] is None
