@@ -26,6 +26,7 @@ from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 from autograder import __version__, quiet_libraries
+from autograder.budget import wall_backstop
 from autograder.authoring.assignment import Assignment, load_assignment
 from autograder.authoring.cachekey import cache_key
 from autograder.course.downloads import Entry, canvas_original, discover, renames
@@ -40,7 +41,7 @@ from autograder.course.overrides import (
     signed,
 )
 from autograder.grading.pipeline import grade
-from autograder.sandbox import ForkServer
+from autograder.sandbox import ForkServer, tree_cpu_s
 from autograder.storage import scratch_folder, write_atomically
 
 PINS = "overrides-pinned.json"  # in state/: the files each hand-written decision was made on
@@ -439,7 +440,8 @@ class Batch:
             "autograder.authoring.catalogue", "autograder.sandbox.notebooks",
             "autograder.report.notebook_page", "nbconvert"])
         limit = self.assignment.limits
-        budget = WORKER_GRACE_S + max(limit.time_s, limit.notebook_s) * 4
+        budget = WORKER_GRACE_S + max(limit.time_s, limit.notebook_s) * 4  # of CPU time
+        wall = wall_backstop(budget)
         waiting = list(todo)
         running: dict = {}
         try:
@@ -457,7 +459,8 @@ class Batch:
                 ready = multiprocessing.connection.wait(list(running), timeout=1.0)
                 for sentinel in list(running):
                     worker, receive, job, started = running[sentinel]
-                    late = time.monotonic() - started > budget
+                    late = (time.monotonic() - started > wall
+                            or tree_cpu_s(worker.pid) > budget)
                     if sentinel not in ready and not late:
                         continue
                     del running[sentinel]
@@ -481,7 +484,8 @@ class Batch:
         receive.close()
         if row is not None:
             return row
-        why = ("took too long and was stopped" if late else
+        why = ("took too long (more than its budget of computing time) and was stopped"
+               if late else
                f"its grader process died (exit code {worker.exitcode})")
         entry = job.entry
         return Row(entry.name, entry.student, 0.0, self.assignment.max_score, "error",

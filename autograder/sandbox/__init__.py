@@ -13,6 +13,7 @@ This package is the rest of the grader's only way in: import from ``autograder.s
 never from its modules.
 """
 
+from autograder.sandbox.ending import tree_cpu_s
 from autograder.sandbox.launch import GRADER_PACKAGES, confinement_gaps
 from autograder.sandbox.results import (SYMPY_IMPORT, Capture, Figure, FileRun, Refusal,
                                         RunError, Text, Value)
@@ -22,4 +23,5 @@ from autograder.sandbox.submission import collect
 
 __all__ = ["GRADER_PACKAGES", "SYMPY_IMPORT", "Capture", "Figure", "FileRun", "ForkServer",
            "ForkServerAddress", "Refusal", "RunError", "Text", "Value", "capture", "collect",
-           "confinement_gaps", "heading_text", "normal_form", "start_runs", "students_own"]
+           "confinement_gaps", "heading_text", "normal_form", "start_runs", "students_own",
+           "tree_cpu_s"]

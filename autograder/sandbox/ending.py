@@ -36,6 +36,27 @@ def _processes() -> dict[int, tuple[int, int, int, str]]:
     return found
 
 
+_TICKS = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+
+
+def tree_cpu_s(pid: int) -> float:
+    """The CPU time ``pid`` and its descendants have used so far, the children they have
+    waited for included (0 where /proc cannot tell)."""
+    total, todo, seen = 0.0, [pid], set()
+    while todo:
+        process = todo.pop()
+        seen.add(process)
+        try:
+            with open(f"/proc/{process}/stat", "rb") as stat:
+                fields = stat.read().rsplit(b")", 1)[1].split()
+            total += sum(int(f) for f in fields[11:15]) / _TICKS  # utime stime cutime cstime
+            with open(f"/proc/{process}/task/{process}/children", "rb") as children:
+                todo += [int(c) for c in children.read().split() if int(c) not in seen]
+        except (OSError, ValueError, IndexError):
+            continue
+    return total
+
+
 def _of_run(pid: int, processes: dict[int, tuple[int, int, int, str]]) -> set[int]:
     """``pid``, the processes descended from it, those of its process group, and every
     process of the run's own user (``inside/confine.py`` gives a run the uid UID_BASE + the pid it

@@ -36,7 +36,7 @@ from pathlib import Path
 
 from autograder.authoring.assignment import Limits
 from autograder.budget import wall_backstop
-from autograder.sandbox.ending import KILL_GRACE_S, end_run, new_process_group
+from autograder.sandbox.ending import KILL_GRACE_S, end_run, new_process_group, tree_cpu_s
 from autograder.sandbox.launch import (BLOCKED, CODEC, HARNESS, confinement, sandbox_config,
                                        sandbox_environment, sandbox_path)
 from autograder.sandbox.platform import this_platform
@@ -268,27 +268,6 @@ def run_script(submission: Submission, rel: str, limits: Limits,
                    document=_document(submission, rel) if read else None)
 
 
-def _tree_cpu_s(pid: int) -> float:
-    """The CPU time ``pid`` and its descendants have used so far (0 where /proc cannot
-    tell)."""
-    total, todo, seen = 0.0, [pid], set()
-    while todo:
-        process = todo.pop()
-        seen.add(process)
-        try:
-            with open(f"/proc/{process}/stat", "rb") as stat:
-                fields = stat.read().rsplit(b")", 1)[1].split()
-            total += (int(fields[11]) + int(fields[12])) / _TICKS
-            with open(f"/proc/{process}/task/{process}/children", "rb") as children:
-                todo += [int(c) for c in children.read().split() if int(c) not in seen]
-        except (OSError, ValueError, IndexError):
-            continue
-    return total
-
-
-_TICKS = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
-
-
 def _waited(proc: subprocess.Popen | _ForkedChild, limits: Limits, watch: bool) -> bool:
     """Wait for the run's child to end; True if it had to be stopped: it outlived the clock's
     backstop, or (``watch``: the confined path, where /proc shows the run's processes) its
@@ -302,7 +281,7 @@ def _waited(proc: subprocess.Popen | _ForkedChild, limits: Limits, watch: bool) 
             return False
         except subprocess.TimeoutExpired:
             if time.monotonic() >= stop or (
-                    watch and _tree_cpu_s(proc.pid) >= limits.time_s + KILL_GRACE_S):
+                    watch and tree_cpu_s(proc.pid) >= limits.time_s + KILL_GRACE_S):
                 return True
 
 

@@ -297,3 +297,28 @@ def test_a_notebook_without_cell_ids_is_graded_and_nbformat_says_nothing(short_a
     rows = {r["submission"]: r for r in gradebook(out)}
     assert rows["without_ids"]["status"] == "graded"
     assert rows["without_ids"]["total"] == rows["with_ids"]["total"] == "100"
+
+
+def test_a_submission_past_its_computing_budget_is_an_error_row_and_the_batch_goes_on(
+        short_assignment, tmp_path, monkeypatch):
+    """Each submission's worker has a budget of CPU time (its own and its children's): past
+    it, its row is an error that says so, and the rest of the class is still graded."""
+    import dataclasses
+
+    from autograder.course import batch as batch_module
+
+    folder = tmp_path / "class"
+    folder.mkdir()
+    shutil.copy(FIXTURES / "mistakes" / "one_finger.py", folder / "ann.py")
+    shutil.copy(FIXTURES / "correct" / "q2_three_springs.py", folder / "bob.py")
+    assignment = load_assignment(short_assignment)
+    tiny = dataclasses.replace(assignment, limits=dataclasses.replace(
+        assignment.limits, time_s=0.01, notebook_s=0.01))  # 0.04 s of CPU per submission
+    monkeypatch.setattr(batch_module, "WORKER_GRACE_S", 0.0)
+    entries, progress, interrupted = Batch(folder, tmp_path / "out", tiny, jobs=2,
+                                           assignment_path=short_assignment).run()
+    rows = {row["submission"]: row for row in gradebook(tmp_path / "out")}
+    assert not interrupted and set(rows) == {"ann", "bob"}
+    for row in rows.values():
+        assert row["status"] == "error"
+        assert "more than its budget of computing time" in row["notes"]
