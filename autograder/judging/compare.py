@@ -304,15 +304,6 @@ def names(value: sp.MatrixBase) -> set[str]:
     return {s.name for s in value.free_symbols}
 
 
-def specialise(got: sp.MatrixBase, want: sp.MatrixBase,
-               rules: tuple[tuple[str, str], ...]) -> tuple[sp.MatrixBase, sp.MatrixBase, list]:
-    """Apply each accepted specialisation ``s = v`` unless both sides keep ``s`` general."""
-    applied = specialisation(rules, lambda a: names(specialised(got, rules, a)),
-                             lambda a: names(specialised(want, rules, a)))
-    return (specialised(got, rules, applied), specialised(want, rules, applied),
-            rule_notes(rules, applied))
-
-
 def reading_note(reading: dict[str, str]) -> list[str]:
     moved = {k: v for k, v in reading.items() if k != v}
     if not moved:
