@@ -187,7 +187,7 @@ def test_a_submission_that_kills_its_parent_costs_only_its_own_row(short_assignm
 
 
 def test_a_worker_killed_with_sigkill_is_an_error_row_and_a_rerun_completes_it(
-        short_assignment, tmp_path, monkeypatch):
+        short_assignment, tmp_path, monkeypatch, request):
     import multiprocessing
     import os
     import signal
@@ -210,9 +210,11 @@ def test_a_worker_killed_with_sigkill_is_an_error_row_and_a_rerun_completes_it(
         if row is not None and row.submission == "ann":
             threading.Timer(0.8, kill_running_workers).start()
 
-    private = tmp_path / "tmp"  # other tests' runs make graspgrade-* folders in the shared one
-    private.mkdir()
-    monkeypatch.setattr(tempfile, "tempdir", str(private))
+    # other tests' runs make graspgrade-* folders in the shared temporary folder: a private
+    # one, with a short path (the fork server's socket lives there)
+    private = tempfile.mkdtemp(prefix="gg-")
+    monkeypatch.setattr(tempfile, "tempdir", private)
+    request.addfinalizer(lambda: shutil.rmtree(private, ignore_errors=True))
     batch = Batch(folder, tmp_path / "out", load_assignment(short_assignment), jobs=1,
                   assignment_path=short_assignment)
     scratch = set(Path(tempfile.gettempdir()).glob("graspgrade-*"))
