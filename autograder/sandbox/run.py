@@ -180,6 +180,13 @@ class _ForkedChild:
         self.returncode: int | None = None
         self.server_lost = False  # the server died before it could report the exit status
 
+    @property
+    def pollable(self) -> bool:
+        """Whether :meth:`wait` may be called again after a timeout: with a pidfd; without
+        one, the server's report is read from a socket, which a timed-out read leaves
+        unusable."""
+        return self._ended is not None
+
     def wait(self, timeout: float | None = None) -> int:
         if self.returncode is None:
             if self._ended is not None:
@@ -270,11 +277,12 @@ def run_script(submission: Submission, rel: str, limits: Limits,
 
 def _waited(proc: subprocess.Popen | _ForkedChild, limits: Limits, watch: bool) -> bool:
     """Wait for the run's child to end; True if it had to be stopped: it outlived the clock's
-    backstop, or (``watch``: the confined path, where /proc shows the run's processes) its
-    processes used the run's CPU time and its grace without ending, which is a run that
-    ignores the alarm.  Stopped while its processes are still a tree, so that the kill
-    finds every one of them."""
+    backstop, or (``watch``: the confined path, where /proc shows the run's processes, and a
+    child that can be waited for in slices) its processes used the run's CPU time and its
+    grace without ending, which is a run that ignores the alarm.  Stopped while its
+    processes are still a tree, so that the kill finds every one of them."""
     stop = time.monotonic() + wall_backstop(limits.time_s) + KILL_GRACE_S
+    watch = watch and getattr(proc, "pollable", True)
     while True:
         try:
             proc.wait(timeout=0.25 if watch else max(stop - time.monotonic(), 0))
