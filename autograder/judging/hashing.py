@@ -9,6 +9,7 @@ salt, which the key holds: they are no secret.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 from decimal import ROUND_HALF_EVEN, Decimal, localcontext
 from typing import Any
@@ -92,16 +93,18 @@ def grid_cells(value: Any, tolerance: float) -> tuple[int, int]:
     return int(sp.floor(position)), int(sp.floor(position * FINE))
 
 
-def band(want: Any, tolerance: float) -> tuple[range, list[int]]:
+@functools.lru_cache(maxsize=1024)
+def band(want: Any, tolerance: float) -> tuple[range, tuple[int, ...]]:
     """The grid cells that make up the band of a relative ``tolerance`` around a nonzero
     number: whole coarse cells inside it, and at its two edges the fine cells whose centres
-    lie within it (so the band is the exact one to within 1/8192 of the tolerance)."""
+    lie within it (so the band is the exact one to within 1/8192 of the tolerance).  Kept per
+    answer: the full grader asks it of every candidate number."""
     size, exact = abs(want), sp.Rational(str(tolerance))
     low = grid_position(size * (1 - exact), tolerance)
     high = grid_position(size * (1 + exact), tolerance)
     first, last = int(sp.floor(low)), int(sp.floor(high))
-    fine = [m for k in sorted({first, last}) for m in range(k * FINE, (k + 1) * FINE)
-            if low <= sp.Rational(2 * m + 1, 2 * FINE) <= high]
+    fine = tuple(m for k in sorted({first, last}) for m in range(k * FINE, (k + 1) * FINE)
+                 if low <= sp.Rational(2 * m + 1, 2 * FINE) <= high)
     return range(first + 1, last), fine
 
 
