@@ -1,9 +1,10 @@
 """`graspgrade batch`: a folder of submissions in parallel, resumable, into a gradebook.
 
 The folder is read by :mod:`autograder.course.downloads` (one entry per submission; Canvas and
-Gradescope exports regrouped per student, late flags and resubmitted versions kept).  Every
-submission is graded in its own worker process, forked from a server that has sympy and the
-grader already imported; a worker that crashes, hangs or is killed costs its own row only.
+Gradescope exports regrouped per student, late flags and resubmitted versions kept).
+Submissions are graded by worker processes forked from a server that has sympy and the
+grader already imported, each grading one submission after another; a worker that crashes,
+hangs or is killed costs only the row it was grading, and a fresh worker takes over.
 Each finished row is recorded at once (``OUT/state/``, with a digest of the submission's
 files, the grader, the reference and the TA's decisions about it) and the outputs are
 rewritten atomically (every ``PUBLISH_EVERY_S`` while it runs, and at its end), so an
@@ -58,6 +59,9 @@ VALUES = "values"  # in state/: one file per submission, its report's values for
 SUMMARY = "summary.sha256"  # in state/: a hash of what summary.html and .md show
 SHARD = "shard.json"  # in state/: the share a `--shard` run grades, and of what
 WORKER_GRACE_S = 120.0
+JOBS_PER_WORKER = 50
+"""How many submissions one worker process grades before a fresh one takes over (so that
+what the caches of sympy and the reports hold stays bounded)."""
 PUBLISH_EVERY_S = 2.0
 """While a batch runs, its gradebook and summary are written again at most this often (and
 once at the end): every row is kept as it arrives, but rewriting the whole gradebook after
@@ -397,28 +401,17 @@ def _row_of(report, job: Job, late: Lateness) -> Row:
                       q.override.stale] + (["late penalty"] if late.stale else []))
 
 
-def grade_entry(job: Job, out: Path, assignment_path: str | None, fork_server, results,
-                scratch_root: str) -> None:
-    """Worker body: grade one submission, write its reports, send its row back.
+def grade_entry(job: Job, out: Path, assignment: Assignment, catalogue, fork_server) -> Row:
+    """Grade one submission, write its reports, and return its row.
 
     The reports are the TA's (``reports/``: expected answers shown, the executed notebooks
-    beside them) and the student's (``feedback/``: the student view).  Its temporary
-    folders go under ``scratch_root``, which the batch removes at the end, so that a worker
-    killed midway leaves nothing behind."""
-    # (here, not at the top: it imports sympy, 0.3 s every command would spend at start;
-    # a batch's workers have it preloaded)
-    from autograder.authoring.catalogue import load_catalogue
+    beside them) and the student's (``feedback/``: the student view)."""
     from autograder.report.render import write_reports
 
-    quiet_libraries()
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides when workers stop
-    tempfile.tempdir = scratch_root
-    assignment = load_assignment(Path(assignment_path) if assignment_path else None)
     entry = job.entry
     with scratch_folder("graspgrade-batch-") as scratch:
         report = grade(lay_out(entry, Path(scratch)), assignment, reveal=True,
-                       catalogue=load_catalogue(assignment), jobs=1, fork_server=fork_server)
+                       catalogue=catalogue, jobs=1, fork_server=fork_server)
     late = lateness(entry, assignment, job.decisions.get(LATE))
     report = replace(report, submission=entry.name,
                      notices=tuple(entry.notices) + report.notices
@@ -427,7 +420,72 @@ def grade_entry(job: Job, out: Path, assignment_path: str | None, fork_server, r
     write_reports(replace(report, pages=pages), out / "reports", ("html", "md", "json"))
     write_atomically(out / "state" / VALUES / f"{entry.name}.json", json.dumps(report.values()))
     write_reports(report.student_view(), out / "feedback", ("html", "md"))
-    results.send(asdict(_row_of(report, job, late)))
+    return _row_of(report, job, late)
+
+
+def serve_jobs(jobs, out: Path, assignment_path: str | None, scratch_root: str) -> None:
+    """Worker body: grade the jobs that come over ``jobs`` (each with the fork server's
+    address), one after another, answering each with its row, until it receives None.
+
+    The assignment and its catalogue are loaded once, and the caches of sympy and of the
+    report templates warm up over the first submissions, for all the others.  Temporary
+    folders go under ``scratch_root``, which the batch removes at the end, so that a worker
+    killed midway leaves nothing behind."""
+    # (here, not at the top: it imports sympy, 0.3 s every command would spend at start;
+    # a batch's workers have it preloaded)
+    from autograder.authoring.catalogue import load_catalogue
+
+    quiet_libraries()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides when workers stop
+    tempfile.tempdir = scratch_root
+    assignment = load_assignment(Path(assignment_path) if assignment_path else None)
+    catalogue = load_catalogue(assignment)
+    while (asked := jobs.recv()) is not None:
+        job, fork_server = asked
+        jobs.send(asdict(grade_entry(job, out, assignment, catalogue, fork_server)))
+
+
+class _Worker:
+    """A process of :func:`serve_jobs`, and the job it is grading (None while idle)."""
+
+    def __init__(self, context, out: Path, assignment_path: str | None,
+                 scratch_root: str) -> None:
+        self.line, far_end = context.Pipe()
+        self.process = context.Process(target=serve_jobs, name="graspgrade worker",
+                                       args=(far_end, out, assignment_path, scratch_root),
+                                       daemon=True)
+        self.process.start()
+        far_end.close()
+        self.job: Job | None = None
+        self.graded = 0
+        self.started = self.cpu_before = 0.0
+
+    def give(self, job: Job, fork_server) -> None:
+        self.job, self.started = job, time.monotonic()
+        self.cpu_before = tree_cpu_s(self.process.pid)  # what the jobs before it used
+        self.line.send((job, fork_server))
+
+    def cpu_s(self) -> float:
+        """The CPU time its job has used so far (its children's, a notebook's kernel, too)."""
+        return tree_cpu_s(self.process.pid) - self.cpu_before
+
+    def answer(self) -> Row | None:
+        """The row of its job, if it sent one whole."""
+        try:
+            return Row(**self.line.recv()) if self.line.poll() else None
+        except (EOFError, OSError, TypeError, ValueError):
+            return None
+
+    def stop(self, kill: bool = False) -> None:
+        if kill:
+            self.process.kill()
+        else:
+            try:
+                self.line.send(None)
+            except OSError:
+                pass
+        self.process.join()
+        self.line.close()
 
 
 # ----------------------------------------------------------------------------- the batch
@@ -587,6 +645,9 @@ class Batch:
             yield from self._grade_with(todo, scripts, scratch_root)
 
     def _grade_with(self, todo: list[Job], scripts, scratch_root: str) -> Iterator[Row]:
+        """Grade ``todo`` on at most ``jobs`` worker processes, each grading one submission
+        after another (a fresh one after :data:`JOBS_PER_WORKER`, or after one died or was
+        stopped); yields each row as it comes."""
         context = multiprocessing.get_context("forkserver")
         context.set_forkserver_preload([
             "autograder.grading.pipeline", "autograder.grading.bind",
@@ -598,54 +659,51 @@ class Batch:
         budget = WORKER_GRACE_S + max(limit.time_s, limit.notebook_s) * 4  # of CPU time
         wall = wall_backstop(budget)
         waiting = list(todo)
-        running: dict = {}
+        idle: list[_Worker] = []
+        busy: list[_Worker] = []
         try:
-            while waiting or running:
-                while waiting and len(running) < self.jobs:
-                    job = waiting.pop(0)
-                    receive, send = context.Pipe(duplex=False)
-                    worker = context.Process(
-                        target=grade_entry, name=f"grade {job.entry.name}", daemon=True,
-                        args=(job, self.out, self.assignment_path, scripts.live_address(),
-                              send, scratch_root))
-                    worker.start()
-                    send.close()
-                    running[worker.sentinel] = (worker, receive, job, time.monotonic())
-                ready = multiprocessing.connection.wait(list(running), timeout=1.0)
-                for sentinel in list(running):
-                    worker, receive, job, started = running[sentinel]
-                    late = (time.monotonic() - started > wall
-                            or tree_cpu_s(worker.pid) > budget)
-                    if sentinel not in ready and not late:
+            while waiting or busy:
+                while waiting and len(busy) < self.jobs:
+                    worker = idle.pop() if idle else None
+                    if worker is None or not worker.process.is_alive():
+                        if worker is not None:  # died while it waited
+                            worker.stop(kill=True)
+                        worker = _Worker(context, self.out, self.assignment_path,
+                                         scratch_root)
+                    worker.give(waiting.pop(0), scripts.live_address())
+                    busy.append(worker)
+                ready = multiprocessing.connection.wait(
+                    [w.line for w in busy] + [w.process.sentinel for w in busy], timeout=1.0)
+                for worker in list(busy):
+                    late = (time.monotonic() - worker.started > wall
+                            or worker.cpu_s() > budget)
+                    if not late and worker.line not in ready \
+                            and worker.process.sentinel not in ready:
                         continue
-                    del running[sentinel]
-                    yield self._collect(worker, receive, job, late)
+                    busy.remove(worker)
+                    row = None if late else worker.answer()
+                    worker.graded += 1
+                    if row is not None and worker.process.is_alive() \
+                            and worker.graded < JOBS_PER_WORKER:
+                        idle.append(worker)
+                    else:
+                        worker.stop(kill=row is None)
+                    yield row or self._failed(worker, late)
         finally:
-            for worker, receive, *_ in running.values():
-                worker.kill()
-                worker.join()
-                receive.close()
+            for worker in busy:
+                worker.stop(kill=True)
+            for worker in idle:
+                worker.stop()
 
-    def _collect(self, worker, receive, job: Job, late: bool) -> Row:
-        row = None
-        if receive.poll():
-            try:
-                row = Row(**receive.recv())
-            except (EOFError, TypeError, ValueError):
-                row = None
-        if late:
-            worker.kill()
-        worker.join()
-        receive.close()
-        if row is not None:
-            return row
+    def _failed(self, worker: _Worker, late: bool) -> Row:
+        """The error row of a job whose worker died, or was stopped for taking too long."""
         why = ("took too long (more than its budget of computing time) and was stopped"
                if late else
-               f"its grader process died (exit code {worker.exitcode})")
-        entry = job.entry
+               f"its grader process died (exit code {worker.process.exitcode})")
+        entry = worker.job.entry
         return Row(entry.name, entry.student, 0.0, self.assignment.max_score, "error",
                    {q.id: {"score": 0.0, "verdict": "error", "mistakes": []}
-                    for q in self.assignment.questions}, [f"grading {why}"], job.digest,
+                    for q in self.assignment.questions}, [f"grading {why}"], worker.job.digest,
                    complete=False, students=_students(entry))
 
     # outputs ---------------------------------------------------------------------------

@@ -224,9 +224,9 @@ def test_a_worker_killed_with_sigkill_is_an_error_row_and_a_rerun_completes_it(
 
     def kill_running_workers():
         for worker in multiprocessing.active_children():
-            if worker.name.startswith("grade ") and worker.is_alive():
+            if worker.name == "graspgrade worker" and worker.is_alive():
                 os.kill(worker.pid, signal.SIGKILL)
-                killed.append(worker.name.removeprefix("grade "))
+                killed.append(worker.pid)
 
     def after_ann(progress, row):  # one job at a time: ben's worker starts right after
         if row is not None and row.submission == "ann":
@@ -242,7 +242,7 @@ def test_a_worker_killed_with_sigkill_is_an_error_row_and_a_rerun_completes_it(
     scratch = set(Path(tempfile.gettempdir()).glob("graspgrade-*"))
     batch.run(after_ann)
     rows = {r["submission"]: r for r in gradebook(tmp_path / "out")}
-    assert killed == ["ben"]
+    assert len(killed) == 1  # the one worker, grading ben
     # the killed worker's temporary folders went with the batch's
     assert set(Path(tempfile.gettempdir()).glob("graspgrade-*")) == scratch
     assert rows["ben"]["status"] == "error" and rows["ann"]["status"] == "graded"
