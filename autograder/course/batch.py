@@ -19,6 +19,7 @@ put the N shards' outputs together as one batch's.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import multiprocessing
@@ -49,7 +50,7 @@ from autograder.course.overrides import (
     signed,
 )
 from autograder.grading.pipeline import grade
-from autograder.sandbox import ForkServer, tree_cpu_s
+from autograder.sandbox import FORKED_CPU, ForkServer, tree_cpu_s
 from autograder.storage import scratch_folder, write_atomically
 
 PINS = "overrides-pinned.json"  # in state/: the files each hand-written decision was made on
@@ -401,8 +402,16 @@ def _row_of(report, job: Job, late: Lateness) -> Row:
                       q.override.stale] + (["late penalty"] if late.stale else []))
 
 
-def grade_entry(job: Job, out: Path, assignment: Assignment, catalogue, fork_server) -> Row:
-    """Grade one submission, write its reports, and return its row.
+def _may_hold_notebooks(job: Job) -> bool:
+    """Whether the submission has a notebook, or a zip that may hold one."""
+    return any(path.suffix.lower() in (".ipynb", ".zip") for root in job.entry.paths
+               for path in ([root] if root.is_file() else root.rglob("*")))
+
+
+def grade_entry(job: Job, out: Path, assignment: Assignment, catalogue,
+                servers: tuple) -> Row:
+    """Grade one submission (``servers``: the addresses of the fork servers of scripts and
+    of kernels), write its reports, and return its row.
 
     The reports are the TA's (``reports/``: expected answers shown, the executed notebooks
     beside them) and the student's (``feedback/``: the student view)."""
@@ -411,7 +420,8 @@ def grade_entry(job: Job, out: Path, assignment: Assignment, catalogue, fork_ser
     entry = job.entry
     with scratch_folder("graspgrade-batch-") as scratch:
         report = grade(lay_out(entry, Path(scratch)), assignment, reveal=True,
-                       catalogue=catalogue, jobs=1, fork_server=fork_server)
+                       catalogue=catalogue, jobs=1, fork_server=servers[0],
+                       kernel_server=servers[1])
     late = lateness(entry, assignment, job.decisions.get(LATE))
     report = replace(report, submission=entry.name,
                      notices=tuple(entry.notices) + report.notices
@@ -423,9 +433,11 @@ def grade_entry(job: Job, out: Path, assignment: Assignment, catalogue, fork_ser
     return _row_of(report, job, late)
 
 
-def serve_jobs(jobs, out: Path, assignment_path: str | None, scratch_root: str) -> None:
-    """Worker body: grade the jobs that come over ``jobs`` (each with the fork server's
-    address), one after another, answering each with its row, until it receives None.
+def serve_jobs(jobs, forked_cpu, out: Path, assignment_path: str | None,
+               scratch_root: str) -> None:
+    """Worker body: grade the jobs that come over ``jobs`` (each with the fork servers'
+    addresses), one after another, answering each with its row, until it receives None;
+    the CPU time of the runs it has forked from the servers is kept in ``forked_cpu``.
 
     The assignment and its catalogue are loaded once, and the caches of sympy and of the
     report templates warm up over the first submissions, for all the others.  Temporary
@@ -438,11 +450,12 @@ def serve_jobs(jobs, out: Path, assignment_path: str | None, scratch_root: str) 
     quiet_libraries()
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides when workers stop
     tempfile.tempdir = scratch_root
+    FORKED_CPU.shared = forked_cpu
     assignment = load_assignment(Path(assignment_path) if assignment_path else None)
     catalogue = load_catalogue(assignment)
     while (asked := jobs.recv()) is not None:
-        job, fork_server = asked
-        jobs.send(asdict(grade_entry(job, out, assignment, catalogue, fork_server)))
+        job, servers = asked
+        jobs.send(asdict(grade_entry(job, out, assignment, catalogue, servers)))
 
 
 class _Worker:
@@ -451,23 +464,28 @@ class _Worker:
     def __init__(self, context, out: Path, assignment_path: str | None,
                  scratch_root: str) -> None:
         self.line, far_end = context.Pipe()
-        self.process = context.Process(target=serve_jobs, name="graspgrade worker",
-                                       args=(far_end, out, assignment_path, scratch_root),
-                                       daemon=True)
+        self.forked_cpu = context.Value("d", 0.0, lock=False)
+        self.process = context.Process(
+            target=serve_jobs, name="graspgrade worker", daemon=True,
+            args=(far_end, self.forked_cpu, out, assignment_path, scratch_root))
         self.process.start()
         far_end.close()
         self.job: Job | None = None
         self.graded = 0
         self.started = self.cpu_before = 0.0
 
-    def give(self, job: Job, fork_server) -> None:
+    def give(self, job: Job, servers: tuple) -> None:
         self.job, self.started = job, time.monotonic()
-        self.cpu_before = tree_cpu_s(self.process.pid)  # what the jobs before it used
-        self.line.send((job, fork_server))
+        self.cpu_before = self._cpu()  # what the jobs before it used
+        self.line.send((job, servers))
 
     def cpu_s(self) -> float:
-        """The CPU time its job has used so far (its children's, a notebook's kernel, too)."""
-        return tree_cpu_s(self.process.pid) - self.cpu_before
+        """The CPU time its job has used so far: its own, its children's (a kernel started
+        afresh) and its runs' that were forked from the servers."""
+        return self._cpu() - self.cpu_before
+
+    def _cpu(self) -> float:
+        return tree_cpu_s(self.process.pid) + self.forked_cpu.value
 
     def answer(self) -> Row | None:
         """The row of its job, if it sent one whole."""
@@ -638,13 +656,20 @@ class Batch:
         write_atomically(self.state / SHARD, json.dumps(asdict(record), indent=1))
 
     def _grade_all(self, todo: list[Job]) -> Iterator[Row]:
+        """The rows of ``todo``, graded with a fork server of scripts, and one of notebook
+        kernels when a submission may hold a notebook."""
         if not todo:
             return
-        with ForkServer(self.assignment.limits.packages) as scripts, \
-                scratch_folder("graspgrade-batch-") as scratch_root:
-            yield from self._grade_with(todo, scripts, scratch_root)
+        packages = self.assignment.limits.packages
+        with contextlib.ExitStack() as held:
+            servers = (held.enter_context(ForkServer(packages)),
+                       held.enter_context(ForkServer(packages, kernels=True))
+                       if any(map(_may_hold_notebooks, todo)) else None)
+            scratch_root = held.enter_context(scratch_folder("graspgrade-batch-"))
+            yield from self._grade_with(todo, servers, scratch_root)
 
-    def _grade_with(self, todo: list[Job], scripts, scratch_root: str) -> Iterator[Row]:
+    def _grade_with(self, todo: list[Job], servers: tuple[ForkServer, ForkServer | None],
+                    scratch_root: str) -> Iterator[Row]:
         """Grade ``todo`` on at most ``jobs`` worker processes, each grading one submission
         after another (a fresh one after :data:`JOBS_PER_WORKER`, or after one died or was
         stopped); yields each row as it comes."""
@@ -670,7 +695,8 @@ class Batch:
                             worker.stop(kill=True)
                         worker = _Worker(context, self.out, self.assignment_path,
                                          scratch_root)
-                    worker.give(waiting.pop(0), scripts.live_address())
+                    worker.give(waiting.pop(0), tuple(s.live_address() if s else None
+                                                      for s in servers))
                     busy.append(worker)
                 ready = multiprocessing.connection.wait(
                     [w.line for w in busy] + [w.process.sentinel for w in busy], timeout=1.0)

@@ -50,10 +50,12 @@ def default_jobs() -> int:
 def grade(path: Path, assignment: Assignment, *, reveal: bool = False,
           catalogue: "Catalogue | None" = None, jobs: int | None = None,
           fork_server: ForkServerAddress | None = None,
+          kernel_server: ForkServerAddress | None = None,
           key: Path | None = None) -> "Report":
     """Grade the submission at ``path`` (a .py, an .ipynb, a folder or a .zip).
 
-    ``fork_server`` (batches) forks the scripts' processes from a prepared server.  With the
+    ``fork_server`` and ``kernel_server`` (batches) fork the scripts' processes and the
+    notebooks' kernels from prepared servers.  With the
     file of a sealed ``key`` (the student kit) the answers are compared by hash, never
     revealed; a key that cannot be used raises :class:`autograder.judging.key.KeyDamaged`.
     """
@@ -62,7 +64,7 @@ def grade(path: Path, assignment: Assignment, *, reveal: bool = False,
     try:
         with ThreadPoolExecutor(jobs) as pool:
             futures = start_runs(submission, assignment.limits, pool, jobs,
-                                 assignment.headings, fork_server)
+                                 assignment.headings, fork_server, kernel_server)
             # while the children run: the stages that need sympy, and the reference cache
             table = judgements(assignment, catalogue, key)
             captured = capture(submission, futures)

@@ -13,7 +13,7 @@ This package is the rest of the grader's only way in: import from ``autograder.s
 never from its modules.
 """
 
-from autograder.sandbox.ending import tree_cpu_s
+from autograder.sandbox.ending import FORKED_CPU, tree_cpu_s
 from autograder.sandbox.launch import GRADER_PACKAGES, confinement_gaps, hidden_too
 from autograder.sandbox.results import (SYMPY_IMPORT, Capture, Figure, FileRun, Refusal,
                                         RunError, Text, Value)
@@ -21,7 +21,7 @@ from autograder.sandbox.run import ForkServer, ForkServerAddress, capture, start
 from autograder.sandbox.sections import heading_text, normal_form, students_own
 from autograder.sandbox.submission import collect
 
-__all__ = ["GRADER_PACKAGES", "SYMPY_IMPORT", "Capture", "Figure", "FileRun", "ForkServer",
+__all__ = ["FORKED_CPU", "GRADER_PACKAGES", "SYMPY_IMPORT", "Capture", "Figure", "FileRun", "ForkServer",
            "ForkServerAddress", "Refusal", "RunError", "Text", "Value", "capture", "collect",
            "confinement_gaps", "heading_text", "hidden_too", "normal_form", "start_runs",
            "students_own", "tree_cpu_s"]

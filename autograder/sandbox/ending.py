@@ -9,7 +9,9 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
+import threading
 import time
+from collections.abc import Callable
 from typing import Any
 
 from autograder.sandbox.platform import this_platform
@@ -55,6 +57,61 @@ def tree_cpu_s(pid: int) -> float:
         except (OSError, ValueError, IndexError):
             continue
     return total
+
+
+class ForkedCpu:
+    """The CPU time of the runs this process had forked from fork servers.
+
+    Those runs are a server's children, not this process's, so its own process tree
+    (:func:`tree_cpu_s`) does not show them: each is sampled from here while it runs, and
+    what it used stays counted once it has ended.  ``shared`` (a ``multiprocessing.Value``
+    of a double, or None) is where the total is published as it grows: a batch's parent
+    adds it to its worker's tree, to hold each submission to its budget of CPU time."""
+
+    INTERVAL_S = 0.25
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._ended = 0.0
+        self._live: dict[int, float] = {}
+        self.shared: Any = None
+
+    def total(self) -> float:
+        with self._lock:
+            return self._ended + sum(self._live.values())
+
+    def watch(self, pid: int) -> Callable[[], None]:
+        """Sample the run ``pid`` until the function returned is called (before the run's
+        processes are ended: its last sample is taken then)."""
+        stopped = threading.Event()
+
+        def sample() -> None:
+            while not stopped.wait(self.INTERVAL_S):
+                self._note(pid)
+
+        sampler = threading.Thread(target=sample, daemon=True)
+        sampler.start()
+
+        def stop() -> None:
+            stopped.set()
+            sampler.join()
+            self._note(pid)
+            with self._lock:
+                self._ended += self._live.pop(pid, 0.0)
+
+        return stop
+
+    def _note(self, pid: int) -> None:
+        used = tree_cpu_s(pid)
+        with self._lock:
+            self._live[pid] = max(used, self._live.get(pid, 0.0))  # (0 once it is gone)
+            total = self._ended + sum(self._live.values())
+        if self.shared is not None:
+            self.shared.value = total
+
+
+FORKED_CPU = ForkedCpu()
+"""This process's forked runs (a batch's worker publishes it: ``FORKED_CPU.shared``)."""
 
 
 def _of_run(pid: int, processes: dict[int, tuple[int, int, int, str]]) -> set[int]:

@@ -28,6 +28,7 @@ from autograder.storage import cache_dir
 INSIDE = Path(__file__).with_name("inside")
 HARNESS = INSIDE / "harness.py"
 CODEC = INSIDE / "codec.py"
+KERNEL = INSIDE / "kernel.py"
 CONFINE = INSIDE / "confine.py"
 """What runs inside is loaded by path, never imported (the grader's packages are blocked
 there); the grader imports the codec only when values come back, so that starting the

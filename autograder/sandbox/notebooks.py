@@ -35,8 +35,9 @@ from typing import Any
 
 from autograder.authoring.assignment import Limits
 from autograder.budget import wall_backstop
-from autograder.sandbox.ending import end_run
-from autograder.sandbox.launch import sandbox_config, sandbox_environment
+from autograder.sandbox.ending import FORKED_CPU, end_run
+from autograder.sandbox.launch import KERNEL, sandbox_config, sandbox_environment
+from autograder.sandbox.run import ForkServerAddress, _ForkedChild
 from autograder.sandbox.results import (MAX_FIGURES, MAX_REFUSALS, MAX_TEXT, Decoder, Figure,
                                         FileRun, Refusal, RunError, Text, Value, figures,
                                         refusals)
@@ -45,7 +46,6 @@ from autograder.sandbox.sections import sections as passages
 from autograder.sandbox.submission import Submission
 from autograder.storage import scratch_folder
 
-KERNEL = Path(__file__).with_name("inside") / "kernel.py"
 KERNEL_NAME = "graspgrade-sandbox"
 INLINE = "module://matplotlib_inline.backend_inline"
 ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")
@@ -202,9 +202,49 @@ def _kernel_manager(channel: Path, kernels: Path, portable: bool):
                               kernel_spec_manager=KernelSpecManager(kernel_dirs=[str(kernels)]))
 
 
+def _fork_kernels_from(km, server: ForkServerAddress, config: dict, results: Path) -> None:
+    """Have ``km`` fork its kernel from the kernels' fork ``server`` instead of starting a
+    new interpreter: jupyter_client's own local provisioner, whose process is the forked
+    child (signalled through its pidfd, its process group its own).  Where the server is
+    gone, or the child cannot be watched (no pidfd), the kernel is started afresh."""
+    import os
+    import uuid
+
+    from jupyter_client.provisioning.local_provisioner import LocalProvisioner
+
+    from autograder.sandbox.ending import FORKED_CPU, end_run
+
+    class ForkedProvisioner(LocalProvisioner):
+        async def launch_kernel(self, cmd: list[str], **kwargs: Any):
+            request = {**config, "argv": cmd[cmd.index(str(KERNEL)) + 2:],
+                       "cwd": str(kwargs["cwd"]), "env": kwargs["env"]}
+            quiet = os.open(os.devnull, os.O_WRONLY)
+            values = os.open(results, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o600)
+            try:
+                child = _ForkedChild(server, request, quiet, values)
+            except (OSError, ValueError, KeyError):
+                child = None  # the server is gone
+            finally:
+                os.close(quiet)
+                os.close(values)
+            if child is None or not child.pollable:
+                if child is not None:
+                    end_run(child.pid)
+                return await super().launch_kernel(cmd, **kwargs)
+            self.process, self.pid, self.pgid = child, child.pid, child.pid
+            self.cwd = kwargs["cwd"]
+            return self.connection_info
+
+    km.kernel_id = str(uuid.uuid4())
+    km.provisioner = ForkedProvisioner(kernel_id=km.kernel_id, kernel_spec=km.kernel_spec,
+                                       parent=km)
+
+
 def run_notebook(submission: Submission, rel: str, limits: Limits, questions: Headings,
-                 launched: threading.Event | None = None) -> FileRun:
-    """Execute one notebook of ``submission`` in the sandbox and report its values per cell."""
+                 launched: threading.Event | None = None,
+                 kernel_server: ForkServerAddress | None = None) -> FileRun:
+    """Execute one notebook of ``submission`` in the sandbox and report its values per cell;
+    with a ``kernel_server`` (batches), its kernel is forked from that server."""
     import nbformat
     from nbclient.exceptions import DeadKernelError
 
@@ -243,6 +283,8 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: He
         env["IPYTHONDIR"] = str(tmp / "ipython")
         env["MPLBACKEND"] = INLINE  # a cell's plots become its outputs, as in Jupyter
         km = _kernel_manager(channel, kernels, config["portable"])
+        if kernel_server is not None and not config["portable"]:
+            _fork_kernels_from(km, kernel_server, config, results)
         client = _client_class()(nb, output_cap=limits.output_kb * 1024, km=km,
                                  link=None if config["portable"] else Path(scratch) / "k",
                                  timeout=int(wall_backstop(limits.time_s)),
@@ -251,7 +293,14 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: He
                                  shutdown_kernel="immediate", record_timing=False)
         expired = threading.Event()
         kernel_pid: list[int] = []
-        client.on_notebook_start = lambda **_: kernel_pid.append(km.provisioner.pid)
+        counted: list = []  # a forked kernel's CPU time is counted from here (FORKED_CPU)
+
+        def on_start(**_: Any) -> None:
+            kernel_pid.append(km.provisioner.pid)
+            if isinstance(km.provisioner.process, _ForkedChild):
+                counted.append(FORKED_CPU.watch(km.provisioner.pid))
+
+        client.on_notebook_start = on_start
 
         def stop_everything() -> None:
             expired.set()
@@ -276,6 +325,8 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: He
             errors.append(RunError(rel, "exception", f"the notebook could not be run: {exc}"))
         finally:
             watchdog.cancel()
+            for stop in counted:
+                stop()
             for pid in kernel_pid:  # whatever the kernel left running goes with it
                 end_run(pid)
         errors = _cell_errors(rel, nb, sections, limits) + errors

@@ -36,9 +36,10 @@ from pathlib import Path
 
 from autograder.authoring.assignment import Limits
 from autograder.budget import wall_backstop
-from autograder.sandbox.ending import KILL_GRACE_S, end_run, new_process_group, tree_cpu_s
-from autograder.sandbox.launch import (BLOCKED, CODEC, HARNESS, confinement, sandbox_config,
-                                       sandbox_environment, sandbox_path)
+from autograder.sandbox.ending import (FORKED_CPU, KILL_GRACE_S, end_run, new_process_group,
+                                       tree_cpu_s)
+from autograder.sandbox.launch import (BLOCKED, CODEC, HARNESS, KERNEL, confinement,
+                                       sandbox_config, sandbox_environment, sandbox_path)
 from autograder.sandbox.platform import this_platform
 from autograder.sandbox.results import (MAX_DOCUMENT_BYTES, MAX_TEXT, Capture, Decoder, Figure, FileRun, Refusal,
                                         RunError, Text, Value, figures, refusals)
@@ -97,17 +98,20 @@ class ForkServerAddress:
 
 
 class ForkServer:
-    """A sandboxed fork server for scripts, for batches: sympy is imported once, and every
-    script's process is forked from it (``harness.py --serve``) instead of starting afresh.
+    """A sandboxed fork server, for batches: sympy is imported once, and every script's
+    process is forked from it (``harness.py --serve``) instead of starting afresh; with
+    ``kernels``, every notebook's kernel instead (``kernel.py --serve``, IPython's kernel
+    imported too).
 
     Its socket lives in a private folder, and requests must carry a token the server only
     knows the hash of, so the student processes it forks cannot ask it for anything.
     ``packages`` are what its runs' code may import (the assignment's limits say).
     """
 
-    def __init__(self, packages: tuple[str, ...] = ()) -> None:
+    def __init__(self, packages: tuple[str, ...] = (), *, kernels: bool = False) -> None:
         self.address: ForkServerAddress | None = None
         self.packages = packages
+        self.program = KERNEL if kernels else HARNESS
         if not this_platform().portable:  # the portable path forks nothing
             self._start()
 
@@ -122,7 +126,7 @@ class ForkServer:
                   "token": hashlib.sha256(bytes.fromhex(token)).hexdigest()}
         folder = Path(self._folder)
         self._process = subprocess.Popen(
-            [sys.executable, "-I", "-S", str(HARNESS), "--serve", json.dumps(config)],
+            [sys.executable, "-I", "-S", str(self.program), "--serve", json.dumps(config)],
             cwd=folder, env=sandbox_environment(folder, folder), stdin=subprocess.DEVNULL,
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
         deadline = time.monotonic() + 60
@@ -157,7 +161,8 @@ class ForkServer:
 
 
 class _ForkedChild:
-    """A process forked by the fork server, with the part of Popen's interface runs use.
+    """A process forked by a fork server, with the part of Popen's interface that runs and
+    the kernel manager of a notebook use.
 
     When the process has ended is seen from here, through a pidfd, not taken from the
     server's word; only how it ended (the wait status) is the server's, read as one line
@@ -179,6 +184,7 @@ class _ForkedChild:
             self._ended = None
         self.returncode: int | None = None
         self.server_lost = False  # the server died before it could report the exit status
+        self.stdin = self.stdout = self.stderr = None  # (Popen's pipes: none here)
 
     @property
     def pollable(self) -> bool:
@@ -207,7 +213,29 @@ class _ForkedChild:
             self._connection.close()
             if self._ended is not None:
                 os.close(self._ended)
+                self._ended = None
         return self.returncode
+
+    def poll(self) -> int | None:
+        try:
+            return self.wait(0) if self.pollable or self.returncode is not None else None
+        except subprocess.TimeoutExpired:
+            return None
+
+    def send_signal(self, signum: int) -> None:
+        """Signal the process through its pidfd (never a process that took over its pid);
+        nothing once it has ended."""
+        if self.returncode is None and self._ended is not None:
+            try:
+                signal.pidfd_send_signal(self._ended, signum)
+            except ProcessLookupError:
+                pass
+
+    def kill(self) -> None:
+        self.send_signal(signal.SIGKILL)
+
+    def terminate(self) -> None:
+        self.send_signal(signal.SIGTERM)
 
 
 def run_script(submission: Submission, rel: str, limits: Limits,
@@ -247,9 +275,12 @@ def run_script(submission: Submission, rel: str, limits: Limits,
         output = _Drain(out_read, limits.output_kb * 1024)
         results = None if results_fd is None else _Drain(results_fd, RESULTS_CAP)
         killed = True
+        counted = FORKED_CPU.watch(proc.pid) if isinstance(proc, _ForkedChild) else None
         try:
             killed = _waited(proc, limits, watch=not config["portable"])
         finally:
+            if counted:
+                counted()
             end_run(proc.pid)
             proc.wait()
         if results is not None:
@@ -438,12 +469,13 @@ def _texts(submission: Submission, rel: str, pages: list[str], questions: Headin
 
 
 def _run_file(submission: Submission, rel: str, limits: Limits, questions: Headings,
-              launched: threading.Event, fork_server: ForkServerAddress | None) -> FileRun:
+              launched: threading.Event, fork_server: ForkServerAddress | None,
+              kernel_server: ForkServerAddress | None) -> FileRun:
     suffix = Path(rel).suffix.lower()
     if suffix == ".ipynb":
         from autograder.sandbox.notebooks import run_notebook  # nbclient loads only for notebooks
 
-        return run_notebook(submission, rel, limits, questions, launched)
+        return run_notebook(submission, rel, limits, questions, launched, kernel_server)
     if suffix in (".md", ".markdown") and not any(
             line.lstrip().startswith(("```", "~~~"))
             for line in _source(submission, rel).splitlines()):
@@ -454,9 +486,11 @@ def _run_file(submission: Submission, rel: str, limits: Limits, questions: Headi
 
 
 def start_runs(submission: Submission, limits: Limits, pool: ThreadPoolExecutor, jobs: int,
-               questions: Headings, fork_server: ForkServerAddress | None = None
-               ) -> list[Future[FileRun]]:
-    """Start every file of ``submission``; the futures finish as the children do.
+               questions: Headings, fork_server: ForkServerAddress | None = None,
+               kernel_server: ForkServerAddress | None = None) -> list[Future[FileRun]]:
+    """Start every file of ``submission``; the futures finish as the children do.  With
+    fork servers (batches), scripts are forked from ``fork_server`` and notebooks' kernels
+    from ``kernel_server``.
 
     Returns once the first ``jobs`` children are running, so that whatever the caller does
     next (importing sympy, loading the cache) does not compete with their start.
@@ -464,8 +498,8 @@ def start_runs(submission: Submission, limits: Limits, pool: ThreadPoolExecutor,
     """
     files = [*submission.files, *submission.writeups]
     events = [threading.Event() for _ in files]
-    futures = [pool.submit(_run_file, submission, rel, limits, questions, event, fork_server)
-               for rel, event in zip(files, events)]
+    futures = [pool.submit(_run_file, submission, rel, limits, questions, event, fork_server,
+                           kernel_server) for rel, event in zip(files, events)]
     for event in events[:jobs]:
         event.wait(timeout=10)
     return futures

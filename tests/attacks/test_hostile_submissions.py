@@ -183,6 +183,15 @@ def test_nothing_a_forked_run_starts_survives_it():
     assert report.score == POINTS["Q4r"] and daemons() == []
 
 
+@pytest.mark.skipif(not CONFINED, reason=NEEDS_CONFINEMENT)  # (portable: no server)
+def test_nothing_a_forked_kernel_starts_survives_its_notebook():
+    with ForkServer(ASSIGNMENT.limits.packages, kernels=True) as server:
+        report = grade(ADVERSARIAL / "daemon_from_a_cell.ipynb", ASSIGNMENT,
+                       kernel_server=server.live_address())
+        assert daemons() == []  # gone with the notebook, while the server still runs
+    assert report.score == POINTS["Q4r"]
+
+
 def test_a_daemon_holding_the_output_pipe_does_not_hang_the_grader():
     # if the grader waited for the pipe to close, this would take the daemon's ten minutes
     result = subprocess.run(

@@ -251,6 +251,31 @@ def test_a_worker_killed_with_sigkill_is_an_error_row_and_a_rerun_completes_it(
     assert {r["status"] for r in gradebook(tmp_path / "out")} == {"graded"}
 
 
+def test_the_budget_counts_the_scripts_forked_from_the_batchs_server(
+        short_assignment, tmp_path, monkeypatch):
+    """Six endless loops, each stopped by its own limit of 1 s, use 6 s of CPU time in all,
+    in processes forked from the batch's server rather than under the worker: the budget
+    of 4 s still stops the submission, and its neighbour is graded."""
+    import dataclasses
+
+    from autograder.course import batch as batch_module
+
+    folder = tmp_path / "class"
+    (folder / "lena").mkdir(parents=True)
+    for n in range(6):
+        shutil.copy(ADVERSARIAL / "infinite_loop.py", folder / "lena" / f"loop{n}.py")
+    shutil.copy(FIXTURES / "correct" / "q2_three_springs.py", folder / "bob.py")
+    assignment = load_assignment(short_assignment)
+    tight = dataclasses.replace(assignment, limits=dataclasses.replace(
+        assignment.limits, time_s=1, notebook_s=1))  # a budget of 4 s of CPU time
+    monkeypatch.setattr(batch_module, "WORKER_GRACE_S", 0.0)
+    Batch(folder, tmp_path / "out", tight, jobs=2, assignment_path=short_assignment).run()
+    rows = {row["submission"]: row for row in gradebook(tmp_path / "out")}
+    assert rows["lena"]["status"] == "error" and rows["bob"]["status"] == "graded"
+    summary = (tmp_path / "out" / "summary.md").read_text(encoding="utf-8")
+    assert "lena" in summary and "more than its budget of computing time" in summary
+
+
 def test_the_cli_prints_a_summary_line(classroom, short_assignment, tmp_path):
     one = tmp_path / "one"
     one.mkdir()
@@ -328,10 +353,10 @@ def test_a_notebook_without_cell_ids_is_graded_and_nbformat_says_nothing(short_a
 
 def test_a_submission_past_its_computing_budget_is_an_error_row_and_the_batch_goes_on(
         short_assignment, tmp_path, monkeypatch):
-    """Each submission's worker has a budget of CPU time (its own and its children's, a
-    notebook's kernel among them): past it, its row is an error that says so, and the rest
-    of the class is still graded.  Here the budget is 0.04 s, which starting a kernel
-    exceeds long before the clock's backstop (10 s)."""
+    """Each submission's worker has a budget of CPU time (its own, its children's and its
+    runs' forked from the batch's servers, a notebook's kernel among them): past it, its
+    row is an error that says so, and the rest of the class is still graded.  Here the
+    budget is 0.04 s, which starting a kernel exceeds long before the clock's backstop."""
     import dataclasses
 
     from autograder.course import batch as batch_module

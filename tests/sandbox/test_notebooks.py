@@ -11,17 +11,20 @@ from click.testing import CliRunner
 from autograder.authoring.assignment import Limits, load_assignment
 from autograder.cli.main import main
 from autograder.grading.pipeline import grade
+from autograder.sandbox import ForkServer
 from autograder.sandbox.notebooks import cell_sections
-from conftest import FIXTURES
+from conftest import CONFINED, FIXTURES, NEEDS_CONFINEMENT
 
 NOTEBOOKS = FIXTURES / "notebooks"
 QUESTIONS = {q: (q,) for q in ("Q1", "Q2", "Q3", "Q4", "Q4r", "Q5")}
 
 
+LIMITS = Limits(time_s=4, memory_mb=2048, output_kb=64, notebook_s=60)
+
+
 @lru_cache(maxsize=None)
 def graded(name: str):
-    limits = Limits(time_s=4, memory_mb=2048, output_kb=64, notebook_s=60)
-    return grade(NOTEBOOKS / name, dataclasses.replace(load_assignment(), limits=limits))
+    return grade(NOTEBOOKS / name, dataclasses.replace(load_assignment(), limits=LIMITS))
 
 
 def verdicts(report):
@@ -122,3 +125,38 @@ def test_sections_are_named_by_the_assignments_own_question_ids():
              nbformat.v4.new_code_cell("e")]
     assert cell_sections(cells, {"M": ("M",), "E1": ("E1",), "Ex": ("Ex",)}) == ["M", "M", "E1", "E1", "Ex", "Ex",
                                                        "Ex", "Ex", "E1", "E1"]
+
+
+# ------------------------------------------------------------------ the batch's kernel server
+
+@pytest.fixture(scope="module")
+def kernel_server():
+    with ForkServer(LIMITS.packages, kernels=True) as server:
+        yield server
+
+
+def _outcome(report):
+    return (report.score, verdicts(report),
+            [(e.kind, e.cell, e.message) for e in report.errors],
+            [(v.name, v.cell, v.section) for run in report.runs for v in run.values])
+
+
+@pytest.mark.skipif(not CONFINED, reason=NEEDS_CONFINEMENT)  # (portable: no server)
+@pytest.mark.parametrize("name", [
+    "sections_reuse_names.ipynb", "q2_raises.ipynb", "magics_input_loop.ipynb",
+    "../../adversarial/huge_cell_output.ipynb",
+    "../../adversarial/fills_the_kernel_channel.ipynb"])  # (daemons: test_hostile_submissions)
+def test_forked_kernels_judge_and_fail_exactly_like_fresh_ones(name, kernel_server):
+    forked = grade(NOTEBOOKS / name, dataclasses.replace(load_assignment(), limits=LIMITS),
+                   kernel_server=kernel_server.live_address())
+    assert _outcome(forked) == _outcome(graded(name))
+    assert forked.runs[0].executed == graded(name).runs[0].executed
+
+
+@pytest.mark.skipif(not CONFINED, reason=NEEDS_CONFINEMENT)
+def test_a_kernel_server_that_is_gone_leaves_its_notebooks_to_fresh_kernels():
+    with ForkServer(LIMITS.packages, kernels=True) as server:
+        address = server.live_address()
+    report = grade(NOTEBOOKS / "sections_reuse_names.ipynb",
+                   dataclasses.replace(load_assignment(), limits=LIMITS), kernel_server=address)
+    assert _outcome(report) == _outcome(graded("sections_reuse_names.ipynb"))

@@ -1,9 +1,11 @@
-"""Inside the sandbox: the fork server of batches (``harness.py --serve``).
+"""Inside the sandbox: the fork servers of batches, of scripts (``harness.py --serve``) and of
+notebook kernels (``kernel.py --serve``).
 
-Prepared once (the import path, the blocker, the codec and sympy imported), it forks one
-sandboxed run per request; each forked child closes what it inherited of the server, limits
-and confines itself and runs its file with the harness's :func:`run_file`.  The harness
-module is handed in by ``harness.py``, which loaded this file by path.
+Prepared once (the import path, the blocker, the codec and sympy imported; a kernel's server
+imports IPython's kernel too), it forks one sandboxed run per request; each forked child
+closes what it inherited of the server, limits and confines itself and then becomes what its
+server was started for: a script's run (the harness's :func:`run_file`) or a kernel.  The
+harness module is handed in by the file that loaded this one by path.
 """
 
 import json
@@ -12,7 +14,7 @@ import sys
 from pathlib import Path
 
 
-def _start_forked(request, fds, codec, confinement, harness):
+def _start_forked(request, fds, codec, confinement, harness, begin):
     """In a child forked by :func:`serve`: become an ordinary sandboxed run of one file.
 
     Before anything else it closes every descriptor but its own two: the server's listening
@@ -41,7 +43,7 @@ def _start_forked(request, fds, codec, confinement, harness):
     harness._limit(request)
     results_fd = harness.hide_descriptor(results_fd)
     harness.confine(request, confinement)
-    harness.run_file(request, results_fd, codec)
+    begin(request, results_fd, codec)
 
 
 def _report_exit(connection, pid, in_flight):
@@ -85,8 +87,9 @@ def _receive(connection, buffer, token_hash):
     return request, fds
 
 
-def serve(config, harness):
-    """A fork server: prepared once (sympy imported), it forks one child per request.
+def serve(config, harness, begin, preload=()):
+    """A fork server: prepared once (sympy and the modules ``preload`` imported), it forks
+    one child per request, which ends as ``begin(request, results_fd, codec)``.
 
     Requests come over the UNIX socket ``config["socket"]`` with the child's stdout and
     results pipes attached, and must carry the token whose SHA-256 is ``config["token"]``
@@ -102,7 +105,10 @@ def serve(config, harness):
     listener.listen(64)
     harness._die_with_parent()
     codec, confinement = harness._prepare(config), harness._confinement_module(config)
-    import sympy  # noqa: F401  -- the point of a fork server
+    import importlib
+
+    for name in ("sympy", *preload):  # the point of a fork server
+        importlib.import_module(name)
 
     buffer = bytearray(1 << 16)
     in_flight = {listener}  # every socket a forked child must not keep
@@ -118,7 +124,7 @@ def serve(config, harness):
             for held in list(in_flight):  # closed below, by number: never again by object
                 held.detach()
             try:
-                _start_forked(request, fds, codec, confinement, harness)
+                _start_forked(request, fds, codec, confinement, harness, begin)
             finally:
                 os._exit(70)
         for fd in fds:

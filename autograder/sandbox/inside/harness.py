@@ -699,7 +699,7 @@ def probe(config):
 if __name__ == "__main__":
     if sys.argv[1] == "--serve":
         _load("forkserver", Path(__file__).with_name("forkserver.py")).serve(
-            json.loads(sys.argv[2]), sys.modules[__name__])
+            json.loads(sys.argv[2]), sys.modules[__name__], run_file)
     elif sys.argv[1] == "--probe":
         probe(json.loads(sys.argv[2]))
     else:

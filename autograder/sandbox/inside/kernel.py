@@ -117,19 +117,20 @@ def tolerate_missing_matplotlib(shell):
     shell.register_magic_function(matplotlib, "line", "matplotlib")
 
 
-def main():
-    config = json.loads(sys.argv.pop(1))
-    child = _load_harness()
-    results_fd = child.hide_descriptor(
-        os.open(config["results"], os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o600))
-    # a cell may use IPython's own display tools, besides what a script may import
-    config["packages"] = [*config["packages"], "IPython", "ipykernel", "matplotlib_inline"]
-    codec = (child.enter_portable if config["portable"] else child.enter_sandbox)(config)
+KERNEL_PACKAGES = ("IPython", "ipykernel", "matplotlib_inline")
+"""What a cell may import besides what a script may: IPython's own display tools."""
+PRELOAD = ("ipykernel.kernelapp", "ipykernel.ipkernel", "ipykernel.zmqshell")
+"""What a kernels' fork server imports once for every kernel it forks."""
 
+
+def start_kernel(config, child, codec, results_fd, argv):
+    """Become the kernel of one notebook, inside the sandbox already entered: ``argv`` are
+    its arguments (``-f CONNECTION_FILE``); never returns."""
     from ipykernel.kernelapp import IPKernelApp
 
+    sys.argv = [sys.argv[0], *argv]
     app = IPKernelApp.instance()
-    app.initialize(sys.argv[1:])
+    app.initialize(argv)
     tolerate_missing_matplotlib(app.shell)
     output = CappedOutput(config["output_bytes"])
     for stream in (sys.stdout, sys.stderr):
@@ -141,7 +142,31 @@ def main():
     app.shell.events.register("post_run_cell", clock.stop)
     app.shell.events.register("post_run_cell", recorder)
     app.start()
+    os._exit(0)  # (a forked kernel must not return into its server's loop)
+
+
+def main():
+    config = json.loads(sys.argv.pop(1))
+    child = _load_harness()
+    results_fd = child.hide_descriptor(
+        os.open(config["results"], os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o600))
+    config["packages"] = [*config["packages"], *KERNEL_PACKAGES]
+    codec = (child.enter_portable if config["portable"] else child.enter_sandbox)(config)
+    start_kernel(config, child, codec, results_fd, sys.argv[1:])
+
+
+def serve(config):
+    """A fork server of kernels (see ``forkserver.py``): each request carries a kernel's
+    settings, with its arguments as ``argv``, and its results file attached."""
+    child = _load_harness()
+    config["packages"] = [*config["packages"], *KERNEL_PACKAGES]
+    child._load("forkserver", Path(__file__).with_name("forkserver.py")).serve(
+        config, child, lambda request, results_fd, codec: start_kernel(
+            request, child, codec, results_fd, request["argv"]), PRELOAD)
 
 
 if __name__ == "__main__":
-    main()
+    if sys.argv[1] == "--serve":
+        serve(json.loads(sys.argv[2]))
+    else:
+        main()
