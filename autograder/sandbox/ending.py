@@ -80,9 +80,11 @@ class ForkedCpu:
         with self._lock:
             return self._ended + sum(self._live.values())
 
-    def watch(self, pid: int) -> Callable[[], None]:
-        """Sample the run ``pid`` until the function returned is called (before the run's
-        processes are ended: its last sample is taken then)."""
+    def watch(self, pid: int) -> Callable[..., None]:
+        """Sample the run ``pid`` until the function returned is called, before the run's
+        processes are ended: its last sample is taken then, and it may be given what the
+        run is known to have used in all (a run that ended by itself, as its server saw
+        it: a run shorter than a sample's interval is counted too)."""
         stopped = threading.Event()
 
         def sample() -> None:
@@ -92,12 +94,13 @@ class ForkedCpu:
         sampler = threading.Thread(target=sample, daemon=True)
         sampler.start()
 
-        def stop() -> None:
+        def stop(known: float = 0.0) -> None:
             stopped.set()
             sampler.join()
             self._note(pid)
             with self._lock:
-                self._ended += self._live.pop(pid, 0.0)
+                self._ended += max(self._live.pop(pid, 0.0), known)
+            self._publish()
 
         return stop
 
@@ -105,9 +108,11 @@ class ForkedCpu:
         used = tree_cpu_s(pid)
         with self._lock:
             self._live[pid] = max(used, self._live.get(pid, 0.0))  # (0 once it is gone)
-            total = self._ended + sum(self._live.values())
+        self._publish()
+
+    def _publish(self) -> None:
         if self.shared is not None:
-            self.shared.value = total
+            self.shared.value = self.total()
 
 
 FORKED_CPU = ForkedCpu()

@@ -184,6 +184,7 @@ class _ForkedChild:
             self._ended = None
         self.returncode: int | None = None
         self.server_lost = False  # the server died before it could report the exit status
+        self.cpu_s = 0.0  # the CPU time it used, as the server reports it once it has ended
         self.stdin = self.stdout = self.stderr = None  # (Popen's pipes: none here)
 
     @property
@@ -202,7 +203,8 @@ class _ForkedChild:
                     raise subprocess.TimeoutExpired("forked child", timeout)
             self._connection.settimeout(timeout if self._ended is None else KILL_GRACE_S)
             try:
-                status = int(json.loads(self._reader.readline())["status"])
+                ended = json.loads(self._reader.readline())
+                status, self.cpu_s = int(ended["status"]), float(ended["cpu"])
             except (TimeoutError, socket.timeout):
                 if self._ended is None:
                     raise subprocess.TimeoutExpired("forked child", timeout) from None
@@ -280,7 +282,7 @@ def run_script(submission: Submission, rel: str, limits: Limits,
             killed = _waited(proc, limits, watch=not config["portable"])
         finally:
             if counted:
-                counted()
+                counted(proc.cpu_s)
             end_run(proc.pid)
             proc.wait()
         if results is not None:

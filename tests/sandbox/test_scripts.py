@@ -213,3 +213,16 @@ def test_the_fork_server_refuses_requests_without_its_token(fork_server):
     probe = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     probe.connect(fork_server.address.socket)
     probe.close()
+
+
+def test_the_cpu_time_of_a_forked_run_is_counted_however_short(fork_server, tmp_path):
+    """A forked run is the server's child, not this process's: its CPU time is counted in
+    FORKED_CPU (what a batch holds a submission to), a run shorter than a sample too."""
+    from autograder.sandbox import FORKED_CPU
+
+    (tmp_path / "busy.py").write_text(
+        "import time\nwhile time.process_time() < 0.15:\n    pass\n", encoding="utf-8")
+    before = FORKED_CPU.total()
+    grade(tmp_path / "busy.py", dataclasses.replace(load_assignment(), limits=SHORT),
+          fork_server=fork_server.live_address())
+    assert FORKED_CPU.total() - before >= 0.15

@@ -47,9 +47,12 @@ def _start_forked(request, fds, codec, confinement, harness, begin):
 
 
 def _report_exit(connection, pid, in_flight):
-    _, status = os.waitpid(pid, 0)
+    """Wait for the forked child ``pid``; send its wait status and the CPU time it and the
+    children it waited for used (a run's init, when the run ended by itself)."""
+    _, status, usage = os.wait4(pid, 0)
     try:
-        connection.sendall(json.dumps({"status": status}).encode() + b"\n")
+        connection.sendall(json.dumps({"status": status, "cpu": usage.ru_utime
+                                       + usage.ru_stime}).encode() + b"\n")
     except OSError:
         pass
     finally:
