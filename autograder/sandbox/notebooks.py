@@ -24,12 +24,14 @@ question named by the latest markdown heading before it (``## Q2``, ``Question 2
 from __future__ import annotations
 
 import json
+import os
 import re
 import shutil
 import subprocess
 import sys
 import threading
 import time
+import uuid
 from pathlib import Path
 from typing import Any
 
@@ -37,7 +39,7 @@ from autograder.authoring.assignment import Limits
 from autograder.budget import wall_backstop
 from autograder.sandbox.ending import FORKED_CPU, end_run
 from autograder.sandbox.launch import KERNEL, sandbox_config, sandbox_environment
-from autograder.sandbox.run import ForkServerAddress, _ForkedChild
+from autograder.sandbox.run import ForkServerAddress, ForkedChild
 from autograder.sandbox.results import (MAX_FIGURES, MAX_REFUSALS, MAX_TEXT, Decoder, Figure,
                                         FileRun, Refusal, RunError, Text, Value, figures,
                                         refusals)
@@ -207,12 +209,7 @@ def _fork_kernels_from(km, server: ForkServerAddress, config: dict, results: Pat
     new interpreter: jupyter_client's own local provisioner, whose process is the forked
     child (signalled through its pidfd, its process group its own).  Where the server is
     gone, or the child cannot be watched (no pidfd), the kernel is started afresh."""
-    import os
-    import uuid
-
     from jupyter_client.provisioning.local_provisioner import LocalProvisioner
-
-    from autograder.sandbox.ending import FORKED_CPU, end_run
 
     class ForkedProvisioner(LocalProvisioner):
         async def launch_kernel(self, cmd: list[str], **kwargs: Any):
@@ -221,7 +218,7 @@ def _fork_kernels_from(km, server: ForkServerAddress, config: dict, results: Pat
             quiet = os.open(os.devnull, os.O_WRONLY)
             values = os.open(results, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o600)
             try:
-                child = _ForkedChild(server, request, quiet, values)
+                child = ForkedChild(server, request, quiet, values)
             except (OSError, ValueError, KeyError):
                 child = None  # the server is gone
             finally:
@@ -297,7 +294,7 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: He
 
         def on_start(**_: Any) -> None:
             kernel_pid.append(km.provisioner.pid)
-            if isinstance(km.provisioner.process, _ForkedChild):
+            if isinstance(km.provisioner.process, ForkedChild):
                 counted.append(FORKED_CPU.watch(km.provisioner.pid))
 
         client.on_notebook_start = on_start

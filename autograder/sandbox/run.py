@@ -160,7 +160,7 @@ class ForkServer:
         self.close()
 
 
-class _ForkedChild:
+class ForkedChild:
     """A process forked by a fork server, with the part of Popen's interface that runs and
     the kernel manager of a notebook use.
 
@@ -277,7 +277,7 @@ def run_script(submission: Submission, rel: str, limits: Limits,
         output = _Drain(out_read, limits.output_kb * 1024)
         results = None if results_fd is None else _Drain(results_fd, RESULTS_CAP)
         killed = True
-        counted = FORKED_CPU.watch(proc.pid) if isinstance(proc, _ForkedChild) else None
+        counted = FORKED_CPU.watch(proc.pid) if isinstance(proc, ForkedChild) else None
         try:
             killed = _waited(proc, limits, watch=not config["portable"])
         finally:
@@ -308,7 +308,7 @@ def run_script(submission: Submission, rel: str, limits: Limits,
                    document=_document(submission, rel) if read else None)
 
 
-def _waited(proc: subprocess.Popen | _ForkedChild, limits: Limits, watch: bool) -> bool:
+def _waited(proc: subprocess.Popen | ForkedChild, limits: Limits, watch: bool) -> bool:
     """Wait for the run's child to end; True if it had to be stopped: it outlived the clock's
     backstop, or (``watch``: the confined path, where /proc shows the run's processes, and a
     child that can be waited for in slices) its processes used the run's CPU time and its
@@ -328,14 +328,14 @@ def _waited(proc: subprocess.Popen | _ForkedChild, limits: Limits, watch: bool) 
 
 def _start_confined(config: dict, work: Path, env: dict[str, str], out_write: int,
                     fork_server: ForkServerAddress | None
-                    ) -> tuple[subprocess.Popen | _ForkedChild, int]:
+                    ) -> tuple[subprocess.Popen | ForkedChild, int]:
     """The confined path's child, forked from ``fork_server`` or started afresh, with the
     read end of its results pipe."""
     read_end, write_end = os.pipe()
     try:
         if fork_server is not None:
             try:
-                return _ForkedChild(fork_server, {**config, "cwd": str(work), "env": env},
+                return ForkedChild(fork_server, {**config, "cwd": str(work), "env": env},
                                     out_write, write_end), read_end
             except (OSError, ValueError, KeyError):
                 pass  # the server is gone (killed): start a fresh interpreter

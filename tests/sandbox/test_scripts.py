@@ -200,13 +200,13 @@ def test_the_fork_server_refuses_requests_without_its_token(fork_server):
     import os
     import socket
 
-    from autograder.sandbox.run import ForkServerAddress, _ForkedChild
+    from autograder.sandbox.run import ForkServerAddress, ForkedChild
 
     forged = ForkServerAddress(fork_server.address.socket, "0" * 64)
     out_r, out_w = os.pipe()
     res_r, res_w = os.pipe()
     with pytest.raises((ValueError, OSError)):  # the server hangs up without a pid
-        _ForkedChild(forged, {"file": "x.py"}, out_w, res_w)
+        ForkedChild(forged, {"file": "x.py"}, out_w, res_w)
     for fd in (out_r, out_w, res_r, res_w):
         os.close(fd)
     assert fork_server.live_address() == fork_server.address  # and it is still running
