@@ -24,6 +24,7 @@ import hashlib
 import json
 import multiprocessing
 import multiprocessing.connection
+import multiprocessing.forkserver
 import re
 import shutil
 import signal
@@ -402,6 +403,20 @@ def _row_of(report, job: Job, late: Lateness) -> Row:
                       q.override.stale] + (["late penalty"] if late.stale else []))
 
 
+def _workers_context():
+    """The start method of workers: multiprocessing's fork server, with the grader imported,
+    started now, so that it imports while the batch does what comes before grading."""
+    context = multiprocessing.get_context("forkserver")
+    context.set_forkserver_preload([
+        "autograder.grading.pipeline", "autograder.grading.bind",
+        "autograder.grading.verdicts", "autograder.grading.trace", "autograder.report.model",
+        "autograder.report.render", "autograder.judging.reference_truth",
+        "autograder.authoring.catalogue", "autograder.sandbox.notebooks",
+        "autograder.report.notebook_page", "nbconvert"])
+    multiprocessing.forkserver.ensure_running()
+    return context
+
+
 def _may_hold_notebooks(job: Job) -> bool:
     """Whether the submission has a notebook, or a zip that may hold one."""
     return any(path.suffix.lower() in (".ipynb", ".zip") for root in job.entry.paths
@@ -621,10 +636,6 @@ class Batch:
         self._record_shard(entries, files, digests, renamed, key, pins)
         if todo:
             before_grading()
-            # (here, not at the top: it imports sympy, 0.5 s that a rerun need not spend)
-            from autograder.authoring.catalogue import load_catalogue
-
-            load_catalogue(self.assignment)  # build the cache once, before the workers need it
         on_progress(progress, None)
         interrupted = False
         published = time.monotonic()
@@ -666,20 +677,19 @@ class Batch:
                        held.enter_context(ForkServer(packages, kernels=True))
                        if any(map(_may_hold_notebooks, todo)) else None)
             scratch_root = held.enter_context(scratch_folder("graspgrade-batch-"))
-            yield from self._grade_with(todo, servers, scratch_root)
+            context = _workers_context()
+            # (here, not at the top: it imports sympy, 0.5 s that a rerun need not spend)
+            from autograder.authoring.catalogue import load_catalogue
 
-    def _grade_with(self, todo: list[Job], servers: tuple[ForkServer, ForkServer | None],
+            load_catalogue(self.assignment)  # build the cache once, before the workers need it
+            yield from self._grade_with(todo, context, servers, scratch_root)
+
+    def _grade_with(self, todo: list[Job], context,
+                    servers: tuple[ForkServer, ForkServer | None],
                     scratch_root: str) -> Iterator[Row]:
         """Grade ``todo`` on at most ``jobs`` worker processes, each grading one submission
         after another (a fresh one after :data:`JOBS_PER_WORKER`, or after one died or was
         stopped); yields each row as it comes."""
-        context = multiprocessing.get_context("forkserver")
-        context.set_forkserver_preload([
-            "autograder.grading.pipeline", "autograder.grading.bind",
-            "autograder.grading.verdicts", "autograder.grading.trace", "autograder.report.model",
-            "autograder.report.render", "autograder.judging.reference_truth",
-            "autograder.authoring.catalogue", "autograder.sandbox.notebooks",
-            "autograder.report.notebook_page", "nbconvert"])
         limit = self.assignment.limits
         budget = WORKER_GRACE_S + max(limit.time_s, limit.notebook_s) * 4  # of CPU time
         wall = wall_backstop(budget)

@@ -14,10 +14,11 @@ never from its modules.
 """
 
 from autograder.sandbox.ending import FORKED_CPU, tree_cpu_s
+from autograder.sandbox.forking import ForkServer, ForkServerAddress
 from autograder.sandbox.launch import GRADER_PACKAGES, confinement_gaps, hidden_too
 from autograder.sandbox.results import (SYMPY_IMPORT, Capture, Figure, FileRun, Refusal,
                                         RunError, Text, Value)
-from autograder.sandbox.run import ForkServer, ForkServerAddress, capture, start_runs
+from autograder.sandbox.run import capture, start_runs
 from autograder.sandbox.sections import heading_text, normal_form, students_own
 from autograder.sandbox.submission import collect
 

@@ -39,7 +39,7 @@ from autograder.authoring.assignment import Limits
 from autograder.budget import wall_backstop
 from autograder.sandbox.ending import FORKED_CPU, end_run
 from autograder.sandbox.launch import KERNEL, sandbox_config, sandbox_environment
-from autograder.sandbox.run import ForkServerAddress, ForkedChild
+from autograder.sandbox.forking import ForkedChild, ForkServerAddress
 from autograder.sandbox.results import (MAX_FIGURES, MAX_REFUSALS, MAX_TEXT, Decoder, Figure,
                                         FileRun, Refusal, RunError, Text, Value, figures,
                                         refusals)

@@ -17,17 +17,13 @@ platform has them, killed with it, and its values come back through a file of th
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
-import secrets
 import select
 import shutil
 import signal
-import socket
 import subprocess
 import sys
-import tempfile
 import threading
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -38,14 +34,14 @@ from autograder.authoring.assignment import Limits
 from autograder.budget import wall_backstop
 from autograder.sandbox.ending import (FORKED_CPU, KILL_GRACE_S, end_run, new_process_group,
                                        tree_cpu_s)
-from autograder.sandbox.launch import (BLOCKED, CODEC, HARNESS, KERNEL, confinement,
-                                       sandbox_config, sandbox_environment, sandbox_path)
+from autograder.sandbox.forking import ForkedChild, ForkServerAddress
+from autograder.sandbox.launch import HARNESS, sandbox_config, sandbox_environment
 from autograder.sandbox.platform import this_platform
 from autograder.sandbox.results import (MAX_DOCUMENT_BYTES, MAX_TEXT, Capture, Decoder, Figure, FileRun, Refusal,
                                         RunError, Text, Value, figures, refusals)
 from autograder.sandbox.sections import MAX_PROSE, Headings, comments, sections
 from autograder.sandbox.submission import Submission
-from autograder.storage import remove_tree, scratch_folder
+from autograder.storage import scratch_folder
 
 RESULTS_CAP = 64 * 1024 * 1024  # bytes of a run's values read (the child sends 32 MB at most)
 
@@ -87,157 +83,6 @@ class _Drain(threading.Thread):
         self.join(grace)
         self._halt.set()
         self.join(None if self._pollable else KILL_GRACE_S)
-
-
-@dataclass(frozen=True)
-class ForkServerAddress:
-    """How a grader process reaches a fork server: its socket and its token."""
-
-    socket: str
-    token: str
-
-
-class ForkServer:
-    """A sandboxed fork server, for batches: sympy is imported once, and every script's
-    process is forked from it (``harness.py --serve``) instead of starting afresh; with
-    ``kernels``, every notebook's kernel instead (``kernel.py --serve``, IPython's kernel
-    imported too).
-
-    Its socket lives in a private folder, and requests must carry a token the server only
-    knows the hash of, so the student processes it forks cannot ask it for anything.
-    ``packages`` are what its runs' code may import (the assignment's limits say).
-    """
-
-    def __init__(self, packages: tuple[str, ...] = (), *, kernels: bool = False) -> None:
-        self.address: ForkServerAddress | None = None
-        self.packages = packages
-        self.program = KERNEL if kernels else HARNESS
-        if not this_platform().portable:  # the portable path forks nothing
-            self._start()
-
-    def _start(self) -> None:
-        self._folder = tempfile.mkdtemp(prefix="graspgrade-forks-")
-        os.chmod(self._folder, 0o700)
-        token = secrets.token_hex(32)
-        self.address = ForkServerAddress(str(Path(self._folder) / "socket"), token)
-        config = {"socket": self.address.socket, "path": sandbox_path(), "codec": str(CODEC),
-                  "blocked": list(BLOCKED), "packages": list(self.packages),
-                  "confine": confinement(),
-                  "token": hashlib.sha256(bytes.fromhex(token)).hexdigest()}
-        folder = Path(self._folder)
-        self._process = subprocess.Popen(
-            [sys.executable, "-I", "-S", str(self.program), "--serve", json.dumps(config)],
-            cwd=folder, env=sandbox_environment(folder, folder), stdin=subprocess.DEVNULL,
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-        deadline = time.monotonic() + 60
-        while not Path(self.address.socket).exists():
-            if self._process.poll() is not None or time.monotonic() > deadline:
-                self.close()
-                raise RuntimeError("the sandbox fork server did not start")
-            time.sleep(0.01)
-
-    def live_address(self) -> ForkServerAddress | None:
-        """The address of a running server: a killed one is replaced first (None on the
-        portable path, which has none)."""
-        if self.address is None:
-            return None
-        if self._process.poll() is not None:
-            self.close()
-            self._start()
-        return self.address
-
-    def close(self) -> None:
-        if self.address is None:
-            return
-        end_run(self._process.pid)  # the server, and every run it forked still going
-        self._process.wait()
-        remove_tree(self._folder)
-
-    def __enter__(self) -> "ForkServer":
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
-
-class ForkedChild:
-    """A process forked by a fork server, with the part of Popen's interface that runs and
-    the kernel manager of a notebook use.
-
-    When the process has ended is seen from here, through a pidfd, not taken from the
-    server's word; only how it ended (the wait status) is the server's, read as one line
-    once the process is gone.  Nothing a forked run can reach carries that line: the
-    connection is closed in every forked child (``inside/forkserver.py``).
-    """
-
-    def __init__(self, address: ForkServerAddress, request: dict, out_fd: int,
-                 results_fd: int) -> None:
-        self._connection = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-        self._connection.connect(address.socket)
-        message = bytes.fromhex(address.token) + json.dumps(request).encode()
-        socket.send_fds(self._connection, [message], [out_fd, results_fd])
-        self._reader = self._connection.makefile("rb")
-        self.pid = int(json.loads(self._reader.readline())["pid"])
-        try:
-            self._ended: int | None = os.pidfd_open(self.pid)
-        except OSError:  # gone already (or a kernel without pidfds): the server's word only
-            self._ended = None
-        self.returncode: int | None = None
-        self.server_lost = False  # the server died before it could report the exit status
-        self.cpu_s = 0.0  # the CPU time it used, as the server reports it once it has ended
-        self.stdin = self.stdout = self.stderr = None  # (Popen's pipes: none here)
-
-    @property
-    def pollable(self) -> bool:
-        """Whether :meth:`wait` may be called again after a timeout: with a pidfd; without
-        one, the server's report is read from a socket, which a timed-out read leaves
-        unusable."""
-        return self._ended is not None
-
-    def wait(self, timeout: float | None = None) -> int:
-        if self.returncode is None:
-            if self._ended is not None:
-                ended = select.poll()
-                ended.register(self._ended, select.POLLIN)
-                if not ended.poll(None if timeout is None else timeout * 1000):
-                    raise subprocess.TimeoutExpired("forked child", timeout)
-            self._connection.settimeout(timeout if self._ended is None else KILL_GRACE_S)
-            try:
-                ended = json.loads(self._reader.readline())
-                status, self.cpu_s = int(ended["status"]), float(ended["cpu"])
-            except (TimeoutError, socket.timeout):
-                if self._ended is None:
-                    raise subprocess.TimeoutExpired("forked child", timeout) from None
-                status, self.server_lost = 0, True
-            except (OSError, ValueError, KeyError, TypeError):
-                status, self.server_lost = 0, True
-            self.returncode = os.waitstatus_to_exitcode(status) if status else 0
-            self._connection.close()
-            if self._ended is not None:
-                os.close(self._ended)
-                self._ended = None
-        return self.returncode
-
-    def poll(self) -> int | None:
-        try:
-            return self.wait(0) if self.pollable or self.returncode is not None else None
-        except subprocess.TimeoutExpired:
-            return None
-
-    def send_signal(self, signum: int) -> None:
-        """Signal the process through its pidfd (never a process that took over its pid);
-        nothing once it has ended."""
-        if self.returncode is None and self._ended is not None:
-            try:
-                signal.pidfd_send_signal(self._ended, signum)
-            except ProcessLookupError:
-                pass
-
-    def kill(self) -> None:
-        self.send_signal(signal.SIGKILL)
-
-    def terminate(self) -> None:
-        self.send_signal(signal.SIGTERM)
 
 
 def run_script(submission: Submission, rel: str, limits: Limits,

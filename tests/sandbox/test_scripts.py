@@ -200,7 +200,7 @@ def test_the_fork_server_refuses_requests_without_its_token(fork_server):
     import os
     import socket
 
-    from autograder.sandbox.run import ForkServerAddress, ForkedChild
+    from autograder.sandbox.forking import ForkedChild, ForkServerAddress
 
     forged = ForkServerAddress(fork_server.address.socket, "0" * 64)
     out_r, out_w = os.pipe()

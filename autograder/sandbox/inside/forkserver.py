@@ -97,7 +97,8 @@ def serve(config, harness, begin, preload=()):
     Requests come over the UNIX socket ``config["socket"]`` with the child's stdout and
     results pipes attached, and must carry the token whose SHA-256 is ``config["token"]``
     (the server keeps only the hash, and no copy of a token it received, so a forked child
-    cannot forge requests).  It answers with the child's pid, then with its exit status.
+    cannot forge requests).  It answers with the child's pid, then with its exit status and
+    CPU time.
     """
     import socket
     import threading
