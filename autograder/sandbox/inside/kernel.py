@@ -119,7 +119,8 @@ def tolerate_missing_matplotlib(shell):
 
 KERNEL_PACKAGES = ("IPython", "ipykernel", "matplotlib_inline")
 """What a cell may import besides what a script may: IPython's own display tools."""
-PRELOAD = ("ipykernel.kernelapp", "ipykernel.ipkernel", "ipykernel.zmqshell")
+PRELOAD = ("ipykernel.kernelapp", "ipykernel.ipkernel", "ipykernel.zmqshell", "ipykernel.debugger",
+           "IPython.core.completerlib", "IPython.extensions.storemagic", "sqlite3")
 """What a kernels' fork server imports once for every kernel it forks."""
 
 
