@@ -1,16 +1,18 @@
 """Batch benchmark: `graspgrade batch` against running the same files one after another.
 
-    python benchmarks/bench_batch.py [--copies N]
+    python benchmarks/bench_batch.py [--copies N] [--rounds R] [--jobs J]
 
 Builds a class of submissions from the bundled samples and test fixtures (scripts and
 notebooks, right and wrong; N copies of each, at least 40 in all), then measures, in one run:
 - bare: every script run as `python file.py` and every notebook as
   `jupyter nbconvert --to notebook --execute`, one after another (what a TA would do by hand);
 - batch: `graspgrade batch` of the whole folder (fresh output folder, warm reference cache);
-- rerun: the same batch again with nothing changed (the fastest of three).
-Prints the ratio batch / bare (target <= 0.30 on 2 cores) and the rerun time (target <= 0.5 s),
-and the computing time (user + system, of the batch and every process it started) per
-submission: what sizing a cluster for a class needs (README, "Scaling out").
+  the two alternate, R rounds of each, so that both see the same machine (a shared one
+  drifts by a third within minutes): the medians and their ratio (target <= 0.30 on 2
+  cores), and each round's ratio;
+- rerun: the same batch again with nothing changed (the fastest of three; target <= 0.5 s);
+- the computing time (user + system, of the batch and every process it started) per
+  submission: what sizing a cluster for a class needs (README, "Scaling out").
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import ctypes
 import os
 import resource
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -87,9 +90,9 @@ def cpu_of(command: list[str], cwd: Path) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--copies", type=int, default=5)
+    parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--jobs", type=int, default=None, help="passed to graspgrade batch")
     args = parser.parse_args()
-    copies = args.copies
     nbconvert = Path(sys.executable).parent / "jupyter-nbconvert"
     if not nbconvert.exists():
         sys.exit("needs jupyter-nbconvert beside this python for the bare notebook runs "
@@ -97,26 +100,33 @@ def main() -> None:
     graspgrade = [sys.executable, "-m", "autograder.cli"]
     subprocess.run([*graspgrade, "reference", "--format", "json"], stdout=subprocess.DEVNULL,
                    check=True)  # warm reference cache, as after the first use
+    jobs = ["--jobs", str(args.jobs)] if args.jobs else []
+    bare_times, batch_times = [], []
     with tempfile.TemporaryDirectory() as scratch:
         folder = Path(scratch) / "class"
         folder.mkdir()
-        files = build_class(folder, copies)
+        files = build_class(folder, args.copies)
         submissions = len(list(folder.iterdir()))
-        bare = 0.0
-        for file in files:
-            command = ([str(nbconvert), "--to", "notebook", "--execute", "--stdout", file.name]
-                       if file.suffix == ".ipynb" else [sys.executable, file.name])
-            bare += timed(command, file.parent)
         out = Path(scratch) / "out"
-        jobs = ["--jobs", str(args.jobs)] if args.jobs else []
-        batch = timed([*graspgrade, "batch", str(folder), "--out", str(out), *jobs], ROOT)
+        for _ in range(args.rounds):
+            bare_times.append(sum(timed(
+                [str(nbconvert), "--to", "notebook", "--execute", "--stdout", file.name]
+                if file.suffix == ".ipynb" else [sys.executable, file.name], file.parent)
+                for file in files))
+            shutil.rmtree(out, ignore_errors=True)
+            batch_times.append(timed([*graspgrade, "batch", str(folder), "--out", str(out),
+                                      *jobs], ROOT))
         rerun = min(timed([*graspgrade, "batch", str(folder), "--out", str(out)], ROOT)
                     for _ in range(3))
         cpu = cpu_of([*graspgrade, "batch", str(folder), "--out", str(out), "--force", *jobs],
                      ROOT)
-    print(f"{submissions} submissions ({len(files)} files), {len(os.sched_getaffinity(0))} cores")
-    print(f"bare, one after another   {bare:7.1f} s")
-    print(f"graspgrade batch          {batch:7.1f} s   ratio {batch / bare:.2f} (target 0.30)")
+    bare, batch = statistics.median(bare_times), statistics.median(batch_times)
+    rounds = ", ".join(f"{b / a:.2f}" for a, b in zip(bare_times, batch_times))
+    print(f"{submissions} submissions ({len(files)} files), {len(os.sched_getaffinity(0))} cores, "
+          f"{args.rounds} rounds")
+    print(f"bare, one after another   {bare:7.1f} s   (median)")
+    print(f"graspgrade batch          {batch:7.1f} s   (median)   ratio {batch / bare:.2f} "
+          f"(target 0.30); by round {rounds}")
     print(f"rerun, nothing changed    {rerun:7.2f} s   (target 0.5 s)")
     print(f"computing time (--force)  {cpu:7.1f} s   {cpu / submissions:.2f} s per submission")
 
