@@ -8,8 +8,8 @@ notebooks, right and wrong; N copies of each, at least 40 in all), then measures
   `jupyter nbconvert --to notebook --execute`, one after another (what a TA would do by hand);
 - batch: `graspgrade batch` of the whole folder (fresh output folder, warm reference cache);
   the two alternate, R rounds of each, so that both see the same machine (a shared one
-  drifts by a third within minutes): the medians and their ratio (target <= 0.30 on 2
-  cores), and each round's ratio;
+  drifts by a third within minutes): each round's ratio batch / bare, and their median
+  (target <= 0.30 on 2 cores), beside the median times;
 - rerun: the same batch again with nothing changed (the fastest of three; target <= 0.5 s);
 - the computing time (user + system, of the batch and every process it started) per
   submission: what sizing a cluster for a class needs (README, "Scaling out").
@@ -121,12 +121,14 @@ def main() -> None:
         cpu = cpu_of([*graspgrade, "batch", str(folder), "--out", str(out), "--force", *jobs],
                      ROOT)
     bare, batch = statistics.median(bare_times), statistics.median(batch_times)
-    rounds = ", ".join(f"{b / a:.2f}" for a, b in zip(bare_times, batch_times))
+    ratios = [b / a for a, b in zip(bare_times, batch_times)]  # each round's, side by side
+    rounds = ", ".join(f"{r:.2f}" for r in ratios)
     print(f"{submissions} submissions ({len(files)} files), {len(os.sched_getaffinity(0))} cores, "
           f"{args.rounds} rounds")
     print(f"bare, one after another   {bare:7.1f} s   (median)")
-    print(f"graspgrade batch          {batch:7.1f} s   (median)   ratio {batch / bare:.2f} "
-          f"(target 0.30); by round {rounds}")
+    print(f"graspgrade batch          {batch:7.1f} s   (median)")
+    print(f"ratio batch / bare        {statistics.median(ratios):7.2f}     (median of the rounds' "
+          f"{rounds}; target 0.30)")
     print(f"rerun, nothing changed    {rerun:7.2f} s   (target 0.5 s)")
     print(f"computing time (--force)  {cpu:7.1f} s   {cpu / submissions:.2f} s per submission")
 
