@@ -43,7 +43,9 @@ _TICKS = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
 
 def tree_cpu_s(pid: int) -> float:
     """The CPU time ``pid`` and its descendants have used so far, the children they have
-    waited for included (0 where /proc cannot tell)."""
+    waited for included (0 where /proc cannot tell).  A process's children are listed per
+    thread that started them, so every thread's list is read: a child started from a thread
+    that lives on is not the main thread's."""
     total, todo, seen = 0.0, [pid], set()
     while todo:
         process = todo.pop()
@@ -52,10 +54,15 @@ def tree_cpu_s(pid: int) -> float:
             with open(f"/proc/{process}/stat", "rb") as stat:
                 fields = stat.read().rsplit(b")", 1)[1].split()
             total += sum(int(f) for f in fields[11:15]) / _TICKS  # utime stime cutime cstime
-            with open(f"/proc/{process}/task/{process}/children", "rb") as children:
-                todo += [int(c) for c in children.read().split() if int(c) not in seen]
+            threads = os.listdir(f"/proc/{process}/task")
         except (OSError, ValueError, IndexError):
             continue
+        for thread in threads:
+            try:
+                with open(f"/proc/{process}/task/{thread}/children", "rb") as children:
+                    todo += [int(c) for c in children.read().split() if int(c) not in seen]
+            except (OSError, ValueError):
+                continue
     return total
 
 

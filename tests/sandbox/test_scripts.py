@@ -226,3 +226,35 @@ def test_the_cpu_time_of_a_forked_run_is_counted_however_short(fork_server, tmp_
     grade(tmp_path / "busy.py", dataclasses.replace(load_assignment(), limits=SHORT),
           fork_server=fork_server.live_address())
     assert FORKED_CPU.total() - before >= 0.15
+
+
+def test_the_cpu_time_of_a_child_that_a_living_thread_started_is_counted(tmp_path):
+    """/proc lists a process's children per thread that started them: a child started from a
+    thread that stays alive is no child of the main thread, and a notebook cell that hid its
+    work that way went uncounted in its submission's budget."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from autograder.sandbox import tree_cpu_s
+
+    busy = "import time\nwhile time.process_time() < 0.5:\n    pass\ntime.sleep(600)"
+    (tmp_path / "hides.py").write_text(
+        "import subprocess, sys, threading, time\n"
+        "def start():\n"
+        f"    subprocess.Popen([sys.executable, '-c', {busy!r}])\n"
+        "    time.sleep(600)\n"
+        "threading.Thread(target=start).start()\n"
+        "time.sleep(600)\n", encoding="utf-8")
+    process = subprocess.Popen([sys.executable, str(tmp_path / "hides.py")],
+                               start_new_session=True)
+    try:
+        backstop = time.monotonic() + 30  # (the child needs 0.5 s of CPU, however long)
+        while tree_cpu_s(process.pid) < 0.5 and time.monotonic() < backstop:
+            time.sleep(0.1)
+        assert tree_cpu_s(process.pid) >= 0.5
+    finally:
+        os.killpg(process.pid, signal.SIGKILL)
+        process.wait()

@@ -10,6 +10,7 @@ harness module is handed in by the file that loaded this one by path.
 
 import json
 import os
+import signal
 import sys
 from pathlib import Path
 
@@ -63,14 +64,14 @@ def _report_exit(connection, pid, in_flight):
 def _receive(connection, buffer, token_hash):
     """A request: ``token (32 bytes) + JSON``, with two descriptors attached.
 
-    The message is read into ``buffer``, which is reused and whose token part is zeroed once
-    checked, so no copy of a token is left in the memory every forked child inherits.
+    The message is read into ``buffer``, which is reused and zeroed once read, so no copy of
+    a token (nor of another run's request) is left in the memory every forked child inherits.
     Returns the request and its descriptors (None when the token is wrong)."""
     import hashlib
     import hmac
     import socket
 
-    fds = []
+    fds, size = [], 0
     try:
         size, ancillary, _, _ = connection.recvmsg_into(
             [buffer], socket.CMSG_SPACE(2 * 4))
@@ -82,8 +83,8 @@ def _receive(connection, buffer, token_hash):
         request = json.loads(bytes(buffer[32:size])) if valid else None
     except (OSError, ValueError):
         request = None
-    finally:
-        buffer[:32] = bytes(32)
+    finally:  # (all of it: no child inherits what another run's request said either)
+        buffer[:max(size, 32)] = bytes(max(size, 32))
     if request is None:
         for fd in fds:
             os.close(fd)
@@ -123,7 +124,10 @@ def serve(config, harness, begin, preload=()):
             connection.close()
             continue
         in_flight.add(connection)
-        pid = os.fork()
+        try:
+            pid = os.fork()
+        except OSError:  # (no process left to fork: this request fails, the server stays)
+            pid = None
         if pid == 0:
             for held in list(in_flight):  # closed below, by number: never again by object
                 held.detach()
@@ -133,6 +137,15 @@ def serve(config, harness, begin, preload=()):
                 os._exit(70)
         for fd in fds:
             os.close(fd)
-        connection.sendall(json.dumps({"pid": pid}).encode() + b"\n")
-        threading.Thread(target=_report_exit, args=(connection, pid, in_flight),
-                         daemon=True).start()
+        try:
+            if pid is None:
+                raise OSError("fork failed")
+            connection.sendall(json.dumps({"pid": pid}).encode() + b"\n")
+            threading.Thread(target=_report_exit, args=(connection, pid, in_flight),
+                             daemon=True).start()
+        except (OSError, RuntimeError):  # the client left, or no thread could start
+            in_flight.discard(connection)
+            connection.close()
+            if pid is not None:  # a run nobody waits for: ended now (the relay ends its tree)
+                os.kill(pid, signal.SIGKILL)
+                os.waitpid(pid, 0)
