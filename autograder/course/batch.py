@@ -474,7 +474,7 @@ def serve_jobs(jobs, forked_cpu, out: Path, assignment_path: str | None,
 
 
 class _Worker:
-    """A process of :func:`serve_jobs`, and the job it is grading (None while idle)."""
+    """A process of :func:`serve_jobs`, and the job it was last given."""
 
     def __init__(self, context, out: Path, assignment_path: str | None,
                  scratch_root: str) -> None:

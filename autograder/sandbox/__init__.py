@@ -22,7 +22,7 @@ from autograder.sandbox.run import capture, start_runs
 from autograder.sandbox.sections import heading_text, normal_form, students_own
 from autograder.sandbox.submission import collect
 
-__all__ = ["FORKED_CPU", "GRADER_PACKAGES", "SYMPY_IMPORT", "Capture", "Figure", "FileRun", "ForkServer",
-           "ForkServerAddress", "Refusal", "RunError", "Text", "Value", "capture", "collect",
-           "confinement_gaps", "heading_text", "hidden_too", "normal_form", "start_runs",
-           "students_own", "tree_cpu_s"]
+__all__ = ["FORKED_CPU", "GRADER_PACKAGES", "SYMPY_IMPORT", "Capture", "Figure", "FileRun",
+           "ForkServer", "ForkServerAddress", "Refusal", "RunError", "Text", "Value", "capture",
+           "collect", "confinement_gaps", "heading_text", "hidden_too", "normal_form",
+           "start_runs", "students_own", "tree_cpu_s"]

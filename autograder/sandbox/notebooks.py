@@ -207,7 +207,8 @@ def _kernel_manager(channel: Path, kernels: Path, portable: bool):
 def _fork_kernels_from(km, server: ForkServerAddress, config: dict, results: Path) -> None:
     """Have ``km`` fork its kernel from the kernels' fork ``server`` instead of starting a
     new interpreter: jupyter_client's own local provisioner, whose process is the forked
-    child (signalled through its pidfd, its process group its own).  Where the server is
+    child (signalled as its process group, which is its own, so that an interrupt reaches
+    the kernel inside; through its pidfd where the group cannot be).  Where the server is
     gone, or the child cannot be watched (no pidfd), the kernel is started afresh."""
     from jupyter_client.provisioning.local_provisioner import LocalProvisioner
 

@@ -181,7 +181,7 @@ def _start_confined(config: dict, work: Path, env: dict[str, str], out_write: in
         if fork_server is not None:
             try:
                 return ForkedChild(fork_server, {**config, "cwd": str(work), "env": env},
-                                    out_write, write_end), read_end
+                                   out_write, write_end), read_end
             except (OSError, ValueError, KeyError):
                 pass  # the server is gone (killed): start a fresh interpreter
         return subprocess.Popen(

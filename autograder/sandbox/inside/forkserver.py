@@ -61,6 +61,20 @@ def _report_exit(connection, pid, in_flight):
         connection.close()
 
 
+def _answered(connection, pid, in_flight):
+    """Tell the client the forked child's pid, and wait for the child in a thread that
+    reports how it ended; False when the client has left or no thread can start."""
+    import threading
+
+    try:
+        connection.sendall(json.dumps({"pid": pid}).encode() + b"\n")
+        threading.Thread(target=_report_exit, args=(connection, pid, in_flight),
+                         daemon=True).start()
+    except (OSError, RuntimeError):
+        return False
+    return True
+
+
 def _receive(connection, buffer, token_hash):
     """A request: ``token (32 bytes) + JSON``, with two descriptors attached.
 
@@ -102,7 +116,6 @@ def serve(config, harness, begin, preload=()):
     CPU time.
     """
     import socket
-    import threading
 
     token_hash = bytes.fromhex(config["token"])
     listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
@@ -137,13 +150,7 @@ def serve(config, harness, begin, preload=()):
                 os._exit(70)
         for fd in fds:
             os.close(fd)
-        try:
-            if pid is None:
-                raise OSError("fork failed")
-            connection.sendall(json.dumps({"pid": pid}).encode() + b"\n")
-            threading.Thread(target=_report_exit, args=(connection, pid, in_flight),
-                             daemon=True).start()
-        except (OSError, RuntimeError):  # the client left, or no thread could start
+        if pid is None or not _answered(connection, pid, in_flight):
             in_flight.discard(connection)
             connection.close()
             if pid is not None:  # a run nobody waits for: ended now (the relay ends its tree)
