@@ -198,10 +198,45 @@ def _kernel_manager(channel: Path, kernels: Path, portable: bool):
     context = zmq.asyncio.Context()
     context.setsockopt(zmq.MAXMSGSIZE, MAX_MESSAGE_BYTES)
     context.setsockopt(zmq.RCVHWM, QUEUED_MESSAGES)
-    return AsyncKernelManager(kernel_name=KERNEL_NAME, transport="tcp" if portable else "ipc",
-                              context=context,
-                              connection_file=str(channel / "kernel.json"),
-                              kernel_spec_manager=KernelSpecManager(kernel_dirs=[str(kernels)]))
+    km = AsyncKernelManager(kernel_name=KERNEL_NAME, transport="tcp" if portable else "ipc",
+                            context=context, connection_file=str(channel / "kernel.json"),
+                            kernel_spec_manager=KernelSpecManager(kernel_dirs=[str(kernels)]))
+    km.client_factory = _ready_client_class()
+    return km
+
+
+def _ready_client_class():
+    from queue import Empty
+
+    from jupyter_client.asynchronous import AsyncKernelClient
+
+    class ReadyClient(AsyncKernelClient):
+        """jupyter_client's client, ready as soon as the kernel has answered.  Its own wait
+        goes on after the answer until IOPub has been quiet for 0.2 s, to drop the status
+        messages of its question; nbclient reads only the messages of the cells it sends
+        (by their parent's id), so those are ignored anyway, and each notebook starts
+        0.2 s sooner."""
+
+        async def wait_for_ready(self, timeout: float | None = None) -> None:
+            deadline = time.monotonic() + (float("inf") if timeout is None else timeout)
+            while True:
+                self.kernel_info()
+                try:
+                    reply = await self.shell_channel.get_msg(timeout=1)
+                except Empty:
+                    reply = None
+                if reply is not None and reply["msg_type"] == "kernel_info_reply":
+                    try:  # and IOPub is connected (a new subscription may miss a message)
+                        await self.iopub_channel.get_msg(timeout=0.2)
+                        return
+                    except Empty:
+                        pass  # asked again
+                if not await self.is_alive():
+                    raise RuntimeError("the kernel died before it answered")
+                if time.monotonic() > deadline:
+                    raise RuntimeError(f"the kernel did not answer within {timeout:g} s")
+
+    return ReadyClient
 
 
 def _fork_kernels_from(km, server: ForkServerAddress, config: dict, results: Path) -> None:
