@@ -11,6 +11,7 @@ from autograder.authoring.handout import write_version
 from autograder.authoring.masters import HandoutError, default_masters, load_spec
 from autograder.grading.pipeline import grade
 from autograder.report.render import render, write_reports
+from autograder.sandbox import ForkServers, may_hold_notebooks
 
 
 class DemoError(ValueError):
@@ -42,9 +43,13 @@ def run_demo(out: Path, assignment: Assignment, *, color: bool = False,
             except HandoutError as exc:
                 raise DemoError(f"the handout's starters cannot be built: {exc}") from None
             samples.append(starters)
-        for sample in samples:
-            report = grade(sample, assignment, reveal=True, catalogue=expected)
-            write_reports(report, out, ("html", "md", "json", "txt"))
-            reports.append(report)
+        with ForkServers(assignment.limits.packages,
+                         notebooks=may_hold_notebooks(samples)) as servers:
+            for sample in samples:
+                fork_server, kernel_server = servers.addresses()
+                report = grade(sample, assignment, reveal=True, catalogue=expected,
+                               fork_server=fork_server, kernel_server=kernel_server)
+                write_reports(report, out, ("html", "md", "json", "txt"))
+                reports.append(report)
     return render("demo/summary.txt.j2", reports=reports, questions=assignment.questions,
                   title=assignment.title, out=out, color=color)

@@ -18,12 +18,13 @@ import tempfile
 from pathlib import Path
 
 from autograder.authoring.assignment import Assignment
-from autograder.authoring.catalogue import load_catalogue
+from autograder.authoring.catalogue import Catalogue, load_catalogue
 from autograder.authoring.masters import (HandoutError, HandoutSpec, default_masters, load_spec,
                                           percent_cells, resolve)
 from autograder.authoring.kit import build_kit, kit_wheel
 from autograder.grading.pipeline import grade
 from autograder.report.render import render
+from autograder.sandbox import ForkServers
 from autograder.storage import write_atomically
 
 def build_notebook(spec: HandoutSpec, version: str):
@@ -75,31 +76,42 @@ def self_test(built: Path, spec: HandoutSpec, assignment: Assignment) -> list[st
                 if qid not in {q.id for q in assignment.questions}]
     if problems:
         return problems
-    for version in ("solution", "starter"):
-        scripts = built / "selftest" / version
-        scripts.mkdir(parents=True)
-        for name in spec.scripts:
-            shutil.copy(built / version / name, scripts / name)
-        for label, path, wanted in (("scripts", scripts, spec.script_questions),
-                                    ("notebook", built / version / spec.notebook, None)):
-            report = grade(path, assignment, catalogue=expected)
-            where = f"the {version} {label}"
-            for error in report.errors:
-                problems.append(f"{where}: {error.file} fails: {error.message.splitlines()[-1]}")
-            questions = {q.question.id: q for q in report.questions}
-            for qid, q in questions.items():
-                if version == "solution":
-                    # every part right, or a written one found (that is for a person)
-                    done = all(p.verdict.status == "correct"
-                               or p.part.answer_kind.textual and p.answer for p in q.parts)
-                    if (wanted is None or qid in wanted) and not done:
-                        problems.append(f"{where}: {qid} is {q.verdict}: {q.feedback}")
-                    continue
-                missing = [c for c in spec.starter_mistakes.get(qid, ()) if c not in q.mistakes]
-                if missing:
-                    problems.append(f"{where}: {qid} should be recognised as "
-                                    f"{', '.join(missing)}, but is {q.verdict} "
-                                    f"{list(q.mistakes)}")
+    with ForkServers(assignment.limits.packages, notebooks=True) as servers:
+        for version in ("solution", "starter"):
+            problems += _self_test(built, version, spec, assignment, expected, servers)
+    return problems
+
+
+def _self_test(built: Path, version: str, spec: HandoutSpec, assignment: Assignment,
+               expected: Catalogue, servers: ForkServers) -> list[str]:
+    """What is wrong with the ``version`` (solution or starter) of the generated files."""
+    problems = []
+    scripts = built / "selftest" / version
+    scripts.mkdir(parents=True)
+    for name in spec.scripts:
+        shutil.copy(built / version / name, scripts / name)
+    for label, path, wanted in (("scripts", scripts, spec.script_questions),
+                                ("notebook", built / version / spec.notebook, None)):
+        fork_server, kernel_server = servers.addresses()
+        report = grade(path, assignment, catalogue=expected, fork_server=fork_server,
+                       kernel_server=kernel_server)
+        where = f"the {version} {label}"
+        for error in report.errors:
+            problems.append(f"{where}: {error.file} fails: {error.message.splitlines()[-1]}")
+        questions = {q.question.id: q for q in report.questions}
+        for qid, q in questions.items():
+            if version == "solution":
+                # every part right, or a written one found (that is for a person)
+                done = all(p.verdict.status == "correct"
+                           or p.part.answer_kind.textual and p.answer for p in q.parts)
+                if (wanted is None or qid in wanted) and not done:
+                    problems.append(f"{where}: {qid} is {q.verdict}: {q.feedback}")
+                continue
+            missing = [c for c in spec.starter_mistakes.get(qid, ()) if c not in q.mistakes]
+            if missing:
+                problems.append(f"{where}: {qid} should be recognised as "
+                                f"{', '.join(missing)}, but is {q.verdict} "
+                                f"{list(q.mistakes)}")
     return problems
 
 

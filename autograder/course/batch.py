@@ -38,7 +38,7 @@ from pathlib import Path
 from autograder import __version__, quiet_libraries
 from autograder.budget import wall_backstop
 from autograder.authoring.assignment import Assignment, load_assignment
-from autograder.authoring.cachekey import cache_key
+from autograder.authoring.cachekey import cache_key, is_cached
 from autograder.course.downloads import Entry, canvas_original, discover, renames
 from autograder.course.gradebook import Row, gradebook_csv, grades_json, summarise
 from autograder.course.overrides import (
@@ -51,7 +51,7 @@ from autograder.course.overrides import (
     signed,
 )
 from autograder.grading.pipeline import grade
-from autograder.sandbox import FORKED_CPU, ForkServer, tree_cpu_s
+from autograder.sandbox import FORKED_CPU, ForkServers, may_hold_notebooks, tree_cpu_s
 from autograder.storage import scratch_folder, write_atomically
 
 PINS = "overrides-pinned.json"  # in state/: the files each hand-written decision was made on
@@ -417,12 +417,6 @@ def _workers_context():
     return context
 
 
-def _may_hold_notebooks(job: Job) -> bool:
-    """Whether the submission has a notebook, or a zip that may hold one."""
-    return any(path.suffix.lower() in (".ipynb", ".zip") for root in job.entry.paths
-               for path in ([root] if root.is_file() else root.rglob("*")))
-
-
 def grade_entry(job: Job, out: Path, assignment: Assignment, catalogue,
                 servers: tuple) -> Row:
     """Grade one submission (``servers``: the addresses of the fork servers of scripts and
@@ -673,20 +667,19 @@ class Batch:
             return
         packages = self.assignment.limits.packages
         with contextlib.ExitStack() as held:
-            servers = (held.enter_context(ForkServer(packages)),
-                       held.enter_context(ForkServer(packages, kernels=True))
-                       if any(map(_may_hold_notebooks, todo)) else None)
+            servers = held.enter_context(ForkServers(packages, notebooks=may_hold_notebooks(
+                path for job in todo for path in job.entry.paths)))
             scratch_root = held.enter_context(scratch_folder("graspgrade-batch-"))
             context = _workers_context()
-            # (here, not at the top: it imports sympy, 0.5 s that a rerun need not spend)
-            from autograder.authoring.catalogue import load_catalogue
+            if not is_cached(self.assignment):  # built once, before the workers need it
+                # (imported here: sympy, 0.5 s that a warm cache need not spend)
+                from autograder.authoring.catalogue import load_catalogue
 
-            load_catalogue(self.assignment)  # build the cache once, before the workers need it
+                load_catalogue(self.assignment)
             yield from self._grade_with(todo, context, servers, scratch_root)
 
     def _grade_with(self, todo: list[Job], context,
-                    servers: tuple[ForkServer, ForkServer | None],
-                    scratch_root: str) -> Iterator[Row]:
+                    servers: ForkServers, scratch_root: str) -> Iterator[Row]:
         """Grade ``todo`` on at most ``jobs`` worker processes, each grading one submission
         after another (a fresh one after :data:`JOBS_PER_WORKER`, or after one died or was
         stopped); yields each row as it comes."""
@@ -705,8 +698,7 @@ class Batch:
                             worker.stop(kill=True)
                         worker = _Worker(context, self.out, self.assignment_path,
                                          scratch_root)
-                    worker.give(waiting.pop(0), tuple(s.live_address() if s else None
-                                                      for s in servers))
+                    worker.give(waiting.pop(0), servers.addresses())
                     busy.append(worker)
                 ready = multiprocessing.connection.wait(
                     [w.line for w in busy] + [w.process.sentinel for w in busy], timeout=1.0)

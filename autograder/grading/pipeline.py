@@ -54,9 +54,9 @@ def grade(path: Path, assignment: Assignment, *, reveal: bool = False,
           key: Path | None = None) -> "Report":
     """Grade the submission at ``path`` (a .py, an .ipynb, a folder or a .zip).
 
-    ``fork_server`` and ``kernel_server`` (batches) fork the scripts' processes and the
-    notebooks' kernels from prepared servers.  With the
-    file of a sealed ``key`` (the student kit) the answers are compared by hash, never
+    ``fork_server`` and ``kernel_server`` (a process grading one hand-in after another:
+    :class:`autograder.sandbox.ForkServers`) fork the scripts' processes and the notebooks'
+    kernels from prepared servers.  With the file of a sealed ``key`` (the student kit) the answers are compared by hash, never
     revealed; a key that cannot be used raises :class:`autograder.judging.key.KeyDamaged`.
     """
     jobs = jobs or default_jobs()

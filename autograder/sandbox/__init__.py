@@ -14,7 +14,8 @@ never from its modules.
 """
 
 from autograder.sandbox.ending import FORKED_CPU, tree_cpu_s
-from autograder.sandbox.forking import ForkServer, ForkServerAddress
+from autograder.sandbox.forking import (ForkServer, ForkServerAddress, ForkServers,
+                                        may_hold_notebooks)
 from autograder.sandbox.launch import GRADER_PACKAGES, confinement_gaps, hidden_too
 from autograder.sandbox.results import (SYMPY_IMPORT, Capture, Figure, FileRun, Refusal,
                                         RunError, Text, Value)
@@ -23,6 +24,6 @@ from autograder.sandbox.sections import heading_text, normal_form, students_own
 from autograder.sandbox.submission import collect
 
 __all__ = ["FORKED_CPU", "GRADER_PACKAGES", "SYMPY_IMPORT", "Capture", "Figure", "FileRun",
-           "ForkServer", "ForkServerAddress", "Refusal", "RunError", "Text", "Value", "capture",
-           "collect", "confinement_gaps", "heading_text", "hidden_too", "normal_form",
-           "start_runs", "students_own", "tree_cpu_s"]
+           "ForkServer", "ForkServerAddress", "ForkServers", "Refusal", "RunError", "Text",
+           "Value", "capture", "collect", "confinement_gaps", "heading_text", "hidden_too",
+           "may_hold_notebooks", "normal_form", "start_runs", "students_own", "tree_cpu_s"]

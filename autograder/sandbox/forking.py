@@ -19,6 +19,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -94,6 +95,46 @@ class ForkServer:
         remove_tree(self._folder)
 
     def __enter__(self) -> "ForkServer":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def may_hold_notebooks(paths: Iterable[Path]) -> bool:
+    """Whether the hand-ins at ``paths`` (files, folders) have a notebook, or a zip that may
+    hold one."""
+    return any(path.suffix.lower() in (".ipynb", ".zip") for root in paths
+               for path in ([root] if root.is_file() else root.rglob("*")))
+
+
+class ForkServers:
+    """The fork servers of a process that grades one hand-in after another (a batch, the
+    demo, a handout's self-test): one for scripts, and one for notebooks' kernels when
+    ``notebooks`` (its start costs about as much as one fresh kernel's).  Both end with it."""
+
+    def __init__(self, packages: tuple[str, ...], *, notebooks: bool) -> None:
+        self.scripts = ForkServer(packages)
+        try:
+            self.kernels = ForkServer(packages, kernels=True) if notebooks else None
+        except BaseException:
+            self.scripts.close()
+            raise
+
+    def addresses(self) -> tuple[ForkServerAddress | None, ForkServerAddress | None]:
+        """The live addresses of the scripts' server and the kernels' (a killed one is
+        replaced first), as ``grade`` takes them."""
+        return (self.scripts.live_address(),
+                self.kernels.live_address() if self.kernels else None)
+
+    def close(self) -> None:
+        try:
+            self.scripts.close()
+        finally:
+            if self.kernels:
+                self.kernels.close()
+
+    def __enter__(self) -> "ForkServers":
         return self
 
     def __exit__(self, *exc: object) -> None:
