@@ -15,6 +15,7 @@ from autograder import __version__
 from autograder.authoring.assignment import Assignment
 from autograder.authoring.masters import default_masters
 from autograder.authoring.references import locate
+from autograder.storage import cache_dir
 
 PACKAGE = Path(__file__).resolve().parents[1]
 COMPUTED_BY = (PACKAGE / "authoring" / "catalogue.py", PACKAGE / "sandbox" / "inside" / "codec.py",
@@ -38,3 +39,22 @@ def cache_key(assignment: Assignment) -> str:
         digest.update(path.name.encode() + b"\0")  # (not where: a rerun from elsewhere)
         digest.update(path.read_bytes())
     return digest.hexdigest()[:20]
+
+
+def cache_path(assignment: Assignment, directory: Path | None = None) -> tuple[Path, str]:
+    """Where ``assignment``'s answers are cached (in ``directory``, else the cache folder),
+    and the key the cache there must hold."""
+    key = cache_key(assignment)
+    return (directory or cache_dir()) / f"{assignment.id}-{key}.json", key
+
+
+def is_cached(assignment: Assignment, directory: Path | None = None) -> bool:
+    """Whether the answers of ``assignment`` are cached (in ``directory``, else the cache
+    folder) and up to date; found without sympy, which reading them needs."""
+    import json
+
+    path, key = cache_path(assignment, directory)
+    try:
+        return json.loads(path.read_text(encoding="utf-8")).get("key") == key
+    except (OSError, ValueError, AttributeError):
+        return False

@@ -29,13 +29,13 @@ from typing import Any
 import sympy as sp
 
 from autograder.authoring.assignment import Assignment, AssignmentError, Mistake, Part
-from autograder.authoring.cachekey import cache_key
+from autograder.authoring.cachekey import cache_key, cache_path
 from autograder.authoring.masters import course_text
 from autograder.authoring.references import ReferenceProblem, resolve
 from autograder.judging.compare import domains_of
 from autograder.judging.kinds import Context, coerce, shape_words
 from autograder.sandbox.inside import codec
-from autograder.storage import cache_dir, write_atomically
+from autograder.storage import write_atomically
 
 
 @dataclass(frozen=True)
@@ -304,8 +304,7 @@ def undetectable(assignment: Assignment, effective: set[str]) -> list[str]:
 
 def load_catalogue(assignment: Assignment, directory: Path | None = None) -> Catalogue:
     """The cached answers of ``assignment``, rebuilt first if the cache is missing or stale."""
-    key = cache_key(assignment)
-    path = (directory or cache_dir()) / f"{assignment.id}-{key}.json"
+    path, key = cache_path(assignment, directory)
     try:
         document = json.loads(path.read_text(encoding="utf-8"))
         if document.get("key") != key:

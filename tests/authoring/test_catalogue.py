@@ -1,10 +1,13 @@
 """Reference answers come from a cache that is rebuilt exactly when it is stale."""
 
 import json
+import subprocess
+import sys
 
 import sympy as sp
 
 from autograder.authoring import catalogue as ex
+from autograder.authoring.cachekey import is_cached
 from reference.grasp import example2
 
 
@@ -27,6 +30,26 @@ def test_a_corrupt_or_stale_cache_is_recomputed(tmp_path, assignment):
     document["answers"]["Q4r/answer"] = ["Integer", "5"]
     path.write_text(json.dumps(document), encoding="utf-8")
     assert ex.load_catalogue(assignment, tmp_path).answer("Q4r", "answer") == example2.w
+
+
+def test_whether_the_cache_is_there_and_current_is_known_without_sympy(tmp_path, assignment):
+    assert not is_cached(assignment, tmp_path)
+    ex.load_catalogue(assignment, tmp_path)
+    assert is_cached(assignment, tmp_path)
+    path = next(tmp_path.glob("week3-*.json"))
+    document = json.loads(path.read_text(encoding="utf-8"))
+    path.write_text(json.dumps({**document, "key": "old"}), encoding="utf-8")
+    assert not is_cached(assignment, tmp_path)
+    path.write_text("{not json", encoding="utf-8")
+    assert not is_cached(assignment, tmp_path)
+    ex.load_catalogue(assignment, tmp_path)
+    script = ("import sys; from pathlib import Path; "
+              "from autograder.authoring.assignment import load_assignment; "
+              "from autograder.authoring.cachekey import is_cached; "
+              f"print(is_cached(load_assignment(), Path({str(tmp_path)!r})), "
+              "'sympy.core' in sys.modules)")
+    assert subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          check=True).stdout.split() == ["True", "False"]
 
 
 def test_cached_answers_equal_the_reference_computation(expected):
