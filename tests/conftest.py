@@ -272,8 +272,10 @@ def sealed_graders() -> dict:
     return _GRADERS
 
 
-def run_once(path: Path, assignment):
-    """What the sandbox captures of a submission, to be judged as often as a test likes."""
+def run_once(path: Path, assignment, servers: tuple = (None, None)):
+    """What the sandbox captures of a submission, to be judged as often as a test likes;
+    ``servers``: the addresses of fork servers to fork its runs from (else they start
+    afresh)."""
     from concurrent.futures import ThreadPoolExecutor
 
     from autograder.sandbox import capture, collect, start_runs
@@ -284,20 +286,38 @@ def run_once(path: Path, assignment):
     try:
         with ThreadPoolExecutor(2) as pool:
             futures = start_runs(submission, assignment.limits, pool, 2,
-                                 assignment.headings, None)
+                                 assignment.headings, *servers)
             return capture(submission, futures)
     finally:
         submission.close()
 
 
-def _graded_both_ways(item: tuple[Path, str]) -> tuple:
-    """One hand-in run once, its capture judged by the full grader (revealed) and by the
-    student kit's sealed key."""
+_SERVERS: dict = {}
+
+
+def fork_servers(assignment) -> tuple:
+    """The addresses of this test process's fork servers (scripts', kernels') for
+    ``assignment``'s packages, started on first use and ended with the process: the corpus
+    forks its runs from them, as a batch does (runs started afresh have tests of their own:
+    tests/sandbox/, the adversarial suite).  Only the process that started a server may ask
+    (one forked from it would take the server for dead: it is not its child)."""
+    from autograder.sandbox import ForkServers
+
+    packages = assignment.limits.packages
+    if packages not in _SERVERS:
+        _SERVERS[packages] = ForkServers(packages, notebooks=True)
+        atexit.register(_SERVERS[packages].close)
+    return _SERVERS[packages].addresses()
+
+
+def _graded_both_ways(item: tuple[Path, str, tuple]) -> tuple:
+    """One hand-in run once (forked from the fork servers at the addresses given), its
+    capture judged by the full grader (revealed) and by the student kit's sealed key."""
     from autograder.grading.pipeline import judged
 
-    path, name = item
+    path, name, servers = item
     assignment, expected, key = sealed_graders()[name]
-    captured = run_once(path, assignment)
+    captured = run_once(path, assignment, servers)
     return (judged(captured, assignment, reference_table(assignment, expected), reveal=True),
             judged(captured, assignment, sealed_table(assignment, key)))
 
@@ -328,10 +348,12 @@ def _graded_corpus() -> list[tuple]:
 
     from autograder.grading.pipeline import default_jobs
 
+    graders = sealed_graders()
+    jobs = [(path, name, fork_servers(graders[name][0])) for path, name in HAND_INS]
     context = multiprocessing.get_context(
         "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
     with ProcessPoolExecutor(default_jobs(), mp_context=context) as pool:
-        return list(pool.map(_graded_both_ways, HAND_INS))
+        return list(pool.map(_graded_both_ways, jobs))
 
 
 @pytest.fixture(scope="session")

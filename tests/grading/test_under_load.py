@@ -12,7 +12,7 @@ loaded side by side with the times, is ``benchmarks/under_load.py``.
 from __future__ import annotations
 
 import pytest
-from conftest import HAND_INS, _graded_both_ways, summary
+from conftest import HAND_INS, _graded_both_ways, fork_servers, sealed_graders, summary
 
 from autograder.grading.pipeline import default_jobs
 from benchmarks.under_load import cpu_hogs
@@ -26,8 +26,10 @@ def loaded() -> dict:
     items = {f"{week}/{path.name}": (path, week) for path, week in HAND_INS}
     chosen = [items[name] for name in CHOSEN if name in items]
     assert len(chosen) == len(CHOSEN), sorted(set(CHOSEN) - set(items))
-    with cpu_hogs(default_jobs()):
-        return {name: _graded_both_ways(item) for name, item in zip(CHOSEN, chosen)}
+    servers = {week: fork_servers(sealed_graders()[week][0]) for _, week in chosen}
+    with cpu_hogs(default_jobs()):  # (forked from the same servers as the corpus's runs)
+        return {name: _graded_both_ways((path, week, servers[week]))
+                for name, (path, week) in zip(CHOSEN, chosen)}
 
 
 @pytest.mark.parametrize("name", CHOSEN)
