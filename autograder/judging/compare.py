@@ -187,12 +187,15 @@ def _prove_zero(diff: sp.Expr, domains: Domains | None = None) -> bool | None:
 
 
 def compare(got: sp.MatrixBase, want: sp.MatrixBase, *, seed: int = 0,
-            prove: bool = True, domains: Domains | None = None) -> Comparison:
+            prove: bool = True, domains: Domains | None = None,
+            first_difference: bool = False) -> Comparison:
     """Compare two matrices of one shape; ``prove=False`` trusts agreement at the points.
 
     Entries are evaluated exactly at random rational points; with floats in ``got`` a
     difference within 1e-12 of the expected matrix's size counts as zero, and since such a
-    comparison is never proved, it is also made at points drawn afresh each time.
+    comparison is never proved, it is also made at points drawn afresh each time.  With
+    ``first_difference``, the comparison ends at the first entry found to differ (whether
+    the two are equal, not where they differ).
     """
     inexact = has_float(got)
     symbols = set(got.free_symbols) | set(want.free_symbols)
@@ -207,11 +210,13 @@ def compare(got: sp.MatrixBase, want: sp.MatrixBase, *, seed: int = 0,
             size = scale[i] if scale else None
             if _zero_at_point((got[i] - want[i]).xreplace(point), size) is False:
                 differing.add(i)
+                if first_difference:
+                    break
         pending = [i for i in pending if i not in differing]
-        if not pending:
+        if not pending or differing and first_difference:
             break
     undecided = []
-    if prove and not inexact:
+    if prove and not inexact and not (differing and first_difference):
         undecided = [i for i in pending if _prove_zero(got[i] - want[i], domains) is not True]
     if differing:
         return Comparison(False, _cells(differing, want.cols), _cells(undecided, want.cols),
@@ -229,7 +234,8 @@ def matches(got: sp.MatrixBase, want: sp.MatrixBase, seed: int = 0,
             domains: Domains | None = None) -> bool:
     """Quick test of a relation (used for diagnosis): equal at the random points."""
     return got.shape == want.shape and compare(got, want, seed=seed, prove=False,
-                                               domains=domains).equal is True
+                                               domains=domains,
+                                               first_difference=True).equal is True
 
 
 # --------------------------------------------------------------------------- readings

@@ -112,7 +112,7 @@ class ReferenceTruth:
         want = target.at(applied)
         if got.shape != want.shape:
             return Comparison(False)
-        return compare(got, want, prove=prove, domains=self.domains)
+        return compare(got, want, prove=prove, domains=self.domains, first_difference=True)
 
     def differing(self, got: Any, target: Known, applied: tuple[int, ...]
                   ) -> tuple[tuple[int, int], ...]:
