@@ -18,7 +18,7 @@ from autograder.grading.pipeline import default_jobs
 from benchmarks.under_load import cpu_hogs
 
 CHOSEN = ("week3/magics_input_loop.ipynb", "week5/ana",
-          "week5/chloe.ipynb", "week4/ana", "week3/alice")
+          "week5/chloe.ipynb", "week4/eve_pdf", "week3/alice")
 
 
 @pytest.fixture(scope="module")

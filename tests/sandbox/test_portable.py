@@ -35,10 +35,11 @@ REPRESENTATIVE = {
                                     "raises_after_q1.py", "sys_exit.py", "syntax_error.py")),
     *(f"notebooks/{name}" for name in ("magics_input_loop.ipynb", "q2_raises.ipynb",
                                        "sections_reuse_names.ipynb", "truncated.ipynb")),
-    "correct/floats_and_strings.py", "week4/ana", "week5/chloe.ipynb"}
+    "correct/floats_and_strings.py", "week4/eve_pdf", "week5/chloe.ipynb"}
 """Every way a run fails, every notebook, a script of plain values and the course's scripts and
-notebooks with numpy, scipy and matplotlib (the sandbox path decides how code runs, not how
-values are judged; a folder of course files is graded below, on the path chosen unasked)."""
+notebooks with numpy, scipy and matplotlib, and a PDF write-up (the sandbox path decides how
+code runs, not how values are judged; a folder of course files is graded below, on the path
+chosen unasked)."""
 
 
 @pytest.fixture(scope="module")
