@@ -1,6 +1,7 @@
-"""The fork servers of batches, from the grader's side: a sandboxed server that has Python and
-sympy (and, for notebooks' kernels, IPython's kernel) imported once, and forks every run of a
-batch from there (``inside/forkserver.py``) instead of starting a fresh interpreter.
+"""The fork servers, from the grader's side: a sandboxed server that has Python and sympy
+(and, for notebooks' kernels, IPython's kernel) imported once, and forks every run of a process
+that grades one hand-in after another (a batch's workers, ``demo``, a handout's self-test)
+from there (``inside/forkserver.py``) instead of starting a fresh interpreter.
 
 A server is reached over a socket in a private folder, with a token it knows only the hash
 of; what it forks is a :class:`ForkedChild` here, watched through a pidfd of the grader's own.
@@ -39,7 +40,7 @@ class ForkServerAddress:
 
 
 class ForkServer:
-    """A sandboxed fork server, for batches: sympy is imported once, and every script's
+    """A sandboxed fork server: sympy is imported once, and every script's
     process is forked from it (``harness.py --serve``) instead of starting afresh; with
     ``kernels``, every notebook's kernel instead (``kernel.py --serve``, IPython's kernel
     imported too).

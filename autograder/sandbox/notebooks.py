@@ -277,7 +277,7 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: He
                  launched: threading.Event | None = None,
                  kernel_server: ForkServerAddress | None = None) -> FileRun:
     """Execute one notebook of ``submission`` in the sandbox and report its values per cell;
-    with a ``kernel_server`` (batches), its kernel is forked from that server."""
+    with a ``kernel_server`` (ForkServers), its kernel is forked from that server."""
     import nbformat
     from nbclient.exceptions import DeadKernelError
 

@@ -336,7 +336,7 @@ def start_runs(submission: Submission, limits: Limits, pool: ThreadPoolExecutor,
                questions: Headings, fork_server: ForkServerAddress | None = None,
                kernel_server: ForkServerAddress | None = None) -> list[Future[FileRun]]:
     """Start every file of ``submission``; the futures finish as the children do.  With
-    fork servers (batches), scripts are forked from ``fork_server`` and notebooks' kernels
+    fork servers (ForkServers), scripts are forked from ``fork_server`` and notebooks' kernels
     from ``kernel_server``.
 
     Returns once the first ``jobs`` children are running, so that whatever the caller does

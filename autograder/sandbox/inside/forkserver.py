@@ -1,4 +1,4 @@
-"""Inside the sandbox: the fork servers of batches, of scripts (``harness.py --serve``) and of
+"""Inside the sandbox: the fork servers, of scripts (``harness.py --serve``) and of
 notebook kernels (``kernel.py --serve``).
 
 Prepared once (the import path, the blocker, the codec and sympy imported; a kernel's server

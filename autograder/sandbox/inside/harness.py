@@ -14,7 +14,7 @@ file ``results_file`` instead of an inherited pipe.
 
 :func:`enter_sandbox` (or :func:`enter_portable`), :func:`classify` and :func:`encode_values`
 are shared with the notebook kernel's harness (``kernel.py``), which loads this file by path;
-``harness.py --serve`` is the fork server of batches (``forkserver.py``), ``--probe`` the
+``harness.py --serve`` is the fork server (``forkserver.py``), ``--probe`` the
 grader's probe of what confinement this machine allows.  Like every module of ``inside/``,
 it imports nothing of the grader's: the settings it is started with say all it needs.
 """
