@@ -56,8 +56,9 @@ def grade(path: Path, assignment: Assignment, *, reveal: bool = False,
 
     ``fork_server`` and ``kernel_server`` (a process grading one hand-in after another:
     :class:`autograder.sandbox.ForkServers`) fork the scripts' processes and the notebooks'
-    kernels from prepared servers.  With the file of a sealed ``key`` (the student kit) the answers are compared by hash, never
-    revealed; a key that cannot be used raises :class:`autograder.judging.key.KeyDamaged`.
+    kernels from prepared servers.  With the file of a sealed ``key`` (the student kit) the
+    answers are compared by hash, never revealed; a key that cannot be used raises
+    :class:`autograder.judging.key.KeyDamaged`.
     """
     jobs = jobs or default_jobs()
     submission = collect(path, course_files(assignment))
