@@ -8,17 +8,10 @@ import shutil
 import pytest
 
 from assignment import bundled
-from autograder.authoring.assignment import load_assignment
-from autograder.grading.pipeline import grade
 from conftest import gradebook_rows, graspgrade, install_kit, kit_run
 
 WEEK4 = bundled()["week4"]
 SAMPLES = WEEK4.parent / "samples"
-
-
-@pytest.fixture(scope="module")
-def week4():
-    return load_assignment(WEEK4)
 
 
 @pytest.fixture(scope="module")
@@ -93,35 +86,42 @@ def test_a_pdf_write_up_is_read(reports):
     assert eve["Q2.2"].verdict == "correct"
 
 
-def test_demo_grades_the_week4_samples_and_its_starters(tmp_path):
-    result = graspgrade("demo", "--assignment", "week4", "--out", tmp_path)
+def test_demo_grades_week4_samples_and_its_starters(tmp_path):
+    # one sample of a script and a PDF write-up (the corpus grades every sample; demo's
+    # own folder of samples is week 3's test), and the course's unmodified starters
+    samples = tmp_path / "samples"
+    shutil.copytree(SAMPLES / "eve_pdf", samples / "eve_pdf")
+    result = graspgrade("demo", "--assignment", "week4", "--samples", samples,
+                        "--out", tmp_path / "out")
     assert "Week 4: grasp metrics" in result.output
     lines = {line.split()[0]: line for line in result.output.splitlines() if line.strip()}
-    assert "80/100" in lines["ana"].replace(" ", "") and "unmodified_starters" in lines
-    assert (tmp_path / "eve_pdf.files" / "writeup.pdf").is_file()
+    assert "30/100" in lines["eve_pdf"].replace(" ", "") and "unmodified_starters" in lines
+    assert (tmp_path / "out" / "eve_pdf.files" / "writeup.pdf").is_file()
 
 
-def test_handout_gives_the_course_scripts_and_helper_and_its_solutions_answer(week4, tmp_path):
+def test_handout_gives_the_course_scripts_and_helper_and_its_solutions(tmp_path):
+    # written only once its self-test graded these solutions (tests/authoring/test_handout.py
+    # shows a wrong one refused), as scripts and as a notebook
     out = tmp_path / "handout"
     result = graspgrade("handout", "--assignment", "week4", "--out", out, "--solutions")
     assert "Left-Right-GraspMatrix.py" in result.output
     assert (out / "WrenchUtils.py").is_file()
     assert "BEGIN SOLUTION" not in (out / "ConvexHullUnion.py").read_text(encoding="utf-8")
-    assert (tmp_path / "handout-solutions" / "WrenchUtils.py").is_file()  # they run there
-    solved = grade(tmp_path / "handout-solutions" / "week4.ipynb", week4)
-    assert {q.question.id: q.verdict for q in solved.questions} == {
-        "Q1.1": "correct", "Q1.2": "correct", "Q1.3": "needs-review", "Q2.1": "needs-review",
-        "Q2.2": "correct", "Q2.3": "needs-review"}
+    solutions = tmp_path / "handout-solutions"
+    assert (solutions / "WrenchUtils.py").is_file()  # they run there
+    assert "leastmu =" in (solutions / "ConvexHullUnion.py").read_text(encoding="utf-8")
+    assert (solutions / "week4.ipynb").is_file()
 
 
 def test_batch_grades_a_week4_class(tmp_path):
     folder = tmp_path / "class"
     folder.mkdir()
-    for name in ("ana", "ben_slips"):  # two of the samples (the corpus grades every one)
+    for name in ("dan_prose", "ben_slips"):  # two of the samples (the corpus grades each)
         shutil.copytree(SAMPLES / name, folder / name)
     graspgrade("batch", folder, "--out", tmp_path / "out", "--assignment", "week4")
     rows = gradebook_rows(tmp_path / "out")
-    assert float(rows["ana"]["total"]) == 80 and rows["ana"]["status"] == "needs-review"
+    assert rows["dan_prose"]["status"] == "needs-review"  # its numbers are in its prose
+    assert rows["dan_prose"]["Q1.1 verdict"] == "needs-review"
     assert rows["ben_slips"]["Q2.2 verdict"] == "incorrect"
     summary = (tmp_path / "out" / "summary.md").read_text(encoding="utf-8")
     assert "critical-angle" in summary
