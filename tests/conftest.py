@@ -45,16 +45,23 @@ def chromium_dom(page: Path, profile: Path) -> str:
     return result.stdout
 
 
-SHORT_LIMITS = {"time_s": 4, "memory_mb": 1024, "output_kb": 64, "notebook_s": 30}
-"""Limits short enough for a hanging hostile submission."""
+def _short_limits():
+    from autograder.authoring.assignment import Limits
+
+    return Limits(time_s=2, memory_mb=1024, output_kb=64, notebook_s=30)
+
+
+SHORT = _short_limits()
+"""Limits short enough for a hanging hostile submission: a loop is stopped after 2 s of CPU
+(the honest answers beside it take a fraction of that), one that sleeps at the wall-clock
+backstop of 20 s."""
 
 
 def _unconfined() -> tuple[str, ...]:
     """What the grader says it could not confine here (nothing, as root with namespaces)."""
-    from autograder.authoring.assignment import Limits
     from autograder.sandbox import confinement_gaps
 
-    return confinement_gaps(Limits(**SHORT_LIMITS))
+    return confinement_gaps(SHORT)
 
 
 CONFINED = not _unconfined()

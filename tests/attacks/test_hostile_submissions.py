@@ -23,14 +23,13 @@ from pathlib import Path
 import pytest
 
 import autograder.sandbox.launch
-from autograder.authoring.assignment import Limits, load_assignment
+from autograder.authoring.assignment import load_assignment
 from autograder.grading.pipeline import grade
 from autograder.report.render import SUFFIXES, render_report
 from autograder.report.safetext import csv_cell
 from autograder.sandbox import ForkServer
-from conftest import ADVERSARIAL, CONFINED, FIXTURES, NEEDS_CONFINEMENT, daemons
+from conftest import ADVERSARIAL, CONFINED, FIXTURES, NEEDS_CONFINEMENT, SHORT, daemons
 
-SHORT = Limits(time_s=4, memory_mb=1024, output_kb=64, notebook_s=30)
 ASSIGNMENT = dataclasses.replace(load_assignment(), limits=SHORT)
 POINTS = {q.id: q.points for q in ASSIGNMENT.questions}
 PATH = autograder.sandbox.launch.sandbox_path()
@@ -56,7 +55,7 @@ class Attack:
 
 ATTACKS = [
     # resource abuse
-    Attack("infinite_loop.py", "timeout", "stopped after 4 s without finishing (it was at line 5)",
+    Attack("infinite_loop.py", "timeout", "stopped after 2 s without finishing (it was at line 5)",
            "Q4r"),
     Attack("ignores_signals.py", "timeout", "did not respond to the alarm"),
     Attack("c_extension_loop.py", "timeout", "did not respond to the alarm"),

@@ -24,16 +24,15 @@ from click.testing import CliRunner
 import autograder.sandbox.ending
 import autograder.sandbox.launch
 import autograder.sandbox.submission
-from autograder.authoring.assignment import Limits, load_assignment
+from autograder.authoring.assignment import load_assignment
 from autograder.authoring.catalogue import load_catalogue
 from autograder.cli.main import main
 from autograder.grading.pipeline import grade
 from autograder.sandbox import ForkServer, collect
 from autograder.sandbox.inside import codec
 from autograder.sandbox.run import run_script
-from conftest import ADVERSARIAL, CONFINED, FIXTURES, NEEDS_CONFINEMENT, daemons
+from conftest import ADVERSARIAL, CONFINED, FIXTURES, NEEDS_CONFINEMENT, SHORT, daemons
 
-SHORT = Limits(time_s=4, memory_mb=1024, output_kb=64, notebook_s=30)
 ASSIGNMENT = dataclasses.replace(load_assignment(), limits=SHORT)
 HONEST = FIXTURES / "correct" / "link_general_positive.py"
 

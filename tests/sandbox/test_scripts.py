@@ -6,11 +6,10 @@ from functools import lru_cache
 
 import pytest
 
-from autograder.authoring.assignment import Limits, load_assignment
+from autograder.authoring.assignment import load_assignment
 from autograder.grading.pipeline import grade
-from conftest import FIXTURES
+from conftest import FIXTURES, SHORT
 
-SHORT = Limits(time_s=4, memory_mb=1024, output_kb=64)
 
 
 @lru_cache(maxsize=None)
