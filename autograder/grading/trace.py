@@ -108,12 +108,13 @@ def _by_value(question: Question, part: Part, pool: list[Value], taken: set[tupl
              for s in question.chain.steps}
     missing = [s for s in question.chain.steps if s.id not in found and wants[s.id] is not None]
     checks: dict[tuple[str, int], StepCheck] = {}
+    matrices = [None if (value.file, value.name) in taken else as_matrix(value.value)
+                for value in (pool if missing else ())]
     for step in missing:
         want = wants[step.id]
         few = few_entries(want)
-        for index, value in enumerate(pool):
-            matrix = as_matrix(value.value)
-            if (value.file, value.name) in taken or matrix is None:
+        for index, (value, matrix) in enumerate(zip(pool, matrices)):
+            if matrix is None:
                 continue
             forms = [matrix] + ([matrix.T] if step.transpose else [])
             if not any(f.shape == want.shape and zeros_missed(f, want, question) <= few
