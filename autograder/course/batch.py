@@ -424,6 +424,7 @@ def grade_entry(job: Job, out: Path, assignment: Assignment, catalogue,
 
     The reports are the TA's (``reports/``: expected answers shown, the executed notebooks
     beside them) and the student's (``feedback/``: the student view)."""
+    from autograder.report.mathml import printing_once
     from autograder.report.render import write_reports
 
     entry = job.entry
@@ -436,9 +437,11 @@ def grade_entry(job: Job, out: Path, assignment: Assignment, catalogue,
                      notices=tuple(entry.notices) + report.notices
                      + ((late.notice,) if late.notice else ())).decided(job.decisions)
     pages = _notebook_pages(report, out / "reports")
-    write_reports(replace(report, pages=pages), out / "reports", ("html", "md", "json"))
-    write_atomically(out / "state" / VALUES / f"{entry.name}.json", json.dumps(report.values()))
-    write_reports(report.student_view(), out / "feedback", ("html", "md"))
+    with printing_once():  # the feedback shows the report's values again
+        write_reports(replace(report, pages=pages), out / "reports", ("html", "md", "json"))
+        write_atomically(out / "state" / VALUES / f"{entry.name}.json",
+                         json.dumps(report.values()))
+        write_reports(report.student_view(), out / "feedback", ("html", "md"))
     return _row_of(report, job, late)
 
 

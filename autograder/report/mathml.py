@@ -7,7 +7,9 @@ from __future__ import annotations
 
 import html
 import re
-from typing import Any
+from contextlib import contextmanager
+from contextvars import ContextVar
+from typing import Any, Callable, Iterator
 
 import sympy as sp
 from markupsafe import Markup
@@ -36,6 +38,10 @@ def mathml(value: Any) -> Markup:
     Every name of a symbol is italic, ``kb`` and ``link`` like ``w`` (see
     :class:`_MathMLPrinter`).
     """
+    return _once(_mathml, value)
+
+
+def _mathml(value: Any) -> Markup:
     expr = sp.sympify(value)
     escaped = expr.xreplace({s: sp.Symbol(html.escape(printable(s.name), quote=False))
                              for s in expr.atoms(sp.Symbol)})
@@ -66,7 +72,39 @@ def latex(value: Any) -> str:
     in the value, is literal text (:func:`latex_text`), so that no ``\\href``, ``$$``,
     unbalanced brace or ``</script>`` in it reaches a Markdown report's maths or the JSON's
     ``answer`` as LaTeX or as HTML."""
+    return _once(_latex, value)
+
+
+def _latex(value: Any) -> str:
     return printed(_LatexPrinter().doprint, value)
+
+
+_SHOWN: ContextVar[dict[tuple[Callable, int], tuple[Any, Any]] | None] = ContextVar(
+    "graspgrade_shown", default=None)
+
+
+@contextmanager
+def printing_once() -> Iterator[None]:
+    """Within it, :func:`mathml` and :func:`latex` print each value once: the same object
+    shown again (a report and its feedback, each in several formats, show the same answers,
+    and every report the same expected ones) is given its first print.  Nested, it is the
+    outer one's."""
+    token = _SHOWN.set({}) if _SHOWN.get() is None else None
+    try:
+        yield
+    finally:
+        if token is not None:
+            _SHOWN.reset(token)
+
+
+def _once(show: Callable[[Any], Any], value: Any) -> Any:
+    shown = _SHOWN.get()
+    if shown is None:
+        return show(value)
+    key = (show, id(value))
+    if key not in shown:  # (the value is kept with its print, so that its id stays its own)
+        shown[key] = (value, show(value))
+    return shown[key][1]
 
 
 def latex_text(text: str) -> str:

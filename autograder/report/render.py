@@ -27,7 +27,7 @@ from markupsafe import Markup
 
 from autograder.budget import printed
 from autograder.report.failures import CODE_INDENT
-from autograder.report.mathml import MINUS, latex, mathml
+from autograder.report.mathml import MINUS, latex, mathml, printing_once
 from autograder.report.safetext import (
     clause,
     markdown_fenced,
@@ -250,6 +250,7 @@ def write_reports(report: Any, folder: Path, suffixes: tuple[str, ...]) -> None:
     """Write ``report`` as ``folder/<submission>.<suffix>`` for each suffix, atomically, with
     its figures beside them."""
     report = with_files(report, folder, report.submission)
-    for suffix in suffixes:
-        write_atomically(folder / f"{report.submission}.{suffix}",
-                         render_report(report, SUFFIXES[suffix]))
+    with printing_once():
+        for suffix in suffixes:
+            write_atomically(folder / f"{report.submission}.{suffix}",
+                             render_report(report, SUFFIXES[suffix]))

@@ -275,3 +275,21 @@ def test_in_chromium_badges_and_scores_keep_to_one_line_and_cell_maths_starts_le
     assert found["points"] and set(found["points"]) == {1}, found
     assert found["offsets"] and max(found["offsets"]) < 20, found  # the cell's padding
     assert found["italic"] and set(found["italic"]) == {"italic"}, found
+
+
+def test_within_printing_once_each_value_is_printed_once_and_no_other_gets_its_print(
+        monkeypatch):
+    from autograder.report import mathml as printers
+
+    shown = []
+    real = printers._LatexPrinter.doprint
+    monkeypatch.setattr(printers._LatexPrinter, "doprint",
+                        lambda self, value: shown.append(value) or real(self, value))
+    floats, whole = sp.Matrix([[1.0, b]]), sp.Matrix([[1, b]])  # equal to sympy, not alike
+    with printers.printing_once():
+        with printers.printing_once():  # (a nested one is the outer one's)
+            first = printers.latex(floats)
+        again, other = printers.latex(floats), printers.latex(whole)
+    assert len(shown) == 2 and first == again and "1.0" in first and "1.0" not in other
+    printers.latex(floats)  # and outside it, printed afresh
+    assert len(shown) == 3
