@@ -1,14 +1,23 @@
 """Reference answers come from a cache that is rebuilt exactly when it is stale."""
 
 import json
+import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import sympy as sp
 
 from autograder.authoring import catalogue as ex
-from autograder.authoring.cachekey import is_cached
+from autograder.authoring.cachekey import cache_path, is_cached
 from reference.grasp import example2
+
+
+def cached_copy(assignment, folder):
+    """The run's own cache of ``assignment``'s answers (the ``expected`` fixture builds it),
+    copied into ``folder``: building it again takes seconds."""
+    source, _ = cache_path(assignment)
+    return Path(shutil.copyfile(source, folder / source.name))
 
 
 def test_cache_is_built_once_then_loaded(tmp_path, assignment, monkeypatch):
@@ -20,9 +29,8 @@ def test_cache_is_built_once_then_loaded(tmp_path, assignment, monkeypatch):
     assert second.answer("Q1", "answer") == first.answer("Q1", "answer")
 
 
-def test_a_corrupt_or_stale_cache_is_recomputed(tmp_path, assignment):
-    ex.load_catalogue(assignment, tmp_path)
-    path = next(tmp_path.glob("week3-*.json"))
+def test_a_corrupt_or_stale_cache_is_recomputed(tmp_path, assignment, expected):
+    path = cached_copy(assignment, tmp_path)
     path.write_text("{not json", encoding="utf-8")
     assert ex.load_catalogue(assignment, tmp_path).answer("Q4r", "answer") == example2.w
     document = json.loads(path.read_text(encoding="utf-8"))
@@ -32,17 +40,17 @@ def test_a_corrupt_or_stale_cache_is_recomputed(tmp_path, assignment):
     assert ex.load_catalogue(assignment, tmp_path).answer("Q4r", "answer") == example2.w
 
 
-def test_whether_the_cache_is_there_and_current_is_known_without_sympy(tmp_path, assignment):
+def test_whether_the_cache_is_there_and_current_is_known_without_sympy(tmp_path, assignment,
+                                                                       expected):
     assert not is_cached(assignment, tmp_path)
-    ex.load_catalogue(assignment, tmp_path)
+    path = cached_copy(assignment, tmp_path)
     assert is_cached(assignment, tmp_path)
-    path = next(tmp_path.glob("week3-*.json"))
     document = json.loads(path.read_text(encoding="utf-8"))
     path.write_text(json.dumps({**document, "key": "old"}), encoding="utf-8")
     assert not is_cached(assignment, tmp_path)
     path.write_text("{not json", encoding="utf-8")
     assert not is_cached(assignment, tmp_path)
-    ex.load_catalogue(assignment, tmp_path)
+    cached_copy(assignment, tmp_path)
     script = ("import sys; from pathlib import Path; "
               "from autograder.authoring.assignment import load_assignment; "
               "from autograder.authoring.cachekey import is_cached; "
