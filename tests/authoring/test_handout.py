@@ -6,6 +6,7 @@ import nbformat
 import pytest
 from click.testing import CliRunner
 
+from autograder.authoring import handout as handouts
 from autograder.authoring.handout import generate
 from autograder.authoring.masters import (HandoutError, default_masters, load_spec,
                                           percent_cells, resolve)
@@ -48,7 +49,14 @@ def test_the_solutions_go_beside_the_students_folder_and_the_output_says_where(b
     assert f"solutions, for staff only: {out.parent / 'week3-solutions'}" in printed
 
 
-def test_solutions_go_into_the_folder_named(tmp_path, assignment):
+@pytest.fixture
+def self_test_passed(monkeypatch):
+    """For the tests of where files go: the self-test (the ``built`` fixture's run and the
+    refusals below test it) taken as passed, not run again."""
+    monkeypatch.setattr(handouts, "self_test", lambda built, spec, assignment: [])
+
+
+def test_solutions_go_into_the_folder_named(tmp_path, assignment, self_test_passed):
     written = generate(tmp_path / "out", assignment, solutions=tmp_path / "staff" / "key")
     assert tmp_path / "staff" / "key" / "week3.ipynb" in written
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
@@ -128,7 +136,7 @@ def test_the_starters_run_cleanly_and_answer_q1_with_the_left_finger(handout, as
     assert verdicts["Q3"] == ("incorrect", ("one-finger",))
 
 
-def test_without_solutions_none_are_written(tmp_path, assignment):
+def test_without_solutions_none_are_written(tmp_path, assignment, self_test_passed):
     generate(tmp_path / "week3", assignment)
     assert [p.name for p in tmp_path.iterdir()] == ["week3"]
     assert not (tmp_path / "week3" / "solutions").exists()
