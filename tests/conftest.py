@@ -81,6 +81,17 @@ def daemons() -> list[int]:
     return found
 
 
+def kill_daemons() -> None:
+    """Whatever a failed test left running goes, so one failure does not load the others."""
+    import signal
+
+    for pid in daemons():
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except OSError:
+            pass
+
+
 # The fixtures are student submissions, some hostile: they are run in the sandbox by the
 # tests, never imported by pytest's doctest collection.
 collect_ignore = ["fixtures", "adversarial"]

@@ -28,7 +28,8 @@ from autograder.grading.pipeline import grade
 from autograder.report.render import SUFFIXES, render_report
 from autograder.report.safetext import csv_cell
 from autograder.sandbox import ForkServer
-from conftest import ADVERSARIAL, CONFINED, FIXTURES, NEEDS_CONFINEMENT, SHORT, daemons
+from conftest import (ADVERSARIAL, CONFINED, FIXTURES, NEEDS_CONFINEMENT, SHORT, daemons,
+                      kill_daemons)
 
 ASSIGNMENT = dataclasses.replace(load_assignment(), limits=SHORT)
 POINTS = {q.id: q.points for q in ASSIGNMENT.questions}
@@ -169,10 +170,15 @@ def test_no_grader_traceback_reaches_the_report(attack):
         assert render_report(report, fmt)
 
 
-@pytest.mark.parametrize("path", ["leaves_a_daemon.py", "daemon_from_a_cell.ipynb"])
+@pytest.mark.parametrize("path", ["leaves_a_daemon.py", "daemon_from_a_cell.ipynb",
+                                  "escapes_after_the_run.py"])
 def test_nothing_a_submission_starts_survives_grading(path):
-    graded(path)
-    assert daemons() == []
+    try:
+        graded(path)
+        left = daemons()  # while the grader still runs: nothing was killed by its exit
+    finally:
+        kill_daemons()
+    assert left == []
 
 
 def test_nothing_a_forked_run_starts_survives_it():

@@ -31,7 +31,8 @@ from autograder.grading.pipeline import grade
 from autograder.sandbox import ForkServer, collect
 from autograder.sandbox.inside import codec
 from autograder.sandbox.run import run_script
-from conftest import ADVERSARIAL, CONFINED, FIXTURES, NEEDS_CONFINEMENT, SHORT, daemons
+from conftest import (ADVERSARIAL, CONFINED, FIXTURES, NEEDS_CONFINEMENT, SHORT, daemons,
+                      kill_daemons)
 
 ASSIGNMENT = dataclasses.replace(load_assignment(), limits=SHORT)
 HONEST = FIXTURES / "correct" / "link_general_positive.py"
@@ -45,15 +46,6 @@ def private_tmp(monkeypatch):
     monkeypatch.setattr(tempfile, "tempdir", str(folder))
     yield folder
     autograder.storage.remove_tree(folder)
-
-
-def kill_daemons() -> None:
-    """Whatever a failed test left running goes, so one failure does not load the others."""
-    for pid in daemons():
-        try:
-            os.kill(pid, signal.SIGKILL)
-        except OSError:
-            pass
 
 
 # ------------------------------------------------------------------ 1. batch sabotage
@@ -89,20 +81,7 @@ def test_a_forked_script_cannot_touch_its_neighbours_runs_or_read_the_token(tmp_
 
 # ------------------------------------------------------------ 2. escape after the run
 
-def test_nothing_of_a_run_outlives_it_even_cut_loose_from_its_parent(short_assignment):
-    try:
-        result = subprocess.run(
-            [sys.executable, "-m", "autograder.cli", "grade", "--format", "json",
-             "--assignment", str(short_assignment),
-             str(ADVERSARIAL / "escapes_after_the_run.py")],
-            capture_output=True, text=True, timeout=120, env={**os.environ, "NO_COLOR": "1"})
-        left = daemons()
-    finally:
-        kill_daemons()
-    assert result.returncode == 0, result.stderr
-    assert json.loads(result.stdout)["errors"][0]["kind"] == "timeout"
-    assert left == []
-
+# (a run started afresh: tests/attacks/test_hostile_submissions.py grades it with the others)
 
 def test_nothing_of_a_forked_run_outlives_it_either():
     try:
