@@ -116,7 +116,7 @@ def test_a_checker_may_leave_the_decision_to_a_person(tmp_path):
     assert "the push is good, but no quality is stated beside it" in q2["feedback"]
 
 
-def test_plots_are_kept_listed_and_shown_beside_the_verdicts(tmp_path):
+def test_plots_are_kept_listed_and_shown_beside_the_verdicts(tmp_path, reports):
     out = tmp_path / "right.html"
     graspgrade("grade", "--format", "html", "--out", out, "--assignment", FORCES,
                SAMPLES / "right")
@@ -126,11 +126,11 @@ def test_plots_are_kept_listed_and_shown_beside_the_verdicts(tmp_path):
     page = out.read_text(encoding="utf-8")
     section = page[page.index('<section id="Q1.1">'):page.index('<section id="Q1.2">')]
     assert '<img src="right.files/figure-1.png"' in section  # beside Q1.1's verdict
-    report = graded("right")
+    report = reports["right"]
     assert report["figures"] == [{"file": "Forces.py", "cell": None, "number": 1,
                                   "path": None}]
     assert questions(report)["Q1.1"]["figures"] == [1]
-    notebook = graded("notebook")["figures"]
+    notebook = reports["notebook"]["figures"]
     assert [(f["file"], f["cell"]) for f in notebook] == [("forces.ipynb", 3)]
 
 
@@ -243,13 +243,12 @@ def forces_kit(tmp_path_factory) -> Path:
 
 
 def test_the_kit_installed_alone_checks_course_style_hand_ins_as_check_does(forces_kit,
-                                                                            tmp_path):
+                                                                            tmp_path, reports):
     bindir = install_kit(forces_kit, tmp_path / "venv")
-    for name in ("right", "writeup_only"):
+    for name in ("right", "writeup_only"):  # (check's JSON is grade's, without expected)
         kit = kit_run(bindir, "check", str(SAMPLES / name), "--format", "json")
-        full = graspgrade("check", "--format", "json", "--assignment", FORCES, SAMPLES / name)
         assert kit.returncode == 0, kit.stderr
-        shown, wanted = json.loads(kit.stdout), json.loads(full.output)
+        shown, wanted = json.loads(kit.stdout), reports[name]
         for q, w in zip(shown["questions"], wanted["questions"]):
             if q["id"] == "Q2" and w["verdict"] != "missing":  # its checker is not in the kit,
                 # and its quality, within a tolerance, is hidden by default: both at hand-in
