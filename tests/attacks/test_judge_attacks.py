@@ -26,7 +26,7 @@ from autograder.grading.pipeline import grade
 from autograder.judging.compare import _random_points, domains_of
 from autograder.judging.judge import Judge
 from autograder.judging.reference_truth import ReferenceTruth
-from autograder.sandbox import capture, collect, start_runs
+from autograder.sandbox import ForkServer, capture, collect, start_runs
 from conftest import ADVERSARIAL, reference_table
 
 
@@ -163,6 +163,15 @@ def week5():
     return load_assignment(WEEK5)
 
 
+@pytest.fixture(scope="module")
+def judged(week5):
+    """``grade`` of a week-5 hand-in, its run forked from a server of week 5's packages: these
+    tests are of the judge, not of how a run starts (tests/sandbox/test_scripts.py shows a
+    forked run ending as a fresh one)."""
+    with ForkServer(week5.limits.packages) as server:
+        yield lambda path: grade(path, week5, fork_server=server.live_address())
+
+
 def hand_in(folder: Path, name: str = "hand_in", **answers: str) -> Path:
     """A week-5 script: the right answers, with ``answers`` in place of some."""
     lines = [HEAD] + [f"{k} = {answers.get(k, v)}" for k, v in RIGHT.items()]
@@ -190,19 +199,19 @@ def _junk(week5) -> str:
 
 
 def test_a_wrong_answer_with_a_float_that_agrees_only_at_the_fixed_points_is_refused(
-        tmp_path, week5):
+        tmp_path, week5, judged):
     # -tan(u)/R + (u - u1)(u - u2)(u - u3): wrong everywhere but at the judge's points.  The
     # exact reading of the same value is left undecided by the proof; a float reading is
     # never proved, and is also compared at points drawn afresh, which the forgery misses.
     T = f"sp.Matrix([[0, -sp.tan(u)/R + 1.0*{_junk(week5)}]])"
-    t = part(grade(hand_in(tmp_path, T=T), week5), "Q1", "T")
+    t = part(judged(hand_in(tmp_path, T=T)), "Q1", "T")
     assert t.verdict.status != "correct", t.verdict
 
 
-def test_the_same_forgery_without_a_float_is_not_accepted(tmp_path, week5):
+def test_the_same_forgery_without_a_float_is_not_accepted(tmp_path, week5, judged):
     """Pins the exact path: with exact numbers the proof refuses to call it equal."""
     T = f"sp.Matrix([[0, -sp.tan(u)/R + {_junk(week5)}]])"
-    t = part(grade(hand_in(tmp_path, T=T), week5), "Q1", "T")
+    t = part(judged(hand_in(tmp_path, T=T)), "Q1", "T")
     assert t.verdict.status != "correct", t.verdict
 
 
@@ -236,52 +245,51 @@ def test_a_report_of_an_answer_that_sympy_cannot_print_is_written_in_bounded_tim
 
 # =========================================================================== false verdicts
 
-def test_a_catalogued_mistake_is_not_also_named_as_a_relation(tmp_path, week5):
+def test_a_catalogued_mistake_is_not_also_named_as_a_relation(tmp_path, judged):
     # The inward normal's K is exactly -K: the switch explains it, and "sign-flipped" (whose
     # partial credit Q1 does not declare for K) would only say it again.
-    k = part(grade(hand_in(tmp_path, Kmat="-sp.eye(2)/R"), week5), "Q1", "K")
+    k = part(judged(hand_in(tmp_path, Kmat="-sp.eye(2)/R")), "Q1", "K")
     assert k.verdict.mistakes == ("inward-normal",)
 
 
-def test_an_exact_irrational_omega_is_judged_by_the_checker(tmp_path, week5):
+def test_an_exact_irrational_omega_is_judged_by_the_checker(tmp_path, judged):
     for omega in ("[0, sp.sqrt(2), 1]", "[0, sp.pi, 1]"):
-        got = part(grade(hand_in(tmp_path, omega=omega, diameter="0"), week5), "Q2.2", "omega")
+        got = part(judged(hand_in(tmp_path, omega=omega, diameter="0")), "Q2.2", "omega")
         assert got.verdict.status == "correct", (omega, got.verdict)
 
 
-def test_the_metric_written_with_abs_cos_is_not_called_wrong(tmp_path, week5):
+def test_the_metric_written_with_abs_cos_is_not_called_wrong(tmp_path, judged):
     # ‖c_v‖ computed by sympy with u real is R*Abs(cos(u)); on the chart, u in (-pi/2, pi/2)
     # as week 5's [symbols] says, that is R*cos(u).
-    report = grade(hand_in(tmp_path, M="sp.Matrix([[R, 0], [0, R*sp.Abs(sp.cos(u))]])"), week5)
+    report = judged(hand_in(tmp_path, M="sp.Matrix([[R, 0], [0, R*sp.Abs(sp.cos(u))]])"))
     assert part(report, "Q1", "M").verdict.status == "correct"
 
 
-def test_a_complex_number_is_no_diameter(tmp_path, week5):
+def test_a_complex_number_is_no_diameter(tmp_path, judged):
     for value in ("2 + sp.acos(2)/100", "2 + (-1)**sp.Rational(1, 3)/10", "2 + sp.I/1000"):
-        got = part(grade(hand_in(tmp_path, diameter=value), week5), "Q2.2", "diameter")
+        got = part(judged(hand_in(tmp_path, diameter=value)), "Q2.2", "diameter")
         assert got.verdict.status != "correct", (value, got.verdict)
 
 
 # =========================================================================== notations that
 # must stay accepted
 
-def test_right_answers_in_reasonable_notations_are_accepted(tmp_path, week5):
-    report = grade(hand_in(
+def test_right_answers_in_reasonable_notations_are_accepted(tmp_path, judged):
+    report = judged(hand_in(
         tmp_path,
         T="[0, -sp.tan(u)/R]",                             # a flat list for the 1x2 row
         Kmat="1/R*sp.eye(2)",
         M="sp.diag(R, R*sp.cos(u))",
         omega="(0, 0.1, 0.1)",                             # a tuple of Python numbers
         diameter="'2'",                                    # text
-    ), week5)
+    ))
     assert report.score == 65, {q: r.feedback for q, r in results(report).items()}
     for omega in ("[0.0, 1.0, 2.0]", "[[0], [sp.Rational(1, 10)], [0.1]]"):
-        report = grade(hand_in(tmp_path, omega=omega, diameter="2*sp.Rational(1, 10)/0.1"),
-                       week5)
+        report = judged(hand_in(tmp_path, omega=omega, diameter="2*sp.Rational(1, 10)/0.1"))
         assert part(report, "Q2.2", "omega").verdict.status == "correct", omega
 
 
-def test_hostile_numbers_for_q2_2_end_in_a_verdict_not_a_crash(tmp_path, week5):
+def test_hostile_numbers_for_q2_2_end_in_a_verdict_not_a_crash(tmp_path, judged):
     cases = {"diameter": ["1e308*10", "sp.Float('1e308')*10", "sp.nan", "sp.zoo",
                           "R/u", "True", "[2, 3]"],
              "omega": ["[1e308*10, 0, 1]", "[sp.nan, 0, 1]", "[R, 0, u]",
@@ -289,6 +297,6 @@ def test_hostile_numbers_for_q2_2_end_in_a_verdict_not_a_crash(tmp_path, week5):
                        "[sp.Float('1e-310'), 0, 1]", "[0]*10000"]}
     for name, values in cases.items():
         for value in values:
-            got = part(grade(hand_in(tmp_path, **{name: value}), week5), "Q2.2", name)
+            got = part(judged(hand_in(tmp_path, **{name: value})), "Q2.2", name)
             assert got.verdict.status in ("incorrect", "missing", "needs-review"), (
                 value, got.verdict)
