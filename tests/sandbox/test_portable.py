@@ -3,12 +3,14 @@ with GRASPGRADE_PORTABLE=1, in a Python whose Linux pieces are taken away (witho
 no resource, fcntl, fork, sessions, alarms, UNIX sockets, prctl...), for the grader and for
 every process it starts.  It must grade hand-ins as the confined path does, fail one
 question at a time as that does, and say what it lacks.  The comparison takes every way a
-run fails, every notebook and the course's scripts (a minute on two cores);
-GRASPGRADE_TEST_EVERY_HAND_IN=1 takes every fixture and sample (about four).
+run fails, every notebook and the course's scripts (a minute on two cores), held to the
+corpus's gradings on the confined path; GRASPGRADE_TEST_EVERY_HAND_IN=1 takes every fixture
+and sample (about four).
 """
 
 import json
 import os
+import re
 import shlex
 import signal
 import subprocess
@@ -97,29 +99,35 @@ def _reports(process):
 
 
 @pytest.fixture(scope="module")
-def both_paths(without_linux, short_assignment, tmp_path_factory, expected):
-    """Every hand-in graded on the confined path and on the portable one (forced, and
-    without Linux's pieces), the two at once: {hand-in: (confined, portable)}.  The
-    reference caches are built first, so that the two do not both build them."""
-    from assignment import bundled
-    from autograder.authoring.catalogue import load_catalogue
-
-    for week in ("week4", "week5"):
-        load_catalogue(load_assignment(bundled()[week]))
-    jobs_file = tmp_path_factory.mktemp("jobs") / "jobs.json"
-    jobs_file.write_text(json.dumps(_jobs(short_assignment)), encoding="utf-8")
+def both_paths(without_linux, short_assignment, tmp_path_factory, corpus):
+    """Every hand-in graded on the portable path (forced, and without Linux's pieces) beside
+    its grading on the confined path: the corpus's for the fixtures and samples, the hostile
+    ones here, the two paths at once: {hand-in: (confined, portable)}."""
+    jobs = _jobs(short_assignment)
+    folder = tmp_path_factory.mktemp("jobs")
+    (folder / "jobs.json").write_text(json.dumps(jobs), encoding="utf-8")
+    (folder / "hostile.json").write_text(json.dumps(
+        [job for job in jobs if Path(job[0]).parent == ADVERSARIAL]), encoding="utf-8")
     command, env = without_linux
-    confined = _grade_each([sys.executable], _unforced(), jobs_file)
-    portable = _grade_each(command, {**env, capabilities.FORCE_VARIABLE: "1"}, jobs_file)
+    confined = _grade_each([sys.executable], _unforced(), folder / "hostile.json")
+    portable = _grade_each(command, {**env, capabilities.FORCE_VARIABLE: "1"},
+                           folder / "jobs.json")
     confined, portable = _reports(confined), _reports(portable)
-    assert confined.keys() == portable.keys()
-    return {name: (confined[name], portable[name]) for name in confined}
+    root = FIXTURES.parents[1]
+    confined.update({path.relative_to(root).as_posix(): {"report": full.to_json()}
+                     for path, _, full, _ in corpus.values()})
+    assert portable.keys() <= confined.keys()
+    return {name: (confined[name], portable[name]) for name in portable}
 
 
 def _outcome(report):
-    """What a report decides: per question its verdict, score and mistakes; the errors."""
-    return ({q["id"]: (q["verdict"], q["score"], q["mistakes"]) for q in report["questions"]},
-            report["score"], [(e["file"], e["kind"], e["message"]) for e in report["errors"]])
+    """What a report decides: per question its verdict, score and mistakes; the errors (the
+    seconds a limit allowed left out: the corpus grades week 3 with 4 s, the loops here have
+    3)."""
+    return ({q["id"]: (q["verdict"], q["score"], list(q["mistakes"]))
+             for q in report["questions"]}, report["score"],
+            [(e["file"], e["kind"], re.sub(r"\b\d+ s\b", "N s", e["message"]))
+             for e in report["errors"]])
 
 
 def test_every_fixture_and_sample_grades_alike_on_both_paths(both_paths):
