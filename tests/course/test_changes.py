@@ -4,7 +4,6 @@ class, question by question, with the new feedback as the reason and the TA's de
 import csv
 import io
 import json
-import shutil
 from dataclasses import asdict
 from pathlib import Path
 
@@ -12,7 +11,7 @@ import pytest
 
 from autograder.course.changes import ChangesError, compare, render_comparison
 from autograder.course.gradebook import Row, grades_json
-from conftest import FIXTURES, graspgrade
+from conftest import graspgrade
 
 # ----------------------------------------------------------------------------- made by hand
 
