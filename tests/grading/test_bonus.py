@@ -19,17 +19,22 @@ from conftest import FIXTURES, SAMPLES
 COURSE = FIXTURES / "course" / "complete"   # the course's Q1-Q4, right; no Q5
 
 
-def test_week3_scores_q1_to_q4_out_of_100_and_q5_above_it(assignment):
+@pytest.fixture(scope="module")
+def everything(assignment):
+    """A sample that answers every question, Q5 too, graded once for the module."""
+    return grade(SAMPLES / "dave_paper_notation.py", assignment)
+
+
+def test_week3_scores_q1_to_q4_out_of_100_and_q5_above_it(assignment, everything):
     assert assignment.max_score == 100
     assert [q.id for q in assignment.questions if q.bonus] == ["Q5"]
     course = grade(COURSE, assignment)
     assert (course.score, course.max_score) == (100, 100)
-    everything = grade(SAMPLES / "dave_paper_notation.py", assignment)
     assert (everything.score, everything.max_score) == (110, 100)
 
 
-def test_the_reports_say_which_question_is_the_bonus(assignment):
-    report = grade(SAMPLES / "dave_paper_notation.py", assignment)
+def test_the_reports_say_which_question_is_the_bonus(everything):
+    report = everything
     note = "Q5 is a bonus: its points add to the score, not to the maximum"
     for fmt in ("text", "md", "html"):
         assert note in render_report(report, fmt), fmt
@@ -40,8 +45,8 @@ def test_the_reports_say_which_question_is_the_bonus(assignment):
     assert {q["id"]: q["bonus"] for q in shown["questions"]}["Q5"] is True
 
 
-def test_gradescope_counts_the_bonus_as_extra_credit(assignment):
-    results = results_json(grade(SAMPLES / "dave_paper_notation.py", assignment), assignment)
+def test_gradescope_counts_the_bonus_as_extra_credit(assignment, everything):
+    results = results_json(everything, assignment)
     q5 = next(t for t in results["tests"] if t["name"].startswith("Q5"))
     assert q5["max_score"] == 0 and q5["score"] == 10 and "(bonus, up to 10 points)" in q5["name"]
     assert sum(t["max_score"] for t in results["tests"]) == 100
