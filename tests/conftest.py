@@ -202,6 +202,11 @@ def kit_run(bindir: Path, *args: str) -> subprocess.CompletedProcess:
 
 # ----------------------------------------------------------------------------- a TA's batch
 
+LATE_POLICY = "\n[late]\ndue = 2026-10-02T23:59:00-07:00\nper_day = 0.10\nmax = 0.30\n"
+"""A late policy for week 3's toml: 10% a day, at most 30% (the tests that add it write the
+same toml, so that its reference answers are computed once)."""
+
+
 def graspgrade(*args, input=None, code=0, color=False):
     """Run the command line with ``args`` (made strings); assert its exit code."""
     from click.testing import CliRunner

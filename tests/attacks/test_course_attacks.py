@@ -20,24 +20,17 @@ from autograder.authoring.assignment import load_assignment
 from autograder.cli.main import main
 from autograder.course.downloads import discover, gradescope_metadata
 from autograder.course.overrides import OverrideError, parse_overrides
-from conftest import FIXTURES, SAMPLES, copy_of_batch, gradebook_rows, graspgrade
+from conftest import (FIXTURES, LATE_POLICY, SAMPLES, copy_of_batch, gradebook_rows,
+                      graspgrade)
 
 COURSE = FIXTURES / "course"
 ADMIN = FIXTURES / "admin"
 Q1_ONLY = COURSE / "q1_only" / "Kb_left-finger.py"  # Q1 right: 20 points
 ONE_FINGER = FIXTURES / "mistakes" / "one_finger.py"  # Q1 wrong: 0 points
 
-LATE_POLICY = "\n[late]\ndue = 2026-10-02T23:59:00-07:00\nper_day = 0.10\nmax = 0.30\n"
-
-
-
-
-
 
 def grades(out):
     return json.loads((out / "grades.json").read_text(encoding="utf-8"))["rows"]
-
-
 
 
 def gradescope_folder(folder, name, source=Q1_ONLY):

@@ -424,16 +424,17 @@ def test_canvas_students_sharing_a_login_are_told_apart(tmp_path):
 
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory):
-    """One script graded with paths relative to the working folder and a late policy."""
+    """One script graded with paths relative to the working folder and a late policy (the
+    toml of ``klass``, whose reference answers are then cached already)."""
     root = tmp_path_factory.mktemp("tiny")
     (root / "dl").mkdir()
     shutil.copy(Q1_ONLY, root / "dl" / "amy.py")
-    (root / "a.toml").write_text(read(SAMPLES.parent / "assignment.toml") + POLICY,
+    (root / "assignment.toml").write_text(read(SAMPLES.parent / "assignment.toml") + POLICY,
                                  encoding="utf-8")
     here = os.getcwd()
     os.chdir(root)
     try:
-        graspgrade("batch", "dl", "--out", "out", "--assignment", "a.toml")
+        graspgrade("batch", "dl", "--out", "out", "--assignment", "assignment.toml")
     finally:
         os.chdir(here)
     return root
@@ -445,7 +446,7 @@ def private_tiny(tiny, tmp_path):
     root = tmp_path / "t"
     state = root / "out" / "state" / "batch.json"
     state.write_text(json.dumps({"folder": str(root / "dl"),
-                                 "assignment": str(root / "a.toml")}), encoding="utf-8")
+                                 "assignment": str(root / "assignment.toml")}), encoding="utf-8")
     return root
 
 
@@ -456,21 +457,21 @@ def test_a_rerun_from_another_folder_reuses_the_remembered_assignment(tiny, tmp_
         result = graspgrade("batch", tiny / "dl", "--out", tiny / "out")
     finally:
         os.chdir(here)
-    assert "note: grading against" in result.output and "a.toml" in result.output
+    assert "note: grading against" in result.output and "assignment.toml" in result.output
     assert "0 graded now" in result.output, result.output
 
 
 def test_a_changed_assignment_file_is_graded_again(tiny, tmp_path):
     root = private_tiny(tiny, tmp_path)
-    text = read(root / "a.toml").replace("flagged = 0.10", "flagged = 0.20")
-    (root / "a.toml").write_text(text, encoding="utf-8")
+    text = read(root / "assignment.toml").replace("flagged = 0.10", "flagged = 0.20")
+    (root / "assignment.toml").write_text(text, encoding="utf-8")
     result = graspgrade("batch", root / "dl", "--out", root / "out")
     assert "1 graded now" in result.output, result.output
 
 
 def test_a_remembered_assignment_that_is_gone_is_an_error(tiny, tmp_path):
     root = private_tiny(tiny, tmp_path)
-    (root / "a.toml").unlink()
+    (root / "assignment.toml").unlink()
     result = invoke("batch", root / "dl", "--out", root / "out")
     no_crash(result)
     assert result.exit_code == 1 and "which is gone" in result.output

@@ -16,7 +16,8 @@ from autograder.course.overrides import (
     owners,
     parse_overrides,
 )
-from conftest import FIXTURES, SAMPLES, copy_of_batch, gradebook_rows, graspgrade
+from conftest import (FIXTURES, LATE_POLICY, SAMPLES, copy_of_batch, gradebook_rows,
+                      graspgrade)
 
 COURSE = FIXTURES / "course"
 
@@ -340,7 +341,7 @@ def late_class(tmp_path_factory):
     shutil.copy(SAMPLES / "dave_paper_notation.py", folder / "dave.py")
     assignment = root / "assignment.toml"
     assignment.write_text((SAMPLES.parent / "assignment.toml").read_text(encoding="utf-8")
-                          + "\n[late]\ndue = 2026-10-02T23:59:00-07:00\nper_day = 0.1\n",
+                          + LATE_POLICY,
                           encoding="utf-8")
     out = root / "out"
     result = graspgrade("batch", folder, "--out", out, "--assignment", assignment)
