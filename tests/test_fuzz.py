@@ -11,15 +11,13 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from autograder.authoring.assignment import Limits, load_assignment
+from autograder.authoring.assignment import load_assignment
 from autograder.grading.pipeline import grade
 from autograder.report.render import SUFFIXES, render_report
-from autograder.sandbox import ForkServer
-from conftest import FIXTURES, SAMPLES
+from autograder.sandbox import ForkServers
+from conftest import FIXTURES, SAMPLES, SHORT
 
-ASSIGNMENT = dataclasses.replace(load_assignment(),
-                                 limits=Limits(time_s=4, memory_mb=1024, output_kb=64,
-                                               notebook_s=20))
+ASSIGNMENT = dataclasses.replace(load_assignment(), limits=SHORT)
 KINDS = {"syntax", "exception", "timeout", "memory", "output-limit", "forbidden",
          "invalid-notebook", "unreadable"}
 SCRIPTS = [SAMPLES / "dave_paper_notation.py", SAMPLES / "carol.py",
@@ -34,17 +32,19 @@ def fuzz(examples: int) -> settings:
 
 
 @pytest.fixture(scope="module")
-def fork_server():
-    with ForkServer() as server:
-        yield server
+def servers():
+    """The addresses of fork servers of scripts and of kernels, as a batch has: the examples
+    are of reading and judging what a run gives, not of how the run starts."""
+    with ForkServers(ASSIGNMENT.limits.packages, notebooks=True) as started:
+        yield started.addresses
 
 
-def graded(data: bytes, name: str, fork_server=None):
+def graded(data: bytes, name: str, servers):
+    fork_server, kernel_server = servers()
     with tempfile.TemporaryDirectory(prefix="graspgrade-fuzz-") as folder:
         path = Path(folder) / name
         path.write_bytes(data)
-        report = grade(path, ASSIGNMENT,
-                       fork_server=fork_server.live_address() if fork_server else None)
+        report = grade(path, ASSIGNMENT, fork_server=fork_server, kernel_server=kernel_server)
     assert {e.kind for e in report.errors} <= KINDS
     assert 0 <= report.score <= sum(q.points for q in ASSIGNMENT.questions)  # bonus included
     assert report.max_score == sum(q.points for q in ASSIGNMENT.questions if not q.bonus)
@@ -74,20 +74,20 @@ def mutated(draw, original: bytes) -> bytes:
 
 @fuzz(25)
 @given(data=st.binary(max_size=2000))
-def test_random_bytes_as_a_script(data, fork_server):
-    graded(data, "Kb.py", fork_server)
+def test_random_bytes_as_a_script(data, servers):
+    graded(data, "Kb.py", servers)
 
 
 @fuzz(40)
 @given(data=st.sampled_from(SCRIPTS).flatmap(lambda p: mutated(p.read_bytes())))
-def test_mutated_real_scripts(data, fork_server):
-    graded(data, "Kb.py", fork_server)
+def test_mutated_real_scripts(data, servers):
+    graded(data, "Kb.py", servers)
 
 
 @fuzz(20)
 @given(data=mutated(NOTEBOOK.read_bytes()))
-def test_mutated_notebook_files(data):
-    graded(data, "work.ipynb")
+def test_mutated_notebook_files(data, servers):
+    graded(data, "work.ipynb", servers)
 
 
 JSON = st.recursive(st.none() | st.booleans() | st.integers() | st.text(max_size=20),
@@ -99,10 +99,10 @@ JSON = st.recursive(st.none() | st.booleans() | st.integers() | st.text(max_size
 @given(cell=st.integers(0, 50), key=st.sampled_from(["source", "cell_type", "metadata",
                                                      "outputs", "execution_count", "id"]),
        value=JSON)
-def test_notebooks_with_a_cell_field_replaced(cell, key, value):
+def test_notebooks_with_a_cell_field_replaced(servers, cell, key, value):
     """Valid JSON throughout, but not always a valid notebook: any field of any cell may
     hold any JSON value."""
     notebook = json.loads(NOTEBOOK.read_text(encoding="utf-8"))
     target = notebook["cells"][cell % len(notebook["cells"])]
     target[key] = value
-    graded(json.dumps(notebook).encode(), "work.ipynb")
+    graded(json.dumps(notebook).encode(), "work.ipynb", servers)
