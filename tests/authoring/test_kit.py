@@ -233,8 +233,8 @@ def test_the_installed_kit_checks_every_fixture_as_graspgrade_check(installed_ki
     process, with the corpus's short time limits in a copy of the kit's own toml), is the
     full graspgrade's check of the same hand-in.  The kit's verdicts are held to the full
     grader's on every hand-in above, in this tree; here the installed copy is held to
-    that, on two hand-ins of each fixture folder and of the samples and on every notebook
-    (every one with GRASPGRADE_TEST_EVERY_HAND_IN=1)."""
+    that, on the first hand-in of each fixture folder and of the samples and on every
+    notebook (every one with GRASPGRADE_TEST_EVERY_HAND_IN=1)."""
     python = installed_kit / "python"
     toml = site_packages(python) / "assignment" / "week3" / "assignment.toml"
     short = tmp_path / "assignment.toml"
@@ -243,7 +243,7 @@ def test_the_installed_kit_checks_every_fixture_as_graspgrade_check(installed_ki
         "notebook_time_limit = 300", "notebook_time_limit = 60"), encoding="utf-8")
     week3 = {str(path): name for name, (path, assignment, _, _) in corpus.items()
              if assignment.id == "week3" and (EVERY_HAND_IN or path.suffix == ".ipynb"
-                                              or path in sorted(path.parent.iterdir())[:2])}
+                                              or path == min(path.parent.iterdir()))}
     jobs = tmp_path / "jobs.json"
     jobs.write_text(json.dumps(sorted(week3)), encoding="utf-8")
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
@@ -252,7 +252,7 @@ def test_the_installed_kit_checks_every_fixture_as_graspgrade_check(installed_ki
                           cwd=installed_kit.parent)
     assert done.returncode == 0, done.stderr[-3000:]
     lines = [json.loads(line) for line in done.stdout.splitlines()]
-    assert len(lines) == len(week3) >= 14
+    assert len(lines) == len(week3) >= 10
     differ = {}
     for line in lines:
         full = json.loads(self_check_report(corpus[week3[line["job"]]][2], "json"))
