@@ -11,7 +11,6 @@ from autograder.grading.pipeline import grade
 from conftest import FIXTURES, SHORT
 
 
-
 @lru_cache(maxsize=None)
 def graded(relative: str):
     assignment = dataclasses.replace(load_assignment(), limits=SHORT)
