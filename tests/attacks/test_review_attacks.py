@@ -430,7 +430,7 @@ def tiny(tmp_path_factory):
     (root / "dl").mkdir()
     shutil.copy(Q1_ONLY, root / "dl" / "amy.py")
     (root / "assignment.toml").write_text(read(SAMPLES.parent / "assignment.toml") + POLICY,
-                                 encoding="utf-8")
+                                          encoding="utf-8")
     here = os.getcwd()
     os.chdir(root)
     try:

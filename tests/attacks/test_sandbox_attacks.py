@@ -80,8 +80,7 @@ def test_a_forked_script_cannot_touch_its_neighbours_runs_or_read_the_token(tmp_
 
 
 # ------------------------------------------------------------ 2. escape after the run
-
-# (a run started afresh: tests/attacks/test_hostile_submissions.py grades it with the others)
+# (of a run started afresh: tests/attacks/test_hostile_submissions.py, with the other attacks)
 
 def test_nothing_of_a_forked_run_outlives_it_either():
     try:
