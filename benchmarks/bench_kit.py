@@ -23,7 +23,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 SUBMISSIONS = {"week3": ["assignment/week3/samples/dave_paper_notation.py",
                          "assignment/week3/samples/alice", "tests/fixtures/course/jq2_sign_slip"],
-               "week5": ["assignment/week5/samples/ana.py",
+               "week5": ["assignment/week5/samples/ana",
                          "assignment/week5/samples/chloe.ipynb"]}
 
 

@@ -1,8 +1,8 @@
 """``python check_each.py ASSIGNMENT JOBS.json``: run ``graspgrade check --format json``
 on each submission of JOBS.json (a list of paths) in this one process, with
 ``--assignment ASSIGNMENT``, and print one JSON line per job: ``{"job", "report",
-"stderr"}``.  One process for all, so sympy loads once (tests/test_kit.py runs it in the
-installed student kit)."""
+"stderr"}``.  One process for all, so sympy loads once (tests/authoring/test_kit.py runs it
+in the installed student kit)."""
 
 import json
 import sys

@@ -2,7 +2,7 @@
 JOBS.json (a list of ``[submission, assignment]``) in this one process, and print one JSON
 line per job: ``{"job", "report", "stderr"}`` (the report is the output and traceback when
 the command failed).  One process for all of them, so sympy and
-the reference cache load once (tests/test_portable.py runs it on both sandbox paths).
+the reference cache load once (tests/sandbox/test_portable.py runs it on both sandbox paths).
 """
 
 import json

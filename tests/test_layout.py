@@ -152,3 +152,23 @@ def test_what_runs_inside_the_sandbox_imports_nothing_of_the_graders():
                   if isinstance(node, ast.ImportFrom)}
         assert not {m for m in found if m.partition(".")[0] in
                     ("autograder", "reference", "assignment", "templates")}, name
+
+
+NAMED_PATH = r"(?<![\w/.])(?:tests|autograder|reference|benchmarks|docs)/[\w./-]+\.(?:py|md)\b"
+"""A file of this repository as the docs and docstrings name it (a test module, a page of
+docs), not one that only looks like it (Gradescope's ``/autograder/results``, a path inside
+an archive)."""
+
+
+def test_every_file_the_docs_and_docstrings_name_exists():
+    import re
+
+    named = re.compile(NAMED_PATH)
+    texts = [ROOT / "README.md", *(ROOT / "docs").rglob("*.md")] + [
+        path for folder in ("autograder", "reference", "tests", "benchmarks", "assignment")
+        for path in (ROOT / folder).rglob("*.py")
+        if not {"adversarial", "fixtures", "__pycache__"} & set(path.parts)]
+    missing = {f"{path.relative_to(ROOT)}: {name}" for path in texts
+               for name in named.findall(path.read_text(encoding="utf-8"))
+               if not (ROOT / name).exists()}
+    assert not missing, "\n".join(sorted(missing))

@@ -21,10 +21,10 @@ that rolls): ω is the angular velocity of the finger relative to the object, wr
 finger's contact frame (x_f, y_f, n_f).  For a finger rolling on a fixed object, the finger's
 angular velocity in the world is therefore ω_x x_f + ω_y y_f + ω_z n_f, with x_f, y_f, n_f the
 finger's chart frame at the contact carried into the world.  This is the mapping under which an
-independent rigid-body simulation of a sphere on a plane agrees with these equations (the test
-``tests/test_rolling.py`` integrates both and compares u_f, v_f, u_o, v_o and ψ).  Read as the
-object's motion relative to the finger, or in the object's frame, ω would move the contact
-the other way (wholly, or along y_o), and the two simulations would disagree.
+independent rigid-body simulation of a sphere on a plane agrees with these equations
+(``tests/reference/test_rolling.py`` integrates both and compares u_f, v_f, u_o, v_o and ψ).
+Read as the object's motion relative to the finger, or in the object's frame, ω would move
+the contact the other way (wholly, or along y_o), and the two simulations would disagree.
 
 The module gives the rates symbolically (:func:`rolling_rates`), compiles them to plain-float
 functions (:func:`numeric_contact`) and integrates with fixed-step RK4 (:func:`rk4`).

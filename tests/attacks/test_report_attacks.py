@@ -4,7 +4,7 @@ hostile hand-ins.
 Each attack is a submission in tests/adversarial/ (its symbol names, exception messages or
 its file name are the attack), graded by the real grader and rendered as every report, the
 batch's summary, gradebook and progress lines, and Gradescope's results.json.  Submission
-ids that two entries of a batch share are in tests/test_batch.py.
+ids that two entries of a batch share are in tests/course/test_batch.py.
 """
 
 import csv
