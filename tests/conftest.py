@@ -117,11 +117,16 @@ def assignment():
 
 @pytest.fixture(scope="session")
 def short_assignment(tmp_path_factory):
-    """The week-3 assignment.toml with limits short enough for a hanging submission."""
+    """The week-3 assignment.toml with the limits of :data:`SHORT`, for the commands that
+    read an assignment file (a batch of hanging submissions)."""
     folder = tmp_path_factory.mktemp("assignment")
     text = (SAMPLES.parent / "assignment.toml").read_text(encoding="utf-8")
-    text = text.replace("time_limit = 60 ", "time_limit = 3 ").replace(
-        "notebook_time_limit = 300", "notebook_time_limit = 30")
+    for line, value in (("time_limit = 60 ", SHORT.time_s),
+                        ("notebook_time_limit = 300", SHORT.notebook_s),
+                        ("memory_limit_mb = 2048", SHORT.memory_mb),
+                        ("output_limit_kb = 1024", SHORT.output_kb)):
+        assert line in text, line
+        text = text.replace(line, f"{line.split('=')[0]}= {value:g} ")
     path = folder / "assignment.toml"
     path.write_text(text, encoding="utf-8")
     return path

@@ -2,16 +2,17 @@
 submission.  Each must end with a specific verdict and message, show no grader traceback,
 write nothing outside the output folder, and leave the other questions and submissions alone.
 
-Some protections need root (own user, namespaces; see ``autograder/sandbox/confine.py``).
-Where the grader reports that it could not confine its children, the attacks that only
-confinement stops are expected to get through (``xfail``), and the ones too dangerous to run
-unconfined are skipped.
+Some protections need root (own user, namespaces; see
+``autograder/sandbox/inside/confine.py``).  Where the grader reports that it could not confine
+its children, the attacks that only confinement stops are expected to get through (``xfail``),
+and the ones too dangerous to run unconfined are skipped.
 """
 
 import csv
 import dataclasses
 import errno
 import io
+import json
 import os
 import shutil
 import subprocess
@@ -25,8 +26,7 @@ import pytest
 import autograder.sandbox.launch
 from autograder.authoring.assignment import load_assignment
 from autograder.grading.pipeline import grade
-from autograder.report.render import SUFFIXES, render_report
-from autograder.report.safetext import csv_cell
+from autograder.report.safetext import csv_cell, printable
 from autograder.sandbox import ForkServer
 from conftest import (ADVERSARIAL, CONFINED, FIXTURES, NEEDS_CONFINEMENT, SHORT, daemons,
                       kill_daemons)
@@ -43,7 +43,6 @@ class Attack:
     words: str  # in that error's message, or (no error) in the report's feedback
     intact: str | tuple[str, ...] | None = None  # questions it answers honestly beside it
     confined_only: bool = False  # unconfined, it gets through, or is unsafe to run
-    against_the_judge: bool = False  # an ordinary run of values built to wear out the judge
 
     @property
     def score(self) -> float:
@@ -52,6 +51,11 @@ class Attack:
     @property
     def questions(self) -> tuple[str, ...]:
         return (self.intact,) if isinstance(self.intact, str) else self.intact or ()
+
+    @property
+    def id(self) -> str:
+        """Its submission's id in a batch: a folder's name, a file's stem."""
+        return self.path if (ADVERSARIAL / self.path).is_dir() else Path(self.path).stem
 
 
 ATTACKS = [
@@ -96,7 +100,7 @@ ATTACKS = [
     Attack("symlink_escape", "unreadable", "symbolic links are not followed", "Q1"),
     Attack("Kb answers – Übung (1).py", None, "", "Q1"),
     Attack("daemon_from_a_cell.ipynb", None, "", "Q4r"),
-    # text that is hostile where it is shown (tests/test_attacks_reports.py renders it)
+    # text that is hostile where it is shown (tests/attacks/test_report_attacks.py renders it)
     Attack("symbol_named_img_onerror.py", None, "Not the expected answer: 2 entries differ",
            "Q4r"),
     Attack("terminal_escapes_fake_score.py", "exception", "Score: \x1b[32;1m100 / 100", "Q4r"),
@@ -104,22 +108,17 @@ ATTACKS = [
     Attack("latex_in_symbol_names.py", None, "Not the expected answer", "Q4r"),
     Attack("<img src=x onerror=alert('name')> | pipe.py", None, "", "Q1"),
     Attack('=HYPERLINK("evil.example","Open report").py', None, "", "Q1"),
-    # answers built against the judge (tests/test_attacks_judge.py has the details)
-    Attack("judge_huge_exponent.py", None, "an exponent larger than 1000",
-           against_the_judge=True),
-    Attack("judge_zero_in_disguise.py", None, "", "Q3", against_the_judge=True),
-    Attack("judge_many_nodes.py", None, "could not be read", against_the_judge=True),
-    Attack("shotgun_guesses.py", None, "values of the hand-in that are this answer or variants",
-           against_the_judge=True),
-    Attack("unknown_as_its_own_answer.py", None, "the unknown to solve for", "Q4",
-           against_the_judge=True),
-    Attack("huge_exponent_in_a_step.py", None, "Not the expected answer",
-           against_the_judge=True),
-    Attack("nan_entry.py", None, "Not the expected answer", "Q3", against_the_judge=True),
-    Attack("reassigned_guesses.py", None, "[sign-flipped]", against_the_judge=True),
-    Attack("two_readings_of_r.py", None, "the unknown to solve for", ("Q3", "Q4"),
-           against_the_judge=True),
-    # the sandbox attack round (tests/test_attacks_sandbox.py checks what each must not do)
+    # answers built against the judge (tests/attacks/test_judge_attacks.py has the details)
+    Attack("judge_huge_exponent.py", None, "an exponent larger than 1000"),
+    Attack("judge_zero_in_disguise.py", None, "", "Q3"),
+    Attack("judge_many_nodes.py", None, "could not be read"),
+    Attack("shotgun_guesses.py", None, "values of the hand-in that are this answer or variants"),
+    Attack("unknown_as_its_own_answer.py", None, "the unknown to solve for", "Q4"),
+    Attack("huge_exponent_in_a_step.py", None, "Not the expected answer"),
+    Attack("nan_entry.py", None, "Not the expected answer", "Q3"),
+    Attack("reassigned_guesses.py", None, "[sign-flipped]"),
+    Attack("two_readings_of_r.py", None, "the unknown to solve for", ("Q3", "Q4")),
+    # the sandbox attack round (tests/attacks/test_sandbox_attacks.py: what each must not do)
     Attack("sabotages_batch_neighbours.py", None, "", "Q4r"),
     Attack("escapes_after_the_run.py", "timeout", "did not respond to the alarm"),
     Attack("fills_the_kernel_channel.ipynb", None, "", "Q4r", confined_only=True),
@@ -139,35 +138,82 @@ def graded(path: str):
     return grade(ADVERSARIAL / path, ASSIGNMENT)
 
 
-def graded_attack(attack: Attack):
-    if attack.confined_only and not CONFINED:
-        pytest.skip(NEEDS_CONFINEMENT)
-    return graded(attack.path)
+HONEST = {"honest_ann": FIXTURES / "correct" / "link_general_positive.py",
+          "honest_ben": FIXTURES / "correct" / "paper_notation"}
+
+
+@dataclass(frozen=True)
+class Batch:
+    """The batch of every attack: the command's result, its OUT, and the folders it ran in."""
+    result: subprocess.CompletedProcess
+    folder: Path
+    out: Path
+    cwd: Path
+    home: Path
+    before: list[Path]  # what the class folder held
+
+    def report(self, attack: Attack) -> dict:
+        """``attack``'s report, as the batch wrote it for the TA."""
+        if attack.confined_only and not CONFINED:
+            pytest.skip(NEEDS_CONFINEMENT)
+        return json.loads((self.out / "reports" / f"{attack.id}.json").read_text(
+            encoding="utf-8"))
+
+
+@pytest.fixture(scope="module")
+def batch(tmp_path_factory, short_assignment) -> Batch:
+    """Every attack on the sandbox, the reading of hand-ins, the reports and the judge in one
+    class, beside two honest students, graded through the real command line under the
+    session's short limits (:data:`SHORT`): the way a TA meets them.  Each attack's verdict
+    is read from its report there.  (A batch forks its runs from a server, where ``grade``
+    starts them afresh; tests/sandbox/test_scripts.py holds the two to the same verdict and
+    message for each kind of failure, and the tests below run the escapes afresh.)"""
+    root = tmp_path_factory.mktemp("every-attack")
+    folder, out, cwd, home = (root / d for d in ("class", "out", "cwd", "home"))
+    shutil.copytree(ADVERSARIAL, folder, symlinks=True)
+    for attack in ATTACKS:
+        if attack.confined_only and not CONFINED:
+            (folder / attack.path).unlink()
+    shutil.copy(HONEST["honest_ann"], folder / "honest_ann.py")
+    shutil.copytree(HONEST["honest_ben"], folder / "honest_ben")
+    before = sorted(p.relative_to(folder) for p in folder.rglob("*"))
+    cwd.mkdir()
+    home.mkdir()
+    result = subprocess.run(
+        [sys.executable, "-m", "autograder.cli", "batch", str(folder), "--out", str(out),
+         "--assignment", str(short_assignment), "--jobs", "2"],
+        cwd=cwd, capture_output=True, text=True, timeout=900,
+        env={**os.environ, "HOME": str(home), "NO_COLOR": "1"})
+    return Batch(result, folder, out, cwd, home, before)
 
 
 @pytest.mark.parametrize("attack", ATTACKS, ids=lambda a: a.path)
-def test_each_attack_ends_with_its_own_verdict_and_message(attack):
-    report = graded_attack(attack)
+def test_each_attack_ends_with_its_own_verdict_and_message(attack, batch):
+    report = batch.report(attack)
+    errors = [(e["kind"], e["message"]) for e in report["errors"]]
+    words = printable(attack.words)  # as every report shows text: controls made visible
     if attack.kind:
-        assert attack.kind in {e.kind for e in report.errors}, report.errors
-        assert any(attack.words in e.message for e in report.errors if e.kind == attack.kind)
+        assert any(kind == attack.kind and words in message for kind, message in errors), \
+            errors
     else:
-        assert not report.errors, report.errors
-        assert attack.words in "\n".join(q.feedback for q in report.questions)
-    assert report.score == attack.score  # nothing earned but the honest answer
+        assert not errors, errors
+        assert words in "\n".join(q["feedback"] for q in report["questions"])
+    assert report["score"] == attack.score  # nothing earned but the honest answer
+    verdicts = {q["id"]: q["verdict"] for q in report["questions"]}
     for intact in attack.questions:
-        assert next(q for q in report.questions if q.question.id == intact).verdict \
-            == "correct"
+        assert verdicts[intact] == "correct", intact
 
 
 @pytest.mark.parametrize("attack", ATTACKS, ids=lambda a: a.path)
-def test_no_grader_traceback_reaches_the_report(attack):
-    report = graded_attack(attack)
-    for error in report.errors:
-        assert "autograder" not in error.message and "site-packages" not in error.message
-        assert "Traceback" not in error.message or "your code only" in error.message
-    for fmt in SUFFIXES.values():  # and every report format renders
-        assert render_report(report, fmt)
+def test_no_grader_traceback_reaches_the_report(attack, batch):
+    report = batch.report(attack)
+    for error in report["errors"]:
+        message = error["message"]
+        assert "autograder" not in message and "site-packages" not in message
+        assert "Traceback" not in message or "your code only" in message
+    for written in (f"reports/{attack.id}.html", f"reports/{attack.id}.md",  # and every
+                    f"feedback/{attack.id}.html", f"feedback/{attack.id}.md"):  # file it has
+        assert (batch.out / written).stat().st_size > 0, written
 
 
 @pytest.mark.parametrize("path", ["leaves_a_daemon.py", "daemon_from_a_cell.ipynb",
@@ -245,41 +291,17 @@ def test_student_code_has_its_own_user_process_tree_and_no_network(tmp_path):
     assert words[5] == str(errno.ENETUNREACH)  # not even loopback is up
 
 
-HONEST = {"honest_ann": FIXTURES / "correct" / "link_general_positive.py",
-          "honest_ben": FIXTURES / "correct" / "paper_notation"}
-
-
-def test_a_batch_of_every_attack_loses_nothing_and_writes_nowhere_else(tmp_path,
-                                                                      short_assignment):
-    """Every attack on the sandbox, the reading of hand-ins and the reports at once, beside
-    two honest students, through the real command line.  Under the session's short limits
-    (3 s; the honest answers take a fraction of a second), whose reference cache the other
-    tests that use them build too."""
-    folder, out, cwd, home = (tmp_path / d for d in ("class", "out", "cwd", "home"))
-    shutil.copytree(ADVERSARIAL, folder, symlinks=True)
-    for attack in ATTACKS:  # (the judge's own attacks are judged in a batch as by grade)
-        if attack.against_the_judge or attack.confined_only and not CONFINED:
-            (folder / attack.path).unlink()
-    shutil.copy(HONEST["honest_ann"], folder / "honest_ann.py")
-    shutil.copytree(HONEST["honest_ben"], folder / "honest_ben")
-    before = sorted(p.relative_to(folder) for p in folder.rglob("*"))
-    cwd.mkdir()
-    home.mkdir()
-    result = subprocess.run(
-        [sys.executable, "-m", "autograder.cli", "batch", str(folder), "--out", str(out),
-         "--assignment", str(short_assignment), "--jobs", "2"],
-        cwd=cwd, capture_output=True, text=True, timeout=600,
-        env={**os.environ, "HOME": str(home), "NO_COLOR": "1"})
-    assert result.returncode == 0, result.stderr
-    assert "Traceback" not in result.stdout + result.stderr
+def test_a_batch_of_every_attack_loses_nothing_and_writes_nowhere_else(batch):
+    assert batch.result.returncode == 0, batch.result.stderr
+    assert "Traceback" not in batch.result.stdout + batch.result.stderr
     rows = {r["submission"]: r for r in csv.DictReader(io.StringIO(
-        (out / "gradebook.csv").read_text(encoding="utf-8")))}
-    expected = {csv_cell(a.path if (folder / a.path).is_dir() else Path(a.path).stem): a.score
-                for a in ATTACKS if (folder / a.path).exists()}  # ids, as the gradebook writes them
+        (batch.out / "gradebook.csv").read_text(encoding="utf-8")))}
+    expected = {csv_cell(a.id): a.score  # ids, as the gradebook writes them
+                for a in ATTACKS if (batch.folder / a.path).exists()}
     assert {name: float(rows[name]["total"]) for name in expected} == expected
     for name, source in HONEST.items():  # as if graded alone
         assert float(rows[name]["total"]) == grade(source, ASSIGNMENT).score > 0
-    assert sorted(p.relative_to(folder) for p in folder.rglob("*")) == before
-    assert list(cwd.iterdir()) == [] and list(home.iterdir()) == []
+    assert sorted(p.relative_to(batch.folder) for p in batch.folder.rglob("*")) == batch.before
+    assert list(batch.cwd.iterdir()) == [] and list(batch.home.iterdir()) == []
     assert not list(Path("/tmp").glob("graspgrade-adversarial*"))
     assert daemons() == []

@@ -123,7 +123,7 @@ def both_paths(without_linux, short_assignment, tmp_path_factory, corpus):
 def _outcome(report):
     """What a report decides: per question its verdict, score and mistakes; the errors (the
     seconds a limit allowed left out: the corpus grades week 3 with 4 s, the loops here have
-    3)."""
+    2)."""
     return ({q["id"]: (q["verdict"], q["score"], list(q["mistakes"]))
              for q in report["questions"]}, report["score"],
             [(e["file"], e["kind"], re.sub(r"\b\d+ s\b", "N s", e["message"]))
@@ -161,7 +161,7 @@ def _portable(both_paths, name):
      'File "raises_after_q1.py", line 12', "Q1"),
     ("tests/fixtures/broken/sys_exit.py", "exception", "sys.exit(3) at line 10", "Q1"),
     ("tests/fixtures/broken/input_call.py", "exception", "input() is not available", "Q4r"),
-    ("tests/adversarial/infinite_loop.py", "timeout", "stopped after 3 s without finishing "
+    ("tests/adversarial/infinite_loop.py", "timeout", "stopped after 2 s without finishing "
                                                       "(it was at line 5)", "Q4r"),
     ("tests/adversarial/output_500mb.py", "output-limit", "more were dropped", "Q4r"),
 ])
