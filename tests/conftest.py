@@ -418,3 +418,10 @@ def corpus(tmp_path_factory) -> dict[str, tuple]:
     graders = sealed_graders()
     return {f"{name}/{path.name}": (path, graders[name][0], full, kit)
             for (path, name), (full, kit) in zip(HAND_INS, reports)}
+
+
+@pytest.fixture(scope="session")
+def revealed(corpus):
+    """``revealed("one_finger.py")``: a hand-in's full report (revealed) from the corpus, by
+    its file or folder name (and ``week=``, week 3 unless given)."""
+    return lambda name, week="week3": corpus[f"{week}/{name}"][2]

@@ -161,9 +161,8 @@ copy without the CSP carries this."""
 
 
 @pytest.mark.skipif(not CHROMIUM, reason="no headless Chromium on this machine")
-def test_in_chromium_the_brackets_span_all_six_rows_and_the_rows_are_even(tmp_path):
-    page = render_report(grade(FIXTURES / "mistakes" / "one_finger.py", ASSIGNMENT,
-                               reveal=True), "html")
+def test_in_chromium_the_brackets_span_all_six_rows_and_the_rows_are_even(tmp_path, revealed):
+    page = render_report(revealed("one_finger.py"), "html")
     page = re.sub(r'<meta http-equiv="Content-Security-Policy"[^>]*>', "", page)
     (tmp_path / "report.html").write_text(page.replace("</body>", LAYOUT + "</body>"))
     dom = chromium_dom(tmp_path / "report.html", tmp_path / "profile")
@@ -176,14 +175,13 @@ def test_in_chromium_the_brackets_span_all_six_rows_and_the_rows_are_even(tmp_pa
         assert max(matrix["rows"]) - min(matrix["rows"]) < 1, matrix  # one row pitch
 
 
-def test_a_multi_letter_name_is_italic_like_a_one_letter_one_and_a_function_upright():
+def test_a_multi_letter_name_is_italic_like_a_one_letter_one_and_a_function_upright(revealed):
     kb, link, w = sp.symbols("kb link w")
     root = tree(sp.sin(kb) * w / link**2 + sp.Symbol("theta_1"))
     variants = {mi.text: mi.get("mathvariant") for mi in elements(root, "mi")}
     assert variants["kb"] == variants["link"] == "italic"
     assert variants["w"] is None and variants["sin"] is None  # MathML's own: italic, upright
-    page = render_report(grade(FIXTURES / "mistakes" / "kq_for_joints.py", ASSIGNMENT,
-                               reveal=True), "html")
+    page = render_report(revealed("kq_for_joints.py"), "html")
     assert 'mi[mathvariant="italic"] { font-style: italic; }' in page  # for MathML Core
 
 
@@ -191,9 +189,8 @@ def report_section(page: str, qid: str) -> str:
     return re.search(rf'<section id="{qid}">.*?</section>', page, re.S).group()
 
 
-def test_a_syntax_errors_line_of_code_is_code_under_its_message_in_html_and_markdown():
-    report = grade(FIXTURES.parent.parent / "assignment" / "week3" / "samples" /
-                   "erin_unfinished.py", ASSIGNMENT)
+def test_a_syntax_errors_line_of_code_is_code_under_its_message_in_html_and_markdown(revealed):
+    report = revealed("erin_unfinished.py")
     items = re.findall(r"<li>(.*?)</li>", report_section(render_report(report, "html"), "Q1"),
                        re.S)
     assert items[-1] == ("erin_unfinished.py, line 3: syntax: &#39;(&#39; was never closed"
@@ -204,8 +201,8 @@ def test_a_syntax_errors_line_of_code_is_code_under_its_message_in_html_and_mark
             "  Kbtotal = sp.Matrix([[1, 0], [0, 1]]\n  ```\n") in markdown
 
 
-def test_a_mistakes_detail_follows_its_code_in_html_as_in_markdown():
-    report = grade(FIXTURES / "mistakes" / "kq_for_joints.py", ASSIGNMENT)
+def test_a_mistakes_detail_follows_its_code_in_html_as_in_markdown(revealed):
+    report = revealed("kq_for_joints.py")
     items = re.findall(r"<li[^>]*>(.*?)</li>", report_section(render_report(report, "html"),
                                                               "Q2"), re.S)
     code = items.index("<code>symbol-substitution</code> A symbol stands where another "
@@ -216,9 +213,8 @@ def test_a_mistakes_detail_follows_its_code_in_html_as_in_markdown():
         "(kq stands where ka belongs)")
 
 
-def test_badges_and_points_do_not_wrap_and_table_maths_is_left_aligned():
-    page = render_report(grade(FIXTURES / "mistakes" / "kq_for_joints.py", ASSIGNMENT,
-                               reveal=True), "html")
+def test_badges_and_points_do_not_wrap_and_table_maths_is_left_aligned(revealed):
+    page = render_report(revealed("kq_for_joints.py"), "html")
     style = re.search(r"<style>(.*?)</style>", page, re.S).group(1)
     assert re.search(r"\.badge \{[^}]*white-space: nowrap", style)
     assert "td.points { white-space: nowrap; }" in style
@@ -261,9 +257,9 @@ edge, and ``link`` in italics."""
 
 
 @pytest.mark.skipif(not CHROMIUM, reason="no headless Chromium on this machine")
-def test_in_chromium_badges_and_scores_keep_to_one_line_and_cell_maths_starts_left(tmp_path):
-    page = render_report(grade(FIXTURES / "mistakes" / "kq_for_joints.py", ASSIGNMENT,
-                               reveal=True), "html")
+def test_in_chromium_badges_and_scores_keep_to_one_line_and_cell_maths_starts_left(
+        tmp_path, revealed):
+    page = render_report(revealed("kq_for_joints.py"), "html")
     page = re.sub(r'<meta http-equiv="Content-Security-Policy"[^>]*>', "", page)
     page = page.replace('<td><span class="badge missing">missing</span></td>',
                         '<td><span class="badge needs-review">needs-review</span></td>', 1)

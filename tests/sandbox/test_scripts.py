@@ -3,6 +3,7 @@
 import dataclasses
 import zipfile
 from functools import lru_cache
+from pathlib import Path
 
 import pytest
 
@@ -15,6 +16,14 @@ from conftest import FIXTURES, SHORT
 def graded(relative: str):
     assignment = dataclasses.replace(load_assignment(), limits=SHORT)
     return grade(FIXTURES / relative, assignment)
+
+
+@pytest.fixture(scope="module")
+def judged(revealed):
+    """A fixture's report (revealed) from the run's corpus, which runs each hand-in once,
+    forked as a batch runs it: what these tests of reading and judging ask of.  The tests of
+    a run's failures grade afresh, as ``grade`` does, and compare the two ways below."""
+    return lambda relative: revealed(Path(relative).name)
 
 
 def question(report, qid):
@@ -34,21 +43,21 @@ def verdicts(report):
     ("correct/q2_three_springs.py", ["Q2"]),
     ("correct/helper_module", ["Q3", "Q4", "Q4r"]),
 ])
-def test_correct_answers_in_every_style_get_full_marks(relative, answered):
-    report = graded(relative)
+def test_correct_answers_in_every_style_get_full_marks(relative, answered, judged):
+    report = judged(relative)
     assert {q: v for q, v in verdicts(report).items() if v != "missing"} == \
         {q: "correct" for q in answered}
     assert not report.errors
 
 
-def test_the_report_says_how_an_answer_was_read():
-    report = graded("correct/paper_notation")
+def test_the_report_says_how_an_answer_was_read(judged):
+    report = judged("correct/paper_notation")
     q4 = question(report, "Q4")
     assert q4.reading == {"R": "r", "f": "fn", "r": "w"}
     assert "read R as r, f as fn, r as w" in q4.feedback
     assert "the special case link = 1" in q4.feedback
     assert q4.source.file == "Kj_paper.py" and q4.source.name == "Kj_roll"
-    floats = question(graded("correct/floats_and_strings.py"), "Q1")
+    floats = question(judged("correct/floats_and_strings.py"), "Q1")
     assert "floats" in floats.feedback
 
 
@@ -68,20 +77,18 @@ def test_the_report_says_how_an_answer_was_read():
     ("mistakes/structural.py", "Q3", {"scaled"}),
     ("mistakes/numeric_values.py", "Q1", {"numeric-values"}),
 ])
-def test_each_mistake_is_named(relative, qid, codes):
-    assert set(question(graded(relative), qid).mistakes) == codes
+def test_each_mistake_is_named(relative, qid, codes, judged):
+    assert set(question(judged(relative), qid).mistakes) == codes
 
 
-def test_mistakes_come_with_their_sentence_and_details():
-    q2 = question(graded("mistakes/kq_for_joints.py"), "Q2")
+def test_mistakes_come_with_their_sentence_and_details(judged):
+    q2 = question(judged("mistakes/kq_for_joints.py"), "Q2")
     assert "kq stands where ka belongs" in q2.feedback
     assert "[symbol-substitution] A symbol stands where another belongs" in q2.feedback
     q3 = question(graded("mistakes/structural.py"), "Q3")
     assert "the factor is" not in q3.feedback  # it would give the expected entries away
-    assignment = dataclasses.replace(load_assignment(), limits=SHORT)
-    revealed = grade(FIXTURES / "mistakes" / "structural.py", assignment, reveal=True)
-    assert "the factor is 2" in question(revealed, "Q3").feedback
-    typo = question(graded("mistakes/paper_typo.py"), "Q1")
+    assert "the factor is 2" in question(judged("mistakes/structural.py"), "Q3").feedback
+    typo = question(judged("mistakes/paper_typo.py"), "Q1")
     assert "(1,3) and (4,6) must be 0" in typo.feedback
 
 
@@ -91,15 +98,15 @@ def test_transposed_is_named_where_the_answer_is_not_symmetric():
     assert report.questions[0].mistakes == ("transposed",)
 
 
-def test_partial_credit_follows_the_assignment_rules():
-    report = graded("mistakes/structural.py")
+def test_partial_credit_follows_the_assignment_rules(judged):
+    report = judged("mistakes/structural.py")
     assert question(report, "Q1").verdict == "partial" and question(report, "Q1").score == 10
     assert question(report, "Q3").score == 6.25  # scaled earns a quarter of 25
-    assert question(graded("mistakes/one_finger.py"), "Q1").score == 0
+    assert question(judged("mistakes/one_finger.py"), "Q1").score == 0
 
 
-def test_a_missing_tip_compliance_crash_is_explained_on_q2():
-    q2 = question(graded("mistakes/no_tip_compliance.py"), "Q2")
+def test_a_missing_tip_compliance_crash_is_explained_on_q2(judged):
+    q2 = question(judged("mistakes/no_tip_compliance.py"), "Q2")
     assert q2.verdict == "error"
     assert "NonInvertibleMatrixError" in q2.errors[0].message
     assert "Ctip is needed" in q2.feedback
@@ -115,7 +122,7 @@ def test_a_missing_tip_compliance_crash_is_explained_on_q2():
     ("broken/input_call.py", "exception", "input() is not available while grading"),
 ])
 def test_each_failure_gets_a_specific_message(relative, kind, words):
-    # the hostile ones are in tests/adversarial (test_adversarial.py)
+    # the hostile ones are in tests/adversarial (tests/attacks/test_hostile_submissions.py)
     report = graded(relative)
     assert [e.kind for e in report.errors] == [kind]
     assert words in report.errors[0].message
@@ -166,7 +173,8 @@ def test_a_broken_zip_is_reported(tmp_path):
 def test_a_folder_without_python_files_is_reported(tmp_path):
     (tmp_path / "notes.txt").write_text("I did it on paper", encoding="utf-8")
     report = grade(tmp_path, load_assignment())
-    assert report.errors[0].message == ("no Python files (.py), notebooks (.ipynb) or write-ups (.md, .pdf) were found")
+    assert report.errors[0].message == ("no Python files (.py), notebooks (.ipynb) or "
+                                        "write-ups (.md, .pdf) were found")
 
 
 # ------------------------------------------------------------------ the batch fork server
