@@ -156,6 +156,7 @@ def test_no_source_or_link_refers_to_the_network(page):
                 "cells": [{"cell_type": "<script>alert('reason')</script>", "source": "",
                            "metadata": {}}]}),
     "", None])
+@pytest.mark.filterwarnings("ignore:Cell is missing an id field")  # nbformat's, to developers
 def test_malformed_input_gives_a_page_that_says_so(executed):
     out = notebook_html(executed, "bob")
     page = Page(out)

@@ -46,7 +46,7 @@ def in_a_child_as_nobody(job):
                 os.setresuid(NOBODY, NOBODY, NOBODY)
                 ctypes.CDLL(None).prctl(4, 1, 0, 0, 0)  # PR_SET_DUMPABLE, as if never root
             os.write(write, json.dumps(job()).encode())
-        except BaseException as exc:  # reported to the test, not lost with the child
+        except BaseException:  # reported to the test, not lost with the child
             import traceback
 
             os.write(write, json.dumps({"raised": traceback.format_exc()}).encode())
