@@ -191,7 +191,8 @@ def fork_server():
     "fixtures/broken/syntax_error.py", "fixtures/broken/raises_after_q1.py",
     "adversarial/infinite_loop.py", "adversarial/memory_hog.py", "fixtures/broken/input_call.py",
     "adversarial/output_500mb.py", "adversarial/import_reference.py",
-    "adversarial/fork_bomb.py", "fixtures/correct/link_general_positive.py",
+    "adversarial/fork_bomb.py", "adversarial/deep_recursion.py",
+    "fixtures/correct/link_general_positive.py",
 ])
 def test_forked_runs_judge_and_fail_exactly_like_fresh_ones(relative, fork_server):
     assignment = dataclasses.replace(load_assignment(), limits=SHORT)

@@ -357,6 +357,8 @@ def encode_values(namespace, codec, names=None):
 
 MAX_OVERWRITTEN = 200
 RECORDER = "__graspgrade_rebound__"
+PYTHON_RECURSION_LIMIT = sys.getrecursionlimit()
+"""The interpreter's own limit, before anything here changes it."""
 
 
 class _Rebinding(ast.NodeTransformer):
@@ -446,7 +448,19 @@ def run_statements(source, filename, namespace, overwritten, encode, answer_name
             current[name] = new
 
     namespace[RECORDER] = rebound
+    # The script's frames get the same depth however deep this call lies (a fork server's
+    # loop is a frame deeper than a fresh interpreter): a runaway recursion stops at the
+    # same depth, and its traceback repeats the same count of lines, on every path.
+    sys.setrecursionlimit(PYTHON_RECURSION_LIMIT + _depth())
     exec(code, namespace)
+
+
+def _depth():
+    """How many frames the stack holds below the caller's, the caller's own included."""
+    frame, depth = sys._getframe(1), 0
+    while frame is not None:
+        frame, depth = frame.f_back, depth + 1
+    return depth
 
 
 def write_all(fd, data):
