@@ -29,7 +29,8 @@ def pytest_xdist_auto_num_workers(config):
     """``-n auto``: one test worker more than there are cores.  About a quarter of the
     suite's time is waiting (a kernel starting, a sleeping attack meeting its wall-clock
     backstop, a command in a subprocess), which one more worker fills: on two cores, side by
-    side, three workers took 548 s and two 587 s (and, earlier, 498 s against 531 s)."""
+    side, three workers took 548 s and two 587 s (and, earlier, 498 s against 531 s); four
+    gain nothing more (781 s against three's 760 s, back to back on a busier machine)."""
     from autograder.grading.pipeline import default_jobs
 
     return default_jobs() + 1
