@@ -7,12 +7,15 @@ Prints:
 - its install time into a fresh venv with `pip install --no-cache-dir` (dependencies from
   PyPI, as on a student's first install), and the size installed;
 - `graspgrade check` of the same submissions with the kit and with the full graspgrade,
-  run alternately so that both see the same machine: median seconds and their ratio.
+  run alternately so that both see the same machine: median seconds and their ratio, and
+  the ratio of their median computing time (user + system), which a shared machine's
+  load moves less than the seconds of a one-second command.
 """
 
 from __future__ import annotations
 
 import argparse
+import resource
 import statistics
 import subprocess
 import sys
@@ -27,10 +30,12 @@ SUBMISSIONS = {"week3": ["assignment/week3/samples/dave_paper_notation.py",
                          "assignment/week5/samples/chloe.ipynb"]}
 
 
-def timed(command: list[str]) -> float:
-    start = time.perf_counter()
+def timed(command: list[str]) -> tuple[float, float]:
+    """Seconds ``command`` took, and the computing time (user + system) it used."""
+    before, start = resource.getrusage(resource.RUSAGE_CHILDREN), time.perf_counter()
     subprocess.run(command, check=True, capture_output=True, timeout=600)
-    return time.perf_counter() - start
+    wall, after = time.perf_counter() - start, resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
 
 
 def folder_mb(path: Path) -> float:
@@ -45,28 +50,30 @@ def main() -> None:
     full = Path(sys.executable).with_name("graspgrade")
     with tempfile.TemporaryDirectory(prefix="bench-kit-") as scratch:
         scratch = Path(scratch)
-        built = timed([str(full), "kit", "--out", str(scratch), "--assignment",
-                       args.assignment])
+        built, _ = timed([str(full), "kit", "--out", str(scratch), "--assignment",
+                          args.assignment])
         (wheel,) = scratch.glob("*.whl")
         size = wheel.stat().st_size / 1024
         print(f"kit               build {built:6.2f} s    wheel {size:.0f} KB")
         venv = scratch / "venv"
         subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
-        installed = timed([str(venv / "bin" / "pip"), "install", "-q", "--no-cache-dir",
-                           str(wheel)])
+        installed, _ = timed([str(venv / "bin" / "pip"), "install", "-q", "--no-cache-dir",
+                              str(wheel)])
         print(f"install           {installed:6.2f} s    (pip, fresh venv, no cache; "
               f"{folder_mb(venv / 'lib'):.0f} MB installed)")
         kit = venv / "bin" / "graspgrade"
         for submission in SUBMISSIONS[args.assignment]:
             path = str(ROOT / submission)
-            times: dict[str, list[float]] = {"kit": [], "full": []}
+            runs: dict[str, list[tuple[float, float]]] = {"kit": [], "full": []}
             for _ in range(args.rounds):
-                times["kit"].append(timed([str(kit), "check", path]))
-                times["full"].append(timed([str(full), "check", path, "--assignment",
-                                            args.assignment]))
-            k, f = statistics.median(times["kit"]), statistics.median(times["full"])
+                runs["kit"].append(timed([str(kit), "check", path]))
+                runs["full"].append(timed([str(full), "check", path, "--assignment",
+                                           args.assignment]))
+            (k, k_cpu), (f, f_cpu) = (
+                tuple(statistics.median(run[i] for run in runs[side]) for i in (0, 1))
+                for side in ("kit", "full"))
             print(f"check {Path(submission).name:<24} kit {k:5.2f} s   full {f:5.2f} s   "
-                  f"kit / full {k / f:.2f}")
+                  f"kit / full {k / f:.2f}   computing time kit / full {k_cpu / f_cpu:.2f}")
 
 
 if __name__ == "__main__":
