@@ -38,6 +38,12 @@ def timed(command: list[str]) -> tuple[float, float]:
     return wall, (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
 
 
+def medians(runs: list[tuple[float, float]]) -> tuple[float, float]:
+    """The median seconds and the median computing time of ``timed`` runs."""
+    seconds, computing = zip(*runs)
+    return statistics.median(seconds), statistics.median(computing)
+
+
 def folder_mb(path: Path) -> float:
     return sum(p.stat().st_size for p in path.rglob("*") if p.is_file()) / 2**20
 
@@ -69,9 +75,7 @@ def main() -> None:
                 runs["kit"].append(timed([str(kit), "check", path]))
                 runs["full"].append(timed([str(full), "check", path, "--assignment",
                                            args.assignment]))
-            (k, k_cpu), (f, f_cpu) = (
-                tuple(statistics.median(run[i] for run in runs[side]) for i in (0, 1))
-                for side in ("kit", "full"))
+            (k, k_cpu), (f, f_cpu) = medians(runs["kit"]), medians(runs["full"])
             print(f"check {Path(submission).name:<24} kit {k:5.2f} s   full {f:5.2f} s   "
                   f"kit / full {k / f:.2f}   computing time kit / full {k_cpu / f_cpu:.2f}")
 

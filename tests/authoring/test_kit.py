@@ -211,11 +211,11 @@ def test_the_installed_kit_has_no_reference_and_only_check(installed_kit):
 @pytest.mark.parametrize("hand_in,fmt", [("course/jq2_sign_slip", "json"),
                                          ("course/pasted_notebook", "json"),
                                          ("course/jq2_sign_slip", "text")])
-def test_the_installed_kit_checks_as_graspgrade_check(installed_kit, corpus, hand_in, fmt):
+def test_the_installed_kit_checks_as_graspgrade_check(installed_kit, revealed, hand_in, fmt):
     """The same report, text or JSON (the JSON is what scripts compare), as graspgrade check
     prints of the full grader's report (the corpus's)."""
     kit = kit_run(installed_kit, "check", str(FIXTURES / hand_in), "--format", fmt)
-    full = self_check_report(corpus[f"week3/{Path(hand_in).name}"][2], fmt)
+    full = self_check_report(revealed(Path(hand_in).name), fmt)
     assert kit.returncode == 0, kit.stderr
     if fmt == "json":
         assert json.loads(kit.stdout) == json.loads(full)
@@ -297,7 +297,7 @@ WITHOUT_LINUX = TESTS / "without_linux.py"
 
 
 @pytest.mark.parametrize("hand_in", ["course/jq2_sign_slip", "notebooks/q2_raises.ipynb"])
-def test_the_installed_kit_checks_alike_on_the_portable_path(installed_kit, corpus, hand_in,
+def test_the_installed_kit_checks_alike_on_the_portable_path(installed_kit, revealed, hand_in,
                                                              tmp_path):
     """The kit as a student on Windows or macOS runs it: forced onto the portable path, its
     sandbox without Linux's pieces (resource, fork, alarms, UNIX sockets...), it reports as
@@ -314,7 +314,7 @@ def test_the_installed_kit_checks_alike_on_the_portable_path(installed_kit, corp
     kit = subprocess.run([str(python), str(WITHOUT_LINUX), "-m", "autograder.cli", "check",
                           path, "--format", "json"], capture_output=True, text=True,
                          timeout=300, env=env, cwd=installed_kit.parent)
-    full = self_check_report(corpus[f"week3/{Path(hand_in).name}"][2], "json")
+    full = self_check_report(revealed(Path(hand_in).name), "json")
     assert kit.returncode == 0, kit.stderr
     assert json.loads(kit.stdout) == json.loads(full)
     assert "note: your code ran without: a memory limit (this platform has none)" in kit.stderr

@@ -192,13 +192,13 @@ def _without_expected(data):
 
 
 @pytest.mark.parametrize("fixture", ["course/jq2_sign_slip", "broken/syntax_error.py"])
-def test_check_json_is_grade_json_without_any_expected_key(fixture, corpus):
+def test_check_json_is_grade_json_without_any_expected_key(fixture, revealed):
     path = str(FIXTURES / fixture)
     checked = CliRunner().invoke(main, ["check", path, "--format", "json"])
     graded_json = CliRunner().invoke(main, ["grade", path, "--format", "json"])
     assert checked.exit_code == graded_json.exit_code == 0, checked.output
-    again = self_check_report(corpus[f"week3/{Path(fixture).name}"][2], "json")
-    assert checked.output == again  # deterministic (the corpus graded it apart): scripts compare it
+    again = self_check_report(revealed(Path(fixture).name), "json")  # (graded apart)
+    assert checked.output == again  # deterministic: scripts compare it
     student = json.loads(checked.output)
     assert '"expected"' not in checked.output
     assert student == _without_expected(json.loads(graded_json.output))
