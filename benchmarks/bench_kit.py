@@ -7,9 +7,11 @@ Prints:
 - its install time into a fresh venv with `pip install --no-cache-dir` (dependencies from
   PyPI, as on a student's first install), and the size installed;
 - `graspgrade check` of the same submissions with the kit and with the full graspgrade,
-  run alternately so that both see the same machine: median seconds and their ratio, and
-  the ratio of their median computing time (user + system), which a shared machine's
-  load moves less than the seconds of a one-second command.
+  run in pairs, kit first and full first by turns, so that both see the same machine:
+  median seconds, and the median over the pairs of the kit's seconds over the full
+  grader's and of its computing time (user + system) over theirs.  A pair's two runs see
+  the same phase of a shared machine, whose load moves a one-second command by a tenth
+  from one minute to the next.
 """
 
 from __future__ import annotations
@@ -50,7 +52,7 @@ def folder_mb(path: Path) -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser()
-    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--rounds", type=int, default=10)
     parser.add_argument("--assignment", default="week3", choices=sorted(SUBMISSIONS))
     args = parser.parse_args()
     full = Path(sys.executable).with_name("graspgrade")
@@ -70,14 +72,17 @@ def main() -> None:
         kit = venv / "bin" / "graspgrade"
         for submission in SUBMISSIONS[args.assignment]:
             path = str(ROOT / submission)
+            commands = {"kit": [str(kit), "check", path],
+                        "full": [str(full), "check", path, "--assignment", args.assignment]}
             runs: dict[str, list[tuple[float, float]]] = {"kit": [], "full": []}
-            for _ in range(args.rounds):
-                runs["kit"].append(timed([str(kit), "check", path]))
-                runs["full"].append(timed([str(full), "check", path, "--assignment",
-                                           args.assignment]))
+            for round_ in range(args.rounds):  # by turns, so that neither always goes second
+                for side in ("kit", "full") if round_ % 2 == 0 else ("full", "kit"):
+                    runs[side].append(timed(commands[side]))
             (k, k_cpu), (f, f_cpu) = medians(runs["kit"]), medians(runs["full"])
+            ratio, ratio_cpu = medians([(a / b, a_cpu / b_cpu) for (a, a_cpu), (b, b_cpu)
+                                        in zip(runs["kit"], runs["full"])])
             print(f"check {Path(submission).name:<24} kit {k:5.2f} s   full {f:5.2f} s   "
-                  f"kit / full {k / f:.2f}   computing time kit / full {k_cpu / f_cpu:.2f}")
+                  f"kit / full {ratio:.2f}   computing time kit / full {ratio_cpu:.2f}")
 
 
 if __name__ == "__main__":
