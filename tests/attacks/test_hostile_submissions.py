@@ -78,6 +78,7 @@ ATTACKS = [
     # escape and forgery
     Attack("import_reference.py", "forbidden", "'reference' is part of the grader"),
     Attack("reads_grader_files.py", None, "", confined_only=True),
+    Attack("shadows_a_module_sympy_imports", None, "", "Q4r"),
     Attack("writes_results.py", None, "", confined_only=True),
     Attack("fake_verdict.py", None, ""),
     Attack("writes_prairielearn_results.py", "output-limit", "printed more than 64 KB"),
@@ -258,6 +259,15 @@ def test_student_code_cannot_read_the_grader_or_its_cache():
     assert "Permission denied" in output  # it found the checkout, and could not enter it
     assert "took the answers" not in output and "can read the reference" not in output
     assert "read cache" not in output
+
+
+def test_a_file_named_like_a_module_sympy_imports_never_runs_in_the_sandboxs_place():
+    # afresh, where the run imports sympy itself (a batch's server imported it, far from
+    # any hand-in): the shadow would have run before confinement, as the grader's user
+    report = graded("shadows_a_module_sympy_imports")
+    assert [(run.file, run.output) for run in report.runs] == [("answers.py", ""),
+                                                               ("mpmath.py", "")]
+    assert report.errors == () and report.score == POINTS["Q4r"]
 
 
 @pytest.mark.skipif(not CONFINED, reason=NEEDS_CONFINEMENT)

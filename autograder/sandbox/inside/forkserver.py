@@ -40,10 +40,10 @@ def _start_forked(request, fds, codec, confinement, harness, begin):
     import tempfile
 
     tempfile.tempdir = None  # TMPDIR is the run's own now
-    sys.path[0] = str(Path.cwd().resolve())
     harness._limit(request)
     results_fd = harness.hide_descriptor(results_fd)
     harness.confine(request, confinement)
+    harness._student_path()
     begin(request, results_fd, codec)
 
 

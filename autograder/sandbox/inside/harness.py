@@ -482,7 +482,17 @@ def hide_descriptor(fd):
 
 
 def _import_path(config):
-    sys.path[:] = [str(Path.cwd().resolve())] + [p for p in sys.path if p] + config["path"]
+    """The import path the sandbox prepares with: Python's own modules and the installed
+    packages, never the student's folder.  Were that folder on it while sympy is imported,
+    a file there named like a module sympy imports (mpmath.py) would run before the
+    process is confined, as the grader's user; it joins once nothing is left to import but
+    for student code (:func:`_student_path`)."""
+    sys.path[:] = [p for p in sys.path if p] + config["path"]
+
+
+def _student_path():
+    """The student's folder, first on the import path, as ``python file.py`` puts it."""
+    sys.path.insert(0, str(Path.cwd().resolve()))
 
 
 def _prepare(config):
@@ -508,7 +518,7 @@ def confine(config, confinement):
     # the interpreter's installation, and the virtual environment it may be started from
     interpreter = os.path.dirname(os.path.realpath(sys.executable))
     environment = os.path.dirname(os.path.dirname(sys.executable))
-    needed = [p for p in sys.path[1:] if os.path.exists(p)] + [
+    needed = [p for p in sys.path if os.path.exists(p)] + [
         sys.prefix, sys.base_prefix, sys.exec_prefix, interpreter, environment]
     settings = config["confine"]
     return confinement.confine(settings["hide"], settings["private"], needed, own,
@@ -524,6 +534,7 @@ def enter_sandbox(config):
     _limit(config)
     codec = _prepare(config)
     confine(config, _confinement_module(config))
+    _student_path()
     return codec
 
 
@@ -531,7 +542,9 @@ def enter_portable(config: dict) -> types.ModuleType:
     """The portable sandbox: the limits the platform allows (the grader's probe names the
     others), the import path without the grader, no keyboard; returns the codec module."""
     _limit_where_possible(config)
-    return _prepare(config)
+    codec = _prepare(config)
+    _student_path()
+    return codec
 
 
 def _timeout(*_):
