@@ -11,8 +11,6 @@ harness module is handed in by the file that loaded this one by path.
 import json
 import os
 import signal
-import sys
-from pathlib import Path
 
 
 def _start_forked(request, fds, codec, confinement, harness, begin):
