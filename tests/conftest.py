@@ -382,14 +382,17 @@ def summary(report) -> dict[str, tuple]:
     return found
 
 
-def _graded_corpus() -> list[tuple]:
+def graded_both_ways(hand_ins: list[tuple[Path, str]]) -> list[tuple]:
+    """Each (hand-in, assignment name) run once and judged both ways (full report revealed,
+    kit report), in as many worker processes as there are cores, its runs forked from this
+    process's fork servers."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
     from autograder.grading.pipeline import default_jobs
 
     graders = sealed_graders()
-    jobs = [(path, name, fork_servers(graders[name][0])) for path, name in HAND_INS]
+    jobs = [(path, name, fork_servers(graders[name][0])) for path, name in hand_ins]
     context = multiprocessing.get_context(
         "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
     with ProcessPoolExecutor(default_jobs(), mp_context=context) as pool:
@@ -412,10 +415,10 @@ def corpus(tmp_path_factory) -> dict[str, tuple]:
             fcntl.flock(lock, fcntl.LOCK_EX)
             stored = shared / "corpus.pickle"
             if not stored.exists():
-                stored.write_bytes(pickle.dumps(_graded_corpus()))
+                stored.write_bytes(pickle.dumps(graded_both_ways(HAND_INS)))
             reports = pickle.loads(stored.read_bytes())
     else:
-        reports = _graded_corpus()
+        reports = graded_both_ways(HAND_INS)
     graders = sealed_graders()
     return {f"{name}/{path.name}": (path, graders[name][0], full, kit)
             for (path, name), (full, kit) in zip(HAND_INS, reports)}

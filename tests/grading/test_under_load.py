@@ -3,16 +3,17 @@
 Budgets count CPU time (the judge's per question, a script's alarm, a notebook cell's), so a
 busy machine makes grading slower, never different.  The hand-ins chosen spend their budgets
 in several ways: a notebook cell that never ends, the week 5 checker rolling a sphere,
-week 4's hulls, a notebook and a week 3 folder.  The hogs are one per core: every core is
-kept busy (with the other test workers besides), so the grading gets at most a share of one;
-more hogs only burn more of the suite's CPU in the same way.  The whole corpus, quiet and
+week 4's hulls, a notebook and a week 3 folder, side by side as the corpus is graded.  The
+hogs are one per core: every core is kept busy (with the other test workers besides), so
+each grading gets at most a share of one; more hogs only burn more of the suite's CPU in the
+same way.  The whole corpus, quiet and
 loaded side by side with the times, is ``benchmarks/under_load.py``.
 """
 
 from __future__ import annotations
 
 import pytest
-from conftest import HAND_INS, _graded_both_ways, fork_servers, sealed_graders, summary
+from conftest import HAND_INS, graded_both_ways, summary
 
 from autograder.grading.pipeline import default_jobs
 from benchmarks.under_load import cpu_hogs
@@ -26,10 +27,8 @@ def loaded() -> dict:
     items = {f"{week}/{path.name}": (path, week) for path, week in HAND_INS}
     chosen = [items[name] for name in CHOSEN if name in items]
     assert len(chosen) == len(CHOSEN), sorted(set(CHOSEN) - set(items))
-    servers = {week: fork_servers(sealed_graders()[week][0]) for _, week in chosen}
-    with cpu_hogs(default_jobs()):  # (forked from the same servers as the corpus's runs)
-        return {name: _graded_both_ways((path, week, servers[week]))
-                for name, (path, week) in zip(CHOSEN, chosen)}
+    with cpu_hogs(default_jobs()):  # (as the corpus is graded: side by side, forked runs)
+        return dict(zip(CHOSEN, graded_both_ways(chosen)))
 
 
 @pytest.mark.parametrize("name", CHOSEN)
