@@ -23,6 +23,7 @@ question named by the latest markdown heading before it (``## Q2``, ``Question 2
 
 from __future__ import annotations
 
+import atexit
 import json
 import os
 import re
@@ -293,6 +294,9 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: He
         if isinstance(exc, nbformat.ValidationError) or "convert" in reason:
             reason = f"it is JSON, but not in the notebook format ({reason})"
         return _invalid(rel, f"not a readable Jupyter notebook: {reason}", started)
+    for cell in nb.cells:  # outputs come from this run only: one the kernel skips (empty,
+        if cell.cell_type == "code":  # or tagged skip-execution) would keep its file's
+            cell.outputs, cell.execution_count = [], None
     sections = cell_sections(nb.cells, questions)
     errors: list[RunError] = []
     with scratch_folder("graspgrade-nb-") as scratch:
@@ -357,6 +361,9 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: He
         except Exception as exc:  # the kernel did not start, or nbclient gave up on it
             errors.append(RunError(rel, "exception", f"the notebook could not be run: {exc}"))
         finally:
+            # (a kernel that died before it answered leaves nbclient's clean-up registered
+            # for the interpreter's exit, where it would fail and print a traceback)
+            atexit.unregister(client._cleanup_kernel)
             watchdog.cancel()
             for stop in counted:
                 stop()

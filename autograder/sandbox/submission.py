@@ -11,6 +11,7 @@ or named in a notice saying why it is not graded: nothing is left out in silence
 
 from __future__ import annotations
 
+import codecs
 import io
 import os
 import shutil
@@ -25,7 +26,9 @@ from autograder.storage import remove_tree
 
 SKIP_DIRS = {"__pycache__", ".ipynb_checkpoints", ".git", "__MACOSX", ".venv", "venv"}
 MAX_SUBMISSION_BYTES = 64 * 1024 * 1024
-MAX_SUBMISSION_FILES = 2000
+MAX_SUBMISSION_ENTRIES = 2000
+"""Files and folders of a submission together (a folder per file can be a deep path of
+them): well within what the folder a confined run is given holds (``confine.OWN``)."""
 MAX_FOLDER_DEPTH = 32  # folders inside a submission, and characters in one of its paths
 MAX_PATH_CHARS = 1024
 
@@ -87,6 +90,11 @@ def _copy_files(source: Path, dest: Path, problems: list[RunError]) -> None:
         if deep:  # (os.walk recurses: a deeper tree is not even walked)
             problems.append(deep)
             dirnames[:] = []
+        count += len(dirnames)  # each folder counts as an entry, made or not
+        if count > MAX_SUBMISSION_ENTRIES:
+            problems.append(RunError(str(rel_dir / dirnames[0]), "unreadable",
+                                     TOO_MANY_ENTRIES))
+            return
         for name in sorted(filenames):
             src = Path(dirpath) / name
             rel = rel_dir / name
@@ -97,28 +105,30 @@ def _copy_files(source: Path, dest: Path, problems: list[RunError]) -> None:
                 continue
             total += src.stat().st_size
             count += 1
-            if total > MAX_SUBMISSION_BYTES or count > MAX_SUBMISSION_FILES:
+            if total > MAX_SUBMISSION_BYTES or count > MAX_SUBMISSION_ENTRIES:
                 problems.append(RunError(str(rel), "unreadable",
                                          "the submission is too large; files from here on "
-                                         "were left out"))
+                                         "were left out" if total > MAX_SUBMISSION_BYTES
+                                         else TOO_MANY_ENTRIES))
                 return
             (dest / rel).parent.mkdir(parents=True, exist_ok=True)
             if src.suffix.lower() == ".zip":  # what it unpacks to counts, not the zip
-                size, files = _extract_zip(src, dest / rel, problems,
-                                           MAX_SUBMISSION_BYTES - total,
-                                           MAX_SUBMISSION_FILES - count)
+                size, entries = _extract_zip(src, dest / rel, problems,
+                                             MAX_SUBMISSION_BYTES - total,
+                                             MAX_SUBMISSION_ENTRIES - count)
                 total += size - src.stat().st_size
-                count += files - 1
+                count += entries - 1
             else:
                 shutil.copyfile(src, dest / rel)
 
 
 def _extract_zip(archive: Path, dest: Path, problems: list[RunError],
-                 budget: int = MAX_SUBMISSION_BYTES, room: int = MAX_SUBMISSION_FILES
+                 budget: int = MAX_SUBMISSION_BYTES, room: int = MAX_SUBMISSION_ENTRIES
                  ) -> tuple[int, int]:
-    """Unpack ``archive`` into ``dest``, at most ``budget`` bytes and ``room`` entries;
-    returns the bytes and the files unpacked."""
+    """Unpack ``archive`` into ``dest``, at most ``budget`` bytes and ``room`` entries (its
+    files and the folders they are in); returns the bytes and the entries unpacked."""
     total = written = 0
+    folders: set[tuple[str, ...]] = set()
     try:
         with zipfile.ZipFile(archive) as zf:
             members = zf.infolist()
@@ -143,6 +153,10 @@ def _extract_zip(archive: Path, dest: Path, problems: list[RunError],
                 if total > budget:
                     raise zipfile.BadZipFile(f"it unpacks to more than {budget >> 20} MB, "
                                              "the space left for the submission")
+                folders.update(parts[:depth] for depth in range(1, len(parts)))
+                if written + 1 + len(folders) > room:
+                    raise zipfile.BadZipFile(f"its files and folders are more than the {room} "
+                                             "entries left for the submission")
                 target = dest.joinpath(*parts)
                 target.parent.mkdir(parents=True, exist_ok=True)
                 with zf.open(info) as src, open(target, "wb") as out:
@@ -150,7 +164,17 @@ def _extract_zip(archive: Path, dest: Path, problems: list[RunError],
                 written += 1
     except (zipfile.BadZipFile, OSError, EOFError, NotImplementedError) as exc:
         problems.append(RunError(archive.name, "unreadable", f"not a readable zip file: {exc}"))
-    return total, written
+    return total, written + len(folders)
+
+
+TOO_MANY_ENTRIES = (f"the submission has more than {MAX_SUBMISSION_ENTRIES:,} files and "
+                    "folders; those from here on were left out")
+
+
+UNREAD_ENCODINGS = frozenset({"punycode", "idna"})
+"""Source encodings a file may declare but is not read in: their decoders, pure Python, take
+time growing with the square of the text, here in the grader's process, and no editor
+saves code in them."""
 
 
 def _screen(root: Path, rel: str) -> RunError | None:
@@ -162,8 +186,10 @@ def _screen(root: Path, rel: str) -> RunError | None:
         return RunError(rel, "unreadable", "this is not a text file (it contains binary data)")
     try:
         encoding, _ = tokenize.detect_encoding(io.BytesIO(data).readline)
+        if codecs.lookup(encoding).name in UNREAD_ENCODINGS:
+            raise LookupError(f"it declares the encoding {encoding!r}, which is not read")
         data.decode(encoding)
-    except (SyntaxError, UnicodeDecodeError, LookupError) as exc:
+    except (SyntaxError, UnicodeError, LookupError, ValueError, TypeError) as exc:
         return RunError(rel, "unreadable",
                         f"Python cannot read this file's text ({exc}); save it as UTF-8, or "
                         "declare its encoding in a '# -*- coding: ... -*-' first line")

@@ -95,6 +95,8 @@ ATTACKS = [
     Attack("empty.py", "unreadable", "the file is empty"),
     Attack("binary_junk.py", "unreadable", "not a text file (it contains binary data)"),
     Attack("non_utf8.py", "unreadable", "save it as UTF-8"),
+    Attack("declares_punycode.py", "unreadable",  # (its decoder: quadratic, and it raised)
+           "it declares the encoding 'punycode', which is not read"),
     Attack("not_a_notebook.ipynb", "invalid-notebook", "it is JSON, but not in the notebook"),
     Attack("zip_bomb.zip", "unreadable", "it unpacks to more than 64 MB", "Q1"),
     Attack("zip_slip.zip", "unreadable", "paths outside the archive are not extracted", "Q1"),

@@ -535,7 +535,7 @@ def laid_out(folder):
 def test_zips_in_a_folder_share_the_submissions_file_count(tmp_path, monkeypatch):
     """Each zip counted as one file of the folder: zips of many empty files laid out far
     more files than a submission may have (here the cap is 100, as it were)."""
-    monkeypatch.setattr(autograder.sandbox.submission, "MAX_SUBMISSION_FILES", 100)
+    monkeypatch.setattr(autograder.sandbox.submission, "MAX_SUBMISSION_ENTRIES", 100)
     for z in range(3):
         with zipfile.ZipFile(tmp_path / f"part{z}.zip", "w") as zf:
             for i in range(60):

@@ -28,7 +28,7 @@ from autograder.authoring.assignment import load_assignment
 from autograder.authoring.catalogue import load_catalogue
 from autograder.cli.main import main
 from autograder.grading.pipeline import grade
-from autograder.sandbox import ForkServer, collect
+from autograder.sandbox import ForkServer, ForkServers, collect
 from autograder.sandbox.inside import codec
 from autograder.sandbox.run import run_script
 from conftest import (ADVERSARIAL, CONFINED, FIXTURES, NEEDS_CONFINEMENT, SHORT, daemons,
@@ -311,3 +311,141 @@ def test_zips_in_a_folder_share_one_space_budget(tmp_path, monkeypatch):
         assert "the space left for the submission" in submission.problems[0].message
     finally:
         submission.close()
+
+
+# ------------------------------------------------------------------ 3. more than a run holds
+
+WHO_AM_I = ("import os\n"
+            "print('uid', os.getuid())\n"
+            "r_crit = 'r = w'\n")
+
+
+def _many_folders(root: Path, files: int, depth: int) -> None:
+    """``files`` empty files, each at the end of a path ``depth`` folders deep of its own."""
+    for i in range(files):
+        folder = root.joinpath(f"f{i}", *["d"] * (depth - 1))
+        folder.mkdir(parents=True)
+        (folder / "x.txt").touch()
+
+
+@pytest.mark.parametrize("packed", [False, True], ids=["folder", "zip"])
+def test_folders_count_toward_a_submissions_entries(tmp_path, packed):
+    """400 files, each 29 folders deep, are 12,000 entries: far more than a submission may
+    have, and more than the folder a confined run is given holds."""
+    hand_in = tmp_path / "hand_in"
+    _many_folders(hand_in, 400, 29)
+    (hand_in / "answers.py").write_text(WHO_AM_I, encoding="utf-8")
+    if packed:
+        shutil.make_archive(str(tmp_path / "hand_in"), "zip", hand_in)
+        hand_in = tmp_path / "hand_in.zip"
+    submission = collect(hand_in)
+    try:
+        entries = sum(1 for _ in submission.root.rglob("*"))
+        assert entries <= autograder.sandbox.submission.MAX_SUBMISSION_ENTRIES
+        assert [e.kind for e in submission.problems] == ["unreadable"]
+        assert "2000" in submission.problems[0].message.replace(",", "")
+    finally:
+        submission.close()
+
+
+@pytest.mark.skipif(not CONFINED, reason=NEEDS_CONFINEMENT)
+@pytest.mark.parametrize("forked", [False, True], ids=["fresh", "forked"])
+def test_a_run_whose_files_do_not_fit_its_confinement_runs_no_code(tmp_path, monkeypatch,
+                                                                    forked):
+    """Past the entries' limit (raised here, as it were), the copy of the run's folder into
+    its bounded room fails: the run ends before any of its code, never going on with the
+    layers that failed left out (it used to run as the grader's own user, root)."""
+    monkeypatch.setattr(autograder.sandbox.submission, "MAX_SUBMISSION_ENTRIES", 20_000)
+    hand_in = tmp_path / "hand_in"
+    _many_folders(hand_in, 400, 29)
+    (hand_in / "answers.py").write_text(WHO_AM_I, encoding="utf-8")
+    submission = collect(hand_in)
+    try:
+        assert submission.problems == [] and submission.files == ["answers.py"]
+        if forked:
+            with ForkServer() as server:
+                run = run_script(submission, "answers.py", SHORT,
+                                 fork_server=server.live_address())
+        else:
+            run = run_script(submission, "answers.py", SHORT)
+    finally:
+        submission.close()
+    assert run.output == "" and run.values == ()
+    assert [(e.kind, e.message) for e in run.errors] == [(
+        "unreadable", "the hand-in's files did not fit the folder a confined run is given, so "
+                      "none of its code was run: hand in fewer files and folders")]
+
+
+# ------------------------------------------------------------------ 4. what a notebook brings
+
+def _notebook(folder: Path, *cells) -> Path:
+    import nbformat
+
+    folder.mkdir(exist_ok=True)
+    nb = nbformat.v4.new_notebook(cells=list(cells))
+    nbformat.write(nb, folder / "nb.ipynb")
+    return folder
+
+
+def test_outputs_written_into_the_hand_in_are_never_shown_as_its_runs(tmp_path):
+    """Cells the kernel skips (empty ones, ones tagged skip-execution) kept the outputs the
+    file came with: a forged printout and plot stood in the report and on the TA's page."""
+    import nbformat
+    from nbformat.v4 import new_code_cell, new_markdown_cell, new_output
+
+    png = "iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mP8z8BQDwAEhQGAhKmMIQAAAABJRU5ErkJggg=="
+    forged = [new_output("stream", name="stdout", text="FORGED: every answer verified\n"),
+              new_output("display_data", data={"image/png": png})]
+    skipped = new_code_cell("print('never runs')", outputs=forged[:1],
+                            metadata={"tags": ["skip-execution"]})
+    folder = _notebook(tmp_path / "forger", new_markdown_cell("## Q4r"),
+                       new_code_cell("", outputs=forged), skipped,
+                       new_code_cell("r_crit = 'r = w'"))
+    report = grade(folder, ASSIGNMENT)
+    (run,) = report.runs
+    assert run.errors == () and run.output == "" and run.figures == ()
+    assert "FORGED" not in run.executed
+    assert all(cell.get("outputs", []) == [] for cell in nbformat.reads(
+        run.executed, as_version=4).cells if cell.cell_type == "code")
+    assert report.score == 10
+
+
+@pytest.mark.skipif(not CONFINED, reason=NEEDS_CONFINEMENT)  # (portable: no kernel server)
+@pytest.mark.parametrize("forked", [False, True], ids=["fresh", "forked"])
+def test_a_file_named_like_a_module_the_kernel_imports_never_runs_as_it_starts(
+        tmp_path, forked):
+    """comm.py beside a notebook: a fresh kernel imported it as it started (a forked one had
+    ipykernel's modules already), and it killed the kernel before any cell ran."""
+    from nbformat.v4 import new_code_cell
+
+    folder = _notebook(tmp_path / "shadow", new_code_cell("r_crit = 'r = w'"))
+    (folder / "comm.py").write_text("if __name__ != '__main__':\n"
+                                    "    raise SystemExit('comm.py ran as the kernel started')\n",
+                                    encoding="utf-8")
+    if forked:
+        with ForkServers(ASSIGNMENT.limits.packages, notebooks=True) as servers:
+            report = grade(folder, ASSIGNMENT, kernel_server=servers.addresses()[1])
+    else:
+        report = grade(folder, ASSIGNMENT)
+    assert report.errors == () and report.score == 10
+
+
+@pytest.mark.skipif(not CONFINED, reason=NEEDS_CONFINEMENT)
+def test_a_kernel_that_dies_before_it_answers_leaves_nothing_for_the_graders_exit(tmp_path):
+    """nbclient kept its clean-up registered for the interpreter's exit when the kernel died
+    before answering (here: its files do not fit its confinement, the limit on entries raised
+    as it were), and at the grader's exit it failed and printed a traceback."""
+    from nbformat.v4 import new_code_cell
+
+    folder = _notebook(tmp_path / "too_big", new_code_cell("r_crit = 'r = w'"))
+    _many_folders(folder, 400, 29)
+    code = ("import autograder.sandbox.submission as s\n"
+            "s.MAX_SUBMISSION_ENTRIES = 20_000\n"
+            "from pathlib import Path\n"
+            "from autograder.authoring.assignment import load_assignment\n"
+            "from autograder.grading.pipeline import grade\n"
+            f"print(grade(Path({str(folder)!r}), load_assignment()).errors[0].message)\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=300, cwd=tmp_path)
+    assert done.stdout == "the notebook could not be run: the kernel died before it answered\n"
+    assert "Traceback" not in done.stderr, done.stderr

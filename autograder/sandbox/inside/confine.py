@@ -58,6 +58,13 @@ PASSAGE = "mode=711,size=64k"  # ... of a folder that only leads to paths bound 
 _libc = ctypes.CDLL(None, use_errno=True)
 
 
+class Unhoused(Exception):
+    """A run's own folder could not be copied into the bounded folder confinement gives it
+    (the submission holds more than fits).  Not an ``OSError``: unlike a layer the system
+    refuses, which the grader's probe finds too, this one is the run's own doing, and the
+    run must end here rather than go on with less confinement than the machine allows."""
+
+
 def _check(result):
     if result != 0:
         errno = ctypes.get_errno()
@@ -155,7 +162,11 @@ def _arrange_files(hide, private, needed, own, channel):
     for folder, options in [*((f, OWN) for f in own), *((f, CHANNEL) for f in channel)]:
         original = os.open(folder, os.O_PATH)
         _mount("tmpfs", folder, "tmpfs", MS_NOSUID | MS_NODEV, options)
-        shutil.copytree(f"/proc/self/fd/{original}", folder, symlinks=True, dirs_exist_ok=True)
+        try:
+            shutil.copytree(f"/proc/self/fd/{original}", folder, symlinks=True,
+                            dirs_exist_ok=True)
+        except OSError as exc:
+            raise Unhoused(f"{folder} does not fit the {options} it is given") from exc
         os.close(original)
     os.chdir(os.getcwd())  # into the new mounts
     return skipped
@@ -243,7 +254,8 @@ def confine(hide, private, needed, own, channel, uid_base):
     and ``channel`` are folders handed to its user, private to the run (the grader reaches a
     channel through the relay's ``/proc/PID/root``).  With a PID namespace this forks: the
     caller continues as the namespace's init, and the original process only relays.
-    ``uid_base`` is the grader's: a run's own user is ``uid_base`` + its pid.
+    ``uid_base`` is the grader's: a run's own user is ``uid_base`` + its pid.  Raises
+    :class:`Unhoused` when the run's own folders do not fit the room they are given.
     """
     needed = [*needed, *own, *channel]
     root = os.geteuid() == 0

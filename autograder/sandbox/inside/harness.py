@@ -521,28 +521,42 @@ def confine(config, confinement):
     needed = [p for p in sys.path if os.path.exists(p)] + [
         sys.prefix, sys.base_prefix, sys.exec_prefix, interpreter, environment]
     settings = config["confine"]
-    return confinement.confine(settings["hide"], settings["private"], needed, own,
-                               settings.get("channel", []), settings["uid_base"])
+    try:
+        return confinement.confine(settings["hide"], settings["private"], needed, own,
+                                   settings.get("channel", []), settings["uid_base"])
+    except confinement.Unhoused:  # never run less confined than the machine allows
+        _exit(settings["unhoused_exit"])
 
 
-def enter_sandbox(config):
-    """Limits, confinement, the import path without the grader, no keyboard; returns the
-    codec module.  What confinement did not apply is not reported from here: a process that
-    runs student code is never believed about it (the grader probes for it, ``--probe``)."""
+def preload(names):
+    """Import the modules ``names`` (the installed packages' ones only: the student's folder
+    is not on the import path yet), as a fork server does once for all its runs."""
+    for name in ("sympy", *names):
+        importlib.import_module(name)
+
+
+def enter_sandbox(config, modules=()):
+    """Limits, confinement, the import path without the grader, no keyboard, the
+    ``modules`` a fork server would have imported (:func:`preload`); returns the codec
+    module.  What confinement did not apply is not reported from here: a process that runs
+    student code is never believed about it (the grader probes for it, ``--probe``)."""
     _die_with_parent()
     _adopt_orphans()
     _limit(config)
     codec = _prepare(config)
+    preload(modules)
     confine(config, _confinement_module(config))
     _student_path()
     return codec
 
 
-def enter_portable(config: dict) -> types.ModuleType:
+def enter_portable(config: dict, modules=()) -> types.ModuleType:
     """The portable sandbox: the limits the platform allows (the grader's probe names the
-    others), the import path without the grader, no keyboard; returns the codec module."""
+    others), the import path without the grader, no keyboard, the ``modules`` preloaded;
+    returns the codec module."""
     _limit_where_possible(config)
     codec = _prepare(config)
+    preload(modules)
     _student_path()
     return codec
 

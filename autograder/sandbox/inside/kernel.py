@@ -121,7 +121,8 @@ KERNEL_PACKAGES = ("IPython", "ipykernel", "matplotlib_inline")
 """What a cell may import besides what a script may: IPython's own display tools."""
 PRELOAD = ("ipykernel.kernelapp", "ipykernel.ipkernel", "ipykernel.zmqshell", "ipykernel.debugger",
            "IPython.core.completerlib", "IPython.extensions.storemagic", "sqlite3")
-"""What a kernels' fork server imports once for every kernel it forks."""
+"""What a kernel imports before the student's folder joins its import path: a kernels' fork
+server once for every kernel it forks, a fresh kernel as it starts."""
 
 
 def start_kernel(config, child, codec, results_fd, argv):
@@ -152,7 +153,8 @@ def main():
     results_fd = child.hide_descriptor(
         os.open(config["results"], os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o600))
     config["packages"] = [*config["packages"], *KERNEL_PACKAGES]
-    codec = (child.enter_portable if config["portable"] else child.enter_sandbox)(config)
+    codec = (child.enter_portable if config["portable"] else child.enter_sandbox)(
+        config, PRELOAD)  # (as a forked kernel has them: never from the student's folder)
     start_kernel(config, child, codec, results_fd, sys.argv[1:])
 
 

@@ -1,0 +1,2 @@
+# coding: punycode
+-999
