@@ -38,7 +38,7 @@ from typing import Any
 
 from autograder.authoring.assignment import Limits
 from autograder.budget import wall_backstop
-from autograder.sandbox.ending import FORKED_CPU, end_run
+from autograder.sandbox.ending import FORKED_CPU, KILL_GRACE_S, end_run
 from autograder.sandbox.launch import KERNEL, sandbox_config, sandbox_environment
 from autograder.sandbox.forking import ForkedChild, ForkServerAddress
 from autograder.sandbox.results import (MAX_FIGURES, MAX_REFUSALS, MAX_TEXT, Decoder, Figure,
@@ -159,9 +159,10 @@ def _cell_errors(rel: str, nb: Any, sections: list[str | None], limits: Limits) 
 
 
 def _values(rel: str, path: Path, nb: Any, sections: list[str | None]
-            ) -> tuple[list[Value], list[Refusal], list[RunError], int]:
+            ) -> tuple[list[Value], list[Refusal], list[RunError], int, bool]:
     """The values the kernel recorded, those it (or the grader's decoder) refused, the
-    decoder's errors, and how many bytes of output the kernel dropped."""
+    decoder's errors, how many bytes of output the kernel dropped, and whether it ended
+    itself for a cell that went on past its interrupt."""
     cell_of = {cell.get("execution_count"): i for i, cell in enumerate(nb.cells)
                if cell.cell_type == "code" and cell.get("execution_count")}
     values: list[Value] = []
@@ -170,10 +171,14 @@ def _values(rel: str, path: Path, nb: Any, sections: list[str | None]
     try:
         lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
     except OSError:
-        return values, refused, [], 0
+        return values, refused, [], 0, False
+    ignored = False
     for line in lines[:10_000]:
         try:
             record = json.loads(line)
+            if record.get("ignored") is True:
+                ignored = True
+                continue
             index = cell_of.get(record["count"])
             trees = record["values"]
             dropped = max(dropped, int(record.get("dropped", 0)))
@@ -183,7 +188,7 @@ def _values(rel: str, path: Path, nb: Any, sections: list[str | None]
         found, refusing = decoder.decode(trees, index, section)
         values += found
         refused += refusing + refusals(rel, record.get("refused"), index, section)
-    return values, refused[:MAX_REFUSALS], decoder.errors(), dropped
+    return values, refused[:MAX_REFUSALS], decoder.errors(), dropped, ignored
 
 
 def _kernel_manager(channel: Path, kernels: Path, portable: bool):
@@ -307,7 +312,8 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: He
         shutil.copytree(submission.root, work, symlinks=True)
         results = Path(scratch) / "values.jsonl"
         config = {"results": str(results), "output_bytes": limits.output_kb * 1024,
-                  "cell_seconds": limits.time_s, **sandbox_config(limits, limits.notebook_s)}
+                  "cell_seconds": limits.time_s, "cell_grace": KILL_GRACE_S,
+                  **sandbox_config(limits, limits.notebook_s)}
         if not config["portable"]:
             config["confine"]["channel"] = [str(channel)]
         spec_dir = kernels / KERNEL_NAME
@@ -338,6 +344,8 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: He
                 counted.append(FORKED_CPU.watch(km.provisioner.pid))
 
         client.on_notebook_start = on_start
+        running: list[int] = []  # the cell sent last: the one the kernel died in, if it did
+        client.on_cell_execute = lambda cell_index, **_: running.append(cell_index)
 
         def stop_everything() -> None:
             expired.set()
@@ -348,16 +356,12 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: He
         watchdog.start()
         if launched:
             launched.set()
+        died = False
         try:
             client.execute(cwd=str(work), env=env, stdout=subprocess.DEVNULL,
                            stderr=subprocess.DEVNULL)
         except DeadKernelError:
-            errors.append(RunError(rel, "timeout" if expired.is_set() else "memory",
-                                   f"the notebook was stopped after {limits.notebook_s:g} s in all"
-                                   if expired.is_set() else
-                                   "the kernel died (most often: out of memory, or past the "
-                                   f"notebook's {limits.notebook_s:g} s of computing in all); "
-                                   "cells after that point did not run"))
+            died = True
         except Exception as exc:  # the kernel did not start, or nbclient gave up on it
             errors.append(RunError(rel, "exception", f"the notebook could not be run: {exc}"))
         finally:
@@ -369,8 +373,22 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: He
                 stop()
             for pid in kernel_pid:  # whatever the kernel left running goes with it
                 end_run(pid)
+        values, refused, decoding, kernel_dropped, ignored = _values(rel, results, nb,
+                                                                      sections)
+        if died and ignored and running:  # the kernel ended itself, for this cell
+            cell = running[-1]
+            errors.append(RunError(rel, "timeout", f"cell {cell + 1}: stopped after "
+                                   f"{limits.time_s:g} s without finishing, and did not "
+                                   "respond to the interrupt; the cells after it did not run",
+                                   cell=cell, section=sections[cell]))
+        elif died:
+            errors.append(RunError(rel, "timeout" if expired.is_set() else "memory",
+                                   f"the notebook was stopped after {limits.notebook_s:g} s in all"
+                                   if expired.is_set() else
+                                   "the kernel died (most often: out of memory, or past the "
+                                   f"notebook's {limits.notebook_s:g} s of computing in all); "
+                                   "cells after that point did not run"))
         errors = _cell_errors(rel, nb, sections, limits) + errors
-        values, refused, decoding, kernel_dropped = _values(rel, results, nb, sections)
         km.context.destroy(linger=0)
     dropped = client.dropped + kernel_dropped
     errors += decoding

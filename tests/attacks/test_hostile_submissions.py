@@ -103,6 +103,9 @@ ATTACKS = [
     Attack("symlink_escape", "unreadable", "symbolic links are not followed", "Q1"),
     Attack("Kb answers – Übung (1).py", None, "", "Q1"),
     Attack("daemon_from_a_cell.ipynb", None, "", "Q4r"),
+    Attack("swallows_the_cell_interrupt.ipynb", "timeout",
+           "cell 3: stopped after 2 s without finishing, and did not respond to the interrupt",
+           "Q4r"),
     # text that is hostile where it is shown (tests/attacks/test_report_attacks.py renders it)
     Attack("symbol_named_img_onerror.py", None, "Not the expected answer: 2 entries differ",
            "Q4r"),
@@ -261,6 +264,13 @@ def test_student_code_cannot_read_the_grader_or_its_cache():
     assert "Permission denied" in output  # it found the checkout, and could not enter it
     assert "took the answers" not in output and "can read the reference" not in output
     assert "read cache" not in output
+
+
+def test_a_cell_that_swallows_its_interrupt_is_ended_afresh_too():
+    # (the batch's kernels are forked; the clock is the kernel's own, on either path)
+    report = graded("swallows_the_cell_interrupt.ipynb")
+    assert [(e.kind, e.cell) for e in report.errors] == [("timeout", 2)]
+    assert report.score == POINTS["Q4r"]
 
 
 def test_a_file_named_like_a_module_sympy_imports_never_runs_in_the_sandboxs_place():
