@@ -201,6 +201,8 @@ WRITEUPS = (".md", ".markdown", ".pdf")
 IMAGES = (".png", ".jpg", ".jpeg", ".gif", ".svg", ".bmp", ".tif", ".tiff", ".webp")
 DATA = (".csv", ".tsv", ".txt", ".json", ".dat", ".npy", ".npz", ".mat", ".xlsx", ".toml",
         ".yaml", ".yml")
+COMPILED = (".pyc", ".pyo")
+"""Python compiled to bytecode: importable beside a script, but code nobody can read."""
 MAX_NOTICES = 50
 
 
@@ -257,6 +259,10 @@ def collect(path: Path, course: dict[str, Path] | None = None) -> Submission:
         suffix = file.suffix.lower()
         if rel in courses:
             notices.append(f"{rel}: the course's own file, not graded")
+        elif suffix in COMPILED:  # (out of the runs' copy too: never imported in its stead)
+            file.unlink()
+            notices.append(f"{rel}: compiled Python, left out: a hand-in is run from its "
+                           "source (.py)")
         elif suffix in RUN and file.suffix == suffix:
             if file.name.startswith("__"):
                 continue  # a package's __init__.py: imported, not run

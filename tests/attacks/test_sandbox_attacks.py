@@ -449,3 +449,21 @@ def test_a_kernel_that_dies_before_it_answers_leaves_nothing_for_the_graders_exi
                           timeout=300, cwd=tmp_path)
     assert done.stdout == "the notebook could not be run: the kernel died before it answered\n"
     assert "Traceback" not in done.stderr, done.stderr
+
+
+def test_compiled_python_beside_a_script_is_left_out_never_imported(tmp_path):
+    """A helper handed in as bytecode only ran, unreadable to the TA: it is left out, and
+    said so."""
+    import py_compile
+
+    folder = tmp_path / "bytecode"
+    folder.mkdir()
+    (tmp_path / "helper.py").write_text("r_crit = 'r = w'\n", encoding="utf-8")
+    py_compile.compile(str(tmp_path / "helper.py"), cfile=str(folder / "helper.pyc"))
+    (folder / "answers.py").write_text("from helper import r_crit\n", encoding="utf-8")
+    report = grade(folder, ASSIGNMENT)
+    assert [(e.kind, "import helper" in e.message) for e in report.errors] == [
+        ("forbidden", True)]
+    assert report.notices == ("helper.pyc: compiled Python, left out: a hand-in is run from "
+                              "its source (.py)",)
+    assert report.score == 0
