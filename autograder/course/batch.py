@@ -25,6 +25,7 @@ import json
 import multiprocessing
 import multiprocessing.connection
 import multiprocessing.forkserver
+import os
 import re
 import shutil
 import signal
@@ -77,7 +78,7 @@ def files_hash(entry: Entry) -> str:
     for root in entry.paths:
         files = [root] if root.is_file() else sorted(p for p in root.rglob("*") if p.is_file())
         for file in files:
-            digest.update(str(file.relative_to(root.parent)).encode() + b"\0")
+            digest.update(os.fsencode(file.relative_to(root.parent)) + b"\0")  # (any name)
             try:
                 digest.update(file.read_bytes())
             except OSError:

@@ -85,7 +85,13 @@ def _copy_files(source: Path, dest: Path, problems: list[RunError]) -> None:
     total = count = 0
     for dirpath, dirnames, filenames in os.walk(source, followlinks=False):
         rel_dir = Path(dirpath).relative_to(source)
-        dirnames[:] = sorted(d for d in dirnames if _visible((d,)))
+        for name in [*dirnames, *filenames]:
+            if not _utf8(name):
+                problems.append(RunError(str(rel_dir / os.fsencode(name).decode(
+                    "utf-8", "replace")), "unreadable", "its name is not UTF-8 (as some unzip "
+                                                        "tools leave names): rename it"))
+        dirnames[:] = sorted(d for d in dirnames if _visible((d,)) and _utf8(d))
+        filenames = [name for name in filenames if _utf8(name)]
         deep = _too_deep(str(rel_dir), len(rel_dir.parts)) if dirnames else None
         if deep:  # (os.walk recurses: a deeper tree is not even walked)
             problems.append(deep)
@@ -120,6 +126,16 @@ def _copy_files(source: Path, dest: Path, problems: list[RunError]) -> None:
                 count += entries - 1
             else:
                 shutil.copyfile(src, dest / rel)
+
+
+def _utf8(name: str) -> bool:
+    """Whether a file name read from the disk is text (Python keeps bytes that are not UTF-8
+    in a name as surrogates, which no report or JSON can hold)."""
+    try:
+        name.encode("utf-8")
+        return True
+    except UnicodeEncodeError:
+        return False
 
 
 def _extract_zip(archive: Path, dest: Path, problems: list[RunError],
@@ -162,7 +178,8 @@ def _extract_zip(archive: Path, dest: Path, problems: list[RunError],
                 with zf.open(info) as src, open(target, "wb") as out:
                     shutil.copyfileobj(src, out, 1 << 20)
                 written += 1
-    except (zipfile.BadZipFile, OSError, EOFError, NotImplementedError) as exc:
+    except (zipfile.BadZipFile, OSError, EOFError, NotImplementedError, UnicodeDecodeError,
+            ValueError) as exc:  # (a name flagged UTF-8 that is not)
         problems.append(RunError(archive.name, "unreadable", f"not a readable zip file: {exc}"))
     return total, written + len(folders)
 

@@ -450,3 +450,45 @@ def test_a_submission_taken_out_of_the_folder_leaves_no_feedback_to_hand_back(kl
     assert "carl" not in gradebook_rows(out)
     left = sorted(p.name for p in (out / "feedback").glob("carl.*"))
     assert not left, left  # feedback/ is handed back as it is
+
+
+# ----------------------------------------------------------------------------- names as bytes
+
+def test_file_names_that_are_not_utf8_cost_only_their_own_files(tmp_path):
+    """Names as some unzip tools leave them (bytes that are not UTF-8) made the batch stop
+    for everyone (hashing the files), and a report's JSON unreadable: they are named, with
+    what can be shown of them, and the files beside them graded."""
+    import os
+
+    folder, out = tmp_path / "downloads", tmp_path / "out"
+    (folder / "carol").mkdir(parents=True)
+    shutil.copy(Q1_ONLY, folder / "carol" / "Kb_left-finger.py")
+    for raw in (b"\xff\xfe.py", b"notes\xff.txt"):
+        (folder / "carol" / os.fsdecode(raw)).write_text("x = 1\n", encoding="utf-8")
+    gradescope_folder(folder, "bob")
+    graspgrade("batch", folder, "--out", out, "--jobs", "2")
+    scores = {row["submission"]: row["total"] for row in grades(out)}
+    assert scores == {"bob": 20.0, "carol": 20.0}
+    report = json.loads((out / "reports" / "carol.json").read_text(encoding="utf-8"))
+    assert sorted((e["file"], e["kind"]) for e in report["errors"]) == [
+        ("notes\ufffd.txt", "unreadable"), ("\ufffd\ufffd.py", "unreadable")]
+    assert all("its name is not UTF-8" in e["message"] for e in report["errors"])
+
+
+def test_a_zip_whose_names_claim_utf8_falsely_is_unreadable_not_a_crash(tmp_path):
+    import struct
+
+    archive = tmp_path / "badname.zip"
+    with zipfile.ZipFile(archive, "w") as zf:
+        zf.writestr("zzzz.py", "x = 1\n")
+    data = bytearray(archive.read_bytes())
+    for signature, flags_at, name_at in ((b"PK\x03\x04", 6, 30), (b"PK\x01\x02", 8, 46)):
+        at = data.index(signature)
+        flags = struct.unpack_from("<H", data, at + flags_at)[0] | 0x800  # "names are UTF-8"
+        struct.pack_into("<H", data, at + flags_at, flags)
+        data[at + name_at:at + name_at + 4] = b"\xff\xfe\xa0z"
+    archive.write_bytes(bytes(data))
+    result = graspgrade("grade", archive, "--format", "json", code=0)
+    report = json.loads(result.output)
+    assert [(e["file"], e["kind"]) for e in report["errors"]] == [("badname.zip", "unreadable")]
+    assert "not a readable zip file" in report["errors"][0]["message"]
