@@ -34,11 +34,12 @@ import threading
 import time
 import uuid
 from pathlib import Path
+from collections.abc import Callable
 from typing import Any
 
 from autograder.authoring.assignment import Limits
 from autograder.budget import wall_backstop
-from autograder.sandbox.ending import FORKED_CPU, KILL_GRACE_S, end_run
+from autograder.sandbox.ending import FORKED_CPU, KILL_GRACE_S, end_run, tree_cpu_s
 from autograder.sandbox.launch import KERNEL, sandbox_config, sandbox_environment
 from autograder.sandbox.forking import ForkedChild, ForkServerAddress
 from autograder.sandbox.results import (MAX_FIGURES, MAX_REFUSALS, MAX_TEXT, Decoder, Figure,
@@ -159,10 +160,9 @@ def _cell_errors(rel: str, nb: Any, sections: list[str | None], limits: Limits) 
 
 
 def _values(rel: str, path: Path, nb: Any, sections: list[str | None]
-            ) -> tuple[list[Value], list[Refusal], list[RunError], int, bool]:
+            ) -> tuple[list[Value], list[Refusal], list[RunError], int]:
     """The values the kernel recorded, those it (or the grader's decoder) refused, the
-    decoder's errors, how many bytes of output the kernel dropped, and whether it ended
-    itself for a cell that went on past its interrupt."""
+    decoder's errors, and how many bytes of output the kernel dropped."""
     cell_of = {cell.get("execution_count"): i for i, cell in enumerate(nb.cells)
                if cell.cell_type == "code" and cell.get("execution_count")}
     values: list[Value] = []
@@ -171,14 +171,10 @@ def _values(rel: str, path: Path, nb: Any, sections: list[str | None]
     try:
         lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
     except OSError:
-        return values, refused, [], 0, False
-    ignored = False
+        return values, refused, [], 0
     for line in lines[:10_000]:
         try:
             record = json.loads(line)
-            if record.get("ignored") is True:
-                ignored = True
-                continue
             index = cell_of.get(record["count"])
             trees = record["values"]
             dropped = max(dropped, int(record.get("dropped", 0)))
@@ -188,7 +184,37 @@ def _values(rel: str, path: Path, nb: Any, sections: list[str | None]
         found, refusing = decoder.decode(trees, index, section)
         values += found
         refused += refusing + refusals(rel, record.get("refused"), index, section)
-    return values, refused[:MAX_REFUSALS], decoder.errors(), dropped, ignored
+    return values, refused[:MAX_REFUSALS], decoder.errors(), dropped
+
+
+def _watch_cells(client: Any, kernel_pid: list[int], limits: Limits, watch: bool
+                 ) -> tuple[list[int], Callable[[], None]]:
+    """Hold each cell to its CPU time from here, as a script's run is held (``watch``: on the
+    confined path, where /proc shows the kernel's processes): the kernel's own clock
+    interrupts a cell at ``limits.time_s``, but the cell's code can catch that, or stop the
+    clock; one whose processes use its time and the grace without finishing has its kernel
+    ended.  Returns the list that gets that cell's index, and what ends the watch."""
+    overran: list[int] = []
+    running: list[tuple[int, float]] = []  # the cell sent last, and the kernel's CPU then
+    done = threading.Event()
+
+    def on_cell_execute(cell_index: int, **_: Any) -> None:
+        if kernel_pid:
+            running[:] = [(cell_index, tree_cpu_s(kernel_pid[0]))]
+
+    def watch_cells() -> None:
+        while not done.wait(0.25):
+            sent = list(running)
+            if sent and tree_cpu_s(kernel_pid[0]) - sent[0][1] >= limits.time_s + KILL_GRACE_S:
+                overran.append(sent[0][0])
+                end_run(kernel_pid[0])
+                return
+
+    client.on_cell_execute = on_cell_execute
+    client.on_cell_executed = lambda **_: running.clear()
+    if watch:
+        threading.Thread(target=watch_cells, daemon=True).start()
+    return overran, done.set
 
 
 def _kernel_manager(channel: Path, kernels: Path, portable: bool):
@@ -312,8 +338,7 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: He
         shutil.copytree(submission.root, work, symlinks=True)
         results = Path(scratch) / "values.jsonl"
         config = {"results": str(results), "output_bytes": limits.output_kb * 1024,
-                  "cell_seconds": limits.time_s, "cell_grace": KILL_GRACE_S,
-                  **sandbox_config(limits, limits.notebook_s)}
+                  "cell_seconds": limits.time_s, **sandbox_config(limits, limits.notebook_s)}
         if not config["portable"]:
             config["confine"]["channel"] = [str(channel)]
         spec_dir = kernels / KERNEL_NAME
@@ -344,8 +369,7 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: He
                 counted.append(FORKED_CPU.watch(km.provisioner.pid))
 
         client.on_notebook_start = on_start
-        running: list[int] = []  # the cell sent last: the one the kernel died in, if it did
-        client.on_cell_execute = lambda cell_index, **_: running.append(cell_index)
+        overran, end_watch = _watch_cells(client, kernel_pid, limits, not config["portable"])
 
         def stop_everything() -> None:
             expired.set()
@@ -369,14 +393,14 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: He
             # for the interpreter's exit, where it would fail and print a traceback)
             atexit.unregister(client._cleanup_kernel)
             watchdog.cancel()
+            end_watch()
             for stop in counted:
                 stop()
             for pid in kernel_pid:  # whatever the kernel left running goes with it
                 end_run(pid)
-        values, refused, decoding, kernel_dropped, ignored = _values(rel, results, nb,
-                                                                      sections)
-        if died and ignored and running:  # the kernel ended itself, for this cell
-            cell = running[-1]
+        values, refused, decoding, kernel_dropped = _values(rel, results, nb, sections)
+        if overran:  # the kernel was ended here, for this cell
+            cell = overran[0]
             errors.append(RunError(rel, "timeout", f"cell {cell + 1}: stopped after "
                                    f"{limits.time_s:g} s without finishing, and did not "
                                    "respond to the interrupt; the cells after it did not run",

@@ -467,3 +467,19 @@ def test_compiled_python_beside_a_script_is_left_out_never_imported(tmp_path):
     assert report.notices == ("helper.pyc: compiled Python, left out: a hand-in is run from "
                               "its source (.py)",)
     assert report.score == 0
+
+
+@pytest.mark.skipif(not CONFINED, reason=NEEDS_CONFINEMENT)  # (the watch reads /proc)
+def test_a_cell_that_ignores_the_kernels_clock_is_ended_from_outside(tmp_path):
+    """The kernel's clock is the cell's to silence (SIGPROF ignored: no interrupt at all);
+    the grader's own watch of the kernel's CPU time ends it, and names the cell."""
+    from nbformat.v4 import new_code_cell
+
+    folder = _notebook(tmp_path / "deaf", new_code_cell("r_crit = 'r = w'"), new_code_cell(
+        "import signal, time\nsignal.signal(signal.SIGPROF, signal.SIG_IGN)\n"
+        "start = time.process_time()\nwhile time.process_time() - start < 600:\n    pass"),
+        new_code_cell("Kbtotal = 'never assigned'"))
+    report = grade(folder, ASSIGNMENT)
+    assert [(e.kind, e.cell) for e in report.errors] == [("timeout", 1)]
+    assert "did not respond to the interrupt" in report.errors[0].message
+    assert report.score == 10

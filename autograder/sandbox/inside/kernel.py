@@ -72,41 +72,27 @@ class CellRecorder:
             values, refused = self.child.encode_values(namespace, self.codec, changed)
         except BaseException:  # a broken value must not break the kernel's loop
             values, refused = [], []
-        self._write({"count": result.execution_count, "values": values, "refused": refused,
-                     "dropped": self.output.dropped})
-
-    def interrupt_ignored(self):
-        """Record that the running cell went on past its interrupt (the kernel ends next)."""
-        self._write({"ignored": True})
-
-    def _write(self, record):
-        self.child.write_all(self.fd, (self.child.dumps(record) + "\n").encode())
+        line = self.child.dumps({"count": result.execution_count, "values": values,
+                                 "refused": refused, "dropped": self.output.dropped}) + "\n"
+        self.child.write_all(self.fd, line.encode())
 
 
 class CellClock:
     """Stops a cell that has used ``seconds`` of CPU time with a KeyboardInterrupt, as the
     grader's interrupt would: armed before each cell runs, disarmed after.  CPU time, not the
     clock, so a cell's verdict is the same on a busy machine; the grader's own wall-clock
-    timeout stays as the backstop for a cell that waits.  A cell that catches the interrupt
-    and computes on for ``grace`` seconds more is ended with its kernel, once ``ignored``
-    has said so (the cells after it do not run)."""
+    timeout stays as the backstop for a cell that waits."""
 
-    def __init__(self, seconds, grace, ignored):
-        self.seconds, self.grace, self.ignored = seconds, grace, ignored
-        self.interrupted = False
+    def __init__(self, seconds):
+        self.seconds = seconds
         if hasattr(signal, "setitimer"):
             signal.signal(signal.SIGPROF, self._expire)
 
-    def _expire(self, *_):
-        if self.interrupted:
-            self.ignored()
-            os._exit(0)
-        self.interrupted = True
-        signal.setitimer(signal.ITIMER_PROF, self.grace)
+    @staticmethod
+    def _expire(*_):
         raise KeyboardInterrupt("the cell used up its computing time")
 
     def start(self, *_):
-        self.interrupted = False
         if hasattr(signal, "setitimer"):
             signal.setitimer(signal.ITIMER_PROF, self.seconds)
 
@@ -153,7 +139,7 @@ def start_kernel(config, child, codec, results_fd, argv):
         output.wrap(stream)
     recorder = CellRecorder(app.shell, child, codec, results_fd, output)
     recorder.seen = dict(app.shell.user_ns)  # what IPython put there is not the student's
-    clock = CellClock(config["cell_seconds"], config["cell_grace"], recorder.interrupt_ignored)
+    clock = CellClock(config["cell_seconds"])
     app.shell.events.register("pre_run_cell", clock.start)
     app.shell.events.register("post_run_cell", clock.stop)
     app.shell.events.register("post_run_cell", recorder)
