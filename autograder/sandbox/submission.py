@@ -218,8 +218,10 @@ WRITEUPS = (".md", ".markdown", ".pdf")
 IMAGES = (".png", ".jpg", ".jpeg", ".gif", ".svg", ".bmp", ".tif", ".tiff", ".webp")
 DATA = (".csv", ".tsv", ".txt", ".json", ".dat", ".npy", ".npz", ".mat", ".xlsx", ".toml",
         ".yaml", ".yml")
-COMPILED = (".pyc", ".pyo")
-"""Python compiled to bytecode: importable beside a script, but code nobody can read."""
+COMPILED = (".pyc", ".pyo", ".so", ".pyd", ".dylib", ".egg", ".whl", ".pyz")
+"""Compiled code a script can import (bytecode, native modules, zip archives it can put on
+its path), which nobody can read: a run uses what the hand-in's source says.  (Its source
+can still write such files as it runs: this keeps the hand-in readable, it is no barrier.)"""
 MAX_NOTICES = 50
 
 
@@ -278,7 +280,7 @@ def collect(path: Path, course: dict[str, Path] | None = None) -> Submission:
             notices.append(f"{rel}: the course's own file, not graded")
         elif suffix in COMPILED:  # (out of the runs' copy too: never imported in its stead)
             file.unlink()
-            notices.append(f"{rel}: compiled Python, left out: a hand-in is run from its "
+            notices.append(f"{rel}: compiled code, left out: a hand-in is run from its "
                            "source (.py)")
         elif suffix in RUN and file.suffix == suffix:
             if file.name.startswith("__"):

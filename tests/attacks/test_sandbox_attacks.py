@@ -464,9 +464,24 @@ def test_compiled_python_beside_a_script_is_left_out_never_imported(tmp_path):
     report = grade(folder, ASSIGNMENT)
     assert [(e.kind, "import helper" in e.message) for e in report.errors] == [
         ("forbidden", True)]
-    assert report.notices == ("helper.pyc: compiled Python, left out: a hand-in is run from "
+    assert report.notices == ("helper.pyc: compiled code, left out: a hand-in is run from "
                               "its source (.py)",)
     assert report.score == 0
+
+
+def test_native_modules_and_importable_archives_are_left_out_too(tmp_path):
+    folder = tmp_path / "native"
+    folder.mkdir()
+    names = ["helper.cpython-311-x86_64-linux-gnu.so", "helper.pyd", "lib.egg", "app.pyz"]
+    for name in names:
+        (folder / name).write_bytes(b"\x7fELF or PK: compiled, unreadable")
+    (folder / "answers.py").write_text("import os\nprint(sorted(os.listdir()))\n",
+                                       encoding="utf-8")
+    report = grade(folder, ASSIGNMENT)
+    assert report.runs[0].output == "['answers.py']\n"
+    assert sorted(report.notices) == sorted(
+        f"{name}: compiled code, left out: a hand-in is run from its source (.py)"
+        for name in names)
 
 
 @pytest.mark.skipif(not CONFINED, reason=NEEDS_CONFINEMENT)  # (the watch reads /proc)
