@@ -84,6 +84,7 @@ def test_mutated_real_scripts(data, servers):
     graded(data, "Kb.py", servers)
 
 
+@pytest.mark.filterwarnings("ignore:Cell is missing an id field")  # a mutation's, to developers
 @fuzz(20)
 @given(data=mutated(NOTEBOOK.read_bytes()))
 def test_mutated_notebook_files(data, servers):
