@@ -78,7 +78,7 @@ def main() -> None:
             for round_ in range(args.rounds):  # by turns, so that neither always goes second
                 for side in ("kit", "full") if round_ % 2 == 0 else ("full", "kit"):
                     runs[side].append(timed(commands[side]))
-            (k, k_cpu), (f, f_cpu) = medians(runs["kit"]), medians(runs["full"])
+            (k, _), (f, _) = medians(runs["kit"]), medians(runs["full"])
             ratio, ratio_cpu = medians([(a / b, a_cpu / b_cpu) for (a, a_cpu), (b, b_cpu)
                                         in zip(runs["kit"], runs["full"])])
             print(f"check {Path(submission).name:<24} kit {k:5.2f} s   full {f:5.2f} s   "
