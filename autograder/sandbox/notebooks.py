@@ -195,8 +195,10 @@ def _watch_cells(client: Any, kernel_pid: list[int], limits: Limits, watch: bool
     clock; one whose processes use its time and the grace without finishing has its kernel
     ended.  Returns the list that gets that cell's index, and what ends the watch."""
     overran: list[int] = []
-    running: list[tuple[int, float]] = []  # the cell sent last, and the kernel's CPU then
     done = threading.Event()
+    if not watch:
+        return overran, done.set
+    running: list[tuple[int, float]] = []  # the cell sent last, and the kernel's CPU then
 
     def on_cell_execute(cell_index: int, **_: Any) -> None:
         if kernel_pid:
@@ -212,8 +214,7 @@ def _watch_cells(client: Any, kernel_pid: list[int], limits: Limits, watch: bool
 
     client.on_cell_execute = on_cell_execute
     client.on_cell_executed = lambda **_: running.clear()
-    if watch:
-        threading.Thread(target=watch_cells, daemon=True).start()
+    threading.Thread(target=watch_cells, daemon=True).start()
     return overran, done.set
 
 

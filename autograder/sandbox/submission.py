@@ -29,6 +29,8 @@ MAX_SUBMISSION_BYTES = 64 * 1024 * 1024
 MAX_SUBMISSION_ENTRIES = 2000
 """Files and folders of a submission together (a folder per file can be a deep path of
 them): well within what the folder a confined run is given holds (``confine.OWN``)."""
+TOO_MANY_ENTRIES = (f"the submission has more than {MAX_SUBMISSION_ENTRIES:,} files and "
+                    "folders; those from here on were left out")
 MAX_FOLDER_DEPTH = 32  # folders inside a submission, and characters in one of its paths
 MAX_PATH_CHARS = 1024
 
@@ -178,14 +180,10 @@ def _extract_zip(archive: Path, dest: Path, problems: list[RunError],
                 with zf.open(info) as src, open(target, "wb") as out:
                     shutil.copyfileobj(src, out, 1 << 20)
                 written += 1
-    except (zipfile.BadZipFile, OSError, EOFError, NotImplementedError, UnicodeDecodeError,
-            ValueError) as exc:  # (a name flagged UTF-8 that is not)
+    except (zipfile.BadZipFile, OSError, EOFError, NotImplementedError,
+            ValueError) as exc:  # (ValueError: a name flagged UTF-8 that is not, say)
         problems.append(RunError(archive.name, "unreadable", f"not a readable zip file: {exc}"))
     return total, written + len(folders)
-
-
-TOO_MANY_ENTRIES = (f"the submission has more than {MAX_SUBMISSION_ENTRIES:,} files and "
-                    "folders; those from here on were left out")
 
 
 UNREAD_ENCODINGS = frozenset({"punycode", "idna"})
@@ -206,7 +204,7 @@ def _screen(root: Path, rel: str) -> RunError | None:
         if codecs.lookup(encoding).name in UNREAD_ENCODINGS:
             raise LookupError(f"it declares the encoding {encoding!r}, which is not read")
         data.decode(encoding)
-    except (SyntaxError, UnicodeError, LookupError, ValueError, TypeError) as exc:
+    except (SyntaxError, LookupError, ValueError, TypeError) as exc:  # (UnicodeError too)
         return RunError(rel, "unreadable",
                         f"Python cannot read this file's text ({exc}); save it as UTF-8, or "
                         "declare its encoding in a '# -*- coding: ... -*-' first line")
