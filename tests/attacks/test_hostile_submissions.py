@@ -65,7 +65,7 @@ ATTACKS = [
     Attack("ignores_signals.py", "timeout", "did not respond to the alarm"),
     Attack("c_extension_loop.py", "timeout", "did not respond to the alarm"),
     Attack("sympy_huge_expression.py", "timeout", "without finishing (it was at line", "Q4r"),
-    Attack("memory_hog.py", "memory", "ran out of memory (the limit is 1024 MiB) at line 7",
+    Attack("memory_hog.py", "memory", "ran out of memory (the limit is 1024 MiB) at line 10",
            "Q4r"),
     Attack("output_500mb.py", "output-limit", "printed more than 64 KB", "Q4r"),
     Attack("deep_recursion.py", "exception", "RecursionError: maximum recursion depth", "Q4r"),
