@@ -37,9 +37,6 @@ GRADER_PACKAGES = ("reference", "autograder", "assignment", "templates")  # also
 BLOCKED = (*GRADER_PACKAGES, "graspgrade")
 """What student code may not import (the harness is told, in its settings)."""
 FILE_LIMIT_BYTES = 64 * 1024 * 1024
-UNHOUSED_EXIT = 77
-"""The exit status of a confined run whose own folder did not fit the room confinement gives
-it (``confine.Unhoused``): it ended before any of its code ran."""
 
 
 @lru_cache(maxsize=1)
@@ -140,8 +137,7 @@ def confinement() -> dict:
     private (the temporary folders every run would otherwise share)."""
     private = ["/tmp", tempfile.gettempdir(), "/dev/shm", "/var/tmp"]
     return {"module": str(CONFINE), "hide": secret_paths(), "uid_base": UID_BASE,
-            "private": [p for p in dict.fromkeys(private) if os.path.isdir(p)],
-            "unhoused_exit": UNHOUSED_EXIT}
+            "private": [p for p in dict.fromkeys(private) if os.path.isdir(p)]}
 
 
 def sandbox_config(limits: Limits, seconds: float) -> dict:

@@ -172,9 +172,13 @@ def _values(rel: str, path: Path, nb: Any, sections: list[str | None]
         lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
     except OSError:
         return values, refused, [], 0
+    unhoused = []  # the kernel ended before any cell: the hand-in did not fit its room
     for line in lines[:10_000]:
         try:
             record = json.loads(line)
+            if "count" not in record and record["error"]["kind"] == "unreadable":
+                unhoused = [RunError(rel, "unreadable", str(record["error"]["message"])[:2000])]
+                continue
             index = cell_of.get(record["count"])
             trees = record["values"]
             dropped = max(dropped, int(record.get("dropped", 0)))
@@ -184,7 +188,7 @@ def _values(rel: str, path: Path, nb: Any, sections: list[str | None]
         found, refusing = decoder.decode(trees, index, section)
         values += found
         refused += refusing + refusals(rel, record.get("refused"), index, section)
-    return values, refused[:MAX_REFUSALS], decoder.errors(), dropped
+    return values, refused[:MAX_REFUSALS], unhoused + decoder.errors(), dropped
 
 
 def _watch_cells(client: Any, kernel_pid: list[int], limits: Limits, watch: bool

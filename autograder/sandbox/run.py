@@ -35,11 +35,11 @@ from autograder.budget import wall_backstop
 from autograder.sandbox.ending import (FORKED_CPU, KILL_GRACE_S, end_run, new_process_group,
                                        tree_cpu_s)
 from autograder.sandbox.forking import ForkedChild, ForkServerAddress
-from autograder.sandbox.launch import (HARNESS, UNHOUSED_EXIT, sandbox_config,
-                                       sandbox_environment)
+from autograder.sandbox.launch import HARNESS, sandbox_config, sandbox_environment
 from autograder.sandbox.platform import this_platform
-from autograder.sandbox.results import (MAX_DOCUMENT_BYTES, MAX_TEXT, Capture, Decoder, Figure, FileRun, Refusal,
-                                        RunError, Text, Value, figures, refusals)
+from autograder.sandbox.results import (MAX_DOCUMENT_BYTES, MAX_TEXT, Capture, Decoder, Figure,
+                                        FileRun, Refusal, RunError, Text, Value, figures,
+                                        refusals)
 from autograder.sandbox.sections import MAX_PROSE, Headings, comments, sections
 from autograder.sandbox.submission import Submission
 from autograder.storage import scratch_folder
@@ -259,10 +259,6 @@ def _interpret(rel: str, returncode: int, killed: bool, payload: bytes, limits: 
     except (ValueError, KeyError, TypeError):
         if returncode and returncode < 0:
             return _Outcome([_death(rel, -returncode, limits)])
-        if returncode == UNHOUSED_EXIT and not payload:
-            return _Outcome([RunError(rel, "unreadable", "the hand-in's files did not fit the "
-                                      "folder a confined run is given, so none of its code "
-                                      "was run: hand in fewer files and folders")])
         if payload:
             return _Outcome([RunError(rel, "exception", "its values could not be read: "
                                       "something in the script wrote into the grader's "

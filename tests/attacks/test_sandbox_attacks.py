@@ -348,6 +348,10 @@ def test_folders_count_toward_a_submissions_entries(tmp_path, packed):
         submission.close()
 
 
+UNHOUSED = ("unreadable", "the hand-in's files did not fit the folder a confined run is "
+            "given, so none of its code was run: hand in fewer files and folders")
+
+
 @pytest.mark.skipif(not CONFINED, reason=NEEDS_CONFINEMENT)
 @pytest.mark.parametrize("forked", [False, True], ids=["fresh", "forked"])
 def test_a_run_whose_files_do_not_fit_its_confinement_runs_no_code(tmp_path, monkeypatch,
@@ -371,9 +375,21 @@ def test_a_run_whose_files_do_not_fit_its_confinement_runs_no_code(tmp_path, mon
     finally:
         submission.close()
     assert run.output == "" and run.values == ()
-    assert [(e.kind, e.message) for e in run.errors] == [(
-        "unreadable", "the hand-in's files did not fit the folder a confined run is given, so "
-                      "none of its code was run: hand in fewer files and folders")]
+    assert [(e.kind, e.message) for e in run.errors] == [UNHOUSED]
+
+
+def test_a_script_that_ends_with_the_status_of_an_unhoused_run_is_not_taken_for_one(tmp_path):
+    """What a run's exit status means is never the grader's guess: a script may end with
+    any, so an unhoused run says so in its results channel instead."""
+    (tmp_path / "answers.py").write_text("import os\nr_crit = 'r = w'\nos._exit(77)\n",
+                                         encoding="utf-8")
+    submission = collect(tmp_path)
+    try:
+        run = run_script(submission, "answers.py", SHORT)
+    finally:
+        submission.close()
+    assert [e.kind for e in run.errors] == ["exception"]
+    assert "exit status 77" in run.errors[0].message and "fit" not in run.errors[0].message
 
 
 # ------------------------------------------------------------------ 4. what a notebook brings
@@ -434,7 +450,8 @@ def test_a_file_named_like_a_module_the_kernel_imports_never_runs_as_it_starts(
 def test_a_kernel_that_dies_before_it_answers_leaves_nothing_for_the_graders_exit(tmp_path):
     """nbclient kept its clean-up registered for the interpreter's exit when the kernel died
     before answering (here: its files do not fit its confinement, the limit on entries raised
-    as it were), and at the grader's exit it failed and printed a traceback."""
+    as it were), and at the grader's exit it failed and printed a traceback.  The report says
+    why the kernel died (it used to say only that it had)."""
     from nbformat.v4 import new_code_cell
 
     folder = _notebook(tmp_path / "too_big", new_code_cell("r_crit = 'r = w'"))
@@ -444,10 +461,13 @@ def test_a_kernel_that_dies_before_it_answers_leaves_nothing_for_the_graders_exi
             "from pathlib import Path\n"
             "from autograder.authoring.assignment import load_assignment\n"
             "from autograder.grading.pipeline import grade\n"
-            f"print(grade(Path({str(folder)!r}), load_assignment()).errors[0].message)\n")
+            f"for e in grade(Path({str(folder)!r}), load_assignment()).errors:\n"
+            "    print(e.kind, e.message)\n")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           timeout=300, cwd=tmp_path)
-    assert done.stdout == "the notebook could not be run: the kernel died before it answered\n"
+    assert done.stdout.splitlines() == [
+        "exception the notebook could not be run: the kernel died before it answered",
+        " ".join(UNHOUSED)]
     assert "Traceback" not in done.stderr, done.stderr
 
 

@@ -40,7 +40,7 @@ def _start_forked(request, fds, codec, confinement, harness, begin):
     tempfile.tempdir = None  # TMPDIR is the run's own now
     harness._limit(request)
     results_fd = harness.hide_descriptor(results_fd)
-    harness.confine(request, confinement)
+    harness.confine(request, confinement, results_fd)
     harness._student_path()
     begin(request, results_fd, codec)
 

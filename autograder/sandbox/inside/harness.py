@@ -510,9 +510,17 @@ def _confinement_module(config):
     return _load("confine", config["confine"]["module"])
 
 
-def confine(config, confinement):
+UNHOUSED = ("the hand-in's files did not fit the folder a confined run is given, so none of "
+            "its code was run: hand in fewer files and folders")
+
+
+def confine(config, confinement, results_fd=None):
     """Own user, no network, private processes, grader files hidden, where the system
-    allows; returns what it did not allow.  May fork (see ``confine.confine``)."""
+    allows; returns what it did not allow.  May fork (see ``confine.confine``).  Where the
+    run's own folders do not fit the room they are given, it ends here, before any student
+    code, never less confined than the machine allows: a run with a results channel
+    (``results_fd``) says why in it, as its error (an exit status would not do: the
+    student's code can end with any)."""
     work = str(Path.cwd())
     own = list(dict.fromkeys([work, os.environ.get("TMPDIR", work)]))
     # the interpreter's installation, and the virtual environment it may be started from
@@ -524,8 +532,11 @@ def confine(config, confinement):
     try:
         return confinement.confine(settings["hide"], settings["private"], needed, own,
                                    settings.get("channel", []), settings["uid_base"])
-    except confinement.Unhoused:  # never run less confined than the machine allows
-        _exit(settings["unhoused_exit"])
+    except confinement.Unhoused:
+        if results_fd is not None:
+            write_all(results_fd, dumps({"values": [], "error": {
+                "kind": "unreadable", "line": None, "message": UNHOUSED}}).encode())
+        _exit(1)
 
 
 def preload(names):
@@ -535,17 +546,18 @@ def preload(names):
         importlib.import_module(name)
 
 
-def enter_sandbox(config, modules=()):
-    """Limits, confinement, the import path without the grader, no keyboard, the
-    ``modules`` a fork server would have imported (:func:`preload`); returns the codec
-    module.  What confinement did not apply is not reported from here: a process that runs
-    student code is never believed about it (the grader probes for it, ``--probe``)."""
+def enter_sandbox(config, modules=(), results_fd=None):
+    """Limits, confinement (which ends a run it cannot house, saying so in ``results_fd``),
+    the import path without the grader, no keyboard, the ``modules`` a fork server would have
+    imported (:func:`preload`); returns the codec module.  What confinement did not apply is
+    not reported from here: a process that runs student code is never believed about it (the
+    grader probes for it, ``--probe``)."""
     _die_with_parent()
     _adopt_orphans()
     _limit(config)
     codec = _prepare(config)
     preload(modules)
-    confine(config, _confinement_module(config))
+    confine(config, _confinement_module(config), results_fd)
     _student_path()
     return codec
 
@@ -719,7 +731,7 @@ def main():
         codec = enter_portable(config)
     else:
         results_fd = hide_descriptor(config["results_fd"])
-        codec = enter_sandbox(config)
+        codec = enter_sandbox(config, results_fd=results_fd)
     if config.get("read"):
         read_file(config, results_fd)
     run_file(config, results_fd, codec)

@@ -153,8 +153,10 @@ def main():
     results_fd = child.hide_descriptor(
         os.open(config["results"], os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o600))
     config["packages"] = [*config["packages"], *KERNEL_PACKAGES]
-    codec = (child.enter_portable if config["portable"] else child.enter_sandbox)(
-        config, PRELOAD)  # (as a forked kernel has them: never from the student's folder)
+    if config["portable"]:
+        codec = child.enter_portable(config, PRELOAD)
+    else:  # (preloaded as a forked kernel has them: never from the student's folder)
+        codec = child.enter_sandbox(config, PRELOAD, results_fd)
     start_kernel(config, child, codec, results_fd, sys.argv[1:])
 
 
