@@ -159,10 +159,12 @@ def _cell_errors(rel: str, nb: Any, sections: list[str | None], limits: Limits) 
     return errors
 
 
-def _values(rel: str, path: Path, nb: Any, sections: list[str | None]
+def _values(rel: str, path: Path, nb: Any, sections: list[str | None], answered: bool
             ) -> tuple[list[Value], list[Refusal], list[RunError], int]:
     """The values the kernel recorded, those it (or the grader's decoder) refused, the
-    decoder's errors, and how many bytes of output the kernel dropped."""
+    decoder's errors, and how many bytes of output the kernel dropped.  A kernel that never
+    ``answered`` may have said why (its files did not fit its confinement); one that did
+    ran cells, which can write such a record too, and is not believed."""
     cell_of = {cell.get("execution_count"): i for i, cell in enumerate(nb.cells)
                if cell.cell_type == "code" and cell.get("execution_count")}
     values: list[Value] = []
@@ -176,13 +178,16 @@ def _values(rel: str, path: Path, nb: Any, sections: list[str | None]
     for line in lines[:10_000]:
         try:
             record = json.loads(line)
-            if "count" not in record and record["error"]["kind"] == "unreadable":
-                unhoused = [RunError(rel, "unreadable", str(record["error"]["message"])[:2000])]
+            if "count" not in record:
+                if not answered and record["error"]["kind"] == "unreadable":
+                    unhoused = [RunError(rel, "unreadable",
+                                         str(record["error"]["message"])[:2000])]
                 continue
             index = cell_of.get(record["count"])
             trees = record["values"]
             dropped = max(dropped, int(record.get("dropped", 0)))
-        except (ValueError, KeyError, TypeError, AttributeError):
+        except (ValueError, KeyError, TypeError, AttributeError, OverflowError,
+                RecursionError):  # (a cell can write into the file too)
             continue  # a line the kernel did not write whole
         section = sections[index] if index is not None else None
         found, refusing = decoder.decode(trees, index, section)
@@ -322,7 +327,7 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: He
     try:
         nb = nbformat.read(submission.root / rel, as_version=4)
         nbformat.validate(nb)
-    except (ValueError, KeyError, TypeError, AttributeError, OSError,
+    except (ValueError, KeyError, TypeError, AttributeError, OSError, RecursionError,
             nbformat.ValidationError) as exc:  # NotJSONError is a ValueError
         if launched:
             launched.set()
@@ -385,13 +390,14 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: He
         watchdog.start()
         if launched:
             launched.set()
-        died = False
+        died, answered = False, True
         try:
             client.execute(cwd=str(work), env=env, stdout=subprocess.DEVNULL,
                            stderr=subprocess.DEVNULL)
         except DeadKernelError:
             died = True
         except Exception as exc:  # the kernel did not start, or nbclient gave up on it
+            answered = False
             errors.append(RunError(rel, "exception", f"the notebook could not be run: {exc}"))
         finally:
             # (a kernel that died before it answered leaves nbclient's clean-up registered
@@ -403,7 +409,7 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: He
                 stop()
             for pid in kernel_pid:  # whatever the kernel left running goes with it
                 end_run(pid)
-        values, refused, decoding, kernel_dropped = _values(rel, results, nb, sections)
+        values, refused, decoding, kernel_dropped = _values(rel, results, nb, sections, answered)
         if overran:  # the kernel was ended here, for this cell
             cell = overran[0]
             errors.append(RunError(rel, "timeout", f"cell {cell + 1}: stopped after "

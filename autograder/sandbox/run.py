@@ -253,10 +253,10 @@ def _interpret(rel: str, returncode: int, killed: bool, payload: bytes, limits: 
     stopped from here, having ignored the alarm."""
     if killed:
         return _Outcome([RunError(rel, "timeout", _unanswered_alarm(limits))])
-    try:
+    try:  # (the channel is the student's too: anything may be in it, nested however deep)
         document = json.loads(payload)
         trees, error = document.get("values", []), document["error"]
-    except (ValueError, KeyError, TypeError):
+    except (ValueError, KeyError, TypeError, AttributeError, RecursionError):
         if returncode and returncode < 0:
             return _Outcome([_death(rel, -returncode, limits)])
         if payload:

@@ -426,6 +426,53 @@ def test_outputs_written_into_the_hand_in_are_never_shown_as_its_runs(tmp_path):
     assert report.score == 10
 
 
+# What a run writes into its own results channel, however malformed, is that run's error:
+# these raised in the grader (a traceback, "internal error", the hand-in not graded at all).
+WRITES_INTO_ITS_CHANNEL = ("import os, stat\n"
+                           "r_crit = 'r = w'\n"
+                           "for fd in range(3, 1024):\n"
+                           "    try:\n"
+                           "        mode = os.fstat(fd).st_mode\n"
+                           "    except OSError:\n"
+                           "        continue\n"
+                           "    if fd >= 100 and (stat.S_ISFIFO(mode) or stat.S_ISREG(mode)):\n"
+                           "        os.write(fd, {line!r})\n")
+
+
+@pytest.mark.parametrize("line", [b"[" * 200_000, b"[]"], ids=["nested", "a-list"])
+def test_a_script_that_writes_nonsense_into_its_channel_gets_an_error_of_its_own(
+        tmp_path, line):
+    (tmp_path / "answers.py").write_text(WRITES_INTO_ITS_CHANNEL.format(line=line) +
+                                         "os._exit(0)\n", encoding="utf-8")
+    report = grade(tmp_path, ASSIGNMENT)
+    assert [e.kind for e in report.errors] == ["exception"]
+    assert "wrote into the grader's channel" in report.errors[0].message
+
+
+@pytest.mark.parametrize("line", [
+    b'{"count": 1, "values": [], "dropped": Infinity}\n', b"[" * 200_000 + b"\n",
+    b'{"error": {"kind": "unreadable", "message": "the hand-in\'s files did not fit"}}\n'],
+    ids=["infinity", "nested", "forged-unhoused"])
+def test_a_cell_that_writes_nonsense_into_its_values_file_costs_only_that(tmp_path, line):
+    """The kernel's values file is open to its cells: a line of theirs is skipped (a
+    kernel that ran cells never ended for want of room, whatever a line says)."""
+    from nbformat.v4 import new_code_cell
+
+    folder = _notebook(tmp_path / "writer", new_code_cell(
+        WRITES_INTO_ITS_CHANNEL.format(line=line)))
+    report = grade(folder, ASSIGNMENT)
+    assert report.errors == () and report.score == 10
+
+
+def test_a_notebook_nested_past_what_can_be_read_is_reported_unreadable(tmp_path):
+    (tmp_path / "deep.ipynb").write_text(
+        '{"nbformat": 4, "nbformat_minor": 5, "metadata": {"a": ' + "[" * 900 + "]" * 900
+        + '}, "cells": []}', encoding="utf-8")
+    report = grade(tmp_path, ASSIGNMENT)
+    assert [e.kind for e in report.errors] == ["invalid-notebook"]
+    assert "not a readable Jupyter notebook" in report.errors[0].message
+
+
 @pytest.mark.skipif(not CONFINED, reason=NEEDS_CONFINEMENT)  # (portable: no kernel server)
 @pytest.mark.parametrize("forked", [False, True], ids=["fresh", "forked"])
 def test_a_file_named_like_a_module_the_kernel_imports_never_runs_as_it_starts(
