@@ -20,6 +20,7 @@ folder before any worker starts.
 
 from __future__ import annotations
 
+import os
 import re
 from collections import Counter
 from dataclasses import dataclass, field, replace
@@ -85,7 +86,8 @@ class Entry:
         """What the entry is in the batch folder: ``carl.py``, ``carl/``, Canvas files."""
         if self.canvas:
             return f"the Canvas files of {self.student}"
-        return self.paths[0].name + ("/" if self.paths[0].is_dir() else "")
+        name = os.fsencode(self.paths[0].name).decode("utf-8", "replace")
+        return name + ("/" if self.paths[0].is_dir() else "")
 
 
 # ----------------------------------------------------------------------------- Gradescope
@@ -377,6 +379,37 @@ def discover(folder: Path) -> list[Entry]:
     return _unique(entries)
 
 
+MAX_ID_BYTES = 120
+"""The longest id, in UTF-8: the files named after it (``.<id>.json.XXXXXXXX.tmp``,
+``<id>.notebook.html``...) must stay within the 255 bytes a file name may have."""
+
+
+def _id_text(name: str) -> tuple[str, list[str]]:
+    """``name`` as an id every file system and file format takes, and what was changed: a
+    name that is not UTF-8 (as ``unzip`` leaves a Windows zip's) gets its stray bytes shown
+    as U+FFFD, one over ``MAX_ID_BYTES`` is cut short."""
+    text = os.fsencode(name).decode("utf-8", "replace")
+    changes = [] if text == name else [
+        "its name is not UTF-8: the bytes that are not are shown as \ufffd"]
+    if len(text.encode("utf-8")) > MAX_ID_BYTES:
+        text = text.encode("utf-8")[:MAX_ID_BYTES].decode("utf-8", "ignore")
+        changes.append(f"its name is longer than {MAX_ID_BYTES} bytes: it is cut to {text!r}")
+    return text, changes
+
+
+def _as_id(entry: Entry) -> Entry:
+    """``entry`` named by :func:`_id_text`, said in its notices.  (Its name is the id of
+    every file of it the batch writes, and such a name stopped the whole batch.)"""
+    name, changes = _id_text(entry.name)
+    if not changes:
+        return entry
+    students = tuple(replace(s, name=name) if s.name == entry.name else s
+                     for s in entry.students)
+    return replace(entry, name=name, students=students,
+                   renamed_from=_id_text(entry.renamed_from)[0],
+                   notices=entry.notices + ("; ".join(changes),))
+
+
 def _unique(entries: list[Entry]) -> list[Entry]:
     """The entries with names that are unique, and the same on every run over the folder.
 
@@ -384,11 +417,12 @@ def _unique(entries: list[Entry]) -> list[Entry]:
     file name instead: ``carl/`` stays ``carl``, ``carl.py`` becomes ``carl.py``.  Should a
     name still be shared (a folder named like a Canvas student, ``carl.py`` beside
     ``carl.py.zip``), the later ones in file-name order get ``~2``, ``~3``...; so does a
-    name ending like a notebook's page (``x.notebook``).
+    name ending like a notebook's page (``x.notebook``).  Each name is made an id
+    (:func:`_as_id`) before the suffixes.
     """
     shared = Counter(e.name for e in entries)
-    whole = [replace(e, name=e.paths[0].name, renamed_from=e.name)
-             if shared[e.name] > 1 and not e.canvas and e.paths[0].is_file() else e
+    whole = [_as_id(replace(e, name=e.paths[0].name, renamed_from=e.name)
+                    if shared[e.name] > 1 and not e.canvas and e.paths[0].is_file() else e)
              for e in entries]
     names = {e.name for e in whole}
     taken: set[str] = set()

@@ -235,10 +235,14 @@ def with_files(report: Any, folder: Path, stem: str) -> Any:
         old.unlink()
     for index, figure in enumerate(report.figures):
         write_atomically(files / f"figure-{index + 1}.png", figure.png)
-    pages = []
+    pages, taken = [], set()
     for run in report.runs:
-        if run.document is not None:
-            name = Path(run.file).name
+        if run.document is not None:  # (named as handed in, unless too long or taken:
+            name, n = Path(run.file).name, 0  # q1/a.pdf and q2/a.pdf are two write-ups)
+            while len(name.encode("utf-8")) > 100 or name in taken:
+                n += 1
+                name = f"write-up-{n}.pdf"
+            taken.add(name)
             write_atomically(files / name, run.document)
             pages.append((f"The write-up {run.file} as handed in", f"{files.name}/{name}"))
     written = report.figures or pages

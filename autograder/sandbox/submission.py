@@ -261,8 +261,8 @@ def collect(path: Path, course: dict[str, Path] | None = None) -> Submission:
             _copy_files(path, root, problems)
         elif path.suffix.lower() == ".zip":
             _extract_zip(path, root, problems)
-        elif path.is_file():
-            shutil.copyfile(path, root / path.name)
+        elif path.is_file():  # (named as it can be shown: its name is the hand-in's)
+            shutil.copyfile(path, root / os.fsencode(path.name).decode("utf-8", "replace"))
         else:
             problems.append(RunError(path.name, "unreadable", "no such file or folder"))
     except BaseException:

@@ -142,6 +142,25 @@ def test_a_pdf_write_up_is_linked_from_the_written_report(tmp_path):
     assert "(pdf.files/writeup.pdf)" in out.read_text(encoding="utf-8")
 
 
+def test_write_ups_of_one_name_or_of_a_long_one_are_each_linked(tmp_path):
+    """Copies were named as handed in: q1/writeup.pdf and q2/writeup.pdf overwrote each
+    other, and a 245-character name stopped the report being written at all."""
+    import shutil
+
+    hand_in = tmp_path / "pdfs"
+    shutil.copytree(SAMPLES / "pdf", hand_in)
+    for where in ("q1", "q2"):
+        (hand_in / where).mkdir()
+        shutil.copy(hand_in / "writeup.pdf", hand_in / where / "writeup.pdf")
+    (hand_in / "writeup.pdf").rename(hand_in / ("w" * 241 + ".pdf"))
+    out = tmp_path / "pdfs.md"
+    graspgrade("grade", "--format", "md", "--out", out, "--assignment", FORCES, hand_in)
+    copies = sorted(p.name for p in (tmp_path / "pdfs.files").iterdir())
+    assert copies == ["write-up-1.pdf", "write-up-2.pdf", "writeup.pdf"]
+    text = out.read_text(encoding="utf-8")
+    assert all(f"(pdfs.files/{name})" in text for name in copies)
+
+
 def test_every_file_of_a_hand_in_is_run_read_or_named(tmp_path):
     hand_in = tmp_path / "hand_in"
     hand_in.mkdir()

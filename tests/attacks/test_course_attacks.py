@@ -475,6 +475,28 @@ def test_file_names_that_are_not_utf8_cost_only_their_own_files(tmp_path):
     assert all("its name is not UTF-8" in e["message"] for e in report["errors"])
 
 
+def test_submissions_named_in_bytes_or_at_length_are_graded_beside_the_class(tmp_path):
+    """A hand-in's own name is the id of everything the batch writes of it: one that is not
+    UTF-8, or 241 bytes long (a state file's name is its id and 19 bytes more, past the 255
+    a name may have), stopped the batch for the whole class, on every rerun."""
+    import os
+
+    folder, out = tmp_path / "downloads", tmp_path / "out"
+    (folder / "carol").mkdir(parents=True)
+    shutil.copy(Q1_ONLY, folder / "carol" / "Kb_left-finger.py")
+    shutil.copy(Q1_ONLY, folder / os.fsdecode(b"b\xf6b.py"))
+    shutil.copy(ONE_FINGER, folder / ("m" * 237 + ".py"))
+    for _ in range(2):  # and again, with nothing new
+        graspgrade("batch", folder, "--out", out, "--jobs", "2")
+        rows = {row["submission"]: row for row in grades(out)}
+        assert {name: row["total"] for name, row in rows.items()} == {
+            "carol": 20.0, "b\ufffdb": 20.0, "m" * 120: 0.0}
+    for name, said in (("b\ufffdb", "its name is not UTF-8"),
+                       ("m" * 120, "its name is longer than 120 bytes")):
+        report = json.loads((out / "reports" / f"{name}.json").read_text(encoding="utf-8"))
+        assert said in " ".join(report["notices"]), name
+
+
 def test_a_zip_whose_names_claim_utf8_falsely_is_unreadable_not_a_crash(tmp_path):
     import struct
 
