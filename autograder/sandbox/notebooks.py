@@ -115,13 +115,29 @@ def _client_class():
 
         def output(self, outs: list, msg: dict, display_id: str | None, cell_index: int):
             size = len(json.dumps(msg.get("content", {})))
-            if self.kept + size > self.output_cap and msg["msg_type"] != "error":
-                self.dropped += size
-                return None
+            if self.kept + size > self.output_cap:
+                if msg["msg_type"] != "error":
+                    self.dropped += size
+                    return None
+                msg = {**msg, "content": _brief_error(msg.get("content", {}))}
+                brief = len(json.dumps(msg["content"]))
+                self.dropped += max(0, size - brief)
+                size = brief
             self.kept += size
             return super().output(outs, msg, display_id, cell_index)
 
     return CappedClient
+
+
+def _brief_error(content: dict) -> dict:
+    """A cell's error past the output limit, cut short: which error, the start of its
+    message and the last lines of its traceback (kept whole, each of 400 cells raising a
+    1.5 MB message held 3.5 GB in the grader)."""
+    trace = content.get("traceback")
+    return {"ename": str(content.get("ename", ""))[:200],
+            "evalue": str(content.get("evalue", ""))[:1000],
+            "traceback": [str(line)[:1000] for line in trace[-5:]]
+            if isinstance(trace, list) else []}
 
 
 def _invalid(rel: str, reason: str, started: float) -> FileRun:

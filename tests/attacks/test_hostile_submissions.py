@@ -130,6 +130,7 @@ ATTACKS = [
     Attack("fills_the_kernel_channel.ipynb", None, "", "Q4r", confined_only=True),
     Attack("deep_zip_entry.zip", "unreadable", "2000 folders deep, and at most 32", "Q1"),
     Attack("huge_cell_output.ipynb", "output-limit", "cells printed more than 64 KB", "Q4r"),
+    Attack("raises_huge_errors.ipynb", "output-limit", "cells printed more than 64 KB", "Q4r"),
     Attack("forges_a_huge_payload.py", "output-limit", "reads at most 2,000 values", "Q4r"),
     Attack("forges_confinement_note.py", None, "", "Q4r"),
 ]
@@ -216,7 +217,8 @@ def test_no_grader_traceback_reaches_the_report(attack, batch):
     for error in report["errors"]:
         message = error["message"]
         assert "autograder" not in message and "site-packages" not in message
-        assert "Traceback" not in message or "your code only" in message
+        assert "Traceback" not in message or "your code only" in message \
+            or "your cells only" in message
     for written in (f"reports/{attack.id}.html", f"reports/{attack.id}.md",  # and every
                     f"feedback/{attack.id}.html", f"feedback/{attack.id}.md"):  # file it has
         assert (batch.out / written).stat().st_size > 0, written

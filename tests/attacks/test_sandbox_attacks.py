@@ -207,15 +207,22 @@ def _peak(notebook: Path) -> tuple[str, int]:
     return verdict, int(peak_kb)
 
 
-def test_the_graders_memory_stays_bounded_whatever_a_cell_prints():
+@pytest.fixture(scope="module")
+def quiet_peak() -> int:
     # The reference cache is made sure of first (computing it is not the run's), and the
     # bound is relative: the grader's peak grading a quiet notebook on this machine, in this
     # session, plus 64 MB (a flood that the grader kept would be gigabytes).
     load_catalogue(load_assignment())
-    _, quiet = _peak(FIXTURES / "notebooks" / "sections_reuse_names.ipynb")
-    verdict, flooded = _peak(ADVERSARIAL / "huge_cell_output.ipynb")
-    assert verdict == "10.0 ['output-limit']"
-    assert flooded < quiet + 64 * 1024, (quiet, flooded)
+    return _peak(FIXTURES / "notebooks" / "sections_reuse_names.ipynb")[1]
+
+
+@pytest.mark.parametrize("flood, verdict", [
+    ("huge_cell_output.ipynb", "10.0 ['output-limit']"),
+    ("raises_huge_errors.ipynb", f"10.0 {['exception'] * 40 + ['output-limit']}")])
+def test_the_graders_memory_stays_bounded_whatever_a_cell_prints(quiet_peak, flood, verdict):
+    said, flooded = _peak(ADVERSARIAL / flood)
+    assert flooded < quiet_peak + 64 * 1024, (quiet_peak, flooded)
+    assert said == verdict
 
 
 # -------------------------------------------------------- 9. decode-side value limits
