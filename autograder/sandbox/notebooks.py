@@ -42,9 +42,9 @@ from autograder.budget import wall_backstop
 from autograder.sandbox.ending import FORKED_CPU, KILL_GRACE_S, end_run, tree_cpu_s
 from autograder.sandbox.launch import KERNEL, sandbox_config, sandbox_environment
 from autograder.sandbox.forking import ForkedChild, ForkServerAddress
-from autograder.sandbox.results import (MAX_FIGURES, MAX_REFUSALS, MAX_TEXT, Decoder, Figure,
-                                        FileRun, Refusal, RunError, Text, Value, figures,
-                                        refusals)
+from autograder.sandbox.results import (MAX_FIGURES, MAX_FIGURES_BYTES, MAX_REFUSALS, MAX_TEXT,
+                                        Decoder, Figure, FileRun, Refusal, RunError, Text,
+                                        Value, figures, refusals)
 from autograder.sandbox.sections import MAX_PROSE, Headings, ends_section, labels, named
 from autograder.sandbox.sections import sections as passages
 from autograder.sandbox.submission import Submission
@@ -487,7 +487,9 @@ def _figures(rel: str, nb: Any, sections: list[str | None]) -> tuple[tuple[Figur
                 "display_data", "execute_result") else None
             if not isinstance(png, str):
                 continue
-            found = figures(rel, ["".join(png.split())], index, len(drawn) + 1, sections[index])
+            room = MAX_FIGURES_BYTES - sum(len(f.png) for f in drawn)
+            found = figures(rel, ["".join(png.split())], index, len(drawn) + 1, sections[index],
+                            room)
             if found and len(drawn) < MAX_FIGURES:
                 drawn += found
             else:

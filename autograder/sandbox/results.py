@@ -8,7 +8,7 @@ Both runners, scripts (:mod:`autograder.sandbox.run`) and notebooks
 from __future__ import annotations
 
 import threading
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 MAX_REFUSALS = 200
@@ -63,6 +63,8 @@ def refusals(rel: str, items: object, cell: int | None = None,
 
 MAX_FIGURES = 20
 MAX_FIGURE_BYTES = 2 * 1024 * 1024
+MAX_FIGURES_BYTES = 8 * 1024 * 1024  # of one file's figures together
+MAX_SUBMISSION_FIGURES_BYTES = 16 * 1024 * 1024  # of all a submission's
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
@@ -78,9 +80,10 @@ class Figure:
 
 
 def figures(rel: str, items: object, cell: int | None = None, first: int = 1,
-            section: str | None = None) -> list[Figure]:
+            section: str | None = None, room: int = MAX_FIGURES_BYTES) -> list[Figure]:
     """The well-formed figures of a sandbox report (base64 PNGs), each checked to be a PNG
-    within the grader's own size limit, at most ``MAX_FIGURES``."""
+    within the grader's own size limit, at most ``MAX_FIGURES`` and ``room`` bytes in all
+    (a file's, ``MAX_FIGURES_BYTES``: the sandbox's own limit, which a run can forge)."""
     import base64
     import binascii
 
@@ -92,9 +95,32 @@ def figures(rel: str, items: object, cell: int | None = None, first: int = 1,
             data = base64.b64decode(item, validate=True)
         except (binascii.Error, ValueError):
             continue
-        if data.startswith(PNG):
+        if data.startswith(PNG) and len(data) <= room:
+            room -= len(data)
             found.append(Figure(rel, first + len(found), data, cell, section))
     return found
+
+
+class FigureRoom:
+    """What is left of ``MAX_SUBMISSION_FIGURES_BYTES`` for one submission's figures, taken
+    by its runs as they finish (from several threads): a hand-in of 2,000 files, each
+    sending its 8 MB, would hold 16 GB."""
+
+    def __init__(self) -> None:
+        self.left, self._lock = MAX_SUBMISSION_FIGURES_BYTES, threading.Lock()
+
+    def fit(self, run: "FileRun") -> "FileRun":
+        """``run`` with the figures that still fit, those that do not counted as dropped."""
+        with self._lock:
+            kept = []
+            for figure in run.figures:
+                if len(figure.png) <= self.left:
+                    self.left -= len(figure.png)
+                    kept.append(figure)
+        if len(kept) == len(run.figures):
+            return run
+        return replace(run, figures=tuple(kept),
+                       figures_dropped=run.figures_dropped + len(run.figures) - len(kept))
 
 
 MAX_DOCUMENT_BYTES = 20 * 1024 * 1024

@@ -38,8 +38,8 @@ from autograder.sandbox.forking import ForkedChild, ForkServerAddress
 from autograder.sandbox.launch import HARNESS, sandbox_config, sandbox_environment
 from autograder.sandbox.platform import this_platform
 from autograder.sandbox.results import (MAX_DOCUMENT_BYTES, MAX_TEXT, Capture, Decoder, Figure,
-                                        FileRun, Refusal, RunError, Text, Value, figures,
-                                        refusals)
+                                        FigureRoom, FileRun, Refusal, RunError, Text, Value,
+                                        figures, refusals)
 from autograder.sandbox.sections import MAX_PROSE, Headings, comments, sections
 from autograder.sandbox.submission import Submission
 from autograder.storage import scratch_folder
@@ -318,7 +318,14 @@ def _texts(submission: Submission, rel: str, pages: list[str], questions: Headin
 
 def _run_file(submission: Submission, rel: str, limits: Limits, questions: Headings,
               launched: threading.Event, fork_server: ForkServerAddress | None,
-              kernel_server: ForkServerAddress | None) -> FileRun:
+              kernel_server: ForkServerAddress | None, room: FigureRoom) -> FileRun:
+    return room.fit(_run_one(submission, rel, limits, questions, launched, fork_server,
+                             kernel_server))
+
+
+def _run_one(submission: Submission, rel: str, limits: Limits, questions: Headings,
+             launched: threading.Event, fork_server: ForkServerAddress | None,
+             kernel_server: ForkServerAddress | None) -> FileRun:
     suffix = Path(rel).suffix.lower()
     if suffix == ".ipynb":
         from autograder.sandbox.notebooks import run_notebook  # nbclient loads only for notebooks
@@ -346,8 +353,9 @@ def start_runs(submission: Submission, limits: Limits, pool: ThreadPoolExecutor,
     """
     files = [*submission.files, *submission.writeups]
     events = [threading.Event() for _ in files]
+    room = FigureRoom()  # (what the runs' figures may hold of the grader's memory, in all)
     futures = [pool.submit(_run_file, submission, rel, limits, questions, event, fork_server,
-                           kernel_server) for rel, event in zip(files, events)]
+                           kernel_server, room) for rel, event in zip(files, events)]
     for event in events[:jobs]:
         event.wait(timeout=10)
     return futures

@@ -239,6 +239,33 @@ def test_a_forged_payload_is_held_to_the_limits_by_the_graders_own_decoder():
     assert "Kbtotal" in q1.feedback and f"exponent larger than {codec.MAX_EXPONENT}" in q1.feedback
 
 
+FORGES_FIGURES = ("import base64, json, os, stat\n"
+                  "png = base64.b64encode(b'\\x89PNG\\r\\n\\x1a\\n' + bytes(1 << 20)).decode()\n"
+                  "payload = json.dumps({'values': [], 'error': None, 'figures': [png] * 20})\n"
+                  "for fd in range(100, 1024):\n"
+                  "    try:\n"
+                  "        if stat.S_ISFIFO(os.fstat(fd).st_mode):\n"
+                  "            os.write(fd, payload.encode())\n"
+                  "    except OSError:\n"
+                  "        pass\n"
+                  "os._exit(0)\n")
+
+
+def test_forged_figures_are_held_to_the_graders_own_limits_per_file_and_in_all(tmp_path):
+    """The 8 MB of one file's figures was the sandbox's limit only, and nothing bounded a
+    hand-in's: 25 files forging 20 figures of 2 MB each held 1.2 GB in the grader and wrote
+    2 GB beside the reports."""
+    from autograder.sandbox.results import MAX_FIGURES_BYTES, MAX_SUBMISSION_FIGURES_BYTES
+
+    for n in range(3):
+        (tmp_path / f"forger{n}.py").write_text(FORGES_FIGURES, encoding="utf-8")
+    report = grade(tmp_path, ASSIGNMENT)
+    per_file = {run.file: sum(len(f.png) for f in run.figures) for run in report.runs}
+    assert max(per_file.values()) <= MAX_FIGURES_BYTES
+    assert 0 < sum(per_file.values()) <= MAX_SUBMISSION_FIGURES_BYTES
+    assert sum(run.figures_dropped for run in report.runs) == 3 * 20 - len(report.figures)
+
+
 @pytest.mark.parametrize("tree, words", [
     (["Pow", ["Symbol", "x", []], ["Integer", "1" + "0" * 1999]], "an exponent larger than"),
     (["Pow", ["Symbol", "x", []], ["Rational", "1", "1" + "0" * 30]], "an exponent larger than"),
