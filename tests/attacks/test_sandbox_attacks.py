@@ -272,6 +272,10 @@ def test_forged_figures_are_held_to_the_graders_own_limits_per_file_and_in_all(t
     (["Pow", ["Symbol", "x", []], ["Float", "1e300"]], "an exponent larger than"),
     (["Mul", *[["Integer", "9" * 1999]] * 20], "digits in all"),
     (["Integer", "9" * 2001], "an integer with more than"),
+    # sympy factored the number under a root as the value was rebuilt, in the grader and
+    # outside every budget: 50 such 2,000-digit roots took 49 s
+    (["Pow", ["Integer", "7" * 1999 + "1"], ["Rational", "1", "2"]], "a root of a number"),
+    (["Pow", ["Rational", "7" * 61, "3"], ["Rational", "2", "3"]], "a root of a number"),
 ])
 def test_the_decoder_refuses_what_no_answer_needs_and_names_the_limit(tree, words):
     with pytest.raises(codec.CodecError, match=words):
@@ -284,6 +288,7 @@ def test_the_decoder_still_reads_ordinary_powers():
         or codec.decode(["Pow", ["Symbol", "x", []], ["Rational", "-3", "2"]]) == \
         x ** codec.sp.Rational(-3, 2)
     assert codec.decode(["Pow", ["Symbol", "x", []], ["Integer", "12"]]) == x ** 12
+    assert codec.decode(["Pow", ["Integer", "5"], ["Rational", "1", "2"]]) == codec.sp.sqrt(5)
 
 
 # ----------------------------------------------------- 13. a forged confinement note

@@ -39,6 +39,7 @@ MAX_POW_DIGITS = 20_000
 """Refuse integer powers whose result would have more digits than this."""
 MAX_TREE_DIGITS = 20_000  # digits of all the numbers of one value together
 MAX_EXPONENT = 1000  # no answer needs x**1001, and x**(10**1999) would stall the judge
+MAX_ROOT_DIGITS = 60  # digits of a number under a root (sympy factors it)
 MAX_VALUES = 2000  # values per payload
 MAX_FILE_NODES = 1_000_000  # nodes of all the values one file sends back
 
@@ -187,6 +188,11 @@ def _safe_pow(base: Any, exp: Any) -> sp.Expr:
     if isinstance(exp, sp.Number) and exp.is_finite and (
             abs(exp) > MAX_EXPONENT or isinstance(exp, sp.Rational) and exp.q > MAX_EXPONENT):
         raise CodecError(f"an exponent larger than {MAX_EXPONENT} (the limit)")
+    if isinstance(base, sp.Rational) and isinstance(exp, sp.Rational) and exp.q != 1 and max(
+            _digits(int(base.p)), _digits(int(base.q))) > MAX_ROOT_DIGITS:
+        # (sympy factors the number to simplify its root: a 2,000-digit one took seconds)
+        raise CodecError(f"a root of a number with more than {MAX_ROOT_DIGITS} digits "
+                         "(the limit)")
     return sp.Pow(base, exp)
 
 
