@@ -5,6 +5,7 @@ the written answer, plots, a notebook; graded with grade, check, the student kit
 gradescope, handout and demo."""
 
 import json
+import re
 import zipfile
 from pathlib import Path
 
@@ -126,6 +127,11 @@ def test_plots_are_kept_listed_and_shown_beside_the_verdicts(tmp_path, reports):
     page = out.read_text(encoding="utf-8")
     section = page[page.index('<section id="Q1.1">'):page.index('<section id="Q1.2">')]
     assert '<img src="right.files/figure-1.png"' in section  # beside Q1.1's verdict
+    # and the page's own policy lets it load them (the policy once allowed no image at all,
+    # and every plot showed broken): images come only from where the page is
+    policy = re.search(r'http-equiv="Content-Security-Policy" content="([^"]*)"', page)[1]
+    directives = dict(d.strip().split(" ", 1) for d in policy.split(";") if d.strip())
+    assert directives["img-src"] == "'self'"
     report = reports["right"]
     assert report["figures"] == [{"file": "Forces.py", "cell": None, "number": 1,
                                   "path": None}]
