@@ -86,6 +86,24 @@ def test_a_pdf_write_up_is_read(reports):
     assert eve["Q2.2"].verdict == "correct"
 
 
+def test_a_search_in_steps_of_005_finds_the_least_mu(tmp_path):
+    """Such a search stops at 1.05 (at mu = 1 the hull only touches the origin), which the
+    assignment accepts as it says; within 5% it fell a hair outside."""
+    hand_in = tmp_path / "coarse"
+    hand_in.mkdir()
+    for name in ("ConvexHullUnion.py", "WrenchUtils.py"):
+        shutil.copy(SAMPLES / "ana" / name, hand_in / name)
+    script = hand_in / "ConvexHullUnion.py"
+    text = script.read_text(encoding="utf-8")
+    assert "np.arange(0.9, 1.1, 0.01)" in text
+    script.write_text(text.replace("np.arange(0.9, 1.1, 0.01)", "np.arange(0.5, 1.5, 0.05)"),
+                      encoding="utf-8")
+    report = json.loads(graspgrade("grade", "--assignment", "week4", "--format", "json",
+                                   hand_in).output)
+    (q21,) = [q for q in report["questions"] if q["id"] == "Q2.1"]
+    assert q21["feedback"].startswith("mu: Correct.") and q21["answer"].startswith("1.05")
+
+
 def test_demo_grades_week4_samples_and_its_starters(tmp_path):
     # one sample of a script and a PDF write-up (the corpus grades every sample; demo's
     # own folder of samples is week 3's test), and the course's unmodified starters
