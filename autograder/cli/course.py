@@ -158,7 +158,7 @@ def batch(folder: Path, out: Path, jobs: int | None, force: bool, shard: Shard |
         return show_rehearsal(out, into, progress, interrupted)
     graded = progress.graded
     rows = runner.rows(entries)
-    failed = sum(row.status == "error" for row in rows)
+    failed = sum(bool(row.errors) for row in rows)  # (as the summary counts them)
     click.echo(f"{f'shard {shard}: ' if shard else ''}{count(len(entries), 'submission')}: "
                f"{graded} graded now, {progress.skipped} unchanged, {failed} with errors -> "
                f"{out / 'gradebook.csv'}, {out / 'summary.html'}")

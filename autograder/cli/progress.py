@@ -78,5 +78,5 @@ def _bar():
     from rich.progress import Progress as Bar
 
     return Bar(TextColumn("grading"), BarColumn(), MofNCompleteColumn(),
-               TextColumn("[red]{task.fields[failed]} failed"), TimeElapsedColumn(),
+               TextColumn("[red]{task.fields[failed]} with errors"), TimeElapsedColumn(),
                TextColumn("ETA"), TimeRemainingColumn(), transient=False)

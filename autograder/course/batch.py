@@ -641,7 +641,7 @@ class Batch:
             for row in self._grade_all(todo):
                 self._store(row)
                 progress.done += 1
-                progress.failed += row.status == "error"
+                progress.failed += bool(row.errors)
                 if time.monotonic() - published >= PUBLISH_EVERY_S:
                     self.publish(mine, renamed)
                     published = time.monotonic()

@@ -36,7 +36,7 @@ def test_the_bar_counts_only_the_submissions_graded_now(terminal):
     with batch_progress(interactive=True) as show:
         rerun(show)
     drawn = terminal.getvalue()
-    assert "2/2" in drawn and "1 failed" in drawn
+    assert "2/2" in drawn and "1 with errors" in drawn
     assert "/8" not in drawn
 
 

@@ -287,6 +287,24 @@ def test_the_cli_prints_a_summary_line(classroom, short_assignment, tmp_path):
     assert "[1/1] dave: 110/100 (graded)" in result.stderr  # the bonus Q5 above the 100
 
 
+def test_the_summary_line_and_the_summary_count_the_same_submissions_with_errors(tmp_path):
+    """A hand-in whose code failed but whose written answers wait for a person is under
+    review, and was left out of the line's "with errors" that the summary counted it in."""
+    kim = tmp_path / "class" / "kim"
+    kim.mkdir(parents=True)
+    (kim / "Left-Right-GraspMatrix.py").write_text("raise ValueError('no fint yet')\n",
+                                                   encoding="utf-8")
+    (kim / "writeup.md").write_text("## Q1.3\n\nThe min rule keeps every finger pushing.\n",
+                                    encoding="utf-8")
+    out = tmp_path / "out"
+    result = CliRunner().invoke(main, ["batch", str(kim.parent), "--out", str(out),
+                                       "--assignment", "week4"])
+    assert result.exit_code == 0, result.output
+    assert gradebook(out)[0]["status"] == "needs-review"
+    assert "1 submission: 1 graded now, 0 unchanged, 1 with errors" in result.stdout
+    assert "· 1 with errors" in (out / "summary.md").read_text(encoding="utf-8")
+
+
 def test_entries_that_share_a_name_each_keep_their_own_row(short_assignment, tmp_path):
     folder, out = tmp_path / "class", tmp_path / "out"
     shutil.copytree(SAMPLES / "alice", folder / "carl")
