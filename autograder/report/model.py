@@ -24,6 +24,7 @@ from autograder.grading.verdicts import Judged
 from autograder.judging.chain import StepFinding
 from autograder.judging.compare import specialised
 from autograder.judging.judge import Verdict
+from autograder.judging.sealed_truth import KIT_ONLY
 from autograder.judging.truth import Truth
 from autograder.report.failures import brief
 from autograder.report.mathml import latex
@@ -109,6 +110,27 @@ class Report:
         verb = "is a bonus: its points add" if len(bonus) == 1 else \
             "are bonuses: their points add"
         return f"{', '.join(bonus)} {verb} to the score, not to the maximum"
+
+    @property
+    def score_note(self) -> str:
+        """What the score line adds in brackets: the bonus, and the points still waiting."""
+        return "; ".join(note for note in (self.bonus_note, self.waiting_note) if note)
+
+    @property
+    def waiting_note(self) -> str:
+        """What the score line says of the points it does not hold yet: those of parts the
+        kit leaves to the course's grader, and those a person decides ("" when none)."""
+        later = person = 0.0
+        for q in self.questions:
+            for p in q.parts if q.verdict == "needs-review" and not q.question.bonus else ():
+                if p.verdict.status == "needs-review":
+                    if KIT_ONLY in p.verdict.notes:
+                        later += p.part.points
+                    else:
+                        person += p.part.points
+        said = ([f"{later:g} points are judged when you hand it in"] if later else []) + (
+            [f"{person:g} points wait for a person"] if person else [])
+        return "; ".join(said)
 
     def to_json(self) -> dict:
         """The report as JSON: what ``grade --format json`` prints."""

@@ -166,6 +166,11 @@ def test_the_kit_installed_alone_checks_a_course_hand_in(tmp_path):
         assert "judged when you hand it in" in shown[qid]["feedback"], qid  # not in the key
         assert shown[qid]["mistakes"] == [] and shown[qid]["score"] == 0, qid
     assert shown["Q1.1"]["source"]["file"] == "Left-Right-GraspMatrix.py"  # found all the same
+    # and the score line says what it does not hold yet (it said "0 / 100", no more)
+    text = kit_run(bindir, "check", str(SAMPLES / "ben_slips")).stdout
+    assert "Score: 0 / 100 (Q2.3 is a bonus: its points add to the score, not to the " \
+           "maximum; 80 points are judged when you hand it in; 10 points wait for a person)" \
+           in text
 
 
 def test_reference_shows_a_written_part_as_written_with_its_rubric():
