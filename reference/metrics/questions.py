@@ -24,7 +24,7 @@ from typing import Any
 import sympy as sp
 
 from reference.metrics import grasp_matrix, hulls, trapezoid
-from reference.metrics.trapezoid import BOTTOM, LEFT, RIGHT, midpoint, side_of
+from reference.metrics.trapezoid import BOTTOM, LEFT, RIGHT, TOP, midpoint, side_of
 
 Q2_MU = 0.5
 """The friction of Q2.2's fingers."""
@@ -97,6 +97,9 @@ def min_largest_x(*, at_critical_angle: bool = False, linear_rule: bool = False)
 
 THREE = (midpoint(BOTTOM), midpoint(RIGHT), midpoint(LEFT))
 """Q2.1's fingers: the midpoints of the bottom and of the two slanted sides."""
+HANDOUT_FOUR = (*THREE, midpoint(TOP))
+"""The four fingers the course's script starts Q2.2 from (Q2.1's and one on top): their
+least wrench is the script's own work, no answer."""
 
 
 def least_mu(*, half_angle_is_mu: bool = False, fingers: tuple = THREE) -> sp.Float:
@@ -208,6 +211,10 @@ def quality_matches(value: Any, *, parts: Mapping[str, Any]) -> tuple[bool | Non
     frames = _read_placement(parts["frames"])
     if isinstance(frames, str):
         return False, "its placement cannot be judged, so neither can its least wrench"
+    if all(math.isclose(a, b, abs_tol=1e-9) for frame, start in zip(frames, HANDOUT_FOUR)
+           for a, b in zip(frame, start)):
+        return False, ("it is the least wrench of the placement the course's script starts "
+                       "from, which it computes itself: place the four fingers yourself")
     stated = float(value[0])
     quality = hulls.union_quality(frames, Q2_MU)
     if math.isclose(stated, quality, rel_tol=QUALITY_TOLERANCE, abs_tol=1e-9):

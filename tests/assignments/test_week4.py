@@ -113,7 +113,9 @@ def test_demo_grades_week4_samples_and_its_starters(tmp_path):
                         "--out", tmp_path / "out")
     assert "Week 4: grasp metrics" in result.output
     lines = {line.split()[0]: line for line in result.output.splitlines() if line.strip()}
-    assert "30/100" in lines["eve_pdf"].replace(" ", "") and "unmodified_starters" in lines
+    assert "30/100" in lines["eve_pdf"].replace(" ", "")
+    # the script computes the least wrench of the fingers it starts from itself: no points
+    assert lines["unmodified_starters"].split()[1] == "0/100"
     assert (tmp_path / "out" / "eve_pdf.files" / "writeup.pdf").is_file()
 
 
