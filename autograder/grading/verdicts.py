@@ -144,11 +144,13 @@ def _printed(question: Question, part: Part, answers: Answers) -> Verdict:
 
 
 def _quoted(question: Question, part: Part, where: str, line: str) -> Verdict:
-    quoted = " ".join(line.split())[:160]
+    # (between quotation marks, as written: a repr doubled a LaTeX line's backslashes)
+    cut = " ".join(line.split())
+    quoted = f"“{cut[:160]}{'…' if len(cut) > 160 else ''}”"
     return Verdict(question.id, part.name, "needs-review", notes=(
-        f"no value holds the answer, but {where} {quoted!r}; assign it to {part.names[0]} "
+        f"no value holds the answer, but {where} {quoted}; assign it to {part.names[0]} "
         "to have it graded" if part.names else
-        f"no value holds the answer, but {where} {quoted!r}",))
+        f"no value holds the answer, but {where} {quoted}",))
 
 
 def _related_errors(question: Question, verdicts: list[Verdict], answers: Answers,

@@ -96,7 +96,7 @@ def test_a_write_up_is_read_its_code_run_and_its_prose_quoted(reports):
     assert writeup["Q1.1"]["verdict"] == "correct"  # the write-up's Python block
     assert writeup["Q1.1"]["source"] == {"file": "writeup.md", "name": "fint", "cell": None}
     assert writeup["Q1.2"]["verdict"] == "needs-review"  # stated only in prose: quoted
-    assert "writeup.md says 'With the min rule, fint = 1.0 is enough.'" in \
+    assert "writeup.md says “With the min rule, fint = 1.0 is enough.”" in \
         writeup["Q1.2"]["feedback"]
     # a script's answer comes first: right's write-up also states Q1.1, its script answers
     assert questions(reports["right"])["Q1.1"]["source"]["file"] == "Forces.py"

@@ -78,6 +78,19 @@ def test_numbers_stated_only_in_the_write_up_go_to_a_person_quoted(reports):
     assert "1.12 N" in " ".join(parts(dan["Q1.1"])["fint"].verdict.notes)
 
 
+def test_a_number_stated_in_latex_is_quoted_as_written(tmp_path):
+    """The quote was a repr: every backslash doubled (\\\\sqrt), and quotes in the line
+    escaped."""
+    (tmp_path / "writeup.md").write_text(
+        "## Q1.1\n\nThe least internal force is $f_{int} = \\sqrt{5}/2 \\approx 1.118$.\n",
+        encoding="utf-8")
+    report = json.loads(graspgrade("grade", "--assignment", "week4", "--format", "json",
+                                   tmp_path).output)
+    (q11,) = [q for q in report["questions"] if q["id"] == "Q1.1"]
+    assert "writeup.md says “The least internal force is $f_{int} = \\sqrt{5}/2 \\approx " \
+           "1.118$.”" in q11["feedback"]
+
+
 def test_a_pdf_write_up_is_read(reports):
     eve = found(reports["eve_pdf"])
     mu, meaning = parts(eve["Q2.1"]).values()

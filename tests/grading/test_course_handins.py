@@ -52,7 +52,7 @@ def test_an_answer_only_printed_goes_to_a_person_quoting_the_line():
     for name in ("edited_in_place", "radius_printed"):
         q4r = graded(name)["Q4r"]
         assert q4r["verdict"] == "needs-review" and q4r["score"] == 0
-        assert "prints 'critical radius: r = " in q4r["feedback"]
+        assert "prints “critical radius: r = " in q4r["feedback"]
 
 
 # Q1 in the Kb script, Q2 in a copy of it with kq typed for the joint springs.

@@ -250,7 +250,7 @@ def test_a_needs_review_question_is_pending_for_the_student_and_routed_to_staff(
     assert student["output"].startswith("Pending: a person will grade this question")
     assert student["tags"] == ["needs-review"] and student["visibility"] == "visible"
     assert staff["visibility"] == "hidden" and staff["max_score"] == 0
-    assert "prints 'critical radius" in staff["output"]
+    assert "prints “critical radius" in staff["output"]
     assert results["extra_data"] == {"needs_review": ["Q4r"]}
     everything = json.dumps(results)
     assert "failed" not in json.dumps(student) and "has been told" not in everything
