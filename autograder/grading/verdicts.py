@@ -123,7 +123,7 @@ def _printed(question: Question, part: Part, answers: Answers) -> Verdict:
     comment) that names it with a relation, or, for a part that takes ``prose``, any line of
     that prose with a number in it.  Then a person reads it, quoted."""
     hints = [h.lower() for h in question.output_hints]
-    for run in answers.capture.runs if hints else ():
+    for run in answers.capture.runs if hints and not part.answer_kind.textual else ():
         for line in run.output.splitlines():
             if any(h in line.lower() for h in hints):
                 return _quoted(question, part, f"{run.file} prints", line)

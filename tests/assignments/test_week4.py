@@ -91,6 +91,16 @@ def test_a_number_stated_in_latex_is_quoted_as_written(tmp_path):
            "1.118$.”" in q11["feedback"]
 
 
+def test_a_least_mu_only_printed_goes_to_a_person_quoted(tmp_path):
+    (tmp_path / "ConvexHullUnion.py").write_text("mu = 1.01\nprint('least mu:', mu)\n",
+                                                 encoding="utf-8")
+    report = json.loads(graspgrade("grade", "--assignment", "week4", "--format", "json",
+                                   tmp_path).output)
+    (q21,) = [q for q in report["questions"] if q["id"] == "Q2.1"]
+    assert q21["verdict"] == "needs-review"
+    assert "ConvexHullUnion.py prints “least mu: 1.01”" in q21["feedback"]
+
+
 def test_a_pdf_write_up_is_read(reports):
     eve = found(reports["eve_pdf"])
     mu, meaning = parts(eve["Q2.1"]).values()
