@@ -167,8 +167,11 @@ def _read_placement(value: Any) -> list[tuple[float, float, float]] | str:
             return (f"finger {k}'s angle points into the body: a frame's angle is that of "
                     "the side's outward normal")
         if abs(turn) > 1e-3:
+            degrees = abs(math.remainder(math.radians(frame[2]) - side.normal_angle,
+                                         2 * math.pi)) <= 1e-3
             return (f"finger {k}'s angle, {frame[2]:.3g} rad, is not the normal of the side "
-                    "it is on")
+                    "it is on" + (": it is that normal in degrees, and a frame's angle is "
+                                  "in radians" if degrees else ""))
     return frames
 
 
@@ -183,6 +186,10 @@ def placement_holds(value: Any, *, answer: Any) -> tuple[bool, str]:
     >>> placement_holds(sp.Matrix([THREE[0], THREE[1], THREE[2], THREE[0]]),
     ...                 answer=best_placement())
     (False, 'the placement does not hold the body against every wrench')
+    >>> in_degrees = best_placement().copy()
+    >>> in_degrees[:, 2] = in_degrees[:, 2].applyfunc(lambda a: math.degrees(float(a)))
+    >>> placement_holds(in_degrees, answer=best_placement())[1]  # doctest: +ELLIPSIS
+    "finger 1's angle, -45 rad, ... it is that normal in degrees, and a frame's angle is in radians"
     """
     frames = _read_placement(value)
     if isinstance(frames, str):
