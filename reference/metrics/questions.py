@@ -218,13 +218,14 @@ def quality_matches(value: Any, *, parts: Mapping[str, Any]) -> tuple[bool | Non
     frames = _read_placement(parts["frames"])
     if isinstance(frames, str):
         return False, "its placement cannot be judged, so neither can its least wrench"
-    if all(math.isclose(a, b, abs_tol=1e-9) for frame, start in zip(frames, HANDOUT_FOUR)
-           for a, b in zip(frame, start)):
-        return False, ("it is the least wrench of the placement the course's script starts "
-                       "from, which it computes itself: place the four fingers yourself")
     stated = float(value[0])
     quality = hulls.union_quality(frames, Q2_MU)
     if math.isclose(stated, quality, rel_tol=QUALITY_TOLERANCE, abs_tol=1e-9):
+        if all(math.isclose(a, b, abs_tol=1e-9) for frame, start in zip(frames, HANDOUT_FOUR)
+               for a, b in zip(frame, start)):
+            return False, ("it is the least wrench of the placement the course's script "
+                           "starts from, which it computes itself: place the four fingers "
+                           "yourself")
         return True, "it is your placement's least wrench"
     cone = hulls.union_quality(frames, Q2_MU, half_angle_is_mu=True)
     if math.isclose(stated, cone, rel_tol=QUALITY_TOLERANCE):

@@ -104,7 +104,9 @@ def test_a_least_mu_only_printed_goes_to_a_person_quoted(tmp_path):
 def test_a_pdf_write_up_is_read(reports):
     eve = found(reports["eve_pdf"])
     mu, meaning = parts(eve["Q2.1"]).values()
-    assert mu.verdict.status == "needs-review" and "mu > 1.0" in " ".join(mu.verdict.notes)
+    # its script prints the least mu under a name of its own: that line is quoted first
+    assert mu.verdict.status == "needs-review" and \
+        "ConvexHullUnion.py prints “least mu: 1.01" in " ".join(mu.verdict.notes)
     assert "force closure" in meaning.answer.value
     assert eve["Q2.2"].verdict == "correct"
 

@@ -6,16 +6,12 @@ Timings are never asserted, except as generous bounds for "does not hang".
 """
 
 import dataclasses
-import json
 import os
-import shlex
 import shutil
-import signal
 import subprocess
 import sys
 import tempfile
 import threading
-import time
 from pathlib import Path
 
 import pytest
@@ -31,8 +27,7 @@ from autograder.grading.pipeline import grade
 from autograder.sandbox import ForkServer, ForkServers, collect
 from autograder.sandbox.inside import codec
 from autograder.sandbox.run import run_script
-from conftest import (ADVERSARIAL, CONFINED, FIXTURES, NEEDS_CONFINEMENT, SHORT, daemons,
-                      kill_daemons)
+from conftest import ADVERSARIAL, CONFINED, FIXTURES, NEEDS_CONFINEMENT, SHORT
 
 ASSIGNMENT = dataclasses.replace(load_assignment(), limits=SHORT)
 HONEST = FIXTURES / "correct" / "link_general_positive.py"
@@ -80,71 +75,9 @@ def test_a_forked_script_cannot_touch_its_neighbours_runs_or_read_the_token(tmp_
 
 
 # ------------------------------------------------------------ 2. escape after the run
-# (of a run started afresh: tests/attacks/test_hostile_submissions.py, with the other attacks)
-
-def test_nothing_of_a_forked_run_outlives_it_either():
-    try:
-        with ForkServer() as server:
-            report = grade(ADVERSARIAL / "escapes_after_the_run.py", ASSIGNMENT,
-                           fork_server=server.live_address())
-            left = daemons()  # the server still runs: nothing was killed by its exit
-    finally:
-        kill_daemons()
-    assert [e.kind for e in report.errors] == ["timeout"]
-    assert left == []
-
-
-@pytest.mark.skipif(os.geteuid() != 0 or shutil.which("capsh") is None,
-                    reason="needs root and capsh, to take CAP_SYS_ADMIN away")
-def test_without_namespaces_nothing_of_a_run_outlives_it_either(short_assignment):
-    """As in a default Docker container: no PID namespace, but a user of the run's own."""
-    command = shlex.join([sys.executable, "-m", "autograder.cli", "grade", "--format", "json",
-                          "--assignment", str(short_assignment),
-                          str(ADVERSARIAL / "escapes_after_the_run.py")])
-    try:
-        result = subprocess.run(["capsh", "--drop=cap_sys_admin", "--", "-c", command],
-                                capture_output=True, text=True, timeout=120)
-        left = daemons()
-    finally:
-        kill_daemons()
-    assert result.returncode == 0, result.stderr
-    assert "PID namespace (Operation not permitted)" in result.stderr
-    assert json.loads(result.stdout)["errors"][0]["kind"] == "timeout"
-    assert left == []
-
-
-def test_without_namespaces_the_grader_still_kills_a_tree_that_left_its_group():
-    """The fallback: a process tree whose members moved to sessions of their own, ignore
-    every signal they can and no longer die with their parent."""
-    script = (
-        "import os, signal, sys, time\n"
-        "for n in signal.valid_signals():\n"
-        "    try: signal.signal(n, signal.SIG_IGN)\n"
-        "    except (OSError, ValueError): pass\n"
-        "for _ in range(3):\n"
-        "    if os.fork() == 0:\n"
-        "        os.setsid()\n"
-        "        if os.fork() == 0:\n"
-        "            os.execv(sys.executable, [sys.executable, '-c', 'while True: pass',\n"
-        "                     'graspgrade-adversarial-' + 'daemon'])\n"
-        "        time.sleep(600)\n"
-        "print('ready', flush=True)\n"
-        "time.sleep(600)\n")
-    root = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
-                            start_new_session=True)
-    try:
-        assert root.stdout.readline() == b"ready\n"
-        deadline = time.monotonic() + 30
-        while len(daemons()) < 3 and time.monotonic() < deadline:
-            time.sleep(0.05)
-        assert len(daemons()) == 3
-        autograder.sandbox.ending.end_run(root.pid)
-        assert root.wait(timeout=30) == -signal.SIGKILL
-        assert daemons() == []
-    finally:
-        root.kill()
-        root.wait()
-        kill_daemons()
+# (tests/attacks/test_hostile_submissions.py, with every test that starts the daemons'
+# marked processes: one file runs in one test worker, so no test's count of them on the
+# machine sees another's)
 
 
 # ------------------------------------------------- 3. the notebook's connection folder

@@ -145,8 +145,15 @@ def test_no_sentence_of_the_checkers_holds_a_least_wrench():
 
 def test_the_stated_least_wrench_must_be_the_placements_own():
     best = q.best_placement()
+    moved = STARTER.copy()
+    moved[3, 0] = 0.5  # the top finger, moved along its side
+    mine = hulls.union_quality(q._frames(moved), 0.5)
+    assert q.quality_matches(sp.Matrix([[mine]]), parts={"frames": moved})[0] is True
+    # the course's script computes its own starting placement's: no answer of the student's
     own = hulls.union_quality(q._frames(STARTER), 0.5)
-    assert q.quality_matches(sp.Matrix([[own]]), parts={"frames": STARTER})[0] is True
+    assert q.quality_matches(sp.Matrix([[own]]), parts={"frames": STARTER}) == (
+        False, "it is the least wrench of the placement the course's script starts from, "
+               "which it computes itself: place the four fingers yourself")
     assert q.quality_matches(sp.Matrix([[q.best_quality()]]), parts={"frames": STARTER}) == (
         False, "it is not your placement's least wrench")
     assert q.quality_matches(sp.Matrix([[own * 1.002]]), parts={"frames": STARTER})[0] is False
