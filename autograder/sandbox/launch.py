@@ -37,6 +37,10 @@ GRADER_PACKAGES = ("reference", "autograder", "assignment", "templates")  # also
 BLOCKED = (*GRADER_PACKAGES, "graspgrade")
 """What student code may not import (the harness is told, in its settings)."""
 FILE_LIMIT_BYTES = 64 * 1024 * 1024
+STARTED = b"\x1e"
+"""What a script's run writes into its results channel as its student code starts: an error
+that says the file could not be read or parsed is believed only from a run without it (the
+code that ran can write into the channel too, and would make its hand-in "not gradable")."""
 
 
 @lru_cache(maxsize=1)
@@ -155,6 +159,7 @@ def sandbox_config(limits: Limits, seconds: float) -> dict:
         "blocked": list(BLOCKED),
         "packages": list(limits.packages),
         "answer_names": list(limits.answer_names),
+        "started": STARTED.decode(),
         "portable": portable,
         **({} if portable else {"confine": confinement()}),
     }

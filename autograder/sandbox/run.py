@@ -35,7 +35,8 @@ from autograder.budget import wall_backstop
 from autograder.sandbox.ending import (FORKED_CPU, KILL_GRACE_S, end_run, new_process_group,
                                        tree_cpu_s)
 from autograder.sandbox.forking import ForkedChild, ForkServerAddress
-from autograder.sandbox.launch import HARNESS, sandbox_config, sandbox_environment
+from autograder.sandbox.launch import (HARNESS, STARTED, sandbox_config,
+                                       sandbox_environment)
 from autograder.sandbox.platform import this_platform
 from autograder.sandbox.results import (MAX_DOCUMENT_BYTES, MAX_TEXT, Capture, Decoder, Figure,
                                         FigureRoom, FileRun, Refusal, RunError, Text, Value,
@@ -253,6 +254,8 @@ def _interpret(rel: str, returncode: int, killed: bool, payload: bytes, limits: 
     stopped from here, having ignored the alarm."""
     if killed:
         return _Outcome([RunError(rel, "timeout", _unanswered_alarm(limits))])
+    ran = payload.startswith(STARTED)  # (its code ran: it was read, and it parsed)
+    payload = payload[len(STARTED):] if ran else payload
     try:  # (the channel is the student's too: anything may be in it, nested however deep)
         document = json.loads(payload)
         trees, error = document.get("values", []), document["error"]
@@ -271,7 +274,9 @@ def _interpret(rel: str, returncode: int, killed: bool, payload: bytes, limits: 
                                                           "memory", "forbidden", "output-limit",
                                                           "unreadable"):
         line = error.get("line")
-        errors.append(RunError(rel, error["kind"], str(error.get("message", ""))[:20_000],
+        kind = "exception" if ran and error["kind"] in ("syntax", "unreadable") else \
+            error["kind"]
+        errors.append(RunError(rel, kind, str(error.get("message", ""))[:20_000],
                                line if isinstance(line, int) else None))
     decoder = Decoder(rel)
     values, refused = decoder.decode(trees)

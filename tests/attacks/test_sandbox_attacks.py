@@ -421,6 +421,19 @@ def test_a_script_that_writes_nonsense_into_its_channel_gets_an_error_of_its_own
     assert "wrote into the grader's channel" in report.errors[0].message
 
 
+@pytest.mark.parametrize("kind", ["syntax", "unreadable"])
+def test_a_script_that_ran_cannot_report_itself_unread(tmp_path, kind):
+    """A file that cannot be read or parsed has nothing graded, and is not gradable on
+    PrairieLearn (no attempt is used): a script that ran and then said so of itself ran
+    code without using an attempt.  Its claim is its own exception."""
+    line = ('{"values": [], "error": {"kind": "%s", "line": 1, "message": "forged"}}'
+            % kind).encode()
+    (tmp_path / "answers.py").write_text(WRITES_INTO_ITS_CHANNEL.format(line=line) +
+                                         "os._exit(0)\n", encoding="utf-8")
+    report = grade(tmp_path, ASSIGNMENT)
+    assert [(e.kind, e.message) for e in report.errors] == [("exception", "forged")]
+
+
 @pytest.mark.parametrize("line", [
     b'{"count": 1, "values": [], "dropped": Infinity}\n', b"[" * 200_000 + b"\n",
     b'{"error": {"kind": "unreadable", "message": "the hand-in\'s files did not fit"}}\n'],

@@ -420,10 +420,11 @@ def _kept_when_replaced(name, value, answer_names):
         getattr(value, "is_number", False))
 
 
-def run_statements(source, filename, namespace, overwritten, encode, answer_names=()):
+def run_statements(source, filename, namespace, overwritten, encode, answer_names=(),
+                   starting=lambda: None):
     """Run a script in ``namespace`` as Python would, appending to ``overwritten`` each value
     a later statement replaced (or deleted) that :func:`_kept_when_replaced` keeps, encoded
-    at once by ``encode``.
+    at once by ``encode``; ``starting`` is called once it has parsed, as it starts.
 
     A script edited for the next question often reassigns its answer (``Kbtotal`` for Q1,
     then for Q2; ``fint`` for Part 1, then for Part 2); each value it held is a candidate
@@ -452,6 +453,7 @@ def run_statements(source, filename, namespace, overwritten, encode, answer_name
     # loop is a frame deeper than a fresh interpreter): a runaway recursion stops at the
     # same depth, and its traceback repeats the same count of lines, on every path.
     sys.setrecursionlimit(PYTHON_RECURSION_LIMIT + _depth())
+    starting()
     exec(code, namespace)
 
 
@@ -626,7 +628,8 @@ def run_file(config, results_fd, codec):
     try:
         run_statements(source, str(root / target), module.__dict__,
                        overwritten, lambda found: encode_values(found, codec)[0],
-                       config.get("answer_names", ()))
+                       config.get("answer_names", ()),
+                       lambda: write_all(results_fd, config["started"].encode()))
     except SystemExit as exc:
         if exc.code not in (None, 0):
             error = classify(exc, root, config["time_limit"])
