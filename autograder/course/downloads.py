@@ -20,7 +20,6 @@ folder before any worker starts.
 
 from __future__ import annotations
 
-import os
 import re
 from collections import Counter
 from dataclasses import dataclass, field, replace
@@ -29,6 +28,8 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+
+from autograder.sandbox.submission import shown
 
 CANVAS = re.compile(r"^(?P<login>[a-z0-9]+)_(?P<late>late_)?(?P<uid>\d+)_(?P<fid>\d+)_"
                     r"(?P<file>.+)$", re.I)
@@ -86,8 +87,7 @@ class Entry:
         """What the entry is in the batch folder: ``carl.py``, ``carl/``, Canvas files."""
         if self.canvas:
             return f"the Canvas files of {self.student}"
-        name = os.fsencode(self.paths[0].name).decode("utf-8", "replace")
-        return name + ("/" if self.paths[0].is_dir() else "")
+        return shown(self.paths[0].name) + ("/" if self.paths[0].is_dir() else "")
 
 
 # ----------------------------------------------------------------------------- Gradescope
@@ -388,7 +388,7 @@ def _id_text(name: str) -> tuple[str, list[str]]:
     """``name`` as an id every file system and file format takes, and what was changed: a
     name that is not UTF-8 (as ``unzip`` leaves a Windows zip's) gets its stray bytes shown
     as U+FFFD, one over ``MAX_ID_BYTES`` is cut short."""
-    text = os.fsencode(name).decode("utf-8", "replace")
+    text = shown(name)
     changes = [] if text == name else [
         "its name is not UTF-8: the bytes that are not are shown as \ufffd"]
     if len(text.encode("utf-8")) > MAX_ID_BYTES:

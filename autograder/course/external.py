@@ -49,7 +49,7 @@ def graded_questions(view: "Report", assignment: Assignment) -> list[Graded]:
     of their points (``"zero"``) or all (``"full"``)."""
     found = []
     for q in view.questions:
-        waiting = tuple(pending(q))
+        waiting = q.pending
         score = round(q.score + (sum(p.part.points for p in waiting)
                                  if waiting and assignment.needs_review_points == "full"
                                  else 0.0), 6)
@@ -57,13 +57,6 @@ def graded_questions(view: "Report", assignment: Assignment) -> list[Graded]:
                       score=score).strip()
         found.append(Graded(q, waiting, score, text))
     return found
-
-
-def pending(q: "QuestionResult") -> list["PartResult"]:
-    """The parts of ``q`` that wait for a person: left needs-review, and not decided."""
-    if q.override is not None and not q.override.stale:
-        return []
-    return [p for p in q.parts if p.verdict.status == "needs-review"]
 
 
 def bonus_label(question: Question) -> str:

@@ -66,6 +66,13 @@ class QuestionResult:
     def reading(self) -> dict[str, str]:
         return {k: v for p in self.parts for k, v in p.verdict.reading.items()}
 
+    @property
+    def pending(self) -> tuple[PartResult, ...]:
+        """The parts that wait for a person: left needs-review, and not decided."""
+        if self.override is not None and not self.override.stale:
+            return ()
+        return tuple(p for p in self.parts if p.verdict.status == "needs-review")
+
 
 @dataclass(frozen=True)
 class Report:
@@ -120,14 +127,9 @@ class Report:
     def waiting_note(self) -> str:
         """What the score line says of the points it does not hold yet: those of parts the
         kit leaves to the course's grader, and those a person decides ("" when none)."""
-        later = person = 0.0
-        for q in self.questions:
-            for p in q.parts if q.verdict == "needs-review" and not q.question.bonus else ():
-                if p.verdict.status == "needs-review":
-                    if KIT_ONLY in p.verdict.notes:
-                        later += p.part.points
-                    else:
-                        person += p.part.points
+        waiting = [p for q in self.questions if not q.question.bonus for p in q.pending]
+        later = sum(p.part.points for p in waiting if KIT_ONLY in p.verdict.notes)
+        person = sum(p.part.points for p in waiting) - later
         said = ([f"{later:g} points are judged when you hand it in"] if later else []) + (
             [f"{person:g} points wait for a person"] if person else [])
         return "; ".join(said)

@@ -480,18 +480,18 @@ def _figures(rel: str, nb: Any, sections: list[str | None]) -> tuple[tuple[Figur
     """The plots among the cells' outputs (PNG images), at most ``MAX_FIGURES``, and how many
     more there were."""
     drawn: list[Figure] = []
-    more = 0
+    more, room = 0, MAX_FIGURES_BYTES
     for index, cell in enumerate(nb.cells):
         for out in cell.get("outputs", []) if cell.cell_type == "code" else ():
             png = out.get("data", {}).get("image/png") if out.get("output_type") in (
                 "display_data", "execute_result") else None
             if not isinstance(png, str):
                 continue
-            room = MAX_FIGURES_BYTES - sum(len(f.png) for f in drawn)
             found = figures(rel, ["".join(png.split())], index, len(drawn) + 1, sections[index],
                             room)
             if found and len(drawn) < MAX_FIGURES:
                 drawn += found
+                room -= len(found[0].png)
             else:
                 more += 1
     return tuple(drawn), more

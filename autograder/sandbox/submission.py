@@ -89,9 +89,9 @@ def _copy_files(source: Path, dest: Path, problems: list[RunError]) -> None:
         rel_dir = Path(dirpath).relative_to(source)
         for name in [*dirnames, *filenames]:
             if not _utf8(name):
-                problems.append(RunError(str(rel_dir / os.fsencode(name).decode(
-                    "utf-8", "replace")), "unreadable", "its name is not UTF-8 (as some unzip "
-                                                        "tools leave names): rename it"))
+                problems.append(RunError(str(rel_dir / shown(name)), "unreadable",
+                                         "its name is not UTF-8 (as some unzip tools leave "
+                                         "names): rename it"))
         dirnames[:] = sorted(d for d in dirnames if _visible((d,)) and _utf8(d))
         filenames = [name for name in filenames if _utf8(name)]
         deep = _too_deep(str(rel_dir), len(rel_dir.parts)) if dirnames else None
@@ -128,6 +128,12 @@ def _copy_files(source: Path, dest: Path, problems: list[RunError]) -> None:
                 count += entries - 1
             else:
                 shutil.copyfile(src, dest / rel)
+
+
+def shown(name: str) -> str:
+    """A name read from the disk as it can be shown: the bytes of it that are not UTF-8
+    (which Python keeps as surrogates) as U+FFFD."""
+    return os.fsencode(name).decode("utf-8", "replace")
 
 
 def _utf8(name: str) -> bool:
@@ -262,7 +268,7 @@ def collect(path: Path, course: dict[str, Path] | None = None) -> Submission:
         elif path.suffix.lower() == ".zip":
             _extract_zip(path, root, problems)
         elif path.is_file():  # (named as it can be shown: its name is the hand-in's)
-            shutil.copyfile(path, root / os.fsencode(path.name).decode("utf-8", "replace"))
+            shutil.copyfile(path, root / shown(path.name))
         else:
             problems.append(RunError(path.name, "unreadable", "no such file or folder"))
     except BaseException:

@@ -181,15 +181,14 @@ def _digits(n: int) -> int:
 
 
 def _safe_pow(base: Any, exp: Any) -> sp.Expr:
-    if isinstance(exp, sp.Integer) and isinstance(base, sp.Rational):
-        size = max(_digits(int(base.p)), _digits(int(base.q))) * abs(int(exp))
-        if size > MAX_POW_DIGITS:
-            raise CodecError("power too large to evaluate")
+    digits = max(_digits(int(base.p)), _digits(int(base.q))) if isinstance(
+        base, sp.Rational) and isinstance(exp, sp.Rational) else 0
+    if isinstance(exp, sp.Integer) and digits * abs(int(exp)) > MAX_POW_DIGITS:
+        raise CodecError("power too large to evaluate")
     if isinstance(exp, sp.Number) and exp.is_finite and (
             abs(exp) > MAX_EXPONENT or isinstance(exp, sp.Rational) and exp.q > MAX_EXPONENT):
         raise CodecError(f"an exponent larger than {MAX_EXPONENT} (the limit)")
-    if isinstance(base, sp.Rational) and isinstance(exp, sp.Rational) and exp.q != 1 and max(
-            _digits(int(base.p)), _digits(int(base.q))) > MAX_ROOT_DIGITS:
+    if isinstance(exp, sp.Rational) and exp.q != 1 and digits > MAX_ROOT_DIGITS:
         # (sympy factors the number to simplify its root: a 2,000-digit one took seconds)
         raise CodecError(f"a root of a number with more than {MAX_ROOT_DIGITS} digits "
                          "(the limit)")
