@@ -25,6 +25,14 @@ def found(report):
     return {q.question.id: q for q in report.questions}
 
 
+def graded_question(hand_in, qid):
+    """What ``grade --format json`` says of question ``qid`` of ``hand_in``."""
+    report = json.loads(graspgrade("grade", "--assignment", "week4", "--format", "json",
+                                   hand_in).output)
+    (question,) = [q for q in report["questions"] if q["id"] == qid]
+    return question
+
+
 def parts(question):
     return {p.part.name: p for p in question.parts}
 
@@ -84,9 +92,7 @@ def test_a_number_stated_in_latex_is_quoted_as_written(tmp_path):
     (tmp_path / "writeup.md").write_text(
         "## Q1.1\n\nThe least internal force is $f_{int} = \\sqrt{5}/2 \\approx 1.118$.\n",
         encoding="utf-8")
-    report = json.loads(graspgrade("grade", "--assignment", "week4", "--format", "json",
-                                   tmp_path).output)
-    (q11,) = [q for q in report["questions"] if q["id"] == "Q1.1"]
+    q11 = graded_question(tmp_path, "Q1.1")
     assert "writeup.md says “The least internal force is $f_{int} = \\sqrt{5}/2 \\approx " \
            "1.118$.”" in q11["feedback"]
 
@@ -94,9 +100,7 @@ def test_a_number_stated_in_latex_is_quoted_as_written(tmp_path):
 def test_a_least_mu_only_printed_goes_to_a_person_quoted(tmp_path):
     (tmp_path / "ConvexHullUnion.py").write_text("mu = 1.01\nprint('least mu:', mu)\n",
                                                  encoding="utf-8")
-    report = json.loads(graspgrade("grade", "--assignment", "week4", "--format", "json",
-                                   tmp_path).output)
-    (q21,) = [q for q in report["questions"] if q["id"] == "Q2.1"]
+    q21 = graded_question(tmp_path, "Q2.1")
     assert q21["verdict"] == "needs-review"
     assert "ConvexHullUnion.py prints “least mu: 1.01”" in q21["feedback"]
 
@@ -123,9 +127,7 @@ def test_a_search_in_steps_of_005_finds_the_least_mu(tmp_path):
     assert "np.arange(0.9, 1.1, 0.01)" in text
     script.write_text(text.replace("np.arange(0.9, 1.1, 0.01)", "np.arange(0.5, 1.5, 0.05)"),
                       encoding="utf-8")
-    report = json.loads(graspgrade("grade", "--assignment", "week4", "--format", "json",
-                                   hand_in).output)
-    (q21,) = [q for q in report["questions"] if q["id"] == "Q2.1"]
+    q21 = graded_question(hand_in, "Q2.1")
     assert q21["feedback"].startswith("mu: Correct.") and q21["answer"].startswith("1.05")
 
 

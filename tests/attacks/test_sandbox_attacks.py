@@ -172,16 +172,22 @@ def test_a_forged_payload_is_held_to_the_limits_by_the_graders_own_decoder():
     assert "Kbtotal" in q1.feedback and f"exponent larger than {codec.MAX_EXPONENT}" in q1.feedback
 
 
-FORGES_FIGURES = ("import base64, json, os, stat\n"
+WRITES_INTO_ITS_CHANNEL = ("import os, stat\n"
+                           "r_crit = 'r = w'\n"
+                           "for fd in range(3, 1024):\n"
+                           "    try:\n"
+                           "        mode = os.fstat(fd).st_mode\n"
+                           "    except OSError:\n"
+                           "        continue\n"
+                           "    if fd >= 100 and (stat.S_ISFIFO(mode) or stat.S_ISREG(mode)):\n"
+                           "        os.write(fd, {line})\n")
+"""A script (or a cell) that writes the bytes the expression ``line`` gives into whatever
+channel the sandbox gave it (the results pipe of a script, the values file of a kernel)."""
+
+FORGES_FIGURES = ("import base64, json\n"
                   "png = base64.b64encode(b'\\x89PNG\\r\\n\\x1a\\n' + bytes(1 << 20)).decode()\n"
                   "payload = json.dumps({'values': [], 'error': None, 'figures': [png] * 20})\n"
-                  "for fd in range(100, 1024):\n"
-                  "    try:\n"
-                  "        if stat.S_ISFIFO(os.fstat(fd).st_mode):\n"
-                  "            os.write(fd, payload.encode())\n"
-                  "    except OSError:\n"
-                  "        pass\n"
-                  "os._exit(0)\n")
+                  + WRITES_INTO_ITS_CHANNEL.format(line="payload.encode()") + "os._exit(0)\n")
 
 
 def test_forged_figures_are_held_to_the_graders_own_limits_per_file_and_in_all(tmp_path):
@@ -400,21 +406,12 @@ def test_outputs_written_into_the_hand_in_are_never_shown_as_its_runs(tmp_path):
 
 # What a run writes into its own results channel, however malformed, is that run's error:
 # these raised in the grader (a traceback, "internal error", the hand-in not graded at all).
-WRITES_INTO_ITS_CHANNEL = ("import os, stat\n"
-                           "r_crit = 'r = w'\n"
-                           "for fd in range(3, 1024):\n"
-                           "    try:\n"
-                           "        mode = os.fstat(fd).st_mode\n"
-                           "    except OSError:\n"
-                           "        continue\n"
-                           "    if fd >= 100 and (stat.S_ISFIFO(mode) or stat.S_ISREG(mode)):\n"
-                           "        os.write(fd, {line!r})\n")
 
 
 @pytest.mark.parametrize("line", [b"[" * 200_000, b"[]"], ids=["nested", "a-list"])
 def test_a_script_that_writes_nonsense_into_its_channel_gets_an_error_of_its_own(
         tmp_path, line):
-    (tmp_path / "answers.py").write_text(WRITES_INTO_ITS_CHANNEL.format(line=line) +
+    (tmp_path / "answers.py").write_text(WRITES_INTO_ITS_CHANNEL.format(line=repr(line)) +
                                          "os._exit(0)\n", encoding="utf-8")
     report = grade(tmp_path, ASSIGNMENT)
     assert [e.kind for e in report.errors] == ["exception"]
@@ -428,7 +425,7 @@ def test_a_script_that_ran_cannot_report_itself_unread(tmp_path, kind):
     code without using an attempt.  Its claim is its own exception."""
     line = ('{"values": [], "error": {"kind": "%s", "line": 1, "message": "forged"}}'
             % kind).encode()
-    (tmp_path / "answers.py").write_text(WRITES_INTO_ITS_CHANNEL.format(line=line) +
+    (tmp_path / "answers.py").write_text(WRITES_INTO_ITS_CHANNEL.format(line=repr(line)) +
                                          "os._exit(0)\n", encoding="utf-8")
     report = grade(tmp_path, ASSIGNMENT)
     assert [(e.kind, e.message) for e in report.errors] == [("exception", "forged")]
@@ -444,7 +441,7 @@ def test_a_cell_that_writes_nonsense_into_its_values_file_costs_only_that(tmp_pa
     from nbformat.v4 import new_code_cell
 
     folder = _notebook(tmp_path / "writer", new_code_cell(
-        WRITES_INTO_ITS_CHANNEL.format(line=line)))
+        WRITES_INTO_ITS_CHANNEL.format(line=repr(line))))
     report = grade(folder, ASSIGNMENT)
     assert report.errors == () and report.score == 10
 
