@@ -29,7 +29,7 @@ from typing import Any
 
 import yaml
 
-from autograder.sandbox.submission import shown
+from autograder.sandbox import shown
 
 CANVAS = re.compile(r"^(?P<login>[a-z0-9]+)_(?P<late>late_)?(?P<uid>\d+)_(?P<fid>\d+)_"
                     r"(?P<file>.+)$", re.I)

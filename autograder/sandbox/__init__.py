@@ -21,9 +21,10 @@ from autograder.sandbox.results import (SYMPY_IMPORT, Capture, Figure, FileRun, 
                                         RunError, Text, Value)
 from autograder.sandbox.run import capture, start_runs
 from autograder.sandbox.sections import heading_text, normal_form, students_own
-from autograder.sandbox.submission import collect
+from autograder.sandbox.submission import collect, shown
 
 __all__ = ["FORKED_CPU", "GRADER_PACKAGES", "SYMPY_IMPORT", "Capture", "Figure", "FileRun",
            "ForkServer", "ForkServerAddress", "ForkServers", "Refusal", "RunError", "Text",
            "Value", "capture", "collect", "confinement_gaps", "heading_text", "hidden_too",
-           "may_hold_notebooks", "normal_form", "start_runs", "students_own", "tree_cpu_s"]
+           "may_hold_notebooks", "normal_form", "shown", "start_runs", "students_own",
+           "tree_cpu_s"]
