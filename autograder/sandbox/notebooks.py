@@ -45,7 +45,8 @@ from autograder.sandbox.forking import ForkedChild, ForkServerAddress
 from autograder.sandbox.results import (MAX_FIGURES, MAX_FIGURES_BYTES, MAX_REFUSALS, MAX_TEXT,
                                         Decoder, Figure, FileRun, Refusal, RunError, Text,
                                         Value, figures, refusals)
-from autograder.sandbox.sections import MAX_PROSE, Headings, ends_section, labels, named
+from autograder.sandbox.sections import (MAX_PROSE, Headings, ends_section, labels,
+                                         named_lines)
 from autograder.sandbox.sections import sections as passages
 from autograder.sandbox.submission import Submission
 from autograder.storage import scratch_folder
@@ -74,8 +75,8 @@ def cell_sections(cells: list[Any], questions: Headings) -> list[str | None]:
         tags = {str(t).upper() for t in cell.get("metadata", {}).get("tags", [])}
         tagged = next((q for q, spellings in questions.items()
                        if any(s.upper() in tags for s in spellings)), None)
-        for line in _prose(cell, read).splitlines():
-            current = named(line, found) or (None if ends_section(line) else current)
+        for line, question, _ in named_lines(_prose(cell, read), found):
+            current = question or (None if ends_section(line) else current)
         sections.append(tagged or current)
     return sections
 
@@ -467,7 +468,7 @@ def _markdown(rel: str, nb: Any, sections: list[str | None], questions: Headings
     for index, (cell, section) in enumerate(zip(nb.cells, sections)):
         text = _prose(cell, read)
         if text:
-            headed = any(named(line, found) for line in text.splitlines())
+            headed = any(question for _, question, _ in named_lines(text, found))
             for qid, passage in passages(text, questions,
                                          start=before if headed else section).items():
                 parts.setdefault(qid, (index, []))[1].append(passage)

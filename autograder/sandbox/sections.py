@@ -6,7 +6,7 @@ no regular expression here can backtrack over more than one line.
 from __future__ import annotations
 
 import re
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 
 Headings = Mapping[str, tuple[str, ...]]
 """The questions a hand-in's text may name: each id, with every spelling a heading may use
@@ -19,18 +19,27 @@ MAX_PROSE = 2 * 1024 * 1024
 file) read for the passages naming questions; the rest is never read as naming one."""
 
 
+QUESTION_WORDS = {"q": "question", "e": "exercise", "p": "problem", "t": "task"}
+"""The words a sheet numbers its questions with: an id of one of these letters may be written
+with any of them (``Problem 7.1`` for the id ``Q7.1``)."""
+
+
 def label(qid: str) -> re.Pattern:
     """How a line starts that names question ``qid``: its id, in any case, as a word of its
-    own (``Q4r)``, ``a1:``); an id of a letter and a number may also be written with the
-    word for it, spaces and any leading zeros (``Question 2.1``, ``Q 2.1``, ``q02``)."""
+    own (``Q4r)``, ``a1:``); an id of a letter and a number may also be written with a word
+    for it, spaces and any leading zeros (``Question 2.1``, ``Problem 2.1``, ``Q 2.1``,
+    ``q02``), and one numbered like ``Q2.1`` by its number alone before a colon or a
+    parenthesis (``2.1)``, ``2.1:``; ``1)`` is an item of a list)."""
     parts = re.fullmatch(r"([A-Za-z])0*(\d+)(\D*.*)", qid)
     if parts is None:
         return re.compile(re.escape(qid) + r"(?![\w.])", re.I)
     letter, number, rest = parts.groups()
-    word = {"q": "question", "e": "exercise", "p": "problem"}.get(letter.lower())
-    spelt = f"(?:{re.escape(letter)}|{word})" if word else re.escape(letter)
-    return re.compile(rf"{spelt}[ \t]{{0,3}}0*{number}[ \t]{{0,2}}{re.escape(rest)}"
-                      r"(?![\w]|\.\d)", re.I)
+    spelt = re.escape(letter)
+    if letter.lower() in QUESTION_WORDS:
+        spelt = "|".join([spelt, *QUESTION_WORDS.values()])
+    numbered = rf"0*{number}[ \t]{{0,2}}{re.escape(rest)}(?![\w]|\.\d)"
+    bare = rf"|{numbered}(?=[ \t]*[:)])" if re.fullmatch(r"\.\d+", rest) else ""
+    return re.compile(rf"(?:(?:{spelt})[ \t]{{0,3}}{numbered}{bare})", re.I)
 
 
 def heading_text(line: str) -> str:
@@ -59,9 +68,30 @@ def _naming(line: str, found: list[tuple[str, re.Pattern]]
     return None, None
 
 
-def named(line: str, found: list[tuple[str, re.Pattern]]) -> str | None:
-    """The question a line names at its start (as a heading, or as plain text), or None."""
-    return _naming(line, found)[0]
+HEADING_MARK = re.compile(r"[ \t]*(?:[:.)\]=\-–—]|$)")
+"""What follows a question's name on a plain line that names the question wherever the line
+stands (``Q7: ...``, ``Problem 7.1 — ...``, ``Q7.1`` alone)."""
+
+
+def _marked_up(line: str) -> bool:
+    return line.lstrip().startswith(("#", "**"))
+
+
+def named_lines(text: str, found: list[tuple[str, re.Pattern]]
+                ) -> Iterator[tuple[str, str | None, re.Match | None]]:
+    """Each line of ``text`` with the question it names at its start (None if none), and the
+    match of that question's name: as a heading, in bold, or as plain text.  A plain line in
+    the middle of a paragraph names one only when a mark follows the name: ``... my plot
+    shows the line of`` / ``Q2.1 beside the circle.`` goes on with its sentence, where
+    ``Q2.1: a line`` starts Q2.1's passage."""
+    going_on = False
+    for line in text.splitlines():
+        question, match = _naming(line, found) if line.strip() else (None, None)
+        if (question is not None and going_on and not _marked_up(line)
+                and not HEADING_MARK.match(heading_text(line), match.end())):
+            question = match = None
+        going_on = bool(line.strip()) and question is None and not _marked_up(line)
+        yield line, question, match
 
 
 QUESTION_LIKE = re.compile(r"(?:q|question|exercise|problem)[ \t]{0,3}\d", re.I)
@@ -81,13 +111,12 @@ def sections(text: str, questions: Headings, start: str | None = None) -> dict[s
     found = labels(questions)
     parts: dict[str, list[str]] = {}
     current, fenced = start, False
-    for line in text.splitlines():
+    for line, question, match in named_lines(text, found):
         if line.lstrip().startswith(("```", "~~~")):
             fenced = not fenced
             continue
         if fenced:
             continue
-        question, match = _naming(line, found) if line.strip() else (None, None)
         if question is not None:
             current = question
             line = heading_text(line)[match.end():].lstrip(" :.)-–—*")
@@ -99,19 +128,74 @@ def sections(text: str, questions: Headings, start: str | None = None) -> dict[s
             if "\n".join(lines).strip()}
 
 
+CODE_AFTER_A_NAME = re.compile(r"[ \t]*(?:[=,(\[{+*/%<>!@&|^]|\.[A-Za-z_])")
+"""What follows a name in a line of commented-out code (``# q1, q2 = symbols(...)``,
+``# q1.subs(...)``): such a comment names no question, though ``q1`` is spelt like one."""
+
+
+def _comment(line: str) -> str | None:
+    """The words of a script's line that is a comment (``# ## Q2.2: four fingers`` gives
+    ``## Q2.2: four fingers``), None for a line of code."""
+    stripped = line.strip()
+    return stripped.lstrip("#").strip() if stripped.startswith("#") else None
+
+
+def _comment_naming(words: str, found: list[tuple[str, re.Pattern]]
+                    ) -> tuple[str, re.Match] | tuple[None, None]:
+    question, match = _naming(words, found)
+    if question is not None and CODE_AFTER_A_NAME.match(heading_text(words), match.end()):
+        return None, None
+    return question, match
+
+
+def script_lines(source: str) -> list[str]:
+    """A script's lines as Python numbers them (only ``\n``, ``\r\n`` and ``\r`` end one)."""
+    return source.replace("\r\n", "\n").replace("\r", "\n").split("\n")
+
+
+CELL_MARK = re.compile(r"#[ \t]?%%(?P<kind>[ \t]*\[(?:markdown|md)\])?(?P<title>.*)")
+"""A cell's first line in a script of percent-format cells (``# %% [markdown]``, or
+``# %% Q7.2 the circle``: a code cell with a title)."""
+
+
+def script_sections(source: str, questions: Headings) -> list[str | None]:
+    """The question section of every line of a script (index 0 is line 1), as a notebook's
+    markdown gives its cells' (:func:`autograder.sandbox.notebooks.cell_sections`): the
+    question the last comment naming one named (``# Q2.2``), None before the first and after
+    a commented heading of a question the assignment does not have (``# ## Q2: ...`` above
+    Q2.1).  A script of percent-format cells is read as the notebook it is: its markdown
+    cells and the cells' titles name questions, the comments of its code do not (``# Q2.1
+    was a line, now a circle:`` above Q2.2's numbers)."""
+    found = labels(questions)
+    lines = script_lines(source)
+    cells = any(CELL_MARK.match(line) for line in lines)
+    sections, current, prose = [], None, not cells
+    for line in lines:
+        mark = CELL_MARK.match(line) if cells else None
+        if mark:
+            prose = bool(mark["kind"])
+            words: str | None = mark["title"].strip()
+        else:
+            words = _comment(line) if prose else None
+        if words:
+            current = _comment_naming(words, found)[0] or (
+                None if ends_section(words) else current)
+        sections.append(current)
+    return sections
+
+
 def comments(source: str, questions: Headings) -> dict[str, str]:
     """The comment blocks of a script labelled with a question (``# Q1.3: because ...`` and
     the comment lines after it), by question."""
     found = labels(questions)
     parts: dict[str, list[str]] = {}
     current = None
-    for line in source.splitlines():
-        stripped = line.strip()
-        if not stripped.startswith("#"):
+    for line in script_lines(source):
+        words = _comment(line)
+        if words is None:
             current = None
             continue
-        words = stripped.lstrip("#").strip()
-        question, match = _naming(words, found)
+        question, match = _comment_naming(words, found)
         if question is not None:
             current = question
             words = heading_text(words)[match.end():].lstrip(" :.)-–—*")
