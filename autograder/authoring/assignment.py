@@ -805,7 +805,7 @@ def load_assignment(path: Path | None = None, *, sealed: bool = False) -> Assign
         notebook_s=_limit(meta, "notebook_time_limit", 300, 6 * 3600, path),
         packages=tuple(p.module for p in environment.packages),
         answer_names=tuple(sorted({squashed(n) for q in questions for part in q.parts
-                                   for n in part.names})),
+                                   for n in (*part.names, *part.components)})),
     )
     reveal = meta.get("reveal", False)
     if not isinstance(reveal, bool):

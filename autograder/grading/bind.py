@@ -138,6 +138,7 @@ class _Binder:
                       if not p.answer_kind.textual]
         self.bound: dict[tuple[str, str], Answer] = {}
         self.used: set[int] = set()
+        self.headed = _headed(self.values)
         self.notes: dict[str, list[str]] = {}
         self.follows: dict[tuple[str, str, str], int] = {}
         self.moved: list[tuple[int, str, str]] = []  # (candidate, question, its name's)
@@ -203,6 +204,8 @@ class _Binder:
                 flow = self._in_flow(i, question)
                 if rank is None or i in self.used or not (flow or self._current(i, question)):
                     continue
+                if _under_another_heading(self.values[i], question, self.headed):
+                    continue  # the file has the question's own heading: its answer is there
                 if self.table.coerced(i, self.values[i].value, part) is None:
                     continue
                 if rank[0] == 3 and (self._explained_at_home(i)
@@ -224,10 +227,10 @@ class _Binder:
         questions accept that name for a part that is not symbolic, its values answer them
         in the sheet's order (``fint = 1.12`` for Part 1, then ``fint = 1.0`` for Part 2);
         earlier values beyond the questions' count were steps on the way.  (A matrix built
-        up in a loop, ``Kb += ...``, passes through values that answer nothing; a notebook
-        says by its sections.)"""
+        up in a loop, ``Kb += ...``, passes through values that answer nothing; a notebook,
+        or a script whose comments name its questions, says by its sections.)"""
         v = self.values[i]
-        if v.cell is not None:
+        if v.cell is not None or v.section:
             return None
         claimants = [q.id for q in self.assignment.questions
                      if any(not p.answer_kind.symbolic and _name_rank(p, v.name) is not None
@@ -465,6 +468,20 @@ def bind(capture: Capture, assignment: Assignment, table: Judgements) -> Answers
     return Answers(capture.submission, binder.bound, capture, notes, unused)
 
 
+def _headed(values: tuple[Value, ...] | list[Value]) -> set[tuple[str, str]]:
+    """(file, question) for each question some value of a file stands under the heading of."""
+    return {(v.file, v.section) for v in values if v.section}
+
+
+def _under_another_heading(value: Value, question: Question, headed: set[tuple[str, str]]
+                           ) -> bool:
+    """Whether ``value`` stands under the heading of another question in a file that has a
+    heading of ``question`` too: a value the student computed for that other question (or
+    tried out there), which is not this one's answer, whatever its name."""
+    return bool(value.section) and value.section != question.id and (
+        value.file, question.id) in headed
+
+
 def _from_writeup(value: Value) -> bool:
     return value.file.lower().endswith((".md", ".markdown"))
 
@@ -489,10 +506,50 @@ def _unusable(capture: Capture, question: Question, part: Part, assignment: Assi
               for k, v in enumerate(capture.values)
               if _name_rank(part, v.name) is not None and table.coerced(k, v.value, part) is None
               and not _is_symbol_definition(v)]
+    headed = _headed(capture.values)
+    notes += [(_name_rank(part, v.name), f"{v.name} in {v.file}, but under the heading of "
+                                         f"{v.section}, not of {question.id}")
+              for v in capture.values
+              if _name_rank(part, v.name) is not None
+              and _under_another_heading(v, question, headed)]
     steps = assignment.step_names
     notes += [(10**6, f"{v.name} in {v.file}, but that name is read as a step of the "
                       f"computation ({steps[v.name].what}), never as an answer")
               for k, v in enumerate(capture.values)
               if v.name in steps and table.coerced(k, v.value, part) is not None
               and question.id in file_questions(v.file, assignment)]
-    return tuple(note for _, note in sorted(notes, key=lambda n: n[0])[:1])
+    found = tuple(note for _, note in sorted(notes, key=lambda n: n[0])[:1])
+    return found + _named_alike(capture, question, part, assignment, table)
+
+
+ALIKE = 0.6
+"""How alike (difflib's ratio, of squashed names) a student's own name must be to an answer
+name to be pointed out as perhaps the answer (``fint_lin`` for ``fint``: 0.73)."""
+
+
+def _named_alike(capture: Capture, question: Question, part: Part, assignment: Assignment,
+                 table: Judgements) -> tuple[str, ...]:
+    """For a part left without an answer: the values of the student's own names like its
+    answer's (``fint_lin``, ``fxmax_lin``), of the kind it asks for, in a file or under a
+    heading that points at its question, which no part takes by name."""
+    from difflib import SequenceMatcher
+
+    wanted = [squashed(n) for n in part.names]
+    named = {n for q in assignment.questions for p in q.parts for n in p.names}
+    alike: dict[str, list[str]] = {}
+    for k, v in enumerate(capture.values):
+        if (v.name in named or v.name in assignment.step_names or _from_writeup(v)
+                or question.id not in _points_at(v, assignment)
+                or any(_name_rank(p, v.name) is not None
+                       for q in assignment.questions for p in q.parts)):
+            continue
+        own = squashed(v.name)[:60]
+        if not any(SequenceMatcher(None, own, w).ratio() >= ALIKE for w in wanted):
+            continue
+        if table.coerced(k, v.value, part) is not None:
+            alike.setdefault(v.file, [])
+            if v.name not in alike[v.file]:
+                alike[v.file].append(v.name)
+    return tuple(f"{' and '.join(names[:3])} in {file}, named like it: if "
+                 f"{'that is' if len(names) == 1 else 'one of them is'} your answer, name it "
+                 f"{part.names[0]}" for file, names in list(alike.items())[:2])

@@ -39,7 +39,7 @@ class PartResult:
     verdict: Verdict
     answer: Answer | None
     expected: Any  # the reference value; shown only when revealed
-    unusable: tuple[str, ...] = ()  # a missing part: why values of its names were not used
+    unusable: tuple[str, ...] = ()  # no answer: why the values named like it were not used
     trace: Trace | None = None  # the answer's intermediate steps, where the chain has them
 
 
@@ -315,7 +315,7 @@ def assemble(answers: Answers, judged: tuple[Judged, ...], traces: dict[tuple[st
             parts.append(PartResult(part, verdict, answer, _compared(truth.shown(question, part),
                                                                      question, verdict),
                                     answers.unused.get((question.id, part.name), ())
-                                    if verdict.status == "missing" else (),
+                                    if answer is None else (),
                                     traces.get((question.id, part.name))))
         sentences = tuple((c, assignment.sentence(c, noun)) for c, noun in codes.items())
         result = QuestionResult(question, found.status, points[question.id], tuple(parts),
@@ -339,10 +339,15 @@ def _compared(expected: Any, question: Question, verdict: Verdict) -> Any:
 
 def _drawn_for(question: Question, parts: list[PartResult], drawn: tuple[Figure, ...],
                assignment: Assignment) -> tuple[int, ...]:
-    """The figures a question's TA should see beside its verdict: those drawn in its
-    notebook section, by the file its answer came from, or by a file whose name points at
-    it."""
+    """The figures a question's TA should see beside its verdict: those drawn in its section
+    (of a notebook, or of a script whose comments name questions); for a question none was
+    drawn in, those the file its answer came from, or a file whose name points at it, drew
+    outside every section; and for a written answer still without one, those such a file
+    drew anywhere (what the student writes about is often plotted for the next question)."""
     files = {p.answer.source.file for p in parts if p.answer}
-    return tuple(i for i, f in enumerate(drawn)
-                 if f.section == question.id or f.section is None and (
-                     f.file in files or question.id in file_questions(f.file, assignment)))
+    its_files = [i for i, f in enumerate(drawn)
+                 if f.file in files or question.id in file_questions(f.file, assignment)]
+    written = any(p.part.answer_kind.textual for p in parts)
+    tiers = ([i for i, f in enumerate(drawn) if f.section == question.id],
+             [i for i in its_files if drawn[i].section is None], its_files if written else [])
+    return tuple(next((tier for tier in tiers if tier), ()))

@@ -8,6 +8,7 @@ Both runners, scripts (:mod:`autograder.sandbox.run`) and notebooks
 from __future__ import annotations
 
 import threading
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -79,16 +80,29 @@ class Figure:
     section: str | None = None
 
 
+def section_at(lines: Sequence[str | None], line: object) -> str | None:
+    """The question section of a script's ``line`` (1-based), given each line's (``lines``);
+    None for a line the script does not have, or that is no line number at all."""
+    ok = isinstance(line, int) and 0 < line <= len(lines)
+    return lines[line - 1] if ok else None
+
+
 def figures(rel: str, items: object, cell: int | None = None, first: int = 1,
-            section: str | None = None, room: int = MAX_FIGURES_BYTES) -> list[Figure]:
+            section: str | None = None, room: int = MAX_FIGURES_BYTES,
+            lines: Sequence[str | None] = (), shown: object = None) -> list[Figure]:
     """The well-formed figures of a sandbox report (base64 PNGs), each checked to be a PNG
     within the grader's own size limit, at most ``MAX_FIGURES`` and ``room`` bytes in all
-    (a file's, ``MAX_FIGURES_BYTES``: the sandbox's own limit, which a run can forge)."""
+    (a file's, ``MAX_FIGURES_BYTES``: the sandbox's own limit, which a run can forge).
+    Each is of the question ``section``; or, given the section of each line of a script
+    (``lines``) and the line that showed each figure (``shown``), of that line's."""
     import base64
     import binascii
 
     found = []
-    for item in (items if isinstance(items, list) else [])[:MAX_FIGURES]:
+    shown = shown if isinstance(shown, list) else []
+    for index, item in enumerate((items if isinstance(items, list) else [])[:MAX_FIGURES]):
+        if lines:
+            section = section_at(lines, shown[index] if index < len(shown) else None)
         if not isinstance(item, str) or len(item) > MAX_FIGURE_BYTES * 4 // 3 + 4:
             continue
         try:
@@ -207,14 +221,18 @@ class Decoder:
         self.count = self.skipped = 0
         self.first_skipped = ""
 
-    def decode(self, trees: object, cell: int | None = None, section: str | None = None
-               ) -> tuple[list[Value], list[Refusal]]:
+    def decode(self, trees: object, cell: int | None = None, section: str | None = None,
+               lines: Sequence[str | None] = ()) -> tuple[list[Value], list[Refusal]]:
+        """The values of ``trees``, of the notebook cell ``cell`` and question ``section``;
+        or, given the section of each line of a script (``lines``), each in the section of
+        the line that bound it."""
         values: list[Value] = []
         refused: list[Refusal] = []
         for item in trees if isinstance(trees, list) else []:
             if not isinstance(item, dict) or "tree" not in item:
                 continue  # a value the grader cannot rebuild is not an answer
             name = str(item.get("name"))[:200]
+            where = section_at(lines, item.get("line")) if lines else section
             if self.count >= self.limit:
                 self.first_skipped = self.first_skipped or name
                 self.skipped += 1
@@ -224,9 +242,9 @@ class Decoder:
                                        whole_file=self.nodes < self.codec.MAX_NODES)
             try:
                 values.append(Value(self.rel, name, self.codec.decode(item["tree"], budget),
-                                    cell, section))
+                                    cell, where))
             except self.codec.CodecError as exc:
-                refused.append(Refusal(self.rel, name, str(exc)[:300], cell, section))
+                refused.append(Refusal(self.rel, name, str(exc)[:300], cell, where))
             except (KeyError, TypeError, ValueError, RecursionError):
                 pass
             self.nodes -= budget.nodes

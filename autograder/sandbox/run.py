@@ -26,6 +26,7 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -41,7 +42,8 @@ from autograder.sandbox.platform import this_platform
 from autograder.sandbox.results import (MAX_DOCUMENT_BYTES, MAX_TEXT, Capture, Decoder, Figure,
                                         FigureRoom, FileRun, Refusal, RunError, Text, Value,
                                         figures, refusals)
-from autograder.sandbox.sections import MAX_PROSE, Headings, comments, sections
+from autograder.sandbox.sections import (MAX_PROSE, Headings, comments, script_sections,
+                                         sections)
 from autograder.sandbox.submission import Submission
 from autograder.storage import scratch_folder
 
@@ -140,7 +142,9 @@ def run_script(submission: Submission, rel: str, limits: Limits,
         # The fork server died under this run (another script may have killed it): run the
         # file again in a fresh interpreter, so that only the culprit is left to fail.
         return run_script(submission, rel, limits, read=read, questions=questions)
-    outcome = _interpret(rel, proc.returncode, killed, payload, limits)
+    lines = script_sections(_source(submission, rel), questions) \
+        if Path(rel).suffix.lower() == ".py" and questions else ()
+    outcome = _interpret(rel, proc.returncode, killed, payload, limits, lines)
     errors = outcome.errors
     if output.dropped:
         errors.append(RunError(rel, "output-limit",
@@ -247,11 +251,12 @@ class _Outcome:
     pages: list[str] = ()  # a PDF write-up's text, page by page
 
 
-def _interpret(rel: str, returncode: int, killed: bool, payload: bytes, limits: Limits
-               ) -> _Outcome:
+def _interpret(rel: str, returncode: int, killed: bool, payload: bytes, limits: Limits,
+               lines: Sequence[str | None] = ()) -> _Outcome:
     """What a run's exit and payload mean: its errors, its values, the values refused (by
     the sandbox, or by the grader's own decoder), and its figures.  ``killed``: it was
-    stopped from here, having ignored the alarm."""
+    stopped from here, having ignored the alarm; ``lines``: the question section of each of
+    a script's lines, its values' and figures' sections."""
     if killed:
         return _Outcome([RunError(rel, "timeout", _unanswered_alarm(limits))])
     ran = payload.startswith(STARTED)  # (its code ran: it was read, and it parsed)
@@ -279,9 +284,9 @@ def _interpret(rel: str, returncode: int, killed: bool, payload: bytes, limits: 
         errors.append(RunError(rel, kind, str(error.get("message", ""))[:20_000],
                                line if isinstance(line, int) else None))
     decoder = Decoder(rel)
-    values, refused = decoder.decode(trees)
+    values, refused = decoder.decode(trees, lines=lines)
     sent = document.get("figures")
-    drawn = figures(rel, sent)
+    drawn = figures(rel, sent, lines=lines, shown=document.get("figure_lines"))
     claimed = document.get("figures_dropped")
     dropped = claimed if isinstance(claimed, int) and 0 <= claimed < 10**6 else 0
     dropped += max(0, len(sent) - len(drawn)) if isinstance(sent, list) else 0

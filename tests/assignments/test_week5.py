@@ -42,8 +42,12 @@ def test_a_right_course_hand_in_gets_every_scored_point_and_a_person_reads_the_r
     assert reports["ana"].score == 65  # Q1 and Q2.2; Q2.1 and Q2.3 wait for a person
     omega = ana["Q2.2"].parts[0].answer
     assert omega.source.name == "omegax_t, omegay_t, omegaz_t"   # the script's own numbers
+    # those under the heading of Q2.2, not Q2.1's line drawn again under Q2.3's
+    assert [float(x) for x in omega.value] == pytest.approx([0, 0.1, 0.1])
     assert "straight line" in ana["Q2.1"].parts[0].answer.value  # the write-up's text
-    assert len(reports["ana"].figures) == 1 and ana["Q2.1"].figures == (0,)
+    assert len(reports["ana"].figures) == 2
+    assert (ana["Q2.2"].figures, ana["Q2.3"].figures) == ((0,), (1,))
+    assert ana["Q2.1"].figures == (0, 1)    # drawn in no section of its own: its file's
 
 
 def test_k_is_checked_not_scored_and_its_inward_normal_is_named_at_its_step(reports):
@@ -98,7 +102,7 @@ def test_both_versions_of_the_course_rolling_script_run_as_handed_in(week5, tmp_
         "Matrix([[0, -tan(u1)]])", tmat1), encoding="utf-8")
     report = grade(tmp_path, week5)
     assert not report.errors and found(report)["Q2.2"].verdict == "correct"
-    assert len(report.figures) == 1
+    assert len(report.figures) == 2   # the circle, and Q2.1's line drawn beside it for Q2.3
 
 
 def test_demo_grades_week5_samples_and_its_starters(tmp_path):

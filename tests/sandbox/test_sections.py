@@ -69,3 +69,20 @@ def test_headings_are_read_line_by_line_whatever_the_blank_lines():
     assert sections(blank + "## Q4r\nr = w\n" + "[" * 50_000, QUESTIONS)["Q4r"].startswith(
         "r = w")
 
+
+def test_a_value_or_figure_is_in_the_section_of_the_line_the_run_names_if_the_script_has_it():
+    # the line numbers come through the run's channel, which student code can write to
+    import base64
+
+    from autograder.sandbox.inside import codec
+    from autograder.sandbox.results import PNG, Decoder, figures
+
+    lines = ["Q1.1", "Q1.1", "Q1.2"]
+    tree = codec.encode(1.12)
+    sent = [{"name": "fint", "tree": tree, "line": line} for line in (3, 1, 10**30, -1, "2")]
+    values, _ = Decoder("a.py").decode(sent + [{"name": "mu", "tree": tree}], lines=lines)
+    assert [v.section for v in values] == ["Q1.2", "Q1.1", None, None, None, None]
+    png = base64.b64encode(PNG + b"plot").decode()
+    drawn = figures("a.py", [png, png, png], lines=lines, shown=[2, None])
+    assert [f.section for f in drawn] == ["Q1.1", None, None]
+    assert [f.section for f in figures("a.py", [png], lines=lines, shown={"x": 1})] == [None]

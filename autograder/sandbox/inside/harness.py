@@ -116,12 +116,22 @@ class Figures:
     """The figures a script draws with matplotlib, kept as PNG: those open when it calls
     ``plt.show()`` (which saves them and closes them, instead of opening a window) and those
     still open when it ends.  At most ``MAX_FIGURES``, each at most ``MAX_FIGURE_PIXELS`` a
-    side and ``MAX_FIGURE_BYTES``, ``MAX_FIGURES_BYTES`` in all; the rest are counted."""
+    side and ``MAX_FIGURE_BYTES``, ``MAX_FIGURES_BYTES`` in all; the rest are counted.
+    ``lines``: for each kept figure, the line of the file ``script`` that showed it (None for
+    one still open at the end, or shown from elsewhere)."""
 
-    def __init__(self):
-        self.kept, self.dropped, self.size = [], 0, 0
+    def __init__(self, script=None):
+        self.kept, self.lines, self.dropped, self.size = [], [], 0, 0
+        self.script = script
 
-    def save_open(self):
+    def shown_at(self):
+        """The line of the script whose call is running now (``plt.show()``), if any."""
+        frame = sys._getframe(1)
+        while frame is not None and frame.f_code.co_filename != self.script:
+            frame = frame.f_back
+        return None if frame is None else frame.f_lineno
+
+    def save_open(self, line=None):
         import base64
         import io
 
@@ -141,6 +151,7 @@ class Figures:
                 if len(data) > MAX_FIGURE_BYTES or self.size + len(data) > MAX_FIGURES_BYTES:
                     raise ValueError("too large")
                 self.kept.append(base64.b64encode(data).decode("ascii"))
+                self.lines.append(line)
                 self.size += len(data)
             except Exception:  # a figure that cannot be drawn, or one too many: counted
                 self.dropped += 1
@@ -164,7 +175,7 @@ class _PyplotShow(importlib.abc.MetaPathFinder):
         run, figures = spec.loader.exec_module, self.figures
 
         def show(*args, **kwargs):
-            figures.save_open()
+            figures.save_open(figures.shown_at())
 
         def exec_module(module):
             run(module)
@@ -381,7 +392,8 @@ class _Rebinding(ast.NodeTransformer):
         if not names or isinstance(stmt, ast.ImportFrom) and stmt.module == "__future__":
             return [stmt]
         call = ast.Expr(ast.Call(ast.Name(RECORDER, ast.Load()),
-                                 [ast.List([ast.Constant(n) for n in names], ast.Load())], []))
+                                 [ast.List([ast.Constant(n) for n in names], ast.Load()),
+                                  ast.Constant(stmt.lineno)], []))
         return [stmt, ast.fix_missing_locations(ast.copy_location(call, stmt))]
 
     def _bound(self, stmt):
@@ -421,10 +433,12 @@ def _kept_when_replaced(name, value, answer_names):
 
 
 def run_statements(source, filename, namespace, overwritten, encode, answer_names=(),
-                   starting=lambda: None):
+                   starting=lambda: None, lines=None):
     """Run a script in ``namespace`` as Python would, appending to ``overwritten`` each value
     a later statement replaced (or deleted) that :func:`_kept_when_replaced` keeps, encoded
-    at once by ``encode``; ``starting`` is called once it has parsed, as it starts.
+    at once by ``encode`` and given the ``line`` of the statement that had bound it;
+    ``lines`` (a dict) is left with the line that last bound each name; ``starting`` is
+    called once it has parsed, as it starts.
 
     A script edited for the next question often reassigns its answer (``Kbtotal`` for Q1,
     then for Q2; ``fint`` for Part 1, then for Part 2); each value it held is a candidate
@@ -432,9 +446,10 @@ def run_statements(source, filename, namespace, overwritten, encode, answer_name
     tree = _Rebinding().visit(ast.parse(source, filename))
     code = compile(tree, filename, "exec", dont_inherit=True)
     current = {}
+    lines = {} if lines is None else lines
     answer_names = frozenset(answer_names)
 
-    def rebound(names):
+    def rebound(names, line):
         for name in names:
             old, new = current.get(name), namespace.get(name)
             # (a number assigned again is a value of its own even when it is the same
@@ -443,10 +458,12 @@ def run_statements(source, filename, namespace, overwritten, encode, answer_name
             if (old is not None and again and len(overwritten) < MAX_OVERWRITTEN
                     and _kept_when_replaced(name, old, answer_names)):
                 try:
-                    overwritten.extend(encode({name: old}))
+                    overwritten.extend(dict(item, line=lines.get(name))
+                                       for item in encode({name: old}))
                 except Exception:  # a value the codec does not read is no answer
                     pass
             current[name] = new
+            lines[name] = line
 
     namespace[RECORDER] = rebound
     # The script's frames get the same depth however deep this call lies (a fork server's
@@ -617,11 +634,11 @@ def run_file(config, results_fd, codec):
     sys.modules["__main__"] = module
     sys.argv = [target]
     error = None
-    figures = Figures()
+    figures = Figures(str(root / target))
     sys.meta_path.insert(1, _PyplotShow(figures))
     disarm = _alarm(config["time_limit"], config["wall_limit"])
     harness = os.getpid()
-    overwritten = []
+    overwritten, lines = [], {}
     source = Path(target).read_bytes()
     if target.lower().endswith((".md", ".markdown")):  # a write-up: its Python blocks
         source = code_blocks(source.decode("utf-8", "replace")).encode()
@@ -629,7 +646,7 @@ def run_file(config, results_fd, codec):
         run_statements(source, str(root / target), module.__dict__,
                        overwritten, lambda found: encode_values(found, codec)[0],
                        config.get("answer_names", ()),
-                       lambda: write_all(results_fd, config["started"].encode()))
+                       lambda: write_all(results_fd, config["started"].encode()), lines)
     except SystemExit as exc:
         if exc.code not in (None, 0):
             error = classify(exc, root, config["time_limit"])
@@ -651,13 +668,15 @@ def run_file(config, results_fd, codec):
 
     try:
         values, refused = encode_values(module.__dict__, codec)
-        values = overwritten[:codec.MAX_VALUES - len(values)] + values
+        values = overwritten[:codec.MAX_VALUES - len(values)] + [
+            dict(item, line=lines.get(item["name"])) for item in values]
     except BaseException as exc:  # e.g. memory already exhausted
         values, refused = [], []
         error = error or {"kind": "exception", "line": None,
                           "message": f"its values could not be read: {exc!r}"}
     payload = dumps({"values": values, "refused": refused, "error": error,
-                     "figures": figures.kept, "figures_dropped": figures.dropped}).encode()
+                     "figures": figures.kept, "figure_lines": figures.lines,
+                     "figures_dropped": figures.dropped}).encode()
     if len(payload) > MAX_PAYLOAD:
         payload = dumps({"values": [], "error": {
             "kind": "output-limit", "line": None,

@@ -1,3 +1,13 @@
+# %% [markdown]
+# ## Q2: a sphere rolling on a plane
+#
+# Object 1 is a unit sphere, object 2 the plane. Their metric, curvature and torsion are
+# written in below (derive the plane's if you like), and Montana's eqs 16-19 give how the
+# contact coordinates change when the sphere rolls with angular velocity
+# (omegax, omegay, omegaz) and no slip. The loop at the end follows them numerically and
+# plots the path of the contact point in the plane.
+
+# %%
 import matplotlib.pyplot as plt
 import numpy as np
 from sympy import Matrix, cos, diag, lambdify, simplify, sin, symbols, tan, zeros
@@ -35,8 +45,18 @@ dpsi = dpsi.subs({vx: 0, vy: 0})
 rates = lambdify((u1, v1, u2, v2, psi, omegax, omegay, omegaz),
                  [du1[0], du1[1], du2[0], du2[1], dpsi], modules="numpy")
 
+# %% [markdown]
+# ## Q2.1
+# With only omegax_t nonzero, what path do you expect the contact to take on the plane? Run
+# the cell below and compare with the plot.
+#
+# ## Q2.2
+# Then find angular velocities for which the contact traces a circle, and its diameter.
+
+# %%
 numsteps = 125
 stepsize = 1
+# Q2.1 was omegax_t = 0.1 alone: a straight line along -y. For Q2.2, a circle:
 omegax_t = 0.0
 omegay_t = 0.1
 omegaz_t = 0.1
@@ -60,6 +80,32 @@ plt.xlabel("u2")
 plt.ylabel("v2")
 plt.title(f"omega = ({omegax_t}, {omegay_t}, {omegaz_t})")
 plt.show()
-diameter = float(plotpts[:, 0].max() - plotpts[:, 0].min())
-print("diameter of the path:", diameter)
+diameter = plotpts[:, 0].max() - plotpts[:, 0].min()
+print("diameter:", diameter)
 
+# %% [markdown]
+# ## Q2.3
+# Why is the path's shape for omegay = 0 different from the one for omegax = 0?
+
+# %%
+# Q2.1's line again, beside the circle, to compare the two paths
+omegax_t = 0.1
+omegay_t = 0.0
+omegaz_t = 0.0
+u1_t = v1_t = u2_t = v2_t = psi_t = 0.0
+line = np.zeros((numsteps, 2))
+for i in range(numsteps):
+    du1_t, dv1_t, du2_t, dv2_t, dpsi_t = rates(u1_t, v1_t, u2_t, v2_t, psi_t,
+                                               omegax_t, omegay_t, omegaz_t)
+    u1_t += stepsize * du1_t
+    v1_t += stepsize * dv1_t
+    u2_t += stepsize * du2_t
+    v2_t += stepsize * dv2_t
+    psi_t += stepsize * dpsi_t
+    line[i] = [u2_t, v2_t]
+plt.figure()
+plt.plot(plotpts[:, 0], plotpts[:, 1], ".-", label="omega = (0, 0.1, 0.1)")
+plt.plot(line[:, 0], line[:, 1], ".-", label="omega = (0.1, 0, 0)")
+plt.axis("equal")
+plt.legend()
+plt.show()
