@@ -42,12 +42,16 @@ def test_the_course_scripts_finished_in_place_answer_each_part_in_turn(reports):
     assert {q: ana[q].verdict for q in ("Q1.1", "Q1.2", "Q2.2")} == dict.fromkeys(
         ("Q1.1", "Q1.2", "Q2.2"), "correct")
     q11, q12 = parts(ana["Q1.1"]), parts(ana["Q1.2"])
-    assert q11["fint"].answer.value == pytest.approx(1.12)    # fint = 1.12, then 1.0
+    # fint = 1.12 under the heading of Q1.1, 1.0 under Q1.2's, then 0.9 to try under Q1.3's
+    assert q11["fint"].answer.value == pytest.approx(1.12)
     assert q12["fint"].answer.value == pytest.approx(1.0)
     assert q11["fint"].answer.source.file == "Left-Right-GraspMatrix.py"
     assert reports["ana"].score == 80   # the written parts wait for a person
     assert any("WrenchUtils.py: the course's own file" in n for n in reports["ana"].notices)
     assert len(reports["ana"].figures) == 3 and not reports["ana"].errors
+    drawn = reports["ana"].figures   # each part's plot under its heading
+    assert [[(drawn[i].file, drawn[i].number) for i in ana[q].figures] for q in ("Q1.1", "Q1.2")
+            ] == [[("Left-Right-GraspMatrix.py", 1)], [("Left-Right-GraspMatrix.py", 2)]]
 
 
 def test_the_written_answers_are_read_from_the_write_up(reports):
@@ -95,6 +99,25 @@ def test_a_number_stated_in_latex_is_quoted_as_written(tmp_path):
     q11 = graded_question(tmp_path, "Q1.1")
     assert "writeup.md says “The least internal force is $f_{int} = \\sqrt{5}/2 \\approx " \
            "1.118$.”" in q11["feedback"]
+
+
+def test_own_names_under_a_questions_heading_are_pointed_out_not_a_later_parts_value(tmp_path):
+    """Part 1 under names of the student's own (fint_lin, fxmax_lin), fint itself only under
+    Q1.2's heading and tried again under Q1.3's: Q1.1 has no answer, and says which values
+    are named like it, not the fint of another heading."""
+    text = (SAMPLES / "ana" / "Left-Right-GraspMatrix.py").read_text(encoding="utf-8")
+    part1, rest = text.split("# ## Q1.2", 1)
+    assert "fint = 1.12" in part1 and "fxmax = " in part1
+    part1 = part1.replace("fxmax", "fxmax_lin").replace("fint = 1.12", "fint_lin = 1.12")
+    (tmp_path / "Left-Right-GraspMatrix.py").write_text(
+        part1.replace(", fint])", ", fint_lin])") + "# ## Q1.2" + rest, encoding="utf-8")
+    shutil.copy(SAMPLES / "ana" / "WrenchUtils.py", tmp_path)
+    q11 = graded_question(tmp_path, "Q1.1")
+    assert q11["verdict"] == "missing"
+    assert "Found fint in Left-Right-GraspMatrix.py, but under the heading of Q1.2, not of " \
+        "Q1.1. Found fint_lin in Left-Right-GraspMatrix.py, named like it: if that is your " \
+        "answer, name it fint." in q11["feedback"]
+    assert "Found fxmax_lin in Left-Right-GraspMatrix.py" in q11["feedback"]
 
 
 def test_a_least_mu_only_printed_goes_to_a_person_quoted(tmp_path):
