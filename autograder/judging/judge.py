@@ -152,9 +152,19 @@ class Judge:
         found = shape_words(value) if got is None else kind.shape(got, want)
         if found:
             return Verdict(question.id, part.name, "incorrect",
+                           mistakes=self._transposed(got, question, part),
                            shape_problem=f"expected {kind.wanted(want, part)}, found {found}"
                            ), None
         return None, got
+
+    def _transposed(self, got: Any, question: Question, part: Part) -> tuple[str, ...]:
+        """The assignment's code for a transposed answer, when a value of the wrong shape is
+        the transpose of a right one (``T`` written as a column), else nothing."""
+        code = self.assignment.relation_code("transposed")
+        if code is None or not isinstance(got, sp.MatrixBase) or got.rows == got.cols:
+            return ()
+        verdict = self.accept(got.T, question, part)
+        return (code,) if verdict is not None and verdict.status == "correct" else ()
 
     # ----------------------------------------------------------------- specialisations
 

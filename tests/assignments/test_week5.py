@@ -58,6 +58,24 @@ def test_k_is_checked_not_scored_and_its_inward_normal_is_named_at_its_step(repo
     assert k.trace.first_wrong.step.key == "zu"
 
 
+def test_a_torsion_written_as_a_column_is_named_transposed(week5):
+    # T is a row, [0, -tan(u)/R] as Montana prints it; a column of it is its transpose
+    import sympy as sp
+
+    from autograder.authoring.catalogue import load_catalogue
+    from conftest import judge_value
+
+    R, u = sp.symbols("R u")   # as the sandbox sends them back: by name
+    q1 = week5.question("Q1")
+    torsion = next(p for p in q1.parts if p.name == "T")
+    expected = load_catalogue(week5)
+    column = judge_value(sp.Matrix([0, -sp.tan(u) / R]), q1, torsion, week5, expected)
+    assert column.mistakes == ("transposed",) and column.status == "incorrect"
+    assert column.shape_problem == "expected a 1x2 matrix, found a 2x1 matrix"
+    other = judge_value(sp.Matrix([0, sp.tan(u) / R]), q1, torsion, week5, expected)
+    assert other.mistakes == () and other.shape_problem
+
+
 def test_an_equator_circle_is_a_circle_too(reports):
     assert found(reports["ben_inward_normal"])["Q2.2"].verdict == "correct"  # ω = (0.1, 0, 0.1)
     assert found(reports["ben_inward_normal"])["Q2.3"].verdict == "missing"
