@@ -24,6 +24,7 @@ guessing, and a person decides.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from difflib import SequenceMatcher
 
 import sympy as sp
 
@@ -532,13 +533,10 @@ def _named_alike(capture: Capture, question: Question, part: Part, assignment: A
     """For a part left without an answer: the values of the student's own names like its
     answer's (``fint_lin``, ``fxmax_lin``), of the kind it asks for, in a file or under a
     heading that points at its question, which no part takes by name."""
-    from difflib import SequenceMatcher
-
     wanted = [squashed(n) for n in part.names]
-    named = {n for q in assignment.questions for p in q.parts for n in p.names}
     alike: dict[str, list[str]] = {}
     for k, v in enumerate(capture.values):
-        if (v.name in named or v.name in assignment.step_names or _from_writeup(v)
+        if (v.name in assignment.step_names or _from_writeup(v)
                 or question.id not in _points_at(v, assignment)
                 or any(_name_rank(p, v.name) is not None
                        for q in assignment.questions for p in q.parts)):
