@@ -139,7 +139,7 @@ class _Binder:
                       if not p.answer_kind.textual]
         self.bound: dict[tuple[str, str], Answer] = {}
         self.used: set[int] = set()
-        self.headed = _headed(self.values)
+        self.headed = capture.headed
         self.notes: dict[str, list[str]] = {}
         self.follows: dict[tuple[str, str, str], int] = {}
         self.moved: list[tuple[int, str, str]] = []  # (candidate, question, its name's)
@@ -181,6 +181,8 @@ class _Binder:
                     continue  # a value the student named for this question comes first
                 if not self._current(i, question, right=True):
                     continue  # an earlier value of a name whose last value is the answer given
+                if _under_another_heading(self.values[i], question, self.headed):
+                    continue  # right by chance under another heading: not the one it answers
                 if self._flow(i) not in (None, question.id):
                     continue  # the script's flow gives it to another part of the sheet
                 if self.table.correct(i, self.values[i].value, question, part):
@@ -469,16 +471,12 @@ def bind(capture: Capture, assignment: Assignment, table: Judgements) -> Answers
     return Answers(capture.submission, binder.bound, capture, notes, unused)
 
 
-def _headed(values: tuple[Value, ...] | list[Value]) -> set[tuple[str, str]]:
-    """(file, question) for each question some value of a file stands under the heading of."""
-    return {(v.file, v.section) for v in values if v.section}
-
-
 def _under_another_heading(value: Value, question: Question, headed: set[tuple[str, str]]
                            ) -> bool:
     """Whether ``value`` stands under the heading of another question in a file that has a
     heading of ``question`` too: a value the student computed for that other question (or
-    tried out there), which is not this one's answer, whatever its name."""
+    tried out there), which is not this one's answer, whatever its name or its value (a
+    file whose run stopped before that heading's code has the heading still)."""
     return bool(value.section) and value.section != question.id and (
         value.file, question.id) in headed
 
@@ -507,7 +505,7 @@ def _unusable(capture: Capture, question: Question, part: Part, assignment: Assi
               for k, v in enumerate(capture.values)
               if _name_rank(part, v.name) is not None and table.coerced(k, v.value, part) is None
               and not _is_symbol_definition(v)]
-    headed = _headed(capture.values)
+    headed = capture.headed
     notes += [(_name_rank(part, v.name), f"{v.name} in {v.file}, but under the heading of "
                                          f"{v.section}, not of {question.id}")
               for v in capture.values

@@ -321,7 +321,8 @@ def assemble(answers: Answers, judged: tuple[Judged, ...], traces: dict[tuple[st
         result = QuestionResult(question, found.status, points[question.id], tuple(parts),
                                 tuple(codes), sentences, found.errors, "",
                                 answers.notes.get(question.id, ()),
-                                figures=_drawn_for(question, parts, drawn, assignment))
+                                figures=_drawn_for(question, parts, drawn, assignment,
+                                                   answers.capture.headed))
         results.append(dataclasses.replace(result, feedback=feedback(result, reveal)))
     return Report(answers.submission, assignment.title, tuple(results),
                   tuple(answers.capture.errors), answers.capture.runs, reveal,
@@ -338,16 +339,18 @@ def _compared(expected: Any, question: Question, verdict: Verdict) -> Any:
 
 
 def _drawn_for(question: Question, parts: list[PartResult], drawn: tuple[Figure, ...],
-               assignment: Assignment) -> tuple[int, ...]:
+               assignment: Assignment, headed: set[tuple[str, str]]) -> tuple[int, ...]:
     """The figures a question's TA should see beside its verdict: those drawn in its section
     (of a notebook, or of a script whose comments name questions); for a question none was
     drawn in, those the file its answer came from, or a file whose name points at it, drew
     outside every section; and for a written answer still without one, those such a file
-    drew anywhere (what the student writes about is often plotted for the next question)."""
+    without a heading of the question drew anywhere (the course's one plotting cell under
+    the heading of the next question: what the student writes about)."""
     files = {p.answer.source.file for p in parts if p.answer}
     its_files = [i for i, f in enumerate(drawn)
                  if f.file in files or question.id in file_questions(f.file, assignment)]
     written = any(p.part.answer_kind.textual for p in parts)
+    unheaded = [i for i in its_files if (drawn[i].file, question.id) not in headed]
     tiers = ([i for i, f in enumerate(drawn) if f.section == question.id],
-             [i for i in its_files if drawn[i].section is None], its_files if written else [])
+             [i for i in its_files if drawn[i].section is None], unheaded if written else [])
     return tuple(next((tier for tier in tiers if tier), ()))

@@ -454,7 +454,8 @@ def run_notebook(submission: Submission, rel: str, limits: Limits, questions: He
     return FileRun(rel, tuple(values), tuple(errors), output[: limits.output_kb * 1024],
                    dropped, time.perf_counter() - started,
                    executed=nbformat.writes(nb), refused=tuple(refused), figures=drawn,
-                   figures_dropped=undrawn, texts=_markdown(rel, nb, sections, questions))
+                   figures_dropped=undrawn, texts=_markdown(rel, nb, sections, questions),
+                   headings=frozenset(filter(None, sections)))
 
 
 def _markdown(rel: str, nb: Any, sections: list[str | None], questions: Headings

@@ -169,6 +169,7 @@ class FileRun:
     figures_dropped: int = 0  # figures it drew beyond the limits, not kept
     texts: tuple[Text, ...] = ()  # its prose, by the question it names
     document: bytes | None = None  # a PDF write-up as handed in, for a person to open
+    headings: frozenset[str] = frozenset()  # the questions its headings (its sections) name
 
 
 @dataclass(frozen=True)
@@ -187,6 +188,12 @@ class Capture:
     @property
     def values(self) -> list[Value]:
         return [v for run in self.runs for v in run.values]
+
+    @property
+    def headed(self) -> set[tuple[str, str]]:
+        """(file, question) for each question a heading of a file names (a notebook's, or a
+        script's: see :func:`autograder.sandbox.sections.script_sections`)."""
+        return {(run.file, q) for run in self.runs for q in run.headings}
 
     @property
     def refused(self) -> list[Refusal]:

@@ -156,7 +156,8 @@ def run_script(submission: Submission, rel: str, limits: Limits,
                    time.perf_counter() - started, refused=tuple(outcome.refused),
                    figures=tuple(outcome.figures), figures_dropped=outcome.figures_dropped,
                    texts=_texts(submission, rel, outcome.pages, questions),
-                   document=_document(submission, rel) if read else None)
+                   document=_document(submission, rel) if read else None,
+                   headings=frozenset(filter(None, lines)))
 
 
 def _waited(proc: subprocess.Popen | ForkedChild, limits: Limits, watch: bool) -> bool:

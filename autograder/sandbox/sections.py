@@ -161,25 +161,37 @@ CELL_MARK = re.compile(r"#[ \t]?%%(?P<kind>[ \t]*\[(?:markdown|md)\])?(?P<title>
 def script_sections(source: str, questions: Headings) -> list[str | None]:
     """The question section of every line of a script (index 0 is line 1), as a notebook's
     markdown gives its cells' (:func:`autograder.sandbox.notebooks.cell_sections`): the
-    question the last comment naming one named (``# Q2.2``), None before the first and after
-    a commented heading of a question the assignment does not have (``# ## Q2: ...`` above
-    Q2.1).  A script of percent-format cells is read as the notebook it is: its markdown
-    cells and the cells' titles name questions, the comments of its code do not (``# Q2.1
-    was a line, now a circle:`` above Q2.2's numbers)."""
+    question the last comment naming one named, None before the first and after a commented
+    heading of a question the assignment does not have (``# ## Q2: ...`` above Q2.1).  A
+    comment names a question as a heading does: ``# Q2.2``, ``# Q2.2: the circle``,
+    ``# ## Q2.2 the circle``, not ``# Q1 with numeric angles, Q5 as booleans`` (a sentence
+    about the file).  A script of percent-format cells is read as the notebook it is: its
+    markdown cells, the cells' titles and the comments a code cell starts with name
+    questions, the comments among its code do not (``# Q2.1 was a line, now a circle:`` above
+    Q2.2's numbers)."""
     found = labels(questions)
     lines = script_lines(source)
     cells = any(CELL_MARK.match(line) for line in lines)
-    sections, current, prose = [], None, not cells
+    sections, current, prose, leading = [], None, not cells, False
     for line in lines:
         mark = CELL_MARK.match(line) if cells else None
+        question = None
         if mark:
-            prose = bool(mark["kind"])
+            prose, leading = bool(mark["kind"]), not mark["kind"]
             words: str | None = mark["title"].strip()
+            question = _comment_naming(words, found)[0]
         else:
-            words = _comment(line) if prose else None
+            comment = not cells or leading  # (not a markdown cell's line)
+            words = _comment(line) if prose or leading else None
+            leading = leading and (words is not None or not line.strip())
+            if words:
+                question, match = _comment_naming(words, found)
+                headed = _marked_up(words) or HEADING_MARK.match(heading_text(words),
+                                                                  match.end()) if match else 0
+                if comment and question is not None and not headed:
+                    question = None  # a sentence about it: "# Q1 with numeric angles, ..."
         if words:
-            current = _comment_naming(words, found)[0] or (
-                None if ends_section(words) else current)
+            current = question or (None if ends_section(words) else current)
         sections.append(current)
     return sections
 

@@ -120,6 +120,27 @@ def test_own_names_under_a_questions_heading_are_pointed_out_not_a_later_parts_v
     assert "Found fxmax_lin in Left-Right-GraspMatrix.py" in q11["feedback"]
 
 
+def test_a_value_tried_under_one_heading_never_answers_another_by_chance(tmp_path):
+    """fint = 1.5 tried under Q1.1's heading gives an fxmax of 2.0, which is Q1.2's answer;
+    Q1.2 itself is left as handed out.  Q1.2 earns nothing from Q1.1's try."""
+    text = (SAMPLES / "ana" / "Left-Right-GraspMatrix.py").read_text(encoding="utf-8")
+    part1, rest = text.split("# %% [markdown]\n# ## Q1.2", 1)
+    tried = ("fint = 1.5\nf_all = np.array([Ginv @ np.array([-fext * np.cos(t), "
+             "-fext * np.sin(t), 0, fint]) for t in thetas])\n"
+             "fxmax = np.abs(f_all[:, [0, 2]]).max()\n")
+    part2, part3 = rest.split("# %% [markdown]\n# ## Q1.3", 1)
+    assert "fint = 1.0\n" in part2
+    part2 = part2.replace("fint = 1.0\n", "fint = 0.5\n").split("fxmax = ")[0]
+    (tmp_path / "Left-Right-GraspMatrix.py").write_text(
+        f"{part1}{tried}\n# %% [markdown]\n# ## Q1.2{part2}", encoding="utf-8")
+    shutil.copy(SAMPLES / "ana" / "WrenchUtils.py", tmp_path)
+    q12 = graded_question(tmp_path, "Q1.2")
+    assert q12["score"] == 0
+    assert "fxmax: No answer was found" in q12["feedback"]
+    assert "Found fxmax in Left-Right-GraspMatrix.py, but under the heading of Q1.1" \
+        in q12["feedback"]
+
+
 def test_a_least_mu_only_printed_goes_to_a_person_quoted(tmp_path):
     (tmp_path / "ConvexHullUnion.py").write_text("mu = 1.01\nprint('least mu:', mu)\n",
                                                  encoding="utf-8")

@@ -47,7 +47,7 @@ def test_a_right_course_hand_in_gets_every_scored_point_and_a_person_reads_the_r
     assert "straight line" in ana["Q2.1"].parts[0].answer.value  # the write-up's text
     assert len(reports["ana"].figures) == 2
     assert (ana["Q2.2"].figures, ana["Q2.3"].figures) == ((0,), (1,))
-    assert ana["Q2.1"].figures == (0, 1)    # drawn in no section of its own: its file's
+    assert ana["Q2.1"].figures == ()   # its heading has no code: nothing was drawn under it
 
 
 def test_k_is_checked_not_scored_and_its_inward_normal_is_named_at_its_step(reports):

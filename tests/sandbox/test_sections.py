@@ -50,14 +50,19 @@ def test_a_scripts_lines_lie_in_the_section_its_comments_name():
         None, "Q1.1", "Q1.1", "Q1.1", "Q1.1", None, None, "Q2.1", "Q2.1", "Q2.1", "Q2.1"]
 
 
+def test_a_comment_about_the_questions_is_no_heading_of_them():
+    source = "# Q1 with numeric angles, Q4r as a string,\n# Q2 as a table\nKb = 1\n# Q2\nK = 2\n"
+    assert script_sections(source, QUESTIONS) == [None, None, None, "Q2", "Q2", "Q2"]
+
+
 def test_a_percent_format_script_is_read_as_the_notebook_it_is():
     # its markdown cells and cell titles name questions; the comments of its code do not
-    source = ("# %% [markdown]\n# ## Q2.1\n# the line\n# %%\n# Q2.1 was a line; now Q1.1:\n"
-              "omega = 1\n# %% Q1.2 the min rule\nfint = 1.0\n# %% [md]\n# Q1.3: why\n# %%\n"
-              "fint = 2.0\n")
+    source = ("# %% [markdown]\n# ## Q2.1\n# the line\n# %%\nn = 3\n# Q2.1 was a line; now "
+              "Q1.1:\nomega = 1\n# %% Q1.2 the min rule\nfint = 1.0\n# %% [md]\n# Q1.3: why\n"
+              "# %%\n\n# Q1.1: a title in the code cell's first comment\nfint = 2.0\n")
     assert script_sections(source, QUESTIONS) == [
-        None, "Q2.1", "Q2.1", "Q2.1", "Q2.1", "Q2.1", "Q1.2", "Q1.2", "Q1.2", "Q1.3", "Q1.3",
-        "Q1.3", "Q1.3"]
+        None, "Q2.1", "Q2.1", "Q2.1", "Q2.1", "Q2.1", "Q2.1", "Q1.2", "Q1.2", "Q1.2", "Q1.3",
+        "Q1.3", "Q1.3", "Q1.1", "Q1.1", "Q1.1"]
 
 
 def test_headings_are_read_line_by_line_whatever_the_blank_lines():

@@ -88,7 +88,7 @@ print("diameter:", diameter)
 # Why is the path's shape for omegay = 0 different from the one for omegax = 0?
 
 # %%
-# Q2.1's line again, beside the circle, to compare the two paths
+# For Q2.3: the straight line of Q2.1 again, beside the circle
 omegax_t = 0.1
 omegay_t = 0.0
 omegaz_t = 0.0
