@@ -63,6 +63,14 @@ class QuestionResult:
         return next((p.answer.source for p in self.parts if p.answer), None)
 
     @property
+    def source_names(self) -> str:
+        """The names of the answers found where :attr:`source` is (``fint, fxmax``)."""
+        first = self.source
+        found = [p.answer.source.name for p in self.parts if p.answer and p.answer.source.name
+                 and (p.answer.source.file, p.answer.source.cell) == (first.file, first.cell)]
+        return ", ".join(dict.fromkeys(found))
+
+    @property
     def reading(self) -> dict[str, str]:
         return {k: v for p in self.parts for k, v in p.verdict.reading.items()}
 

@@ -46,6 +46,7 @@ def test_the_course_scripts_finished_in_place_answer_each_part_in_turn(reports):
     assert q11["fint"].answer.value == pytest.approx(1.12)
     assert q12["fint"].answer.value == pytest.approx(1.0)
     assert q11["fint"].answer.source.file == "Left-Right-GraspMatrix.py"
+    assert ana["Q1.1"].source_names == "fint, fxmax"   # "found: fint, fxmax in ..."
     assert reports["ana"].score == 80   # the written parts wait for a person
     assert any("WrenchUtils.py: the course's own file" in n for n in reports["ana"].notices)
     assert len(reports["ana"].figures) == 3 and not reports["ana"].errors
