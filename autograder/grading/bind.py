@@ -135,6 +135,10 @@ class _Binder:
             if i in candidates:
                 self.series.setdefault((v.file, v.name), []).append(i)
         self.latest = {i: last[(v.file, v.name)] for i, v in enumerate(self.values)}
+        # each name's last value in each section: a name swept through many values under
+        # one heading answers with its last there, never with one of the others
+        in_section = {(v.file, v.name, v.section): i for i, v in enumerate(self.values)}
+        self.last_in_section = set(in_section.values())
         self.parts = [(q, p) for q in assignment.questions for p in q.parts
                       if not p.answer_kind.textual]
         self.bound: dict[tuple[str, str], Answer] = {}
@@ -295,14 +299,15 @@ class _Binder:
 
     def _current(self, i: int, question: Question, *, right: bool = False) -> bool:
         """Whether candidate ``i`` may answer ``question``: a name's latest value may; an
-        earlier one may answer the notebook section it stands in, or — when the name was
+        earlier one may answer the section it stands in, if it is the name's last value
+        there (a script's section, or a notebook's), or — when the name was
         reused for the next question — the question the name points at most (``right``: for
         a right answer, the question it is right for)."""
         latest = self.latest[i]
         if latest == i:
             return True
         if self.values[i].section:
-            return self.values[i].section == question.id
+            return self.values[i].section == question.id and i in self.last_in_section
         if right:
             return self._moved_on(i, question)
         went = next((a.qid for a in self.bound.values() if a.key == latest), None)

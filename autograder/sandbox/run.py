@@ -44,7 +44,7 @@ from autograder.sandbox.results import (MAX_DOCUMENT_BYTES, MAX_TEXT, Capture, D
                                         figures, refusals)
 from autograder.sandbox.sections import (MAX_PROSE, Headings, comments, script_sections,
                                          sections)
-from autograder.sandbox.submission import Submission
+from autograder.sandbox.submission import Submission, python_text
 from autograder.storage import scratch_folder
 
 RESULTS_CAP = 64 * 1024 * 1024  # bytes of a run's values read (the child sends 32 MB at most)
@@ -299,8 +299,11 @@ def _interpret(rel: str, returncode: int, killed: bool, payload: bytes, limits: 
 
 
 def _source(submission: Submission, rel: str) -> str:
+    """A file's text (a script's as Python reads it), as far as ``MAX_PROSE`` bytes reach."""
     with open(submission.root / rel, "rb") as file:
-        return file.read(MAX_PROSE).decode("utf-8", "replace")
+        data = file.read(MAX_PROSE)
+    return python_text(data) if rel.lower().endswith(".py") else data.decode("utf-8",
+                                                                               "replace")
 
 
 def _document(submission: Submission, rel: str) -> bytes | None:

@@ -198,6 +198,19 @@ time growing with the square of the text, here in the grader's process, and no e
 saves code in them."""
 
 
+def python_text(data: bytes) -> str:
+    """A script's bytes as Python reads them: in the encoding its byte-order mark or coding
+    line declares (a cp1252 en dash in ``# Q1.1 – two fingers`` stays a dash), else UTF-8;
+    bytes that do not decode are U+FFFD."""
+    try:
+        encoding, _ = tokenize.detect_encoding(io.BytesIO(data).readline)
+        if codecs.lookup(encoding).name not in UNREAD_ENCODINGS:
+            return data.decode(encoding, "replace")
+    except (SyntaxError, LookupError, ValueError, TypeError):
+        pass
+    return data.decode("utf-8", "replace")
+
+
 def _screen(root: Path, rel: str) -> RunError | None:
     """Refuse files that cannot be Python source before starting a process for them."""
     data = (root / rel).read_bytes()

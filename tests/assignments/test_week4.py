@@ -142,6 +142,18 @@ def test_a_value_tried_under_one_heading_never_answers_another_by_chance(tmp_pat
         in q12["feedback"]
 
 
+def test_a_sweep_of_values_under_one_heading_answers_with_its_last(tmp_path):
+    # 96 guesses at fint and fxmax under Q1.1's heading, then 99: the right ones among them
+    # earn nothing (each name's last value under a heading is its value there)
+    guesses = [round(0.5 * 1.019 ** k, 4) for k in range(96)]
+    lines = [f"fint = {g}\nfxmax = {g}" for g in guesses] + ["fint = 99.0\nfxmax = 99.0"]
+    assert any(abs(g - 1.12) < 0.01 for g in guesses)
+    (tmp_path / "Left-Right-GraspMatrix.py").write_text(
+        "# Q1.1: the linear mapping\n" + "\n".join(lines) + "\n", encoding="utf-8")
+    q11 = graded_question(tmp_path, "Q1.1")
+    assert q11["score"] == 0 and "fint: Not the expected answer." in q11["feedback"]
+
+
 def test_a_least_mu_only_printed_goes_to_a_person_quoted(tmp_path):
     (tmp_path / "ConvexHullUnion.py").write_text("mu = 1.01\nprint('least mu:', mu)\n",
                                                  encoding="utf-8")

@@ -91,3 +91,13 @@ def test_a_value_or_figure_is_in_the_section_of_the_line_the_run_names_if_the_sc
     drawn = figures("a.py", [png, png, png], lines=lines, shown=[2, None])
     assert [f.section for f in drawn] == ["Q1.1", None, None]
     assert [f.section for f in figures("a.py", [png], lines=lines, shown={"x": 1})] == [None]
+
+
+def test_a_scripts_headings_are_read_in_the_encoding_python_reads_it_in():
+    from autograder.sandbox.submission import python_text
+
+    bom = "\ufeff# %% [markdown]\n# ## Q1.1\n# %%\nfint = 1.12\n".encode("utf-8")
+    assert script_sections(python_text(bom), QUESTIONS) == [None] + ["Q1.1"] * 4
+    cp1252 = "# -*- coding: cp1252 -*-\n# Q1.1 – two fingers\nfint = 1.12\n".encode("cp1252")
+    assert script_sections(python_text(cp1252), QUESTIONS) == [None, "Q1.1", "Q1.1", "Q1.1"]
+    assert python_text(b"# -*- coding: punycode -*-\nx = 1\n").endswith("x = 1\n")  # not read so
