@@ -350,14 +350,15 @@ def test_an_override_error_prints_no_escape_codes_from_a_submission_name(klass, 
 
 
 def test_a_huge_overrides_file_with_unicode_names_loads_quickly(assignment):
+    # CPU time, not the clock: a busy machine stretches the one, never the other
     import time
 
     entries = "".join(f'[[override]]\nsubmission = "stü\\"dent {i} ☃\\n"\nquestion = "Q1"\n'
                       f'score = {i % 21}\ncomment = "{"x" * 1900}"\n' for i in range(3000))
-    started = time.monotonic()
+    started = time.process_time()
     found = parse_overrides(entries, assignment)
     assert len(found) == 3000 and found[5].submission == 'stü"dent 5 ☃\n'
-    assert time.monotonic() - started < 5
+    assert time.process_time() - started < 5
 
 
 # ----------------------------------------------------------------------------- small classes
