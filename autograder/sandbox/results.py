@@ -101,8 +101,8 @@ def figures(rel: str, items: object, cell: int | None = None, first: int = 1,
     found = []
     shown = shown if isinstance(shown, list) else []
     for index, item in enumerate((items if isinstance(items, list) else [])[:MAX_FIGURES]):
-        if lines:
-            section = section_at(lines, shown[index] if index < len(shown) else None)
+        where = section_at(lines, shown[index] if index < len(shown) else None) if lines \
+            else section
         if not isinstance(item, str) or len(item) > MAX_FIGURE_BYTES * 4 // 3 + 4:
             continue
         try:
@@ -111,7 +111,7 @@ def figures(rel: str, items: object, cell: int | None = None, first: int = 1,
             continue
         if data.startswith(PNG) and len(data) <= room:
             room -= len(data)
-            found.append(Figure(rel, first + len(found), data, cell, section))
+            found.append(Figure(rel, first + len(found), data, cell, where))
     return found
 
 

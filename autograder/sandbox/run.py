@@ -142,8 +142,9 @@ def run_script(submission: Submission, rel: str, limits: Limits,
         # The fork server died under this run (another script may have killed it): run the
         # file again in a fresh interpreter, so that only the culprit is left to fail.
         return run_script(submission, rel, limits, read=read, questions=questions)
-    lines = script_sections(_source(submission, rel), questions) \
-        if Path(rel).suffix.lower() == ".py" and questions else ()
+    script = Path(rel).suffix.lower() == ".py" and questions
+    source = _source(submission, rel) if script else None  # (read once, for both)
+    lines = script_sections(source, questions) if script else ()
     outcome = _interpret(rel, proc.returncode, killed, payload, limits, lines)
     errors = outcome.errors
     if output.dropped:
@@ -155,7 +156,7 @@ def run_script(submission: Submission, rel: str, limits: Limits,
                    bytes(output.kept).decode("utf-8", "replace"), output.dropped,
                    time.perf_counter() - started, refused=tuple(outcome.refused),
                    figures=tuple(outcome.figures), figures_dropped=outcome.figures_dropped,
-                   texts=_texts(submission, rel, outcome.pages, questions),
+                   texts=_texts(submission, rel, outcome.pages, questions, source),
                    document=_document(submission, rel) if read else None,
                    headings=frozenset(filter(None, lines)))
 
@@ -314,10 +315,11 @@ def _document(submission: Submission, rel: str) -> bytes | None:
     return path.read_bytes()
 
 
-def _texts(submission: Submission, rel: str, pages: list[str], questions: Headings
-           ) -> tuple[Text, ...]:
+def _texts(submission: Submission, rel: str, pages: list[str], questions: Headings,
+           source: str | None = None) -> tuple[Text, ...]:
     """The passages of a file that name questions: a script's labelled comments, a
-    write-up's sections (a PDF's from its pages' text)."""
+    write-up's sections (a PDF's from its pages' text); ``source``: the file's text, if it
+    was read already."""
     suffix = Path(rel).suffix.lower()
     if not questions:
         return ()
@@ -326,7 +328,7 @@ def _texts(submission: Submission, rel: str, pages: list[str], questions: Headin
     elif suffix in (".md", ".markdown"):
         found, where = sections(_source(submission, rel), questions), "write-up"
     else:
-        found, where = comments(_source(submission, rel), questions), "comment"
+        found, where = comments(source or _source(submission, rel), questions), "comment"
     return tuple(Text(rel, qid, text[:MAX_TEXT], None, where) for qid, text in found.items())
 
 

@@ -198,17 +198,22 @@ time growing with the square of the text, here in the grader's process, and no e
 saves code in them."""
 
 
+def _encoding(data: bytes) -> str:
+    """The encoding Python reads a script's bytes in (its byte-order mark's or coding line's,
+    else UTF-8); a SyntaxError or LookupError for one it cannot, or that is not read."""
+    encoding, _ = tokenize.detect_encoding(io.BytesIO(data).readline)
+    if codecs.lookup(encoding).name in UNREAD_ENCODINGS:
+        raise LookupError(f"it declares the encoding {encoding!r}, which is not read")
+    return encoding
+
+
 def python_text(data: bytes) -> str:
-    """A script's bytes as Python reads them: in the encoding its byte-order mark or coding
-    line declares (a cp1252 en dash in ``# Q1.1 – two fingers`` stays a dash), else UTF-8;
-    bytes that do not decode are U+FFFD."""
+    """A script's bytes as Python reads them: in :func:`_encoding` (a cp1252 en dash in
+    ``# Q1.1 – two fingers`` stays a dash), else UTF-8; bytes that do not decode are U+FFFD."""
     try:
-        encoding, _ = tokenize.detect_encoding(io.BytesIO(data).readline)
-        if codecs.lookup(encoding).name not in UNREAD_ENCODINGS:
-            return data.decode(encoding, "replace")
+        return data.decode(_encoding(data), "replace")
     except (SyntaxError, LookupError, ValueError, TypeError):
-        pass
-    return data.decode("utf-8", "replace")
+        return data.decode("utf-8", "replace")
 
 
 def _screen(root: Path, rel: str) -> RunError | None:
@@ -219,10 +224,7 @@ def _screen(root: Path, rel: str) -> RunError | None:
     if b"\x00" in data:
         return RunError(rel, "unreadable", "this is not a text file (it contains binary data)")
     try:
-        encoding, _ = tokenize.detect_encoding(io.BytesIO(data).readline)
-        if codecs.lookup(encoding).name in UNREAD_ENCODINGS:
-            raise LookupError(f"it declares the encoding {encoding!r}, which is not read")
-        data.decode(encoding)
+        data.decode(_encoding(data))
     except (SyntaxError, LookupError, ValueError, TypeError) as exc:  # (UnicodeError too)
         return RunError(rel, "unreadable",
                         f"Python cannot read this file's text ({exc}); save it as UTF-8, or "
