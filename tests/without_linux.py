@@ -47,12 +47,18 @@ def _grader(argv: list[str]) -> Path:
     return Path(spec.origin).resolve().parent if spec and spec.origin else GRADER[0]
 
 
+IMPORTING = frozenset({"checked_import", "checked_import_module"})
+"""The sandbox's check in front of ``import`` (inside/harness.py), which imports for others."""
+
+
 def _asked_by_grader():
     """Whether the code that asks (for an import, an attribute) is graspgrade's: the caller
-    of the caller of this function, past the import system's own frames."""
+    of the caller of this function, past the import system's own frames and the sandbox's
+    check of imports."""
     frame = sys._getframe(2)
     while frame.f_code.co_filename.startswith("<frozen") or \
-            frame.f_code.co_filename.endswith(os.path.join("importlib", "__init__.py")):
+            frame.f_code.co_filename.endswith(os.path.join("importlib", "__init__.py")) or \
+            frame.f_code.co_name in IMPORTING:
         frame = frame.f_back
     return Path(frame.f_code.co_filename).resolve().is_relative_to(GRADER[0])
 

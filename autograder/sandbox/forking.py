@@ -1,5 +1,6 @@
-"""The fork servers, from the grader's side: a sandboxed server that has Python and sympy
-(and, for notebooks' kernels, IPython's kernel) imported once, and forks every run of a process
+"""The fork servers, from the grader's side: a sandboxed server that has Python, sympy and
+the assignment's packages (for notebooks' kernels, IPython's kernel instead of the packages)
+imported once, and forks every run of a process
 that grades one hand-in after another (a batch's workers, ``demo``, a handout's self-test)
 from there (``inside/forkserver.py``) instead of starting a fresh interpreter.
 
@@ -31,6 +32,19 @@ from autograder.sandbox.platform import this_platform
 from autograder.storage import remove_tree
 
 
+SUBMODULES = {"matplotlib": ("matplotlib.pyplot",), "mpl_toolkits": ("mpl_toolkits.mplot3d",),
+              "scipy": ("scipy.spatial",)}
+"""What a scripts' fork server imports of a package besides the package itself, when an
+assignment lets its code import it: the submodules that cost a run the most to import
+(pyplot about 1 s of CPU with its font list, ``scipy.spatial`` 0.6 s; the packages
+themselves load few of their own)."""
+
+
+def preloads(packages: Iterable[str]) -> tuple[str, ...]:
+    """The modules a scripts' fork server imports for runs that may import ``packages``."""
+    return tuple(m for p in packages for m in (p, *SUBMODULES.get(p, ())))
+
+
 @dataclass(frozen=True)
 class ForkServerAddress:
     """How a grader process reaches a fork server: its socket and its token."""
@@ -40,10 +54,11 @@ class ForkServerAddress:
 
 
 class ForkServer:
-    """A sandboxed fork server: sympy is imported once, and every script's
-    process is forked from it (``harness.py --serve``) instead of starting afresh; with
-    ``kernels``, every notebook's kernel instead (``kernel.py --serve``, IPython's kernel
-    imported too).
+    """A sandboxed fork server: sympy and ``packages`` (:func:`preloads`) are imported once,
+    and every script's process is forked from it (``harness.py --serve``) instead of
+    starting afresh; with ``kernels``, every notebook's kernel instead (``kernel.py
+    --serve``, sympy and IPython's kernel imported: a kernel's backend of plots is set per
+    notebook, after the fork, so the packages are left for its cells to import).
 
     Its socket lives in a private folder, and requests must carry a token the server only
     knows the hash of, so the student processes it forks cannot ask it for anything.
@@ -64,6 +79,7 @@ class ForkServer:
         self.address = ForkServerAddress(str(Path(self._folder) / "socket"), token)
         config = {"socket": self.address.socket, "path": sandbox_path(), "codec": str(CODEC),
                   "blocked": list(BLOCKED), "packages": list(self.packages),
+                  "preload": [] if self.program == KERNEL else list(preloads(self.packages)),
                   "confine": confinement(),
                   "token": hashlib.sha256(bytes.fromhex(token)).hexdigest()}
         folder = Path(self._folder)

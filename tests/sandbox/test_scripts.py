@@ -203,6 +203,50 @@ def test_forked_runs_judge_and_fail_exactly_like_fresh_ones(relative, fork_serve
         [(e.kind, e.message) for e in fresh.errors]
 
 
+WEEK4 = Path(__file__).parents[2] / "assignment" / "week4" / "assignment.toml"
+
+
+@pytest.fixture(scope="module")
+def week4_fork_server():
+    """A scripts' fork server for week 4, whose code may import numpy, scipy, matplotlib and
+    mpl_toolkits: the server has them imported, pyplot and ``scipy.spatial`` too."""
+    from autograder.sandbox import ForkServer
+
+    with ForkServer(load_assignment(WEEK4).limits.packages) as server:
+        yield server
+
+
+PRELOADED = "import sys\nprint('before:', 'matplotlib.pyplot' in sys.modules)\n"
+PLOTS = "import matplotlib.pyplot as plt\nplt.plot([0, 1], [1, 0])\nplt.show()\n"
+
+
+@pytest.mark.parametrize("code, refused", [
+    (PRELOADED + PLOTS, None),
+    (PRELOADED + PLOTS + "import PIL.Image\n", "PIL"),  # pyplot has imported PIL
+    (PRELOADED + "import importlib\nimportlib.import_module('kiwisolver')\n", "kiwisolver"),
+    (PRELOADED + "from dateutil import tz\n", "dateutil"),
+])
+def test_what_a_run_may_import_does_not_depend_on_what_its_fork_server_preloaded(
+        code, refused, week4_fork_server, tmp_path):
+    """The server imports week 4's packages once (pyplot with them), and with them packages
+    the course does not declare (PIL, kiwisolver, dateutil: matplotlib's own).  A forked
+    run still shows its plots, and is refused those packages with the words of a fresh run,
+    which has nothing of them imported before its own code."""
+    from conftest import run_once
+
+    (tmp_path / "explore.py").write_text(code, encoding="utf-8")
+    assignment = load_assignment(WEEK4)
+    forked, fresh = (run_once(tmp_path / "explore.py", assignment, servers).runs[0]
+                     for servers in ((week4_fork_server.live_address(), None), (None, None)))
+    assert "before: True" in forked.output and "before: False" in fresh.output
+    for run in (forked, fresh):
+        assert len(run.figures) == (1 if "plt.show" in code else 0)
+        assert [e.kind for e in run.errors] == (["forbidden"] if refused else [])
+        assert all(f"UndeclaredImport: import {refused}: a hand-in of this assignment may use"
+                   in e.message and "<frozen" not in e.message for e in run.errors)
+    assert [e.message for e in forked.errors] == [e.message for e in fresh.errors]
+
+
 def test_the_fork_server_refuses_requests_without_its_token(fork_server):
     import os
     import socket

@@ -121,7 +121,7 @@ def serve(config, harness, begin, preload=()):
     listener.listen(64)
     harness._die_with_parent()
     codec, confinement = harness._prepare(config), harness._confinement_module(config)
-    harness.preload(preload)  # the point of a fork server
+    harness.preload(preload, config.get("preload", ()))  # the point of a fork server
 
     buffer = bytearray(1 << 16)
     in_flight = {listener}  # every socket a forked child must not keep

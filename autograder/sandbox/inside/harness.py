@@ -70,36 +70,73 @@ class _Imports(importlib.abc.MetaPathFinder):
     imports student code itself makes of any package but Python's own, sympy, the
     assignment's ``packages`` and the modules beside the file.  What an allowed package
     imports in turn is its own business (matplotlib imports pyparsing): only the code that
-    asks decides, found on the stack."""
+    asks decides, found on the stack.
+
+    As a finder it sees only modules not imported yet; :meth:`install` also puts it in
+    front of ``__import__`` and ``importlib.import_module``, so that a package some other
+    package has already imported (matplotlib's PIL, or anything a fork server preloaded) is
+    refused to student code all the same: what a run may import never depends on what was
+    imported before it."""
 
     def __init__(self, blocked, packages, installed):
         self.blocked = frozenset(blocked)
         self.allowed = ALWAYS | frozenset(packages)
         self.installed = tuple(os.path.join(os.path.realpath(p), "") for p in installed)
+        self.free = self.allowed | sys.stdlib_module_names  # (checked first, at every import)
+        self.checks = {f.__code__ for f in (self.find_spec, self._loaded_check,
+                                            self._undeclared_check, self._asked_by_student)}
+
+    def install(self):
+        sys.meta_path.insert(0, self)
+        load, load_module = builtins.__import__, importlib.import_module
+
+        def checked_import(name, globals=None, locals=None, fromlist=(), level=0):
+            if level == 0 and name.partition(".")[0] not in self.free:
+                self._loaded_check(name)
+            return load(name, globals, locals, fromlist, level)
+
+        def checked_import_module(name, package=None):
+            if not name.startswith(".") and name.partition(".")[0] not in self.free:
+                self._loaded_check(name)
+            return load_module(name, package)
+
+        builtins.__import__, importlib.import_module = checked_import, checked_import_module
+        self.checks |= {checked_import.__code__, checked_import_module.__code__}
 
     def find_spec(self, name, path=None, target=None):
         top = name.partition(".")[0]
         if top in self.blocked:
             raise ForbiddenImport(
                 f"'{name}' is part of the grader and is not available to submissions")
-        if (path is None and top not in self.allowed and top not in sys.stdlib_module_names
-                and self._asked_by_student()
+        if path is None and top not in self.free:
+            self._undeclared_check(top)
+        return None
+
+    def _loaded_check(self, name):
+        """An import of ``name`` that the finder may never see (its package is loaded)."""
+        top = name.partition(".")[0]
+        if top in sys.modules:
+            self._undeclared_check(top)
+
+    def _undeclared_check(self, top):
+        if (self._asked_by_student()
                 and importlib.machinery.PathFinder.find_spec(top, [os.getcwd()]) is None):
             listed = "".join(f", {p}" for p in sorted(self.allowed - ALWAYS))
             raise UndeclaredImport(
                 f"import {top}: a hand-in of this assignment may use Python's own modules, "
                 f"sympy{listed} and the files beside it; {top} is not among them", name=top)
-        return None
 
     def _asked_by_student(self):
         """Whether the code importing is the student's: the first frame on the stack that is
-        not the import system's (nor code made from a string, which answers for whoever ran
-        it; an IPython cell is the student's) is in no installed package, nor Python's own."""
-        frame = sys._getframe(2)
+        neither the import system's nor these checks' (nor code made from a string, which
+        answers for whoever ran it; an IPython cell is the student's) is in no installed
+        package, nor Python's own."""
+        frame = sys._getframe(1)
         while frame is not None:
             where = frame.f_code.co_filename
             made = where.startswith("<") and not where.startswith("<ipython-input")
-            if not (made or "importlib" in where.rsplit(os.sep, 2)):
+            if not (made or frame.f_code in self.checks
+                    or "importlib" in where.rsplit(os.sep, 2)):
                 return not os.path.realpath(where).startswith(self.installed)
             frame = frame.f_back
         return False
@@ -160,11 +197,27 @@ class Figures:
 
 
 class _PyplotShow(importlib.abc.MetaPathFinder):
-    """Makes ``matplotlib.pyplot.show`` save the open figures (:class:`Figures`) once pyplot
-    is imported: a script's ``plt.show()`` then never waits for a window."""
+    """Makes ``matplotlib.pyplot.show`` save the open figures (:class:`Figures`): a script's
+    ``plt.show()`` then never waits for a window.  :meth:`install` hooks a pyplot already
+    imported (a fork server preloads it), or else this finder, the pyplot imported later."""
 
     def __init__(self, figures):
         self.figures = figures
+
+    def install(self):
+        if "matplotlib.pyplot" in sys.modules:
+            self.hook(sys.modules["matplotlib.pyplot"])
+        else:
+            sys.meta_path.insert(1, self)
+
+    def hook(self, pyplot):
+        figures = self.figures
+
+        def show(*args, **kwargs):
+            figures.save_open(figures.shown_at())
+
+        show.__signature__ = inspect.signature(pyplot.show)  # (pyplot reads it)
+        pyplot.show = show
 
     def find_spec(self, name, path=None, target=None):
         if name != "matplotlib.pyplot":
@@ -172,15 +225,11 @@ class _PyplotShow(importlib.abc.MetaPathFinder):
         spec = importlib.machinery.PathFinder.find_spec(name, path)
         if spec is None or spec.loader is None:
             return spec
-        run, figures = spec.loader.exec_module, self.figures
-
-        def show(*args, **kwargs):
-            figures.save_open(figures.shown_at())
+        run = spec.loader.exec_module
 
         def exec_module(module):
             run(module)
-            show.__signature__ = inspect.signature(module.show)  # (pyplot reads it)
-            module.show = show
+            self.hook(module)
 
         spec.loader.exec_module = exec_module
         return spec
@@ -300,9 +349,11 @@ def _load(name, path):
 
 
 def _student_traceback(exc, root):
-    """The student's own frames of ``exc``'s traceback, the grader's frames removed."""
+    """The student's own frames of ``exc``'s traceback, the grader's frames removed, and
+    those of code with no file (``<frozen importlib._bootstrap>``, an ``exec``'s string)."""
     frames = [f for f in traceback.extract_tb(exc.__traceback__)
-              if Path(f.filename).resolve().is_relative_to(root)]
+              if not f.filename.startswith("<")
+              and Path(f.filename).resolve().is_relative_to(root)]
     line = frames[-1].lineno if frames else None
     for frame in frames:
         frame.filename = os.path.relpath(frame.filename, root)
@@ -520,7 +571,7 @@ def _prepare(config):
     _import_path(config)
     installed = [*config["path"], os.path.dirname(os.__file__), sys.prefix, sys.base_prefix,
                  os.path.dirname(os.path.realpath(__file__))]  # (this harness, reading a PDF)
-    sys.meta_path.insert(0, _Imports(config["blocked"], config["packages"], installed))
+    _Imports(config["blocked"], config["packages"], installed).install()
     builtins.input = _no_input
     return _load("codec", config["codec"])
 
@@ -558,11 +609,17 @@ def confine(config, confinement, results_fd=None):
         _exit(1)
 
 
-def preload(names):
+def preload(names, optional=()):
     """Import the modules ``names`` (the installed packages' ones only: the student's folder
-    is not on the import path yet), as a fork server does once for all its runs."""
+    is not on the import path yet), as a fork server does once for all its runs, and those
+    of ``optional`` that import (one that does not is left for a run to fail on itself)."""
     for name in ("sympy", *names):
         importlib.import_module(name)
+    for name in optional:
+        try:
+            importlib.import_module(name)
+        except Exception:
+            pass
 
 
 def enter_sandbox(config, modules=(), results_fd=None):
@@ -635,7 +692,7 @@ def run_file(config, results_fd, codec):
     sys.argv = [target]
     error = None
     figures = Figures(str(root / target))
-    sys.meta_path.insert(1, _PyplotShow(figures))
+    _PyplotShow(figures).install()
     disarm = _alarm(config["time_limit"], config["wall_limit"])
     harness = os.getpid()
     overwritten, lines = [], {}
