@@ -13,7 +13,10 @@ verdicts (:class:`autograder.judging.judge.Judgements`) — whether it *is* a qu
    later values before earlier ones (an earlier value of a name counts only when its later
    value went to another question);
 3. a question still unanswered takes a value that is one of its known mistakes, from a file
-   whose name points at it.
+   whose name points at it;
+4. a number still unanswered takes a right value under a name of the student's own from a
+   file or section that points at its question, for a person to decide (numbers are never
+   credited by their value alone).
 
 Values named like an intermediate step of a chain (``Kb1``, ``Jq2``) and symbols named like an
 answer (the spring constant ``kb``, not the matrix ``Kb``) are never answers.  A question
@@ -54,9 +57,10 @@ class Answer:
     part: str
     value: object
     source: Source
-    how: str  # "name" | "content"
+    how: str  # "name" | "content" | "own name" (a right number under a name of the student's)
     key: int = -1  # the candidate's index in the capture's values
     guesses: int = 0  # found by content among this many unnamed variants (0: not counted)
+    earlier_right: bool = False  # an earlier value of its name, under its heading, is right
 
 
 @dataclass(frozen=True)
@@ -127,6 +131,7 @@ class _Binder:
         self.candidates = [i for i in eligible if not _from_writeup(self.values[i])]
         self.deferred = [i for i in eligible if _from_writeup(self.values[i])]
         """A write-up's code answers only what no script or notebook answers."""
+        self.eligible = eligible
         last: dict[tuple[str, str], int] = {}
         self.series: dict[tuple[str, str], list[int]] = {}  # each name's candidates, in order
         candidates = set(eligible)
@@ -379,6 +384,25 @@ class _Binder:
         self.right_answers()
         self.named_answers()
 
+    def own_names(self) -> None:
+        """A number still without an answer takes, for a person to decide, a right value
+        under a name of the student's own (``biggest_fx``, not ``fxmax``) that no part takes,
+        the name's last value in a file or section pointing at the number's question (a run
+        reports only the last value of a name no part takes)."""
+        for question, part in self.parts:
+            if part.answer_kind.structured or not self.free(question, part):
+                continue
+            for i in sorted(self.eligible, key=lambda i: -i):
+                v = self.values[i]
+                if (i in self.used or not _number(v.value)
+                        or question.id not in _points_at(v, self.assignment)
+                        or any(self.rank(i, q, p) is not None for q, p in self.parts)
+                        or not self._current(i, question) or not self.fits(i, question, part)):
+                    continue
+                if self.table.correct(i, v.value, question, part):
+                    self.take(i, question, part, "own name", self.guesses(question, part))
+                    break
+
     def written(self, texts: list[Text]) -> None:
         """Each written part: the prose under its question, from a notebook's markdown, a
         write-up's section, a PDF's, or a labelled comment, in that order."""
@@ -394,6 +418,24 @@ class _Binder:
                     self.bound[(question.id, part.name)] = Answer(
                         question.id, part.name, text.text, Source(text.file, None, text.cell),
                         "text", -2 - found[0][1])
+
+    def earlier_right(self) -> None:
+        """Mark each answer that is a name's last value under a heading, wrong, where an
+        earlier value of the name under that heading is right (an exploration after the
+        answer, in its own section): a person decides which the student meant."""
+        for key, answer in self.bound.items():
+            if answer.how != "name" or answer.key < 0:
+                continue
+            v = self.values[answer.key]
+            question, part = next((q, p) for q, p in self.parts
+                                  if (q.id, p.name) == key)
+            earlier = [j for j in self.series.get((v.file, v.name), ())
+                       if j < answer.key and v.section and self.values[j].section == v.section]
+            if earlier and not self.table.correct(answer.key, v.value, question, part) and any(
+                    self.fits(j, question, part)
+                    and self.table.correct(j, self.values[j].value, question, part)
+                    for j in earlier):
+                self.bound[key] = replace(answer, earlier_right=True)
 
     def duplicates(self) -> None:
         """Where other files define the graded answer's name too, say so."""
@@ -413,9 +455,11 @@ def _number(value: object) -> bool:
 
 
 def assembled(capture: Capture, assignment: Assignment) -> Capture:
-    """``capture`` with a value more wherever a part's ``components`` are all numbers: the
-    column of their latest values in a script (in a notebook, in a section), named by the
-    components joined (``omegax_t, omegay_t, omegaz_t``), placed after the last of them."""
+    """``capture`` with values more wherever a part's ``components`` are all numbers: in
+    each section of a file (a whole unsectioned script is one), the column of their values
+    each time every component has been set anew, and of their latest values at the end if
+    some were set again since, named by the components joined (``omegax_t, omegay_t,
+    omegaz_t``), each placed after the last component it takes."""
     wanted = {p.components: p.assembled for q in assignment.questions for p in q.parts
               if p.components}
     if not wanted:
@@ -424,19 +468,28 @@ def assembled(capture: Capture, assignment: Assignment) -> Capture:
     for run in capture.runs:
         values = list(run.values)
         for components, name in wanted.items():
-            latest: dict[tuple[str | None, str], int] = {}
+            latest: dict[str | None, dict[str, int]] = {}
+            fresh: dict[str | None, set[str]] = {}
+            made = []
+
+            def column(section: str | None) -> None:
+                found = [latest[section].get(n) for n in components]
+                if None in found or not all(_number(values[i].value) for i in found):
+                    return
+                made.append((max(found), replace(
+                    values[max(found)], name=name,
+                    value=sp.Matrix([values[i].value for i in found]))))
+
             for index, value in enumerate(values):
                 if value.name in components:
-                    latest[(value.section, value.name)] = index
-            made = []
-            for section in dict.fromkeys(s for s, _ in latest):
-                found = [latest.get((section, n)) for n in components]
-                if None in found or not all(_number(values[i].value) for i in found):
-                    continue
-                last = values[max(found)]
-                made.append((max(found), replace(
-                    last, name=name,
-                    value=sp.Matrix([values[i].value for i in found]))))
+                    latest.setdefault(value.section, {})[value.name] = index
+                    fresh.setdefault(value.section, set()).add(value.name)
+                    if len(fresh[value.section]) == len(components):
+                        column(value.section)
+                        fresh[value.section] = set()
+            for section, changed in fresh.items():
+                if changed:
+                    column(section)
             for index, value in sorted(made, key=lambda m: m[0], reverse=True):
                 values.insert(index + 1, value)
         runs.append(replace(run, values=tuple(values)))
@@ -467,9 +520,11 @@ def bind(capture: Capture, assignment: Assignment, table: Judgements) -> Answers
     binder.named_answers()
     binder.known_mistakes()
     binder.writeups()
+    binder.own_names()
     binder.written(capture.texts)
     binder.moves()
     binder.duplicates()
+    binder.earlier_right()
     notes = {qid: tuple(dict.fromkeys(n)) for qid, n in binder.notes.items()}
     unused = {(q.id, p.name): _unusable(capture, q, p, assignment, table)
               for q, p in binder.parts if binder.free(q, p)}

@@ -16,7 +16,7 @@ import dataclasses
 from dataclasses import dataclass
 
 from autograder.authoring.assignment import Assignment, Part, Question, file_questions
-from autograder.grading.bind import GUESS_LIMIT, Answers
+from autograder.grading.bind import GUESS_LIMIT, Answer, Answers
 from autograder.judging.judge import Judgements, Verdict
 from autograder.judging.kinds import coerce
 from autograder.sandbox import RunError
@@ -43,6 +43,8 @@ def judge(answers: Answers, assignment: Assignment, table: Judgements) -> tuple[
             answer = answers.get(question.id, part.name)
             if answer is None:
                 verdict = _printed(question, part, answers)
+            elif answer.how == "own name":
+                verdict = _own_name(question, part, answer, answers)
             elif answer.guesses > GUESS_LIMIT:
                 how = ("found only by its value" if answer.how == "content" else
                        f"an earlier value of {answer.source.name}")
@@ -52,6 +54,12 @@ def judge(answers: Answers, assignment: Assignment, table: Judgements) -> tuple[
             else:
                 verdict = table.verdict(answer.key, answer.value, question, part,
                                         _others(answers, question, part, table))
+                if answer.earlier_right and verdict.status != "correct":
+                    verdict = dataclasses.replace(verdict, status="needs-review", notes=(
+                        *verdict.notes, f"the last value of {answer.source.name} under the "
+                        f"heading of {question.id} is graded, and an earlier value there is "
+                        "right: a person decides which is your answer (leave only that one "
+                        "under the heading and it is graded)"))
             verdicts[(question.id, part.name)] = verdict
     verdicts = _one_reading(verdicts, answers, assignment, table)
     judged = []
@@ -118,15 +126,40 @@ RELATION = ("=", "<", ">", "≈", "≤", "≥", "\\approx", "\\le", "\\ge")
 
 
 def _printed(question: Question, part: Part, answers: Answers) -> Verdict:
-    """``missing``, unless the answer is stated in words: a printed line that names it, or a
-    line of the question's prose (a write-up's section, a notebook's markdown, a labelled
-    comment) that names it with a relation, or, for a part that takes ``prose``, any line of
-    that prose with a number in it.  Then a person reads it, quoted."""
+    """``missing``, unless the answer is stated in words (:func:`_stated`): then a person
+    reads it, quoted."""
+    stated = _stated(question, part, answers)
+    if stated is None:
+        return Verdict(question.id, part.name, "missing")
+    where = f"{stated[0]} {_quote(stated[1])}"
+    return Verdict(question.id, part.name, "needs-review", notes=(
+        f"no value holds the answer, but {where}; assign it to {part.names[0]} "
+        "to have it graded" if part.names else f"no value holds the answer, but {where}",))
+
+
+def _own_name(question: Question, part: Part, answer: Answer, answers: Answers) -> Verdict:
+    """A right number under a name of the student's own: a person decides, told what the
+    hand-in states of it in words too."""
+    many = (f", among {answer.guesses} values of the hand-in that are this answer or "
+            "variants of it" if answer.guesses > GUESS_LIMIT else "")
+    stated = _stated(question, part, answers)
+    also = "" if stated is None else f"; {stated[0]} {_quote(stated[1])}"
+    return Verdict(question.id, part.name, "needs-review", notes=(
+        f"{answer.source.name} in {answer.source.file} is right for it{many}, but it is a "
+        f"name of your own, not {part.names[0]}{also}: a person decides whether it is your "
+        f"answer (name it {part.names[0]} and it is graded)",))
+
+
+def _stated(question: Question, part: Part, answers: Answers) -> tuple[str, str] | None:
+    """Where the answer is stated in words, and the line: a printed line that names it, or
+    a line of the question's prose (a write-up's section, a notebook's markdown, a labelled
+    comment) that names it with a relation, or, for a part that takes ``prose``, any line
+    of that prose with a number in it."""
     hints = [h.lower() for h in question.output_hints]
     for run in answers.capture.runs if hints and not part.answer_kind.textual else ():
         for line in run.output.splitlines():
             if any(h in line.lower() for h in hints):
-                return _quoted(question, part, f"{run.file} prints", line)
+                return f"{run.file} prints", line
     words = {*hints, *(n.lower() for n in part.names)}
     stated = None  # with ``prose``: the first line of the question's prose with a number
     for text in answers.capture.texts:
@@ -135,22 +168,16 @@ def _printed(question: Question, part: Part, answers: Answers) -> Verdict:
         for line in text.text.splitlines()[:2000]:
             lowered = line[:400].lower()
             if any(w in lowered for w in words) and any(r in lowered for r in RELATION):
-                return _quoted(question, part, f"{text.file} says", line)
+                return f"{text.file} says", line
             if part.prose and stated is None and any(c.isdigit() for c in lowered):
-                stated = (text.file, line)
-    if stated is not None:
-        return _quoted(question, part, f"{stated[0]} says", stated[1])
-    return Verdict(question.id, part.name, "missing")
+                stated = (f"{text.file} says", line)
+    return stated
 
 
-def _quoted(question: Question, part: Part, where: str, line: str) -> Verdict:
+def _quote(line: str) -> str:
     # (between quotation marks, as written: a repr doubled a LaTeX line's backslashes)
     cut = " ".join(line.split())
-    quoted = f"“{cut[:160]}{'…' if len(cut) > 160 else ''}”"
-    return Verdict(question.id, part.name, "needs-review", notes=(
-        f"no value holds the answer, but {where} {quoted}; assign it to {part.names[0]} "
-        "to have it graded" if part.names else
-        f"no value holds the answer, but {where} {quoted}",))
+    return f"“{cut[:160]}{'…' if len(cut) > 160 else ''}”"
 
 
 def _related_errors(question: Question, verdicts: list[Verdict], answers: Answers,

@@ -231,8 +231,10 @@ def path_of(omega: object) -> Path:
     if fit is None:
         return Path(None, "the contact point travels in a straight line")
     if fit.spread > CIRCLE_TOLERANCE:
+        percent = 100 * fit.spread  # (two digits, never as a power of ten: 190%, not 1.9e+02%)
+        shown = f"{percent:.2g}" if percent < 10 else f"{percent:.0f}"
         return Path(None, "the path is not a circle: its distance from the best-fitting centre "
-                          f"varies by {100 * fit.spread:.2g}%")
+                          f"varies by {shown}%")
     return Path(fit.radius, "")  # a scaled ω draws the same path, faster
 
 

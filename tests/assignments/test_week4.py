@@ -104,12 +104,12 @@ def test_a_number_stated_in_latex_is_quoted_as_written(tmp_path):
 
 def test_own_names_under_a_questions_heading_are_pointed_out_not_a_later_parts_value(tmp_path):
     """Part 1 under names of the student's own (fint_lin, fxmax_lin), fint itself only under
-    Q1.2's heading and tried again under Q1.3's: Q1.1 has no answer, and says which values
-    are named like it, not the fint of another heading."""
+    Q1.2's heading and tried again under Q1.3's, and fint_lin a value off: Q1.1 has no
+    answer, and says which values are named like it, not the fint of another heading."""
     text = (SAMPLES / "ana" / "Left-Right-GraspMatrix.py").read_text(encoding="utf-8")
     part1, rest = text.split("# ## Q1.2", 1)
     assert "fint = 1.12" in part1 and "fxmax = " in part1
-    part1 = part1.replace("fxmax", "fxmax_lin").replace("fint = 1.12", "fint_lin = 1.12")
+    part1 = part1.replace("fxmax", "fxmax_lin").replace("fint = 1.12", "fint_lin = 1.3")
     (tmp_path / "Left-Right-GraspMatrix.py").write_text(
         part1.replace(", fint])", ", fint_lin])") + "# ## Q1.2" + rest, encoding="utf-8")
     shutil.copy(SAMPLES / "ana" / "WrenchUtils.py", tmp_path)
@@ -119,6 +119,36 @@ def test_own_names_under_a_questions_heading_are_pointed_out_not_a_later_parts_v
         "Q1.1. Found fint_lin in Left-Right-GraspMatrix.py, named like it: if that is your " \
         "answer, name it fint." in q11["feedback"]
     assert "Found fxmax_lin in Left-Right-GraspMatrix.py" in q11["feedback"]
+
+
+def test_a_right_number_under_a_name_of_ones_own_goes_to_a_person(tmp_path):
+    """Part 2's largest X force named biggest_fx, unlike any answer name: it is right, so a
+    person decides whether it is the answer (a number is never credited for its value
+    alone); the min rule's own fint is graded as before."""
+    text = (SAMPLES / "ana" / "Left-Right-GraspMatrix.py").read_text(encoding="utf-8")
+    part1, rest = text.split("# ## Q1.2", 1)
+    (tmp_path / "Left-Right-GraspMatrix.py").write_text(
+        part1 + "# ## Q1.2" + rest.replace("fxmax", "biggest_fx"), encoding="utf-8")
+    shutil.copy(SAMPLES / "ana" / "WrenchUtils.py", tmp_path)
+    q12 = graded_question(tmp_path, "Q1.2")
+    assert q12["verdict"] == "needs-review" and q12["score"] == 10  # fint's points
+    assert "fxmax: Could not be decided automatically: biggest_fx in " \
+        "Left-Right-GraspMatrix.py is right for it, but it is a name of your own, not fxmax: " \
+        "a person decides whether it is your answer (name it fxmax and it is graded)." \
+        in q12["feedback"]
+
+
+def test_guesses_under_names_of_ones_own_earn_nothing_by_themselves(tmp_path):
+    # 41 numbers of one's own under Q1.2's heading, one of them fxmax's answer: a person
+    # decides, who sees the 41 (try_40 is the one named)
+    guesses = [round(1.0 + 0.025 * k, 3) for k in range(41)]
+    assert 2.0 in guesses
+    (tmp_path / "Left-Right-GraspMatrix.py").write_text(
+        "# Q1.2: the min rule\nfint = 1.0\n"
+        + "".join(f"try_{k} = {g}\n" for k, g in enumerate(guesses)), encoding="utf-8")
+    q12 = graded_question(tmp_path, "Q1.2")
+    assert q12["verdict"] == "needs-review" and q12["score"] == 10
+    assert "fxmax: Could not be decided automatically: try_40 in" in q12["feedback"]
 
 
 def test_a_value_tried_under_one_heading_never_answers_another_by_chance(tmp_path):
@@ -151,7 +181,10 @@ def test_a_sweep_of_values_under_one_heading_answers_with_its_last(tmp_path):
     (tmp_path / "Left-Right-GraspMatrix.py").write_text(
         "# Q1.1: the linear mapping\n" + "\n".join(lines) + "\n", encoding="utf-8")
     q11 = graded_question(tmp_path, "Q1.1")
-    assert q11["score"] == 0 and "fint: Not the expected answer." in q11["feedback"]
+    # 99 is graded, and earns nothing; a person sees that some earlier value was right
+    assert q11["score"] == 0 and q11["verdict"] == "needs-review"
+    assert "the last value of fint under the heading of Q1.1 is graded, and an earlier value " \
+           "there is right" in q11["feedback"]
 
 
 def test_a_least_mu_only_printed_goes_to_a_person_quoted(tmp_path):
@@ -165,9 +198,11 @@ def test_a_least_mu_only_printed_goes_to_a_person_quoted(tmp_path):
 def test_a_pdf_write_up_is_read(reports):
     eve = found(reports["eve_pdf"])
     mu, meaning = parts(eve["Q2.1"]).values()
-    # its script prints the least mu under a name of its own: that line is quoted first
-    assert mu.verdict.status == "needs-review" and \
-        "ConvexHullUnion.py prints “least mu: 1.01" in " ".join(mu.verdict.notes)
+    # its script prints the least mu, kept under a name of its own: a person decides, shown
+    # the name and the line
+    assert mu.verdict.status == "needs-review"
+    assert "mu_found in ConvexHullUnion.py is right for it, but it is a name of your own, not " \
+        "leastmu; ConvexHullUnion.py prints “least mu: 1.01" in " ".join(mu.verdict.notes)
     assert "force closure" in meaning.answer.value
     assert eve["Q2.2"].verdict == "correct"
 

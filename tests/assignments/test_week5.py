@@ -50,6 +50,30 @@ def test_a_right_course_hand_in_gets_every_scored_point_and_a_person_reads_the_r
     assert ana["Q2.1"].figures == ()   # its heading has no code: nothing was drawn under it
 
 
+@pytest.mark.parametrize("explored, verdict", [
+    ("omegax_t = 0.05\nomegay_t = 0.1\nomegaz_t = 0.1\n", "needs-review"),  # no circle
+    ("omegax_t = 0.0\nomegay_t = 0.2\nomegaz_t = 0.1\n", "correct"),   # a circle too
+    ("omegaz_t = 0.2\n", "correct"),   # ωz alone set again: the column of the latest three
+])
+def test_an_exploration_after_the_answer_under_its_own_heading_goes_to_a_person(
+        explored, verdict, week5, tmp_path):
+    """ω set for Q2.2, then tried again in a cell of its own under the same heading (the
+    trial's w5_g_mia): its last value is graded; when that draws no circle and the first
+    did, a person decides which the student meant."""
+    text = (SAMPLES / "ana" / "rolling_sphere.py").read_text(encoding="utf-8")
+    q22, q23 = text.split("# %% [markdown]\n# ## Q2.3", 1)
+    shutil.copy(SAMPLES / "ana" / "sphere_derivation.py", tmp_path)
+    (tmp_path / "rolling_sphere.py").write_text(
+        f"{q22}# %%\n# what if ω changes a little? (exploring)\n{explored}\n"
+        f"# %% [markdown]\n# ## Q2.3{q23}", encoding="utf-8")
+    q = found(grade(tmp_path, week5))["Q2.2"]
+    omega = q.parts[0]
+    assert omega.verdict.status == verdict
+    said = "the last value of omegax_t, omegay_t, omegaz_t under the heading of Q2.2 is " \
+           "graded, and an earlier value there is right: a person decides"
+    assert (said in " ".join(omega.verdict.notes)) == (verdict == "needs-review")
+
+
 def test_k_is_checked_not_scored_and_its_inward_normal_is_named_at_its_step(reports):
     q1 = found(reports["ben_inward_normal"])["Q1"]
     k = next(p for p in q1.parts if p.part.name == "K")

@@ -3,6 +3,7 @@ mistake switches, the rigid-body roll against Montana's contact equations, and t
 checkers against every kind of answer."""
 
 import math
+import re
 
 import pytest
 import sympy as sp
@@ -193,6 +194,7 @@ def test_the_checker_refuses_paths_that_are_not_circles(omega):
     assert not accepted
     assert reason.startswith("the path is not a circle: its distance from the best-fitting "
                              "centre varies by ")
+    assert re.fullmatch(r"\d+(\.\d+)?%", reason.rsplit(" ", 1)[1]), reason  # 190%, not 1.9e+02%
 
 
 @pytest.mark.parametrize("entry", [sp.nan, sp.oo, -sp.oo, sp.zoo, sp.Float("nan"),
