@@ -454,12 +454,17 @@ def _number(value: object) -> bool:
     return isinstance(value, sp.Expr) and value.is_number and bool(value.is_real)
 
 
+COLUMNS = 8
+"""At most this many assembled columns of a section, its last (a loop over ω would give one
+an iteration, and each costs a check of its own)."""
+
+
 def assembled(capture: Capture, assignment: Assignment) -> Capture:
     """``capture`` with values more wherever a part's ``components`` are all numbers: in
     each section of a file (a whole unsectioned script is one), the column of their values
     each time every component has been set anew, and of their latest values at the end if
-    some were set again since, named by the components joined (``omegax_t, omegay_t,
-    omegaz_t``), each placed after the last component it takes."""
+    some were set again since (the last ``COLUMNS`` of them), named by the components joined
+    (``omegax_t, omegay_t, omegaz_t``), each placed after the last component it takes."""
     wanted = {p.components: p.assembled for q in assignment.questions for p in q.parts
               if p.components}
     if not wanted:
@@ -470,15 +475,12 @@ def assembled(capture: Capture, assignment: Assignment) -> Capture:
         for components, name in wanted.items():
             latest: dict[str | None, dict[str, int]] = {}
             fresh: dict[str | None, set[str]] = {}
-            made = []
+            columns: dict[str | None, list[list[int]]] = {}  # each section's, in order
 
             def column(section: str | None) -> None:
                 found = [latest[section].get(n) for n in components]
-                if None in found or not all(_number(values[i].value) for i in found):
-                    return
-                made.append((max(found), replace(
-                    values[max(found)], name=name,
-                    value=sp.Matrix([values[i].value for i in found]))))
+                if None not in found and all(_number(values[i].value) for i in found):
+                    columns.setdefault(section, []).append(found)
 
             for index, value in enumerate(values):
                 if value.name in components:
@@ -490,6 +492,9 @@ def assembled(capture: Capture, assignment: Assignment) -> Capture:
             for section, changed in fresh.items():
                 if changed:
                     column(section)
+            made = [(max(found), replace(values[max(found)], name=name, value=sp.Matrix(
+                        [values[i].value for i in found])))
+                    for found_in in columns.values() for found in found_in[-COLUMNS:]]
             for index, value in sorted(made, key=lambda m: m[0], reverse=True):
                 values.insert(index + 1, value)
         runs.append(replace(run, values=tuple(values)))

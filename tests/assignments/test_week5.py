@@ -74,6 +74,29 @@ def test_an_exploration_after_the_answer_under_its_own_heading_goes_to_a_person(
     assert (said in " ".join(omega.verdict.notes)) == (verdict == "needs-review")
 
 
+def test_a_loop_over_omega_is_checked_at_its_last_few_values_only(week5, tmp_path):
+    """400 ω set in a loop under Q2.2's heading, each a circle: each column of the three
+    numbers costs a check of its own (a simulated roll), so a section offers its last few
+    (the run reports some 200 values of the names: 68 columns), the answer the last."""
+    import sympy as sp
+
+    from autograder.grading.bind import COLUMNS, assembled
+    from autograder.sandbox import Capture, FileRun, Value
+
+    (tmp_path / "rolling_sphere.py").write_text(
+        "# Q2.2: circles\nfor k in range(400):\n    omegax_t = 0.0\n    omegay_t = 0.1\n"
+        "    omegaz_t = 0.1 + k / 1000\n", encoding="utf-8")
+    q = found(grade(tmp_path, week5))["Q2.2"]
+    assert q.parts[0].verdict.status == "correct"
+    assert [float(x) for x in q.parts[0].answer.value] == pytest.approx([0, 0.1, 0.499])
+    values = tuple(Value("rolling_sphere.py", f"omega{axis}_t", sp.Float(k), section="Q2.2")
+                   for k in range(400) for axis in "xyz")
+    made = [v for v in assembled(Capture("s", (FileRun("rolling_sphere.py", values, (), "", 0,
+                                                        0.0),), ()), week5).values
+            if v.name == "omegax_t, omegay_t, omegaz_t"]
+    assert len(made) == COLUMNS < 400 and [float(x) for x in made[-1].value] == [399] * 3
+
+
 def test_k_is_checked_not_scored_and_its_inward_normal_is_named_at_its_step(reports):
     q1 = found(reports["ben_inward_normal"])["Q1"]
     k = next(p for p in q1.parts if p.part.name == "K")
