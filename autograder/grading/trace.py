@@ -86,6 +86,8 @@ def trace(question: Question, part: Part, answer: Value | None, verdict: Verdict
     culprits = [f for f in wrong if _propagates(f, ordered, chain.steps[-1].key)]
     if culprits:
         return Trace(first_wrong=culprits[0])
+    if verdict.shape_problem:  # (its shape says what broke: a T written as a column)
+        return Trace()
     return Trace(chain_break=_chain_break(chain.steps, found, chain.end, answer.name))
 
 

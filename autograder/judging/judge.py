@@ -77,6 +77,7 @@ class StepCheck:
     expected: tuple[Any, ...] = ()  # the reference's (for staff only; never from the kit)
     notes: tuple[str, ...] = ()  # the reading used: transpose, link = 1, r as w
     shape_problem: str | None = None
+    scalar: bool = False  # the step is one number or expression: no entry to point at
 
 
 class CheckerFailed(ValueError):
@@ -412,7 +413,7 @@ class Judge:
         expected = tuple(self.truth.entry(target, applied, c) for c in cells) \
             if self.truth.reveals else ()
         return StepCheck(False, cells, tuple(g[c] for c in cells), expected,
-                         tuple(note + reading_note(reading)))
+                         tuple(note + reading_note(reading)), scalar=shape == (1, 1))
 
 
 def _identities(parts: Mapping[str, Any] | None) -> tuple:

@@ -135,6 +135,31 @@ def test_a_wrong_t_names_its_first_wrong_step(reports):
     assert t.trace.first_wrong.value.file == "sphere_derivation.py"
 
 
+def test_a_wrong_length_is_named_as_one_expression_not_as_an_entry(week5, tmp_path):
+    # ‖c_v‖ taken as R (cos u forgotten): the step is one expression, with no entry (1,1)
+    text = (SAMPLES / "ana" / "sphere_derivation.py").read_text(encoding="utf-8")
+    assert "normpvpos = refine(normpv, Q.positive(cos(u)))" in text
+    (tmp_path / "sphere_derivation.py").write_text(text.replace(
+        "normpvpos = refine(normpv, Q.positive(cos(u)))", "normpvpos = R"), encoding="utf-8")
+    q1 = json.loads(graspgrade("grade", "--assignment", "week5", "--format", "json",
+                               tmp_path).output)["questions"][0]
+    assert "The first wrong step is your normpvpos (the length ‖c_v‖ of partialv, with " \
+        "cos u > 0) in sphere_derivation.py: it differs (yours: R)." in q1["feedback"]
+    assert "entry (1,1) differs" not in q1["feedback"]
+
+
+def test_a_torsion_transposed_in_a_script_is_named_so_and_nothing_else(tmp_path):
+    # T = (yu.T * Tb).T: every step is right, and the shape says what broke; "Your Tb is
+    # right; T does not follow from it" beside it read as a second, unexplained mistake
+    text = (SAMPLES / "ana" / "sphere_derivation.py").read_text(encoding="utf-8")
+    (tmp_path / "sphere_derivation.py").write_text(text.replace(
+        "T = simplify(yu.T * Tb)", "T = simplify(yu.T * Tb).T"), encoding="utf-8")
+    q1 = json.loads(graspgrade("grade", "--assignment", "week5", "--format", "json",
+                               tmp_path).output)["questions"][0]
+    assert "transposed" in q1["mistakes"]
+    assert "does not follow" not in q1["feedback"]
+
+
 def test_the_old_script_runs_and_a_diameter_stated_in_prose_goes_to_a_person(reports):
     dan = found(reports["dan_old_script"])
     omega, diameter = dan["Q2.2"].parts
