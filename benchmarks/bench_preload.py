@@ -18,11 +18,10 @@ import resource
 import statistics
 import sys
 from pathlib import Path
-from unittest import mock
 
 from autograder.authoring.assignment import load_assignment
 from autograder.grading.pipeline import grade
-from autograder.sandbox import ForkServer, forking
+from autograder.sandbox import ForkServer
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -62,8 +61,7 @@ def main() -> None:
         return ForkServer(packages)
 
     def sympy_only():
-        with mock.patch.object(forking, "preloads", lambda _: ()):
-            return ForkServer(packages)
+        return ForkServer(packages, preload=())
 
     grade(samples[0], assignment)  # the reference cache built, once, before any round
     times = {"preloaded": [], "sympy only": []}

@@ -41,7 +41,13 @@ from autograder.sandbox import students_own
 
 GUESS_LIMIT = 3
 """Unnamed variants of one answer (itself, negated, scaled, transposed, a few entries off)
-beyond which a value found by content is not credited but sent to a person."""
+beyond which a value found by content is not credited but sent to a person; and the earlier
+values of a name under one heading beyond which they are a search, not an answer given
+before an exploration."""
+OWN_LIMIT = 12
+"""Numbers under names of the student's own, standing where a question's number was looked
+for, beyond which the person deciding on one of them is told how many stood there (a course
+script's part has a few: a count, an angle, a force)."""
 
 
 @dataclass(frozen=True)
@@ -59,7 +65,8 @@ class Answer:
     source: Source
     how: str  # "name" | "content" | "own name" (a right number under a name of the student's)
     key: int = -1  # the candidate's index in the capture's values
-    guesses: int = 0  # found by content among this many unnamed variants (0: not counted)
+    guesses: int = 0  # found by content among this many unnamed variants (0: not counted);
+    # for an own name, among this many numbers under names of the student's own
     earlier_right: bool = False  # an earlier value of its name, under its heading, is right
 
 
@@ -392,15 +399,15 @@ class _Binder:
         for question, part in self.parts:
             if part.answer_kind.structured or not self.free(question, part):
                 continue
-            for i in sorted(self.eligible, key=lambda i: -i):
-                v = self.values[i]
-                if (i in self.used or not _number(v.value)
-                        or question.id not in _points_at(v, self.assignment)
-                        or any(self.rank(i, q, p) is not None for q, p in self.parts)
-                        or not self._current(i, question) or not self.fits(i, question, part)):
-                    continue
-                if self.table.correct(i, v.value, question, part):
-                    self.take(i, question, part, "own name", self.guesses(question, part))
+            own = [i for i in sorted(self.eligible, key=lambda i: -i)
+                   if _number(self.values[i].value)
+                   and question.id in _points_at(self.values[i], self.assignment)
+                   and not any(self.rank(i, q, p) is not None for q, p in self.parts)
+                   and self._current(i, question)]
+            for i in own:
+                if (i not in self.used and self.fits(i, question, part)
+                        and self.table.correct(i, self.values[i].value, question, part)):
+                    self.take(i, question, part, "own name", len(own))
                     break
 
     def written(self, texts: list[Text]) -> None:
@@ -431,6 +438,8 @@ class _Binder:
                                   if (q.id, p.name) == key)
             earlier = [j for j in self.series.get((v.file, v.name), ())
                        if j < answer.key and v.section and self.values[j].section == v.section]
+            if len({str(self.values[j].value) for j in earlier}) > GUESS_LIMIT:
+                continue  # a search: its last value is the answer it found
             if earlier and not self.table.correct(answer.key, v.value, question, part) and any(
                     self.fits(j, question, part)
                     and self.table.correct(j, self.values[j].value, question, part)

@@ -16,7 +16,7 @@ import dataclasses
 from dataclasses import dataclass
 
 from autograder.authoring.assignment import Assignment, Part, Question, file_questions
-from autograder.grading.bind import GUESS_LIMIT, Answer, Answers
+from autograder.grading.bind import GUESS_LIMIT, OWN_LIMIT, Answer, Answers
 from autograder.judging.judge import Judgements, Verdict
 from autograder.judging.kinds import coerce
 from autograder.sandbox import RunError
@@ -140,8 +140,8 @@ def _printed(question: Question, part: Part, answers: Answers) -> Verdict:
 def _own_name(question: Question, part: Part, answer: Answer, answers: Answers) -> Verdict:
     """A right number under a name of the student's own: a person decides, told what the
     hand-in states of it in words too."""
-    many = (f", among {answer.guesses} values of the hand-in that are this answer or "
-            "variants of it" if answer.guesses > GUESS_LIMIT else "")
+    many = (f", one of {answer.guesses} numbers under names of your own there"
+            if answer.guesses > OWN_LIMIT else "")
     stated = _stated(question, part, answers)
     also = "" if stated is None else f"; {stated[0]} {_quote(stated[1])}"
     return Verdict(question.id, part.name, "needs-review", notes=(

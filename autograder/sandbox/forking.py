@@ -26,23 +26,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from autograder.sandbox.ending import KILL_GRACE_S, end_run
-from autograder.sandbox.launch import (BLOCKED, CODEC, HARNESS, KERNEL, confinement,
+from autograder.sandbox.launch import (BLOCKED, CODEC, HARNESS, KERNEL, confinement, preloads,
                                        sandbox_environment, sandbox_path)
 from autograder.sandbox.platform import this_platform
 from autograder.storage import remove_tree
-
-
-SUBMODULES = {"matplotlib": ("matplotlib.pyplot",), "mpl_toolkits": ("mpl_toolkits.mplot3d",),
-              "scipy": ("scipy.spatial",)}
-"""What a scripts' fork server imports of a package besides the package itself, when an
-assignment lets its code import it: the submodules that cost a run the most to import
-(pyplot about 1 s of CPU with its font list, ``scipy.spatial`` 0.6 s; the packages
-themselves load few of their own)."""
-
-
-def preloads(packages: Iterable[str]) -> tuple[str, ...]:
-    """The modules a scripts' fork server imports for runs that may import ``packages``."""
-    return tuple(m for p in packages for m in (p, *SUBMODULES.get(p, ())))
 
 
 @dataclass(frozen=True)
@@ -62,13 +49,18 @@ class ForkServer:
 
     Its socket lives in a private folder, and requests must carry a token the server only
     knows the hash of, so the student processes it forks cannot ask it for anything.
-    ``packages`` are what its runs' code may import (the assignment's limits say).
+    ``packages`` are what its runs' code may import (the assignment's limits say);
+    ``preload`` what a scripts' server imports before its first run (default: what a fresh
+    run imports, :func:`preloads`; ``()`` for sympy alone, as benchmarks/bench_preload.py
+    compares).
     """
 
-    def __init__(self, packages: tuple[str, ...] = (), *, kernels: bool = False) -> None:
+    def __init__(self, packages: tuple[str, ...] = (), *, kernels: bool = False,
+                 preload: tuple[str, ...] | None = None) -> None:
         self.address: ForkServerAddress | None = None
         self.packages = packages
         self.program = KERNEL if kernels else HARNESS
+        self.preload = () if kernels else preloads(packages) if preload is None else preload
         if not this_platform().portable:  # the portable path forks nothing
             self._start()
 
@@ -79,7 +71,7 @@ class ForkServer:
         self.address = ForkServerAddress(str(Path(self._folder) / "socket"), token)
         config = {"socket": self.address.socket, "path": sandbox_path(), "codec": str(CODEC),
                   "blocked": list(BLOCKED), "packages": list(self.packages),
-                  "preload": [] if self.program == KERNEL else list(preloads(self.packages)),
+                  "preload": list(self.preload),
                   "confine": confinement(),
                   "token": hashlib.sha256(bytes.fromhex(token)).hexdigest()}
         folder = Path(self._folder)

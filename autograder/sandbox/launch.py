@@ -16,6 +16,7 @@ import site
 import subprocess
 import sys
 import tempfile
+from collections.abc import Iterable
 from contextlib import contextmanager
 from functools import lru_cache
 from pathlib import Path
@@ -142,6 +143,22 @@ def confinement() -> dict:
     private = ["/tmp", tempfile.gettempdir(), "/dev/shm", "/var/tmp"]
     return {"module": str(CONFINE), "hide": secret_paths(), "uid_base": UID_BASE,
             "private": [p for p in dict.fromkeys(private) if os.path.isdir(p)]}
+
+
+SUBMODULES = {"matplotlib": ("matplotlib.pyplot",), "mpl_toolkits": ("mpl_toolkits.mplot3d",),
+              "scipy": ("scipy.spatial",)}
+"""What a script's run imports of a package besides the package itself, before the
+student's code, when an assignment lets its code import it: the submodules that cost a run
+the most to import (pyplot about 1 s of CPU with its font list, ``scipy.spatial`` 0.6 s;
+the packages themselves load few of their own)."""
+
+
+def preloads(packages: Iterable[str]) -> tuple[str, ...]:
+    """The modules a script's run imports before the student's code, when it may import
+    ``packages``: a fork server once for all its runs, a fresh run for itself, so that a
+    run finds the same modules loaded either way (what it may import does not depend on
+    them: ``inside/harness.py``)."""
+    return tuple(m for p in packages for m in (p, *SUBMODULES.get(p, ())))
 
 
 def sandbox_config(limits: Limits, seconds: float) -> dict:

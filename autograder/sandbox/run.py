@@ -36,7 +36,7 @@ from autograder.budget import wall_backstop
 from autograder.sandbox.ending import (FORKED_CPU, KILL_GRACE_S, end_run, new_process_group,
                                        tree_cpu_s)
 from autograder.sandbox.forking import ForkedChild, ForkServerAddress
-from autograder.sandbox.launch import (HARNESS, STARTED, sandbox_config,
+from autograder.sandbox.launch import (HARNESS, STARTED, preloads, sandbox_config,
                                        sandbox_environment)
 from autograder.sandbox.platform import this_platform
 from autograder.sandbox.results import (MAX_DOCUMENT_BYTES, MAX_TEXT, Capture, Decoder, Figure,
@@ -108,6 +108,7 @@ def run_script(submission: Submission, rel: str, limits: Limits,
         shutil.copytree(submission.root, work, symlinks=True)
         out_read, out_write = os.pipe()
         config = {"file": rel, "time_limit": limits.time_s, "read": read,
+                  "preload": [] if read else list(preloads(limits.packages)),
                   "wall_limit": wall_backstop(limits.time_s),
                   **sandbox_config(limits, limits.time_s)}
         env = sandbox_environment(work, tmp)

@@ -148,7 +148,8 @@ def test_guesses_under_names_of_ones_own_earn_nothing_by_themselves(tmp_path):
         + "".join(f"try_{k} = {g}\n" for k, g in enumerate(guesses)), encoding="utf-8")
     q12 = graded_question(tmp_path, "Q1.2")
     assert q12["verdict"] == "needs-review" and q12["score"] == 10
-    assert "fxmax: Could not be decided automatically: try_40 in" in q12["feedback"]
+    assert "fxmax: Could not be decided automatically: try_40 in Left-Right-GraspMatrix.py " \
+        "is right for it, one of 41 numbers under names of your own there" in q12["feedback"]
 
 
 def test_a_value_tried_under_one_heading_never_answers_another_by_chance(tmp_path):
@@ -181,10 +182,10 @@ def test_a_sweep_of_values_under_one_heading_answers_with_its_last(tmp_path):
     (tmp_path / "Left-Right-GraspMatrix.py").write_text(
         "# Q1.1: the linear mapping\n" + "\n".join(lines) + "\n", encoding="utf-8")
     q11 = graded_question(tmp_path, "Q1.1")
-    # 99 is graded, and earns nothing; a person sees that some earlier value was right
-    assert q11["score"] == 0 and q11["verdict"] == "needs-review"
-    assert "the last value of fint under the heading of Q1.1 is graded, and an earlier value " \
-           "there is right" in q11["feedback"]
+    # 99 is graded, and earns nothing: a search's earlier values, one of them right, are no
+    # answer given before an exploration, for a person to weigh
+    assert q11["score"] == 0 and "fint: Not the expected answer." in q11["feedback"]
+    assert q11["verdict"] == "incorrect" and "an earlier value" not in q11["feedback"]
 
 
 def test_a_least_mu_only_printed_goes_to_a_person_quoted(tmp_path):

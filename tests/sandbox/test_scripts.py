@@ -222,25 +222,28 @@ PLOTS = "import matplotlib.pyplot as plt\nplt.plot([0, 1], [1, 0])\nplt.show()\n
 
 @pytest.mark.parametrize("code, refused", [
     (PRELOADED + PLOTS, None),
+    (PRELOADED + "import matplotlib\nmatplotlib.pyplot.plot([0, 1])\nmatplotlib.pyplot.show()\n",
+     None),  # (a submodule preloaded is its package's attribute, on both paths)
     (PRELOADED + PLOTS + "import PIL.Image\n", "PIL"),  # pyplot has imported PIL
     (PRELOADED + "import importlib\nimportlib.import_module('kiwisolver')\n", "kiwisolver"),
     (PRELOADED + "from dateutil import tz\n", "dateutil"),
+    (PRELOADED + "import sys\ndel sys.meta_path[:2]\nimport PIL\n", "PIL"),
 ])
-def test_what_a_run_may_import_does_not_depend_on_what_its_fork_server_preloaded(
+def test_a_run_forked_or_fresh_has_the_same_modules_and_may_import_the_same(
         code, refused, week4_fork_server, tmp_path):
-    """The server imports week 4's packages once (pyplot with them), and with them packages
-    the course does not declare (PIL, kiwisolver, dateutil: matplotlib's own).  A forked
-    run still shows its plots, and is refused those packages with the words of a fresh run,
-    which has nothing of them imported before its own code."""
+    """A run has week 4's packages imported before its code (pyplot with them), forked
+    from the server or started afresh, and with them packages the course does not declare
+    (PIL, kiwisolver, dateutil: matplotlib's own), which stay refused with the same words,
+    however they are asked for; the plots are kept on both paths."""
     from conftest import run_once
 
     (tmp_path / "explore.py").write_text(code, encoding="utf-8")
     assignment = load_assignment(WEEK4)
     forked, fresh = (run_once(tmp_path / "explore.py", assignment, servers).runs[0]
                      for servers in ((week4_fork_server.live_address(), None), (None, None)))
-    assert "before: True" in forked.output and "before: False" in fresh.output
     for run in (forked, fresh):
-        assert len(run.figures) == (1 if "plt.show" in code else 0)
+        assert "before: True" in run.output
+        assert len(run.figures) == (1 if "show()" in code else 0)
         assert [e.kind for e in run.errors] == (["forbidden"] if refused else [])
         assert all(f"UndeclaredImport: import {refused}: a hand-in of this assignment may use"
                    in e.message and "<frozen" not in e.message for e in run.errors)

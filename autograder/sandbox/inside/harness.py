@@ -632,7 +632,7 @@ def enter_sandbox(config, modules=(), results_fd=None):
     _adopt_orphans()
     _limit(config)
     codec = _prepare(config)
-    preload(modules)
+    preload(modules, config.get("preload", ()))
     confine(config, _confinement_module(config), results_fd)
     _student_path()
     return codec
@@ -644,7 +644,7 @@ def enter_portable(config: dict, modules=()) -> types.ModuleType:
     returns the codec module."""
     _limit_where_possible(config)
     codec = _prepare(config)
-    preload(modules)
+    preload(modules, config.get("preload", ()))
     _student_path()
     return codec
 
