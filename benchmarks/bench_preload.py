@@ -70,8 +70,8 @@ def main() -> None:
         order = [("preloaded", preloaded), ("sympy only", sympy_only)][::1 if n % 2 else -1]
         seen = {}
         for name, server_of in order:
-            cpu, seen[name] = graded_through(server_of, assignment, samples)
-            times[name].append(cpu)
+            spent, seen[name] = graded_through(server_of, assignment, samples)
+            times[name].append(spent)
         differ |= seen["preloaded"] != seen["sympy only"]
         print(f"round {n + 1}: preloaded {times['preloaded'][-1]:.2f} CPU-s, sympy only "
               f"{times['sympy only'][-1]:.2f} CPU-s, ratio "

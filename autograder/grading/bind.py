@@ -92,10 +92,12 @@ def _name_rank(part: Part, name: str) -> int | None:
     return None
 
 
-def _claimed(name: str, questions: frozenset[str] | set[str], assignment: Assignment) -> bool:
-    """Whether one of ``questions`` accepts ``name`` as an answer name."""
-    return any(_name_rank(part, name) is not None
-               for q in assignment.questions if q.id in questions for part in q.parts)
+def _claimed(name: str, questions: frozenset[str] | set[str] | None,
+             assignment: Assignment) -> bool:
+    """Whether one of ``questions`` (any question, with None) accepts ``name`` as an answer
+    name."""
+    return any(_name_rank(part, name) is not None for q in assignment.questions
+               if questions is None or q.id in questions for part in q.parts)
 
 
 def _is_symbol_definition(value: Value) -> bool:
@@ -396,14 +398,13 @@ class _Binder:
         under a name of the student's own (``biggest_fx``, not ``fxmax``) that no part takes,
         the name's last value in a file or section pointing at the number's question (a run
         reports only the last value of a name no part takes)."""
+        numbers = [i for i in reversed(self.eligible) if _number(self.values[i].value)
+                   and not _claimed(self.values[i].name, None, self.assignment)]
         for question, part in self.parts:
             if part.answer_kind.structured or not self.free(question, part):
                 continue
-            own = [i for i in sorted(self.eligible, key=lambda i: -i)
-                   if _number(self.values[i].value)
-                   and question.id in _points_at(self.values[i], self.assignment)
-                   and not any(self.rank(i, q, p) is not None for q, p in self.parts)
-                   and self._current(i, question)]
+            own = [i for i in numbers if self._current(i, question)
+                   and question.id in _points_at(self.values[i], self.assignment)]
             for i in own:
                 if (i not in self.used and self.fits(i, question, part)
                         and self.table.correct(i, self.values[i].value, question, part)):
@@ -430,21 +431,20 @@ class _Binder:
         """Mark each answer that is a name's last value under a heading, wrong, where an
         earlier value of the name under that heading is right (an exploration after the
         answer, in its own section): a person decides which the student meant."""
-        for key, answer in self.bound.items():
-            if answer.how != "name" or answer.key < 0:
+        for question, part in self.parts:
+            answer = self.bound.get((question.id, part.name))
+            if answer is None or answer.how != "name" or not self.values[answer.key].section:
                 continue
             v = self.values[answer.key]
-            question, part = next((q, p) for q, p in self.parts
-                                  if (q.id, p.name) == key)
             earlier = [j for j in self.series.get((v.file, v.name), ())
-                       if j < answer.key and v.section and self.values[j].section == v.section]
+                       if j < answer.key and self.values[j].section == v.section]
             if len({str(self.values[j].value) for j in earlier}) > GUESS_LIMIT:
                 continue  # a search: its last value is the answer it found
             if earlier and not self.table.correct(answer.key, v.value, question, part) and any(
                     self.fits(j, question, part)
                     and self.table.correct(j, self.values[j].value, question, part)
                     for j in earlier):
-                self.bound[key] = replace(answer, earlier_right=True)
+                self.bound[(question.id, part.name)] = replace(answer, earlier_right=True)
 
     def duplicates(self) -> None:
         """Where other files define the graded answer's name too, say so."""
@@ -610,8 +610,7 @@ def _named_alike(capture: Capture, question: Question, part: Part, assignment: A
     for k, v in enumerate(capture.values):
         if (v.name in assignment.step_names or _from_writeup(v)
                 or question.id not in _points_at(v, assignment)
-                or any(_name_rank(p, v.name) is not None
-                       for q in assignment.questions for p in q.parts)):
+                or _claimed(v.name, None, assignment)):
             continue
         own = squashed(v.name)[:60]
         if not any(SequenceMatcher(None, own, w).ratio() >= ALIKE for w in wanted):
